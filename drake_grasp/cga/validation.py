@@ -1,0 +1,56 @@
+"""Checks on the arrays that enter the algebra, with errors that name the bad value."""
+
+import numpy as np
+
+
+def euclidean(x, name, last=3):
+    """``x`` as a float array of shape (..., last), finite everywhere.
+
+    Raises
+    ------
+    ValueError
+        For a wrong last axis, or NaN or infinite entries (naming the first one).
+    """
+    array = np.asarray(x, dtype=float)
+    if array.ndim == 0 or array.shape[-1] != last:
+        raise ValueError(f"{name} must have shape (..., {last}); got {array.shape}")
+    _reject_non_finite(array, name)
+    return array
+
+
+def _reject_non_finite(array, name):
+    bad = ~np.isfinite(array)
+    if np.any(bad):
+        index = first_index(bad)
+        raise ValueError(f"{name} has a non-finite entry {array[index]}"
+                         + (f" at index {index}" if array.ndim else ""))
+
+
+def finite_scalars(x, name):
+    """``x`` as a finite float array of any shape (angles, radii, distances)."""
+    array = np.asarray(x, dtype=float)
+    _reject_non_finite(array, name)
+    return array
+
+
+def first_index(mask):
+    """The first True position of a boolean array, as an int or a tuple (() if 0-d)."""
+    mask = np.asarray(mask)
+    if mask.ndim == 0:
+        return ()
+    index = tuple(int(i[0]) for i in np.nonzero(mask))
+    return index[0] if len(index) == 1 else index
+
+
+def batch_location(mask):
+    """" at batch index i" for the first True entry of ``mask``, or "" if it is 0-d."""
+    return f" at batch index {first_index(mask)}" if np.ndim(mask) else ""
+
+
+def unit(x, name):
+    """``x`` (..., 3) normalised to unit length; ValueError where its length is zero."""
+    x = euclidean(x, name)
+    length = np.linalg.norm(x, axis=-1)
+    if np.any(length == 0):
+        raise ValueError(f"{name} has zero length{batch_location(length == 0)}")
+    return x / length[..., None]
