@@ -1,0 +1,7 @@
+"""`python -m drake_grasp`: the project's main demonstration."""
+
+import sys
+
+from .demo import main
+
+sys.exit(main())
