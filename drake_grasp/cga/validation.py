@@ -12,16 +12,15 @@ def euclidean(x, name, last=3):
         For a wrong last axis, or NaN or infinite entries (naming the first one).
     """
     array = np.asarray(x, dtype=float)
-    if array.ndim == 0 or array.shape[-1] != last:
+    if not array.shape or array.shape[-1] != last:
         raise ValueError(f"{name} must have shape (..., {last}); got {array.shape}")
     _reject_non_finite(array, name)
     return array
 
 
 def _reject_non_finite(array, name):
-    bad = ~np.isfinite(array)
-    if np.any(bad):
-        index = first_index(bad)
+    if not np.isfinite(array).all():
+        index = first_index(~np.isfinite(array))
         raise ValueError(f"{name} has a non-finite entry {array[index]}"
                          + (f" at index {index}" if array.ndim else ""))
 

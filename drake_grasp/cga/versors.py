@@ -28,7 +28,13 @@ _SMALL_ANGLE = 1e-3
 
 
 class Motor(Multivector):
-    """A rigid-motion versor (eqs. 18-19). ``Motor * Motor`` is again a Motor."""
+    """A rigid-motion versor (eqs. 18-19). ``Motor * Motor`` is again a Motor.
+
+    Every Motor this package returns is a motor by construction, so functions that
+    take one skip the checks of :func:`as_motor`. ``Motor(values)`` trusts its caller;
+    to check values of unknown origin, pass ``Multivector(values)`` to
+    :func:`as_motor` (or to any function here that takes a motor).
+    """
 
     __slots__ = ()
 
@@ -48,6 +54,8 @@ class Motor(Multivector):
 def as_motor(M, name="M", tol=1e-9):
     """Check that ``M`` is a motor and return it as a :class:`Motor`.
 
+    A :class:`Motor` is returned as it is; any other Multivector is checked.
+
     Raises
     ------
     ValueError
@@ -56,6 +64,8 @@ def as_motor(M, name="M", tol=1e-9):
     """
     if not isinstance(M, Multivector):
         raise TypeError(f"{name} must be a Multivector; got {type(M).__name__}")
+    if isinstance(M, Motor):
+        return M
     values = M.values
     scale = np.max(np.abs(values), axis=-1)
     stray = np.max(np.abs(values[..., _NOT_MOTOR]), axis=-1)
@@ -70,16 +80,16 @@ def as_motor(M, name="M", tol=1e-9):
     ):
         if np.any(bad):
             raise ValueError(f"{name}{batch_location(bad)} is not a motor: it {reason}")
-    return M if isinstance(M, Motor) else Motor(values)
+    return Motor(values)
 
 
-def _scalar_plus(scalar, blades, coefficients, factory=Motor):
+def _scalar_plus(scalar, blades, coefficients):
     """Build s + Σ c_n blade_n with coefficients stacked on the last axis."""
     shape = np.broadcast_shapes(np.shape(scalar), coefficients.shape[:-1])
     values = np.zeros(shape + (kernels.SIZE,))
     values[..., 0] = scalar
     values[..., blades] = coefficients
-    return factory(values)
+    return Motor(values)
 
 
 def translator(t):
@@ -316,36 +326,38 @@ def normalize_motor(M):
 
 
 def _sandwich_matrix_kernel():
-    """Tensor K with [R | t] = (m ⊗ m) · K / ⟨M M̃⟩₀ for motor coefficients m.
+    """Matrix K with [R | t | σ] = (m ⊗ m) K for the motor coefficients m.
 
-    Entry (a, b, r, c) is the e_r coefficient of e_a X_c ẽ_b, where X_c runs over
-    e1, e2, e3 (giving R's columns) and eo (giving t): M e_c M̃ has Euclidean part
-    R e_c, and M eo M̃ = up(t). Built once from the product tables.
+    Column (r, c) of the first 12 holds the e_r coefficient of e_a X_c ẽ_b for the
+    row (a, b), where X_c runs over e1, e2, e3 (giving the columns of σR) and eo
+    (giving σt): M e_c M̃ has Euclidean part σ R e_c and M eo M̃ = σ up(t). The last
+    column gives the scale σ = ⟨M M̃⟩₀. Built once from the product tables.
     """
     basis = np.eye(kernels.SIZE)
     inputs = [basis[_INDEX[n]] for n in ("e1", "e2", "e3")] + [
         0.5 * (basis[_INDEX["e5"]] - basis[_INDEX["e4"]])]
-    kernel = np.zeros((len(MOTOR_BLADES), len(MOTOR_BLADES), 3, 4))
+    count = len(MOTOR_BLADES)
+    kernel = np.zeros((count, count, 13))
     for a, ia in enumerate(_MOTOR_INDEX):
         for c, X in enumerate(inputs):
             left = kernels.bilinear(basis[ia], X, kernels.S_GEOMETRIC)
             for b, ib in enumerate(_MOTOR_INDEX):
                 right = basis[ib] * kernels.REVERSE_SIGNS
-                kernel[a, b, :, c] = kernels.bilinear(left, right, kernels.S_GEOMETRIC)[1:4]
-    return kernel.reshape(len(MOTOR_BLADES) ** 2, 12)
+                product = kernels.bilinear(left, right, kernels.S_GEOMETRIC)
+                kernel[a, b, c:12:4] = product[1:4]
+        kernel[a, a, 12] = kernels.NORM_SIGNS[ia]
+    return kernel.reshape(count * count, 13)
 
 
 _MATRIX_KERNEL = _sandwich_matrix_kernel()
-_MOTOR_NORM_SIGNS = kernels.NORM_SIGNS[_MOTOR_INDEX]
 
 
-def _rigid_parts(M):
-    """Rotation (..., 3, 3) and translation (..., 3) of motor M, scale removed."""
+def _scaled_rigid_parts(M):
+    """σ [R | t], (..., 3, 4), and σ = ⟨M M̃⟩₀, (...), of motor M."""
     m = as_motor(M).values[..., _MOTOR_INDEX]
     outer = (m[..., :, None] * m[..., None, :]).reshape(m.shape[:-1] + (-1,))
-    scale = np.sum(m * m * _MOTOR_NORM_SIGNS, axis=-1)
-    rt = (outer @ _MATRIX_KERNEL).reshape(m.shape[:-1] + (3, 4)) / scale[..., None, None]
-    return rt[..., :3], rt[..., 3]
+    entries = outer @ _MATRIX_KERNEL
+    return entries[..., :12].reshape(m.shape[:-1] + (3, 4)), entries[..., 12]
 
 
 def to_matrix(M):
@@ -355,10 +367,9 @@ def to_matrix(M):
     ``to_matrix(A * B) == to_matrix(A) @ to_matrix(B)``. A positive scale of M is
     removed; M is taken as rigid (use :func:`normalize_motor` after long chains).
     """
-    rotation, translation = _rigid_parts(M)
-    T = np.zeros(rotation.shape[:-2] + (4, 4))
-    T[..., :3, :3] = rotation
-    T[..., :3, 3] = translation
+    scaled, scale = _scaled_rigid_parts(M)
+    T = np.zeros(scale.shape + (4, 4))
+    T[..., :3, :] = scaled / scale[..., None, None]
     T[..., 3, 3] = 1.0
     return T
 
@@ -427,10 +438,17 @@ def transform_points(M, x):
     (..., 3) array
     """
     x = euclidean(x, "x")
-    rotation, translation = _rigid_parts(M)
-    if rotation.ndim == 2:
-        return x @ rotation.T + translation
-    return np.einsum("...ij,...j->...i", rotation, x) + translation
+    scaled, scale = _scaled_rigid_parts(M)
+    if scale.ndim:
+        rt = scaled / scale[..., None, None]
+        return np.einsum("...ij,...j->...i", rt[..., :3], x) + rt[..., 3]
+    if x.ndim == 1:
+        return (scaled[:, :3] @ x + scaled[:, 3]) / scale
+    out = x @ (scaled[:, :3].T / scale)
+    # Column by column: numpy broadcasts a (3,) addend over (N, 3) slowly.
+    for i in range(3):
+        out[..., i] += scaled[i, 3] / scale
+    return out
 
 
 __all__ = [
