@@ -24,9 +24,10 @@ import numpy as np
 
 from drake_grasp.cga import Multivector, down, line, motor, sandwich, transform_points, up
 from drake_grasp.cga.kernels import BITMAPS, BLADES
-from drake_grasp.cga.versors import MOTOR_BLADES
+from drake_grasp.cga.versors import COORDINATES
 
-MOTOR_INDEX = [BLADES.index(name) for name in MOTOR_BLADES]
+# Dense positions of a motor: its coordinates and their e_i5 / e1235 partners.
+MOTOR_INDEX = sorted(np.r_[COORDINATES, COORDINATES[4:] + 1].tolist())
 
 RESULTS = Path(__file__).parent / "results" / "cga.json"
 

@@ -20,13 +20,11 @@ dual ones (eqs. 9, 25-26).
 
 import numpy as np
 
+from .kernels import (E45, EUCLIDEAN_BIVECTOR, INFINITY_VECTOR, bivector_from_vector,
+                      vector_from_bivector)
 from .multivector import Multivector, einf
 from .points import down, point_weight, up
 from .validation import batch_location, euclidean, finite_scalars, unit
-
-_E12, _E13, _E23 = 6, 7, 10
-_E14, _E24, _E34, _E45 = 8, 11, 13, 15
-_EUCLIDEAN_BIVECTOR = np.array([_E12, _E13, _E23])
 
 
 def _degenerate(mask, what):
@@ -110,12 +108,12 @@ class Plane(Multivector):
     @property
     def normal(self):
         """Unit normal n, (..., 3)."""
-        return self.values[..., 1:4]
+        return self.values[..., 1:4].copy()
 
     @property
     def distance(self):
         """Signed distance d of the plane from the origin along n, (...)."""
-        return self.values[..., 4]
+        return self.values[..., 4].copy()
 
 
 def plane(normal, distance):
@@ -214,13 +212,12 @@ class Line(Multivector):
     @property
     def direction(self):
         """Unit direction a, (..., 3)."""
-        b = self.values[..., _EUCLIDEAN_BIVECTOR]
-        return np.stack([b[..., 2], -b[..., 1], b[..., 0]], axis=-1)
+        return vector_from_bivector(self.values[..., EUCLIDEAN_BIVECTOR])
 
     @property
     def moment(self):
         """Moment m = p × a, (..., 3)."""
-        return self.values[..., [_E14, _E24, _E34]]
+        return self.values[..., INFINITY_VECTOR]
 
     @property
     def point(self):
@@ -229,7 +226,7 @@ class Line(Multivector):
 
 
 def _unit_line(values):
-    length = np.linalg.norm(values[..., _EUCLIDEAN_BIVECTOR], axis=-1)
+    length = np.linalg.norm(values[..., EUCLIDEAN_BIVECTOR], axis=-1)
     bad = ~(length > 1e-12 * _scale(values))
     return values / np.where(bad, 1.0, length)[..., None], bad
 
@@ -257,9 +254,9 @@ def line(point, direction):
     a = unit(direction, "direction")
     m = np.cross(point, a)
     values = np.zeros(np.broadcast_shapes(a.shape, m.shape)[:-1] + (32,))
-    values[..., _E12], values[..., _E13], values[..., _E23] = a[..., 2], -a[..., 1], a[..., 0]
-    values[..., [_E14, _E24, _E34]] = m
-    values[..., [_E14 + 1, _E24 + 1, _E34 + 1]] = m
+    values[..., EUCLIDEAN_BIVECTOR] = bivector_from_vector(a)
+    values[..., INFINITY_VECTOR] = m
+    values[..., INFINITY_VECTOR + 1] = m
     return Line(values)
 
 
@@ -276,9 +273,11 @@ class PointPair(Multivector):
         Returns
         -------
         points : (..., 2, 3) array
-            NaN where the pair is imaginary.
+            NaN where the pair is not real.
         real : (...) bool array
-            False where P·P < 0 (an imaginary pair, e.g. a line missing a sphere).
+            False where P·P < 0 (an imaginary pair, e.g. a line missing a sphere) or
+            where the pair is degenerate (zero, or a flat point X ∧ e∞ that holds the
+            point at infinity).
         """
         square = (self * self).scalar_part
         scale = _scale(self.values) ** 2
@@ -288,10 +287,10 @@ class PointPair(Multivector):
         points = []
         for sign in (-1.0, 1.0):
             X = (self + sign * Multivector.scalar(root)) * contraction
-            vector = X.grade(1)
-            weight = point_weight(vector)
-            safe = np.where(real & (weight != 0), weight, 1.0)
-            points.append(vector.values[..., 1:4] / safe[..., None])
+            weight = point_weight(X)
+            # Zero weight: P = 0, or a flat point X ∧ e∞ (one "point" is e∞).
+            real &= np.abs(weight) > 1e-12 * np.maximum(_scale(X.values), 1e-300)
+            points.append(X.values[..., 1:4] / np.where(weight != 0, weight, 1.0)[..., None])
         points = np.stack(points, axis=-2)
         points[~real] = np.nan
         return points, real
@@ -314,9 +313,9 @@ def intersect_line_plane(line, plane):
     hit : (...) bool array
     """
     flat = (line ^ plane).undual().values
-    weight = -flat[..., _E45]
+    weight = -flat[..., E45]
     hit = np.abs(weight) > 1e-12 * _scale(flat)
-    point = flat[..., [_E14, _E24, _E34]] / np.where(hit, weight, 1.0)[..., None]
+    point = flat[..., INFINITY_VECTOR] / np.where(hit, weight, 1.0)[..., None]
     point[~hit] = np.nan
     return point, hit
 

@@ -134,3 +134,24 @@ DUAL_SOURCE = _POSITION[BITMAPS ^ (SIZE - 1)]
 DUAL_SIGNS = S_GEOMETRIC[DUAL_SOURCE, np.arange(SIZE)]
 #: <e_i reverse(e_i)>_0 for each blade: the weights of the squared norm.
 NORM_SIGNS = S_GEOMETRIC[np.arange(SIZE), 0] * REVERSE_SIGNS
+
+# ---- coefficient maps shared by the typed entities and versors ------------------------
+#: Positions of e12, e13, e23: a Euclidean bivector.
+EUCLIDEAN_BIVECTOR = np.array([blade_index(n) for n in ("e12", "e13", "e23")])
+#: Positions of e14, e24, e34: with their partners e15, e25, e35 (one place on) they
+#: hold the vector v of v∧e∞ = Σ v_i (e_i4 + e_i5).
+INFINITY_VECTOR = np.array([blade_index(n) for n in ("e14", "e24", "e34")])
+#: Position of e1234: with e1235 (one place on) it holds q of q e123∧e∞.
+INFINITY_PSEUDOSCALAR = blade_index("e1234")
+#: Positions of e45 = E, e1..e3, e4, e5.
+E45, E4, E5 = blade_index("e45"), blade_index("e4"), blade_index("e5")
+
+
+def bivector_from_vector(v):
+    """Coefficients (e12, e13, e23), (..., 3), of v I_e for vectors v (..., 3)."""
+    return np.stack([v[..., 2], -v[..., 1], v[..., 0]], axis=-1)
+
+
+def vector_from_bivector(b):
+    """The vector v with v I_e = B, (..., 3), for B given as (e12, e13, e23) coefficients."""
+    return np.stack([b[..., 2], -b[..., 1], b[..., 0]], axis=-1)

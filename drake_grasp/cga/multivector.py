@@ -90,12 +90,12 @@ class Multivector:
 
     def __getitem__(self, key):
         if isinstance(key, str):
-            return self.values[..., kernels.blade_index(key)]
+            return self.values[..., kernels.blade_index(key)].copy()
         if not isinstance(key, tuple):
             key = (key,)
         if any(k is Ellipsis for k in key):
             raise IndexError("Ellipsis indexing is not supported; index the batch axes")
-        return Multivector(self.values[key + (slice(None),)])
+        return type(self)(self.values[key + (slice(None),)])
 
     # ---- algebra ------------------------------------------------------------
     def __add__(self, other):
@@ -165,15 +165,15 @@ class Multivector:
 
     @property
     def scalar_part(self):
-        """The scalar coefficient ⟨A⟩₀, as an array of the batch shape."""
-        return self.values[..., 0]
+        """The scalar coefficient ⟨A⟩₀, as an array of the batch shape (a copy)."""
+        return self.values[..., 0].copy()
 
     def dual(self):
         """A I_c, the paper's dual (eqs. 9, 25-26). :meth:`undual` inverts it."""
         return Multivector(self.values[..., kernels.DUAL_SOURCE] * kernels.DUAL_SIGNS)
 
     def undual(self):
-        """A I_c⁻¹ = -A I_c, so that ``A.dual().undual() == A``."""
+        """A I_c⁻¹ = -A I_c, so that ``A.dual().undual()`` equals A."""
         return Multivector(-self.values[..., kernels.DUAL_SOURCE] * kernels.DUAL_SIGNS)
 
     def norm_squared(self):
@@ -210,10 +210,11 @@ class Multivector:
         """
         reverse = self.values * kernels.REVERSE_SIGNS
         product = kernels.bilinear(self.values, reverse, kernels.S_GEOMETRIC)
-        scale = np.max(np.abs(self.values), axis=-1) ** 2
         scalar = product[..., 0]
         rest = np.max(np.abs(product[..., 1:]), axis=-1)
-        versor = (np.abs(scalar) > 1e-12 * scale) & (rest <= 1e-12 * scale)
+        # A versor or blade: A Ã is a non-zero scalar (relative to itself, since the
+        # coefficients of e.g. a far translator are large while A Ã = 1).
+        versor = (scalar != 0) & (rest <= 1e-12 * np.abs(scalar))
         if np.all(versor):
             return Multivector(reverse / scalar[..., None])
         matrix = kernels.left_multiplication_matrix(self.values)
@@ -223,10 +224,9 @@ class Multivector:
                 f"multivector is not invertible{batch_location(singular)}: "
                 f"{self._describe(singular)}"
             )
-        unit = np.zeros(kernels.SIZE)
-        unit[0] = 1.0
-        inverse = np.linalg.solve(matrix, np.broadcast_to(unit, matrix.shape[:-1]))
-        return Multivector(inverse)
+        unit = np.zeros(matrix.shape[:-1])
+        unit[..., 0] = 1.0
+        return Multivector(np.linalg.solve(matrix, unit[..., None])[..., 0])
 
     # ---- display ------------------------------------------------------------
     def _describe(self, mask):

@@ -54,7 +54,7 @@ def point_weight(X):
     return values[..., _E5] - values[..., _E4]
 
 
-def down(X, tol=1e-8):
+def down(X, tol=1e-10):
     """Euclidean position of a conformal point, normalising by -X·e∞.
 
     Parameters
@@ -62,8 +62,8 @@ def down(X, tol=1e-8):
     X : Multivector
         Conformal points, any non-zero weight.
     tol : float
-        Relative tolerance on the parts a finite point may not have (other grades,
-        a non-null square).
+        Relative tolerance on what a finite point may not have: other grades (relative
+        to its largest coefficient) and a non-null square (relative to 1 + |x|²).
 
     Returns
     -------
@@ -80,11 +80,15 @@ def down(X, tol=1e-8):
         raise TypeError(f"down() takes a Multivector; got {type(X).__name__}")
     values = X.values
     weight = point_weight(X)
-    scale = np.max(np.abs(values), axis=-1)
+    euclidean_size = np.max(np.abs(values[..., 1:4]), axis=-1)
     problems = [
         (~np.all(np.isfinite(values), axis=-1), "it has non-finite coefficients"),
-        (np.max(np.abs(values[..., ~_VECTOR]), axis=-1) > tol * scale, "it is not a vector"),
-        (~(np.abs(weight) > tol * scale), "its weight -X·e∞ is zero (not a finite point)"),
+        (np.max(np.abs(values[..., ~_VECTOR]), axis=-1) > tol * np.max(np.abs(values), axis=-1),
+         "it is not a vector"),
+        # The weight against the Euclidean part: zero for e∞ and planes, while a point
+        # far away has large e∞ coefficients but a weight like any other point.
+        (~(np.abs(weight) > 1e-12 * euclidean_size), "its weight -X·e∞ is zero (not a finite "
+         "point)"),
     ]
     for bad, reason in problems:
         if np.any(bad):

@@ -49,7 +49,9 @@ def batch_location(mask):
 def unit(x, name):
     """``x`` (..., 3) normalised to unit length; ValueError where its length is zero."""
     x = euclidean(x, name)
-    length = np.linalg.norm(x, axis=-1)
-    if np.any(length == 0):
-        raise ValueError(f"{name} has zero length{batch_location(length == 0)}")
-    return x / length[..., None]
+    # Scale by the largest component first, so huge and tiny vectors stay finite.
+    largest = np.max(np.abs(x), axis=-1, keepdims=True)
+    if np.any(largest == 0):
+        raise ValueError(f"{name} has zero length{batch_location(largest[..., 0] == 0)}")
+    scaled = x / largest
+    return scaled / np.linalg.norm(scaled, axis=-1, keepdims=True)

@@ -1,29 +1,39 @@
 """Versors of rigid motion: reflections, translators, rotors and motors (eqs. 13-20).
 
-A motor M is an even versor s + B_E + v∧e∞ + q e123∧e∞ (B_E a Euclidean bivector,
-v a Euclidean vector) with M M̃ = 1; it moves any entity X to M X M̃. The product
-M1 M2 applies M2 first, then M1, the same order as ``to_matrix(M1) @ to_matrix(M2)``.
-Signs are fixed in docs/conventions.md.
+A motor M = s + B_E + v∧e∞ + q e123∧e∞ (B_E a Euclidean bivector, v a Euclidean
+vector) with M M̃ = 1 moves any entity X to M X M̃. Its eight *motor coordinates*
+(s, B_E's e12, e13, e23, v, q) hold all of it: the dense form repeats v on e_i4 and
+e_i5, and q on e1234 and e1235. Functions here compute on the coordinates, which keeps
+large translations exact (no cancelling e4/e5 pairs). The product M1 M2 applies M2
+first, then M1, the same order as ``to_matrix(M1) @ to_matrix(M2)``. Signs are fixed
+in docs/conventions.md.
 """
 
 import numpy as np
 
 from . import kernels
+from .kernels import (EUCLIDEAN_BIVECTOR, INFINITY_PSEUDOSCALAR, INFINITY_VECTOR,
+                      bivector_from_vector, vector_from_bivector)
 from .multivector import Multivector
 from .validation import batch_location, euclidean, finite_scalars, unit
 
-_INDEX = {name: kernels.blade_index(name) for name in kernels.BLADES}
-#: The blades a motor may have: 1, e12, e13, e23, e_i4 and e_i5 (for e_i∧e∞), e1234, e1235.
-MOTOR_BLADES = ("1", "e12", "e13", "e23", "e14", "e15", "e24", "e25", "e34", "e35",
-                "e1234", "e1235")
-_MOTOR_INDEX = np.array([_INDEX[name] for name in MOTOR_BLADES])
-_NOT_MOTOR = np.ones(kernels.SIZE, dtype=bool)
-_NOT_MOTOR[_MOTOR_INDEX] = False
-# Pairs (e_i4, e_i5) and (e1234, e1235) that e∞ = e4 + e5 makes equal in a motor.
-_INFINITY_PAIRS = np.array([[_INDEX["e14"], _INDEX["e15"]], [_INDEX["e24"], _INDEX["e25"]],
-                            [_INDEX["e34"], _INDEX["e35"]], [_INDEX["e1234"], _INDEX["e1235"]]])
-_EUCLIDEAN_BIVECTOR = np.array([_INDEX["e12"], _INDEX["e13"], _INDEX["e23"]])
-_TRANSLATION = np.array([_INDEX["e14"], _INDEX["e24"], _INDEX["e34"]])
+#: Dense positions of the motor coordinates (s, e12, e13, e23, e14, e24, e34, e1234).
+COORDINATES = np.concatenate([[0], EUCLIDEAN_BIVECTOR, INFINITY_VECTOR, [INFINITY_PSEUDOSCALAR]])
+#: Dense positions that repeat coordinates 4-7 (e15, e25, e35, e1235).
+_PARTNERS = COORDINATES[4:] + 1
+
+
+def _mask(positions):
+    """Dense positions ``positions`` and, for those of coordinates 4-7, their partners."""
+    positions = np.asarray(positions)
+    mask = np.zeros(kernels.SIZE, dtype=bool)
+    mask[positions] = True
+    mask[_PARTNERS[np.isin(COORDINATES[4:], positions)]] = True
+    return mask
+
+
+_MOTOR_MASK = _mask(COORDINATES)
+_BIVECTOR_MASK = _mask(np.r_[EUCLIDEAN_BIVECTOR, INFINITY_VECTOR])
 _SMALL_ANGLE = 1e-3
 
 
@@ -39,57 +49,100 @@ class Motor(Multivector):
     __slots__ = ()
 
     def __mul__(self, other):
-        product = super().__mul__(other)
-        return Motor(product.values) if isinstance(other, Motor) else product
+        if isinstance(other, Motor):
+            return _motor_product(self, other)
+        return super().__mul__(other)
 
     def __invert__(self):
         return Motor(self.values * kernels.REVERSE_SIGNS)
 
-    @property
-    def matrix(self):
-        """The homogeneous transform, (..., 4, 4); see :func:`to_matrix`."""
-        return to_matrix(self)
+
+def coordinates(M):
+    """The motor coordinates (s, B12, B13, B23, v1, v2, v3, q), (..., 8), of M."""
+    return M.values[..., COORDINATES]
+
+
+def from_coordinates(m):
+    """The Motor of motor coordinates m, (..., 8)."""
+    values = np.zeros(m.shape[:-1] + (kernels.SIZE,))
+    values[..., COORDINATES] = m
+    values[..., _PARTNERS] = m[..., 4:]
+    return Motor(values)
+
+
+def _motor_product_table():
+    """Table P (64, 8) with coordinates(A B) = (a ⊗ b) P, from the dense products of
+    the basis motors. Products of two e∞ terms are exactly zero here, where the dense
+    product computes them as cancelling pairs of size |t|² (and loses precision)."""
+    basis = from_coordinates(np.eye(8)).values
+    table = np.zeros((8, 8, 8))
+    for a in range(8):
+        for b in range(8):
+            product = kernels.bilinear(basis[a], basis[b], kernels.S_GEOMETRIC)
+            table[a, b] = product[COORDINATES]
+    return table.reshape(64, 8)
+
+
+def _motor_product(A, B):
+    """A B for two Motors, on their coordinates (exact for large translations)."""
+    a, b = coordinates(A), coordinates(B)
+    outer = (a[..., :, None] * b[..., None, :]).reshape(np.broadcast_shapes(
+        a.shape[:-1], b.shape[:-1]) + (64,))
+    return from_coordinates(outer @ _MOTOR_PRODUCT)
+
+
+def _structure_problems(values, allowed, what, tol):
+    """(mask, reason) pairs where values are not finite, have blades outside the
+    boolean mask ``allowed``, or have unequal e_i4 / e_i5 (e1234 / e1235) parts."""
+    scale = np.max(np.abs(values), axis=-1)
+    stray = np.max(np.abs(values[..., ~allowed]), axis=-1)
+    unequal = np.max(np.abs(values[..., COORDINATES[4:]] - values[..., _PARTNERS]), axis=-1)
+    return [
+        (~np.isfinite(scale), "has non-finite coefficients"),
+        (stray > tol * scale, f"has blades outside those of {what}"),
+        (unequal > tol * scale, "has e_i4 and e_i5 parts that differ (not built on e∞)"),
+    ]
 
 
 def as_motor(M, name="M", tol=1e-9):
-    """Check that ``M`` is a motor and return it as a :class:`Motor`.
+    """Check that ``M`` is a rigid motor and return it as a :class:`Motor`.
 
-    A :class:`Motor` is returned as it is; any other Multivector is checked.
+    A :class:`Motor` is returned as it is; any other Multivector is checked. Any
+    positive scale (M M̃ = S > 0) is accepted; :func:`normalize_motor` removes it.
 
     Raises
     ------
     ValueError
         Where M has blades a motor cannot have, unequal e_i4 and e_i5 parts (a
-        transversion or dilation), or a rotor part of zero norm.
+        transversion or dilation), a rotor part of zero norm, or an e123∧e∞ part of
+        M M̃ (it would not be rigid).
     """
     if not isinstance(M, Multivector):
         raise TypeError(f"{name} must be a Multivector; got {type(M).__name__}")
     if isinstance(M, Motor):
         return M
     values = M.values
-    scale = np.max(np.abs(values), axis=-1)
-    stray = np.max(np.abs(values[..., _NOT_MOTOR]), axis=-1)
-    pairs = values[..., _INFINITY_PAIRS]
-    unequal = np.max(np.abs(pairs[..., 0] - pairs[..., 1]), axis=-1)
-    rotor_norm = values[..., 0] ** 2 + np.sum(values[..., _EUCLIDEAN_BIVECTOR] ** 2, axis=-1)
-    for bad, reason in (
-        (~np.all(np.isfinite(values), axis=-1), "has non-finite coefficients"),
-        (stray > tol * scale, "has blades outside 1, e12, e13, e23, e_i∧e∞, e123∧e∞"),
-        (unequal > tol * scale, "has e_i4 and e_i5 parts that differ (not built on e∞)"),
-        (~(rotor_norm > (tol * scale) ** 2), "has a rotor part of zero norm"),
-    ):
+    problems = _structure_problems(values, _MOTOR_MASK, "a motor (1, e12, e13, e23, "
+                                   "e_i∧e∞, e123∧e∞)", tol)
+    m = values[..., COORDINATES]
+    S = np.sum(m[..., :4] ** 2, axis=-1)
+    rigid_residual = np.abs(_rigidity(m))
+    rigid_scale = np.abs(m[..., 0] * m[..., 7]) + np.sqrt(
+        np.sum(m[..., 1:4] ** 2, axis=-1) * np.sum(m[..., 4:7] ** 2, axis=-1))
+    problems += [
+        (~(S > tol**2 * np.max(np.abs(values), axis=-1) ** 2), "has a rotor part of zero norm"),
+        (rigid_residual > tol * rigid_scale + 1e-300, "is not rigid (M M̃ has an e123∧e∞ part)"),
+    ]
+    for bad, reason in problems:
         if np.any(bad):
             raise ValueError(f"{name}{batch_location(bad)} is not a motor: it {reason}")
     return Motor(values)
 
 
-def _scalar_plus(scalar, blades, coefficients):
-    """Build s + Σ c_n blade_n with coefficients stacked on the last axis."""
-    shape = np.broadcast_shapes(np.shape(scalar), coefficients.shape[:-1])
-    values = np.zeros(shape + (kernels.SIZE,))
-    values[..., 0] = scalar
-    values[..., blades] = coefficients
-    return Motor(values)
+def _rigidity(m):
+    """Half the e123∧e∞ coordinate of M M̃: s q - a·v with B_E = a I_e (0 if rigid)."""
+    a = vector_from_bivector(m[..., 1:4])
+    return m[..., 0] * m[..., 7] - np.sum(a * m[..., 4:7], axis=-1)
 
 
 def translator(t):
@@ -107,19 +160,10 @@ def translator(t):
     Motor
     """
     t = euclidean(t, "t")
-    half = -0.5 * t
-    return _scalar_plus(1.0, np.concatenate([_TRANSLATION, _TRANSLATION + 1]),
-                        np.concatenate([half, half], axis=-1))
-
-
-def _euclidean_bivector(vector):
-    """Coefficients (e12, e13, e23) of the bivector v I_e for vectors v, (..., 3)."""
-    return np.stack([vector[..., 2], -vector[..., 1], vector[..., 0]], axis=-1)
-
-
-def _dual_vector(bivector):
-    """The vector B I_e of Euclidean bivectors given as (e12, e13, e23), (..., 3)."""
-    return np.stack([-bivector[..., 2], bivector[..., 1], -bivector[..., 0]], axis=-1)
+    m = np.zeros(t.shape[:-1] + (8,))
+    m[..., 0] = 1.0
+    m[..., 4:7] = -0.5 * t
+    return from_coordinates(m)
 
 
 def rotor(axis, angle):
@@ -140,8 +184,32 @@ def rotor(axis, angle):
     """
     axis = unit(axis, "axis")
     half = 0.5 * finite_scalars(angle, "angle")
-    return _scalar_plus(np.cos(half), _EUCLIDEAN_BIVECTOR,
-                        -np.sin(half)[..., None] * _euclidean_bivector(axis))
+    bivector = -np.sin(half)[..., None] * bivector_from_vector(axis)
+    m = np.zeros(np.broadcast_shapes(half.shape, axis.shape[:-1]) + (8,))
+    m[..., 0] = np.cos(half)
+    m[..., 1:4] = bivector
+    return from_coordinates(m)
+
+
+def _line_values(line, tol=1e-9):
+    """The values of a unit dual line, checked: line blades only, |a| = 1, a ⟂ m."""
+    if not isinstance(line, Multivector):
+        raise TypeError(f"line must be a Line; got {type(line).__name__}")
+    values = line.values
+    problems = _structure_problems(values, _BIVECTOR_MASK, "a line (e12, e13, e23, e_i∧e∞)",
+                                   tol)
+    a = vector_from_bivector(values[..., EUCLIDEAN_BIVECTOR])
+    moment = values[..., INFINITY_VECTOR]
+    length = np.linalg.norm(a, axis=-1)
+    problems += [
+        (~(np.abs(length - 1) <= tol), "does not have a unit direction (normalise it)"),
+        (~(np.abs(np.sum(a * moment, axis=-1)) <= tol * (1 + np.linalg.norm(moment, axis=-1))),
+         "is not a line: its direction and moment are not orthogonal"),
+    ]
+    for bad, reason in problems:
+        if np.any(bad):
+            raise ValueError(f"line{batch_location(bad)} {reason}")
+    return values
 
 
 def motor(line, angle):
@@ -161,10 +229,16 @@ def motor(line, angle):
     Returns
     -------
     Motor
+
+    Raises
+    ------
+    ValueError
+        If ``line`` is not a finite unit line (for example the NaN line of parallel
+        planes, or a line scaled by 2).
     """
-    angle = finite_scalars(angle, "angle")
-    half = 0.5 * angle
-    values = -np.sin(half)[..., None] * line.values
+    values = _line_values(line)
+    half = 0.5 * finite_scalars(angle, "angle")
+    values = -np.sin(half)[..., None] * values
     values[..., 0] += np.cos(half)
     return Motor(values)
 
@@ -173,8 +247,8 @@ def sandwich(V, X):
     """V X Ṽ, the action of a versor V on an entity X (eqs. 18, 20).
 
     With V a Motor, the result keeps the type of X (a Point stays a Point, a Line a
-    Line), since motors keep every entity's normalisation. For reflections in a plane
-    use :func:`reflect`.
+    Line); a motor with M M̃ = 1 keeps every entity's normalisation (a motor of scale
+    S multiplies X by S). For reflections in a plane use :func:`reflect`.
     """
     values = kernels.bilinear(
         kernels.bilinear(V.values, X.values, kernels.S_GEOMETRIC),
@@ -187,11 +261,15 @@ def sandwich(V, X):
 
 
 def reflect(plane, X):
-    """Reflection of X in a plane, eq. (13), as π X̂ π⁻¹.
+    """Reflection of X in a plane, eq. (13), as π X̂ π⁻¹ (the twisted sandwich).
 
-    The paper writes π Q π⁻¹; for an odd versor such as a plane, the grade involution
-    X̂ keeps the orientation of the result (a point keeps weight +1). The two differ
-    by (-1)^grade(X), the same geometric entity.
+    The paper writes π Q π⁻¹; the grade involution X̂ makes the map an
+    outermorphism, so a direct entity (a point, circle or point pair) comes out as
+    the one through the reflected points (a point keeps weight +1). A dual entity
+    (a plane, line or sphere) is the same geometric entity with the opposite
+    orientation to the one built from the reflected points: a reflection reverses the
+    pseudoscalar (a line's direction is the mirror image of the old one, reversed).
+    The two forms differ by (-1)^grade(X).
     """
     values = kernels.bilinear(
         kernels.bilinear(plane.values, X.involute().values, kernels.S_GEOMETRIC),
@@ -232,12 +310,13 @@ def _cos_minus_sinc_over_square(x):
 def motor_exp(B):
     """exp(B) for a motor bivector B = B_E + t∧e∞, in closed form.
 
-    With b = B_E I_e (so B_E = -b I_e) and φ = |b|:
+    With B_E = a I_e and φ = |a|:
 
-        exp(B) = cos φ + sinc φ B_E + (sinc φ t + k(φ) (b·t) b)∧e∞ - sinc φ (b·t) e123∧e∞,
+        exp(B) = cos φ + sinc φ B_E + (sinc φ t + k(φ) (a·t) a)∧e∞ + sinc φ (a·t) e123∧e∞,
 
-    where k(φ) = (cos φ - sinc φ)/φ²; series branches near φ = 0, so pure
-    translations and tiny angles are exact. ``rotor(a, θ) = motor_exp(-θ/2 a I_e)``.
+    where k(φ) = (cos φ - sinc φ)/φ²; series branches near φ = 0 make pure
+    translations and tiny angles exact. ``rotor(â, θ) = motor_exp(-θ/2 â I_e)`` and
+    ``translator(t) = motor_exp(-½ t∧e∞)``.
 
     Parameters
     ----------
@@ -249,29 +328,22 @@ def motor_exp(B):
     Motor
     """
     values = B.values
-    scale = np.max(np.abs(values), axis=-1)
-    allowed = np.zeros(kernels.SIZE, dtype=bool)
-    allowed[np.concatenate([_EUCLIDEAN_BIVECTOR, _INFINITY_PAIRS[:3].ravel()])] = True
-    pairs = values[..., _INFINITY_PAIRS[:3]]
-    bad = (np.max(np.abs(values[..., ~allowed]), axis=-1) > 1e-12 * scale) | (
-        np.max(np.abs(pairs[..., 0] - pairs[..., 1]), axis=-1) > 1e-12 * scale)
-    bad |= ~np.all(np.isfinite(values), axis=-1)
-    if np.any(bad):
-        raise ValueError(f"motor_exp(){batch_location(bad)}: B is not a finite motor bivector B_E + t∧e∞")
-    bivector = values[..., _EUCLIDEAN_BIVECTOR]
-    t = values[..., _TRANSLATION]
-    b = _dual_vector(bivector)
-    phi = np.linalg.norm(b, axis=-1)
+    for bad, reason in _structure_problems(values, _BIVECTOR_MASK,
+                                           "a motor bivector (e12, e13, e23, e_i∧e∞)", 1e-12):
+        if np.any(bad):
+            raise ValueError(f"motor_exp(){batch_location(bad)}: B {reason}")
+    bivector = values[..., EUCLIDEAN_BIVECTOR]
+    t = values[..., INFINITY_VECTOR]
+    a = vector_from_bivector(bivector)
+    phi = np.linalg.norm(a, axis=-1)
     sinc = _sinc(phi)
-    bt = np.sum(b * t, axis=-1)
-    v = sinc[..., None] * t + (_cos_minus_sinc_over_square(phi) * bt)[..., None] * b
-    out = np.zeros(values.shape)
-    out[..., 0] = np.cos(phi)
-    out[..., _EUCLIDEAN_BIVECTOR] = sinc[..., None] * bivector
-    out[..., _TRANSLATION] = v
-    out[..., _TRANSLATION + 1] = v
-    out[..., _INFINITY_PAIRS[3]] = (-sinc * bt)[..., None]
-    return Motor(out)
+    at = np.sum(a * t, axis=-1)
+    m = np.zeros(values.shape[:-1] + (8,))
+    m[..., 0] = np.cos(phi)
+    m[..., 1:4] = sinc[..., None] * bivector
+    m[..., 4:7] = sinc[..., None] * t + (_cos_minus_sinc_over_square(phi) * at)[..., None] * a
+    m[..., 7] = sinc * at
+    return from_coordinates(m)
 
 
 def motor_log(M):
@@ -286,76 +358,77 @@ def motor_log(M):
     Multivector
         Blades e12, e13, e23, e_i4 and e_i5 only.
     """
-    values = normalize_motor(M).values
-    values = np.where((values[..., 0] < 0)[..., None], -values, values)
-    bivector_part = values[..., _EUCLIDEAN_BIVECTOR]
-    sin_phi = np.linalg.norm(bivector_part, axis=-1)
-    phi = np.arctan2(sin_phi, values[..., 0])
+    m = coordinates(normalize_motor(M))
+    m = np.where((m[..., 0] < 0)[..., None], -m, m)
+    sin_phi = np.linalg.norm(m[..., 1:4], axis=-1)
+    phi = np.arctan2(sin_phi, m[..., 0])
     sinc = _sinc(phi)
-    bivector = bivector_part / sinc[..., None]
-    b = _dual_vector(bivector)
-    bt = -values[..., _INDEX["e1234"]] / sinc
-    v = values[..., _TRANSLATION]
-    t = (v - (_cos_minus_sinc_over_square(phi) * bt)[..., None] * b) / sinc[..., None]
-    out = np.zeros(values.shape)
-    out[..., _EUCLIDEAN_BIVECTOR] = bivector
-    out[..., _TRANSLATION] = t
-    out[..., _TRANSLATION + 1] = t
+    bivector = m[..., 1:4] / sinc[..., None]
+    a = vector_from_bivector(bivector)
+    at = m[..., 7] / sinc
+    t = (m[..., 4:7] - (_cos_minus_sinc_over_square(phi) * at)[..., None] * a) / sinc[..., None]
+    out = np.zeros(m.shape[:-1] + (kernels.SIZE,))
+    out[..., EUCLIDEAN_BIVECTOR] = bivector
+    out[..., INFINITY_VECTOR] = t
+    out[..., INFINITY_VECTOR + 1] = t
     return Multivector(out)
 
 
 def normalize_motor(M):
-    """Restore M M̃ = 1 after long chains: M (M M̃)^(-1/2).
+    """Restore M M̃ = 1 after long chains: M (M M̃)^(-1/2), in closed form.
 
-    For a motor, M M̃ = S + T with S a positive scalar and T a multiple of
-    e123∧e∞, so (S + T)^(-1/2) = S^(-1/2) (1 - T / (2S)) exactly (T² = 0).
+    For a motor, M M̃ = S + T with S = s² + |B_E|² and T = 2 (s q - a·v) e123∧e∞
+    (B_E = a I_e), so (S + T)^(-1/2) = S^(-1/2) (1 - T / (2S)) exactly (T² = 0), and
+    M (k e123∧e∞) = k (s e123∧e∞ - a∧e∞).
 
     Raises
     ------
     ValueError
         Where M is not a motor (see :func:`as_motor`).
     """
-    M = as_motor(M)
-    values = M.values
-    norm = kernels.bilinear(values, values * kernels.REVERSE_SIGNS, kernels.S_GEOMETRIC)
-    S = norm[..., 0]
-    factor = np.zeros(values.shape[:-1] + (kernels.SIZE,))
-    factor[..., 0] = 1.0 / np.sqrt(S)
-    factor[..., _INFINITY_PAIRS[3]] = (-norm[..., _INDEX["e1234"]] / (2.0 * S**1.5))[..., None]
-    return Motor(kernels.bilinear(values, factor, kernels.S_GEOMETRIC))
+    m = coordinates(as_motor(M))
+    S = np.sum(m[..., :4] ** 2, axis=-1)
+    k = -_rigidity(m) / S
+    a = vector_from_bivector(m[..., 1:4])
+    out = m.copy()
+    out[..., 4:7] -= k[..., None] * a
+    out[..., 7] += k * m[..., 0]
+    return from_coordinates(out / np.sqrt(S)[..., None])
 
 
 def _sandwich_matrix_kernel():
-    """Matrix K with [R | t | σ] = (m ⊗ m) K for the motor coefficients m.
+    """Matrix K with [σR | σt | σ] = (m ⊗ m) K for the motor coordinates m, (64, 13).
 
-    Column (r, c) of the first 12 holds the e_r coefficient of e_a X_c ẽ_b for the
-    row (a, b), where X_c runs over e1, e2, e3 (giving the columns of σR) and eo
-    (giving σt): M e_c M̃ has Euclidean part σ R e_c and M eo M̃ = σ up(t). The last
-    column gives the scale σ = ⟨M M̃⟩₀. Built once from the product tables.
+    Column (r, c) holds the e_r coefficient of E_a X_c Ẽ_b for the row (a, b), where
+    E_a is the basis motor of coordinate a and X_c runs over e1, e2, e3 (giving the
+    columns of σR) and eo (giving σt): M e_c M̃ has Euclidean part σ R e_c and
+    M eo M̃ = σ up(t). The last column gives σ = s² + |B_E|². Built once from the
+    product tables.
     """
-    basis = np.eye(kernels.SIZE)
-    inputs = [basis[_INDEX[n]] for n in ("e1", "e2", "e3")] + [
-        0.5 * (basis[_INDEX["e5"]] - basis[_INDEX["e4"]])]
-    count = len(MOTOR_BLADES)
-    kernel = np.zeros((count, count, 13))
-    for a, ia in enumerate(_MOTOR_INDEX):
+    basis = from_coordinates(np.eye(8)).values
+    unit_vectors = np.eye(kernels.SIZE)
+    inputs = [unit_vectors[kernels.blade_index(n)] for n in ("e1", "e2", "e3")] + [
+        0.5 * (unit_vectors[kernels.E5] - unit_vectors[kernels.E4])]
+    kernel = np.zeros((8, 8, 3, 4))
+    for a in range(8):
         for c, X in enumerate(inputs):
-            left = kernels.bilinear(basis[ia], X, kernels.S_GEOMETRIC)
-            for b, ib in enumerate(_MOTOR_INDEX):
-                right = basis[ib] * kernels.REVERSE_SIGNS
-                product = kernels.bilinear(left, right, kernels.S_GEOMETRIC)
-                kernel[a, b, c:12:4] = product[1:4]
-        kernel[a, a, 12] = kernels.NORM_SIGNS[ia]
-    return kernel.reshape(count * count, 13)
+            left = kernels.bilinear(basis[a], X, kernels.S_GEOMETRIC)
+            for b in range(8):
+                right = basis[b] * kernels.REVERSE_SIGNS
+                kernel[a, b, :, c] = kernels.bilinear(left, right, kernels.S_GEOMETRIC)[1:4]
+    scale = np.zeros((8, 8))
+    scale[range(4), range(4)] = 1.0
+    return np.concatenate([kernel.reshape(64, 12), scale.reshape(64, 1)], axis=1)
 
 
 _MATRIX_KERNEL = _sandwich_matrix_kernel()
+_MOTOR_PRODUCT = _motor_product_table()
 
 
 def _scaled_rigid_parts(M):
-    """σ [R | t], (..., 3, 4), and σ = ⟨M M̃⟩₀, (...), of motor M."""
-    m = as_motor(M).values[..., _MOTOR_INDEX]
-    outer = (m[..., :, None] * m[..., None, :]).reshape(m.shape[:-1] + (-1,))
+    """σ [R | t], (..., 3, 4), and σ = s² + |B_E|², (...), of motor M."""
+    m = coordinates(as_motor(M))
+    outer = (m[..., :, None] * m[..., None, :]).reshape(m.shape[:-1] + (64,))
     entries = outer @ _MATRIX_KERNEL
     return entries[..., :12].reshape(m.shape[:-1] + (3, 4)), entries[..., 12]
 
@@ -365,7 +438,7 @@ def to_matrix(M):
 
     ``to_matrix(M) @ [x, 1]`` equals ``[down(M up(x) M̃), 1]``, and
     ``to_matrix(A * B) == to_matrix(A) @ to_matrix(B)``. A positive scale of M is
-    removed; M is taken as rigid (use :func:`normalize_motor` after long chains).
+    removed.
     """
     scaled, scale = _scaled_rigid_parts(M)
     T = np.zeros(scale.shape + (4, 4))
@@ -419,9 +492,12 @@ def from_matrix(T, tol=1e-6):
     ):
         if np.any(bad):
             raise ValueError(f"from_matrix(){batch_location(bad)}: T is not a rigid transform: {reason}")
-    w, x, y, z = np.moveaxis(_quaternion_from_rotation(R), -1, 0)
-    rotation = _scalar_plus(w, _EUCLIDEAN_BIVECTOR, np.stack([-z, y, -x], axis=-1))
-    return translator(T[..., :3, 3]) * rotation
+    quaternion = _quaternion_from_rotation(R)
+    m = np.zeros(quaternion.shape[:-1] + (8,))
+    m[..., 0] = quaternion[..., 0]
+    # The rotor s + B_E has B_E = -(x, y, z) I_e for the quaternion (s, x, y, z).
+    m[..., 1:4] = -bivector_from_vector(quaternion[..., 1:])
+    return translator(T[..., :3, 3]) * from_coordinates(m)
 
 
 def transform_points(M, x):
@@ -445,14 +521,14 @@ def transform_points(M, x):
     if x.ndim == 1:
         return (scaled[:, :3] @ x + scaled[:, 3]) / scale
     out = x @ (scaled[:, :3].T / scale)
-    # Column by column: numpy broadcasts a (3,) addend over (N, 3) slowly.
+    # Column by column: numpy adds a (3,) array to an (N, 3) one several times slower.
     for i in range(3):
-        out[..., i] += scaled[i, 3] / scale
+        out[:, i] += scaled[i, 3] / scale
     return out
 
 
 __all__ = [
-    "Motor", "MOTOR_BLADES", "as_motor", "translator", "rotor", "motor", "sandwich",
-    "reflect", "chain", "motor_exp", "motor_log", "normalize_motor", "to_matrix",
-    "from_matrix", "transform_points",
+    "Motor", "COORDINATES", "coordinates", "from_coordinates", "as_motor", "translator",
+    "rotor", "motor", "sandwich", "reflect", "chain", "motor_exp", "motor_log",
+    "normalize_motor", "to_matrix", "from_matrix", "transform_points",
 ]

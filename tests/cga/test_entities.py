@@ -8,7 +8,7 @@ from hypothesis import strategies as st
 from drake_grasp.cga import (
     Circle, Line, Plane, PointPair, Sphere, circle_through, intersect_line_plane,
     intersect_line_sphere, intersect_planes, line, line_through, motor, plane, plane_through,
-    einf, point_pair, sandwich, sphere, sphere_through, transform_points, up,
+    einf, point_pair, reflect, sandwich, sphere, sphere_through, transform_points, up,
 )
 
 from .strategies import motors, points, unit_vectors
@@ -205,10 +205,39 @@ def test_chains_move_every_entity_like_its_points(M, a, b, c, d):
         np.testing.assert_allclose(moved.values, expected.values,
                                    atol=1e-7 * (1 + np.abs(expected.values).max()))
     z = sandwich(M, circle_through(a, b, c))
-    np.testing.assert_allclose(z.center, circle_through(a2, b2, c2).center, atol=1e-6)
-    assert np.isclose(z.radius, circle_through(a, b, c).radius, rtol=1e-6)
+    expected = circle_through(a2, b2, c2)
+    np.testing.assert_allclose(z.values, expected.values,
+                               atol=1e-7 * (1 + np.abs(expected.values).max()))
+    np.testing.assert_allclose(z.normal, expected.normal, atol=1e-7)
 
 
 def test_motor_about_line_fixes_that_line():
     L = line_through([1, 2, 3], [2, 2, 5])
     np.testing.assert_allclose(sandwich(motor(L, 1.2), L).values, L.values, atol=1e-12)
+
+
+def test_degenerate_point_pairs_are_not_real():
+    for pair in (point_pair([1, 2, 3], [1, 2, 3]), PointPair((up([1, 2, 3]) ^ einf).values)):
+        points, real = pair.split()
+        assert not real
+        assert np.all(np.isnan(points))
+
+
+@given(unit_vectors, st.floats(-3, 3, width=64), points, points, points)
+def test_reflections_of_entities(normal, distance, a, b, c):
+    """Direct entities reflect to the ones through the reflected points; dual ones
+    (planes, lines) to the same entity with the opposite orientation."""
+    assume(general_position(a, b, c, tol=0.1))
+    mirror = plane(normal, distance)
+    H = np.eye(3) - 2 * np.outer(normal, normal)
+    a2, b2, c2 = (H @ x + 2 * distance * normal for x in (a, b, c))
+    z = reflect(mirror, circle_through(a, b, c))
+    expected = circle_through(a2, b2, c2)
+    scale = 1 + np.abs(expected.values).max()
+    np.testing.assert_allclose(z.values, expected.values, atol=1e-8 * scale)
+    pair = reflect(mirror, point_pair(a, b))
+    np.testing.assert_allclose(pair.values, point_pair(a2, b2).values, atol=1e-8 * scale)
+    L = reflect(mirror, line_through(a, b))
+    np.testing.assert_allclose(L.values, -line_through(a2, b2).values, atol=1e-8 * scale)
+    p = reflect(mirror, plane_through(a, b, c))
+    np.testing.assert_allclose(p.values, -plane_through(a2, b2, c2).values, atol=1e-8 * scale)

@@ -140,3 +140,29 @@ def test_bad_values_and_operands():
         e1 * "x"
     with pytest.raises(TypeError, match="ambiguous"):
         e1 / e2
+
+
+def test_inverse_of_a_batch_of_non_versors():
+    A = 1 + 0.5 * (e1 * e2) + e3
+    batch = Multivector(np.stack([A.values, (2 + e1).values]))
+    inverse = batch.inverse()
+    for i in range(2):
+        close((batch[i] * inverse[i]).values, Multivector.scalar(1).values, rtol=1e-12)
+
+
+def test_inverse_of_a_far_translator():
+    from drake_grasp.cga import translator
+
+    T = translator([1e7, 0, 0])
+    close((T * T.inverse()).values, Multivector.scalar(1).values)
+
+
+def test_indexing_keeps_the_type_and_accessors_copy():
+    from drake_grasp.cga import Line, line_through, plane
+
+    lines = line_through([0, 0, 0], [[1, 0, 0], [0, 1, 0]])
+    assert isinstance(lines[1], Line)
+    np.testing.assert_allclose(lines[1].direction, [0, 1, 0])
+    p = plane([0, 0, 1], 1.0)
+    p.normal[0] = 5.0
+    np.testing.assert_allclose(p.normal, [0, 0, 1])

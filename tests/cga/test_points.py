@@ -68,3 +68,10 @@ def test_down_rejects_what_is_not_a_finite_point():
         down(batch)
     with pytest.raises(TypeError, match="takes a Multivector"):
         down(np.zeros(32))
+
+
+def test_far_points_and_small_spheres():
+    np.testing.assert_allclose(down(up([1.5e4, 0, 0])), [1.5e4, 0, 0])
+    np.testing.assert_allclose(down(up([1e6, 2.0, 3.0])), [1e6, 2.0, 3.0], rtol=1e-15)
+    with pytest.raises(ValueError, match="not null"):
+        down(sphere([500, 0, 0], 0.01))

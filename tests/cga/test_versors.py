@@ -133,9 +133,9 @@ def test_exp_matches_rotor_and_translator(axis, angle, t):
 
 
 def test_exp_rejects_non_motor_bivectors():
-    with pytest.raises(ValueError, match="not a finite motor bivector"):
+    with pytest.raises(ValueError, match="blades outside those of a motor bivector"):
         motor_exp(Multivector.from_blades({"e45": 1.0}))
-    with pytest.raises(ValueError, match="not a finite motor bivector"):
+    with pytest.raises(ValueError, match="e_i4 and e_i5 parts that differ"):
         motor_exp(Multivector.from_blades({"e14": 1.0}))
 
 
@@ -184,7 +184,7 @@ def test_chain_composes_in_eq_20_order():
 
 
 def test_as_motor_names_the_problem():
-    with pytest.raises(ValueError, match="blades outside"):
+    with pytest.raises(ValueError, match="blades outside those of a motor"):
         as_motor(Multivector.from_blades({"1": 1.0, "e1": 1.0}))
     with pytest.raises(ValueError, match="e_i4 and e_i5 parts that differ"):
         as_motor(Multivector.from_blades({"1": 1.0, "e14": 1.0}))
@@ -197,3 +197,65 @@ def test_rotor_rejects_bad_input():
         rotor([0, 0, 0], 1.0)
     with pytest.raises(ValueError, match="angle has a non-finite entry"):
         rotor([0, 0, 1], np.nan)
+
+
+@pytest.mark.parametrize("scale", [1e2, 1e4, 1e6])
+@pytest.mark.parametrize("angle", [1e-12, 0.5, np.pi])
+def test_large_translations_keep_relative_precision(scale, angle):
+    rng = np.random.default_rng(int(scale) + int(1000 * angle))
+    p, t = scale * rng.standard_normal((2, 3))
+    axis = rng.standard_normal(3)
+    axis /= np.linalg.norm(axis)
+    M = motor(line(p, axis), angle) * translator(t)
+    x = rng.standard_normal(3)
+    expected = p + axis_angle_matrix(axis, angle) @ (x + t - p)
+    for candidate in (M, normalize_motor(M), motor_exp(motor_log(M))):
+        np.testing.assert_allclose(transform_points(candidate, x), expected, rtol=0,
+                                   atol=1e-14 * scale)
+
+
+@given(motors(), motors())
+def test_motor_product_equals_dense_product(A, B):
+    np.testing.assert_allclose((A * B).values, (Multivector(A.values) * B).values, atol=1e-9)
+
+
+def test_batched_motors_of_shape_2_by_3():
+    rng = np.random.default_rng(7)
+    M = rotor(rng.standard_normal((2, 3, 3)), rng.uniform(0, 6, (2, 3))) * translator(
+        rng.standard_normal((2, 1, 3)))
+    assert M.shape == (2, 3)
+    x = rng.standard_normal((2, 3, 3))
+    moved = transform_points(M, x)
+    T = to_matrix(M)
+    for i in range(2):
+        for j in range(3):
+            np.testing.assert_allclose(moved[i, j], apply(T[i, j], x[i, j]), atol=1e-12)
+            np.testing.assert_allclose(moved[i, j], down(sandwich(M[i, j], up(x[i, j]))),
+                                       atol=1e-12)
+    assert isinstance(M[1, 2], Motor)
+
+
+def test_motor_rejects_what_is_not_a_unit_line():
+    from drake_grasp.cga import Line, einf, intersect_planes
+
+    doubled = Line((up([0, 0, 0]) ^ up([0, 0, 2]) ^ einf).dual().values)
+    with pytest.raises(ValueError, match="unit direction"):
+        motor(doubled, 1.0)
+    parallel, ok = intersect_planes(plane([0, 0, 1], 0.0), plane([0, 0, 1], 1.0))
+    assert not ok
+    with pytest.raises(ValueError, match="non-finite"):
+        motor(parallel, 1.0)
+    with pytest.raises(ValueError, match="blades outside those of a line"):
+        motor(e1, 1.0)
+
+
+def test_as_motor_rejects_non_rigid_and_accepts_scaled():
+    from drake_grasp.cga import basis_blade
+
+    bad = 1 + 0.5 * basis_blade("e1234") + 0.5 * basis_blade("e1235")
+    with pytest.raises(ValueError, match="not rigid"):
+        as_motor(bad)
+    scaled = as_motor(Multivector(2 * translator([1, 0, 0]).values))
+    np.testing.assert_allclose(transform_points(scaled, [0, 0, 0]), [1, 0, 0])
+    np.testing.assert_allclose((normalize_motor(scaled) * ~normalize_motor(scaled)).values,
+                               Multivector.scalar(1).values, atol=1e-15)
