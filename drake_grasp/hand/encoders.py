@@ -1,0 +1,47 @@
+"""Converters between hand configurations in radians and Barrett encoder counts.
+
+The only place where counts appear (docs/conventions.md). A configuration is
+q = (spread, inner_1, inner_2, inner_3); counts are (spread motor, F1, F2, F3 motors).
+
+- BH8-262, the paper's hand (eqs. 32-34 as read in paper-notes.md): inner angle in
+  degrees = counts / 125 (the outer joint follows at counts / 375), spread angle in
+  degrees = counts / 17.5.
+- BH8-280/282: 4096 counts per motor revolution, with gear ratios 125 (inner),
+  375 (outer) and 17.5 (spread): inner [rad] = 2π counts / (4096 · 125).
+"""
+
+import numpy as np
+
+#: Encoder counts per radian of (spread, inner) for each supported model.
+COUNTS_PER_RADIAN = {
+    "BH8-262": np.array([17.5, 125.0]) * 180.0 / np.pi,
+    "BH8-280": np.array([17.5, 125.0]) * 4096.0 / (2.0 * np.pi),
+}
+
+
+def _scale(model):
+    try:
+        spread, inner = COUNTS_PER_RADIAN[model]
+    except KeyError:
+        raise ValueError(f"unknown hand model {model!r}; known: "
+                         f"{sorted(COUNTS_PER_RADIAN)}") from None
+    return np.array([spread, inner, inner, inner])
+
+
+def _four_vector(x, name):
+    x = np.asarray(x, dtype=float)
+    if not x.shape or x.shape[-1] != 4:
+        raise ValueError(f"{name} must have shape (..., 4); got {x.shape}")
+    if not np.isfinite(x).all():
+        raise ValueError(f"{name} has non-finite entries: {x}")
+    return x
+
+
+def to_counts(q, model="BH8-262"):
+    """Encoder counts (..., 4) of a configuration q (..., 4) in radians (not rounded)."""
+    return _four_vector(q, "q") * _scale(model)
+
+
+def from_counts(counts, model="BH8-262"):
+    """Configuration q (..., 4) in radians of encoder counts (..., 4)."""
+    return _four_vector(counts, "counts") / _scale(model)

@@ -1,0 +1,178 @@
+"""The Barrett hand in a Drake MultibodyPlant: loading, and reading and writing q.
+
+The only module of :mod:`drake_grasp.hand` that imports pydrake. The model is
+``package://drake_grasp/barrett_hand.sdf`` (``models/sdf`` in a source checkout,
+``drake_grasp/models/sdf`` in an installed wheel), generated from
+:class:`BarrettParams` by :mod:`drake_grasp.hand.sdf`.
+"""
+
+from pathlib import Path
+
+import numpy as np
+from pydrake.math import RigidTransform
+from pydrake.multibody.parsing import Parser
+from pydrake.multibody.plant import DiscreteContactApproximation, MultibodyPlant
+
+from .params import OUTER_RATIO, BarrettParams, check_configuration
+from .sdf import barrett_hand_sdf
+
+PACKAGE_NAME = "drake_grasp"
+HAND_URL = f"package://{PACKAGE_NAME}/barrett_hand.sdf"
+_SAP = (DiscreteContactApproximation.kSap, DiscreteContactApproximation.kLagged,
+        DiscreteContactApproximation.kSimilar)
+#: Which entry of q drives each joint of the hand, and at what ratio.
+JOINT_SOURCES = {
+    "spread_1": (0, 1.0), "spread_2": (0, 1.0),
+    "inner_1": (1, 1.0), "inner_2": (2, 1.0), "inner_3": (3, 1.0),
+    "outer_1": (1, OUTER_RATIO), "outer_2": (2, OUTER_RATIO), "outer_3": (3, OUTER_RATIO),
+}
+#: The actuated joints, in the order of q.
+ACTUATED_JOINTS = ("spread_1", "inner_1", "inner_2", "inner_3")
+
+
+def model_directory():
+    """The folder holding package.xml and barrett_hand.sdf.
+
+    ``models/sdf`` beside the package in a source checkout, else the copy that the
+    wheel installs in ``drake_grasp/models/sdf``.
+    """
+    package = Path(__file__).resolve().parents[1]
+    for candidate in (package.parent / "models" / "sdf", package / "models" / "sdf"):
+        if (candidate / "package.xml").is_file():
+            return candidate
+    raise FileNotFoundError(f"drake_grasp's models were not found beside {package}")
+
+
+def register_package(parser):
+    """Make ``package://drake_grasp/...`` URIs resolve for ``parser`` (idempotent)."""
+    package_map = parser.package_map()
+    if not package_map.Contains(PACKAGE_NAME):
+        package_map.AddPackageXml(str(model_directory() / "package.xml"))
+
+
+def _check_plant(plant):
+    if not isinstance(plant, MultibodyPlant):
+        raise TypeError(f"plant must be a MultibodyPlant; got {type(plant).__name__}")
+    if plant.is_finalized():
+        raise ValueError("add_barrett_hand() needs a plant that is not finalized yet")
+    if not plant.time_step() > 0:
+        raise ValueError(
+            "add_barrett_hand() needs a discrete MultibodyPlant (time_step > 0) with a SAP "
+            "contact approximation ('sap', 'lagged' or 'similar'): the hand's coupled "
+            "(mimic) joints and PD-controlled actuators need SAP; got a continuous plant")
+    approximation = plant.get_discrete_contact_approximation()
+    if approximation not in _SAP:
+        raise ValueError(
+            "add_barrett_hand() needs a SAP contact approximation ('sap', 'lagged' or "
+            "'similar') for the hand's coupled joints and PD actuators; the plant has "
+            f"{approximation}. Set it with plant.set_discrete_contact_approximation() or "
+            "MultibodyPlantConfig(discrete_contact_approximation='sap')")
+
+
+def add_barrett_hand(plant, parent_frame=None, X_PH=None, params=BarrettParams(),
+                     name=None):
+    """Add the Barrett hand to a MultibodyPlant and return its model instance.
+
+    Parameters
+    ----------
+    plant : MultibodyPlant
+        Discrete, with a SAP contact approximation, not yet finalized.
+    parent_frame : Frame, optional
+        If given, the palm (frame W) is welded to it at ``X_PH``; otherwise the hand
+        floats freely.
+    X_PH : RigidTransform, optional
+        Pose of the palm in ``parent_frame`` (identity by default).
+    params : BarrettParams
+        The default parameters load ``models/sdf/barrett_hand.sdf``; others load the
+        SDF generated for them.
+    name : str, optional
+        A scope for the model instance's name ("name::barrett_hand"); needed to add a
+        second hand.
+
+    Returns
+    -------
+    ModelInstanceIndex
+
+    Examples
+    --------
+    >>> from pydrake.multibody.plant import MultibodyPlant
+    >>> plant = MultibodyPlant(time_step=0.001)
+    >>> hand = add_barrett_hand(plant, plant.world_frame())
+    >>> plant.Finalize()
+    >>> plant.num_actuators(hand)
+    4
+    """
+    _check_plant(plant)
+    parser = Parser(plant) if name is None else Parser(plant, name)
+    register_package(parser)
+    if params == BarrettParams():
+        (instance,) = parser.AddModelsFromUrl(HAND_URL)
+    else:
+        (instance,) = parser.AddModelsFromString(barrett_hand_sdf(params), "sdf")
+    if parent_frame is not None:
+        palm = plant.GetFrameByName("palm", instance)
+        plant.WeldFrames(parent_frame, palm, X_PH if X_PH is not None else RigidTransform())
+    elif X_PH is not None:
+        raise ValueError("X_PH was given without a parent_frame to weld the palm to")
+    return instance
+
+
+def joint_positions(q):
+    """The positions of the eight hand joints (dict name → (...) array) for q (..., 4)."""
+    q = check_configuration(q)
+    return {joint: ratio * q[..., index] for joint, (index, ratio) in JOINT_SOURCES.items()}
+
+
+def set_hand_positions(plant, context, model_instance, q):
+    """Set every joint of the hand from q = (spread, inner_1, inner_2, inner_3) (rad).
+
+    The coupled joints follow: spread_2 = spread_1 = q[0] (mirrored by their axes),
+    outer_k = inner_k / 3.
+
+    Raises
+    ------
+    ValueError
+        For a q that is not finite, not of shape (4,), or outside the joint ranges.
+    """
+    q = np.asarray(q, dtype=float)
+    if q.shape != (4,):
+        raise ValueError(f"q must have shape (4,); got {q.shape}")
+    for joint, value in joint_positions(q).items():
+        plant.GetJointByName(joint, model_instance).set_angle(context, float(value))
+
+
+def get_hand_positions(plant, context, model_instance):
+    """The configuration q (4,) of the hand: the angles of its four actuated joints."""
+    return np.array([plant.GetJointByName(joint, model_instance).get_angle(context)
+                     for joint in ACTUATED_JOINTS])
+
+
+def hand_desired_state(plant, model_instance, q, qdot=None):
+    """The vector for ``plant.get_desired_state_input_port(model_instance)``.
+
+    Parameters
+    ----------
+    q : (4,) array_like
+        Desired configuration (rad).
+    qdot : (4,) array_like, optional
+        Desired joint rates (rad/s), zero by default.
+
+    Returns
+    -------
+    (8,) array
+        Desired positions, then rates, of the actuated joints in actuator order.
+    """
+    q = check_configuration(np.asarray(q, dtype=float))
+    qdot = np.zeros(4) if qdot is None else np.asarray(qdot, dtype=float)
+    if q.shape != (4,) or qdot.shape != (4,) or not np.isfinite(qdot).all():
+        raise ValueError(f"q and qdot must be finite arrays of shape (4,); got {q}, {qdot}")
+    order = [ACTUATED_JOINTS.index(plant.get_joint_actuator(index).joint().name())
+             for index in plant.GetJointActuatorIndices(model_instance)]
+    return np.concatenate([q[order], qdot[order]])
+
+
+def hand_frames(plant, model_instance):
+    """The palm frame W and the three fingertip frames, as (palm, [tip_1, tip_2, tip_3])."""
+    palm = plant.GetFrameByName("palm", model_instance)
+    tips = [plant.GetFrameByName(f"finger_{k}_tip", model_instance) for k in (1, 2, 3)]
+    return palm, tips

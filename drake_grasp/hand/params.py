@@ -1,0 +1,123 @@
+"""The Barrett BH8 hand's parameters, its configuration vector, and range checks.
+
+Numbers from ../shared/reference/barrett-hand.md, in SI units. Every model of the hand
+(the CGA kinematics, the SDF, later the grasp solver) reads its geometry from one
+:class:`BarrettParams`, so changing a field changes all of them consistently.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+#: Names of the four entries of a hand configuration q, in order.
+JOINT_NAMES = ("spread", "inner_1", "inner_2", "inner_3")
+#: The outer joint of each finger turns at this ratio of its inner joint (coupled state).
+OUTER_RATIO = 1.0 / 3.0
+#: Per finger (F1, F2, F3): r of the Barrett D-H table (side of the spread axis, and the
+#: sense of the spread rotation; F3 does not spread).
+SPREAD_SIGNS = (-1, 1, 0)
+#: Per finger: j of the Barrett D-H table; the finger points along -j e2 at zero spread.
+DIRECTION_SIGNS = (1, 1, -1)
+
+
+@dataclass(frozen=True)
+class BarrettParams:
+    """Geometry, joint ranges and link sizes of a Barrett BH8 hand (SI units).
+
+    Kinematics (Barrett D-H, barrett-hand.md): ``Aw`` spread-axis offset, ``A1``
+    spread axis to knuckle axis, ``A2`` inner link, ``A3`` outer link to the tip,
+    ``D3`` tip offset across the outer link (towards the finger's inner side), ``Dw``
+    height of the knuckle plane above the palm frame W, ``Phi2`` and ``Phi3`` the
+    fixed offsets of joints 2 and 3 (the home pose, eqs. 27-28).
+
+    Ranges (radians) bound the configuration q = (spread, inner_1, inner_2, inner_3).
+
+    Link sizes shape the SDF's collision and visual geometry: ``palm_radius`` of the
+    palm cylinder, ``palm_depth`` of the palm surface below the knuckle plane,
+    ``finger_width`` across the links, ``pad_thickness`` of the rubber pads, whose
+    surface on the outer link passes through the fingertip point.
+
+    Examples
+    --------
+    >>> BarrettParams().A2
+    0.07
+    >>> BarrettParams(A3=0.055).A3
+    0.055
+    """
+
+    Aw: float = 0.025
+    A1: float = 0.050
+    A2: float = 0.070
+    A3: float = 0.050
+    D3: float = 0.0095
+    Dw: float = 0.084
+    Phi2: float = float(np.radians(2.46))
+    Phi3: float = float(np.radians(50.0))
+    spread_range: tuple = (0.0, float(np.pi))
+    inner_range: tuple = (0.0, float(np.radians(140.0)))
+    palm_radius: float = 0.045
+    palm_depth: float = 0.012
+    finger_width: float = 0.023
+    pad_thickness: float = 0.003
+
+    def __post_init__(self):
+        lengths = {name: getattr(self, name) for name in
+                   ("A1", "A2", "A3", "D3", "Dw", "palm_radius", "palm_depth",
+                    "finger_width", "pad_thickness")}
+        for name, value in {**lengths, "Aw": self.Aw}.items():
+            if not np.isfinite(value) or value < 0:
+                raise ValueError(f"BarrettParams.{name} must be finite and >= 0; got {value}")
+        for name, value in lengths.items():
+            if name != "D3" and value == 0:
+                raise ValueError(f"BarrettParams.{name} must be > 0; got {value}")
+        if not 0 < self.pad_thickness < self.D3:
+            raise ValueError(f"BarrettParams.pad_thickness must lie in (0, D3 = {self.D3}); "
+                             f"got {self.pad_thickness}")
+        for name in ("spread_range", "inner_range"):
+            low, high = getattr(self, name)
+            if not (np.isfinite(low) and np.isfinite(high) and low < high):
+                raise ValueError(f"BarrettParams.{name} must be (low, high) with low < high; "
+                                 f"got {(low, high)}")
+
+    @property
+    def lower_limits(self):
+        """Lower bounds of q, (4,)."""
+        return np.array([self.spread_range[0]] + [self.inner_range[0]] * 3)
+
+    @property
+    def upper_limits(self):
+        """Upper bounds of q, (4,)."""
+        return np.array([self.spread_range[1]] + [self.inner_range[1]] * 3)
+
+
+#: Tolerance (radians) by which a configuration may leave its range before it is
+#: rejected: simulated joints overshoot their limits by small amounts.
+RANGE_TOLERANCE = 1e-3
+
+
+def check_configuration(q, params=BarrettParams(), tolerance=RANGE_TOLERANCE):
+    """``q`` as a float array (..., 4), checked to be finite and within the ranges.
+
+    Raises
+    ------
+    ValueError
+        For a wrong shape, NaN or infinity, or an entry more than ``tolerance``
+        outside its range; the message names the joint, the value and the range
+        (and reminds that angles are radians).
+    """
+    q = np.asarray(q, dtype=float)
+    if not q.shape or q.shape[-1] != 4:
+        raise ValueError(f"q must have shape (..., 4) for {JOINT_NAMES}; got {q.shape}")
+    if not np.isfinite(q).all():
+        index = tuple(int(i[0]) for i in np.nonzero(~np.isfinite(q)))
+        raise ValueError(f"q has a non-finite entry {q[index]} ({JOINT_NAMES[index[-1]]}) "
+                         f"at index {index}")
+    low, high = params.lower_limits, params.upper_limits
+    outside = (q < low - tolerance) | (q > high + tolerance)
+    if outside.any():
+        index = tuple(int(i[0]) for i in np.nonzero(outside))
+        joint = index[-1]
+        raise ValueError(
+            f"q[{', '.join(map(str, index))}] = {q[index]:g} rad ({JOINT_NAMES[joint]}) is "
+            f"outside its range [{low[joint]:g}, {high[joint]:g}] rad; angles are in radians")
+    return q

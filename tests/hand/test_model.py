@@ -1,0 +1,161 @@
+"""The hand in Drake: the SDF against the CGA kinematics, the Jacobian, and a simulation."""
+
+import numpy as np
+import pytest
+from pydrake.multibody.parsing import Parser
+from pydrake.multibody.plant import (AddMultibodyPlant, DiscreteContactApproximation,
+                                     MultibodyPlant, MultibodyPlantConfig)
+from pydrake.multibody.tree import JacobianWrtVariable
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
+
+from drake_grasp.hand import (BarrettKinematics, BarrettParams, add_barrett_hand,
+                              get_hand_positions, hand_desired_state, hand_frames,
+                              set_hand_positions)
+from drake_grasp.hand.model import HAND_URL, JOINT_SOURCES, model_directory, register_package
+from drake_grasp.hand.sdf import DEFAULT_SDF, barrett_hand_sdf
+
+from .test_kinematics import random_configurations
+
+
+def welded_hand(params=BarrettParams()):
+    plant = MultibodyPlant(time_step=0.001)
+    hand = add_barrett_hand(plant, plant.world_frame(), params=params)
+    plant.Finalize()
+    return plant, hand, plant.CreateDefaultContext()
+
+
+def tip_positions(plant, hand, context):
+    palm, tips = hand_frames(plant, hand)
+    return np.array([plant.CalcPointsPositions(context, tip, np.zeros(3), palm)[:, 0]
+                     for tip in tips])
+
+
+@pytest.mark.parametrize("params", [BarrettParams(), BarrettParams(A1=0.055, A3=0.06,
+                                                                   D3=0.011, Phi2=0.1)])
+def test_plant_fingertips_equal_cga_fingertips(params):
+    plant, hand, context = welded_hand(params)
+    kinematics = BarrettKinematics(params)
+    worst = 0.0
+    for q in random_configurations(200, seed=11, params=params):
+        set_hand_positions(plant, context, hand, q)
+        worst = max(worst, np.abs(tip_positions(plant, hand, context)
+                                  - kinematics.fingertip_positions(q)).max())
+        np.testing.assert_allclose(get_hand_positions(plant, context, hand), q, atol=1e-15)
+    assert worst < 1e-9
+
+
+def coupling_matrix(plant, hand):
+    """d(plant positions)/dq for the welded hand, (nq, 4)."""
+    C = np.zeros((plant.num_positions(), 4))
+    for name, (index, ratio) in JOINT_SOURCES.items():
+        C[plant.GetJointByName(name, hand).position_start(), index] = ratio
+    return C
+
+
+def test_cga_jacobian_equals_plant_jacobian():
+    plant, hand, context = welded_hand()
+    kinematics = BarrettKinematics()
+    palm, tips = hand_frames(plant, hand)
+    C = coupling_matrix(plant, hand)
+    for q in random_configurations(50, seed=12):
+        set_hand_positions(plant, context, hand, q)
+        J = kinematics.fingertip_jacobian(q)
+        for k, tip in enumerate(tips):
+            J_plant = plant.CalcJacobianTranslationalVelocity(
+                context, JacobianWrtVariable.kQDot, tip, np.zeros(3), palm, palm) @ C
+            np.testing.assert_allclose(J[k], J_plant, atol=1e-8)
+
+
+def test_model_has_the_documented_structure():
+    plant, hand, context = welded_hand()
+    assert plant.num_actuators(hand) == 4
+    assert plant.num_positions(hand) == 8
+    assert plant.num_constraints() == 4
+    actuated = sorted(plant.get_joint_actuator(i).joint().name()
+                      for i in plant.GetJointActuatorIndices(hand))
+    assert actuated == ["inner_1", "inner_2", "inner_3", "spread_1"]
+    mass = sum(plant.get_body(b).default_mass() for b in plant.GetBodyIndices(hand))
+    assert mass == pytest.approx(1.18)
+    np.testing.assert_allclose(np.degrees(plant.GetJointByName("outer_1", hand)
+                                          .position_upper_limits()), [140 / 3])
+    # Fingertip frames: z is the outward normal of the pad (pointing at the object).
+    set_hand_positions(plant, context, hand, np.zeros(4))
+    palm, tips = hand_frames(plant, hand)
+    z_tip = tips[2].CalcPose(context, palm).rotation().matrix()[:, 2]
+    angle = BarrettParams().Phi2 + BarrettParams().Phi3
+    np.testing.assert_allclose(z_tip, [0, -np.sin(angle), np.cos(angle)], atol=1e-12)
+
+
+def test_committed_sdf_is_the_generated_one():
+    assert DEFAULT_SDF.read_text() == barrett_hand_sdf(), (
+        "models/sdf/barrett_hand.sdf is stale: run python -m drake_grasp.hand.sdf")
+
+
+def test_package_url_resolves_from_the_checkout():
+    parser = Parser(MultibodyPlant(0.001))
+    register_package(parser)
+    register_package(parser)  # idempotent
+    assert parser.package_map().ResolveUrl(HAND_URL) == str(model_directory() /
+                                                             "barrett_hand.sdf")
+
+
+def test_add_barrett_hand_rejects_unsuitable_plants():
+    with pytest.raises(ValueError, match="discrete MultibodyPlant"):
+        add_barrett_hand(MultibodyPlant(time_step=0.0))
+    tamsi = MultibodyPlant(time_step=0.001)
+    tamsi.set_discrete_contact_approximation(DiscreteContactApproximation.kTamsi)
+    with pytest.raises(ValueError, match="SAP contact approximation"):
+        add_barrett_hand(tamsi)
+    finalized = MultibodyPlant(time_step=0.001)
+    finalized.Finalize()
+    with pytest.raises(ValueError, match="not finalized"):
+        add_barrett_hand(finalized)
+    with pytest.raises(ValueError, match="without a parent_frame"):
+        from pydrake.math import RigidTransform
+
+        add_barrett_hand(MultibodyPlant(time_step=0.001), X_PH=RigidTransform())
+
+
+def test_two_hands_and_a_floating_hand():
+    plant = MultibodyPlant(time_step=0.001)
+    first = add_barrett_hand(plant)
+    second = add_barrett_hand(plant, name="left")
+    plant.Finalize()
+    assert plant.GetModelInstanceName(second) == "left::barrett_hand"
+    assert plant.num_positions(first) == 8 + 7  # a free palm
+
+
+def test_set_hand_positions_rejects_bad_q():
+    plant, hand, context = welded_hand()
+    with pytest.raises(ValueError, match="outside its range"):
+        set_hand_positions(plant, context, hand, [0, 0, 0, -1])
+    with pytest.raises(ValueError, match=r"shape \(4,\)"):
+        set_hand_positions(plant, context, hand, np.zeros((2, 4)))
+
+
+def test_simulated_hand_reaches_its_target_with_couplings_held():
+    builder = DiagramBuilder()
+    plant, _ = AddMultibodyPlant(MultibodyPlantConfig(time_step=0.001,
+                                                      discrete_contact_approximation="sap"),
+                                 builder)
+    hand = add_barrett_hand(plant, plant.world_frame())
+    plant.Finalize()
+    target = np.array([0.5, 1.0, 1.2, 0.8])
+    source = builder.AddSystem(ConstantVectorSource(hand_desired_state(plant, hand, target)))
+    builder.Connect(source.get_output_port(), plant.get_desired_state_input_port(hand))
+    logger = LogVectorOutput(plant.get_state_output_port(hand), builder, publish_period=0.002)
+    diagram = builder.Build()
+    simulator = Simulator(diagram)
+    simulator.AdvanceTo(1.5)
+    log = logger.FindLog(simulator.get_context())
+    position = {name: log.data()[plant.GetJointByName(name, hand).position_start()]
+                for name in JOINT_SOURCES}
+    q = np.stack([position[n] for n in ("spread_1", "inner_1", "inner_2", "inner_3")])
+    assert np.abs(q[:, -1] - target).max() < 0.01
+    for k in (1, 2, 3):
+        assert np.abs(position[f"outer_{k}"] - position[f"inner_{k}"] / 3).max() < 1e-4
+    assert np.abs(position["spread_1"] - position["spread_2"]).max() < 1e-4
+    assert plant.GetJointByName("spread_1", hand).revolute_axis()[2] == -1.0
+    assert plant.GetJointByName("spread_2", hand).revolute_axis()[2] == 1.0
