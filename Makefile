@@ -21,6 +21,7 @@ test: $(STAMP)
 bench: $(STAMP)
 	$(BIN)/python -m pip install --quiet -e '.[test,bench]'
 	$(BIN)/python benchmarks/bench_cga.py
+	$(BIN)/python benchmarks/bench_hand.py
 
 clean:
 	rm -rf $(VENV) .pytest_cache .hypothesis

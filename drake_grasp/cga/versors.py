@@ -248,16 +248,47 @@ def sandwich(V, X):
 
     With V a Motor, the result keeps the type of X (a Point stays a Point, a Line a
     Line); a motor with M M̃ = 1 keeps every entity's normalisation (a motor of scale
-    S multiplies X by S). For reflections in a plane use :func:`reflect`.
+    S multiplies X by S). Motors act through kernels generated from the product
+    tables, grade by grade (M X M̃ is quadratic in M's coordinates and linear in X);
+    any other versor through two dense products. For reflections use :func:`reflect`.
     """
+    if isinstance(V, Motor):
+        return type(X)(_motor_action(coordinates(V), X.values))
     values = kernels.bilinear(
         kernels.bilinear(V.values, X.values, kernels.S_GEOMETRIC),
         V.values * kernels.REVERSE_SIGNS,
         kernels.S_GEOMETRIC,
     )
-    if isinstance(V, Motor):
-        return type(X)(values)
     return Multivector(values)
+
+
+def _motor_action_kernels():
+    """Per grade g, the matrix K_g (64, n_g²) with (M X M̃)_g = X_g · ((m ⊗ m) K_g)."""
+    basis = from_coordinates(np.eye(8)).values
+    blades = np.eye(kernels.SIZE)
+    left = kernels.bilinear(basis[:, None, :], blades[None, :, :], kernels.S_GEOMETRIC)
+    right = (basis * kernels.REVERSE_SIGNS)[None, :, None, :]
+    full = kernels.bilinear(left[:, None, :, :], right, kernels.S_GEOMETRIC)  # (a, b, i, j)
+    result = {}
+    for grade in range(kernels.DIMENSION + 1):
+        index = np.flatnonzero(kernels.GRADES == grade)
+        block = full[:, :, index][:, :, :, index]
+        result[grade] = (index, block.reshape(64, index.size * index.size))
+    return result
+
+
+def _motor_action(m, values):
+    """M X M̃ for motor coordinates m (..., 8) and dense X (..., 32), grade by grade."""
+    outer = (m[..., :, None] * m[..., None, :]).reshape(m.shape[:-1] + (64,))
+    batch = np.broadcast_shapes(m.shape[:-1], values.shape[:-1])
+    out = np.zeros(batch + (kernels.SIZE,))
+    present = np.any(values != 0, axis=tuple(range(values.ndim - 1)))
+    for grade, (index, kernel) in _ACTION_KERNELS.items():
+        if not present[index].any():
+            continue
+        matrix = (outer @ kernel).reshape(m.shape[:-1] + (index.size, index.size))
+        out[..., index] = np.einsum("...i,...ij->...j", values[..., index], matrix)
+    return out
 
 
 def reflect(plane, X):
@@ -423,6 +454,7 @@ def _sandwich_matrix_kernel():
 
 _MATRIX_KERNEL = _sandwich_matrix_kernel()
 _MOTOR_PRODUCT = _motor_product_table()
+_ACTION_KERNELS = _motor_action_kernels()
 
 
 def _scaled_rigid_parts(M):

@@ -20,7 +20,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..cga import Line, Multivector, down, line, motor, sandwich, up
+from ..cga import (Line, Motor, Multivector, coordinates, down, from_coordinates, line, motor,
+                   sandwich, up)
 from ..cga import kernels
 from .params import DIRECTION_SIGNS, OUTER_RATIO, SPREAD_SIGNS, BarrettParams, check_configuration
 
@@ -96,7 +97,18 @@ class BarrettKinematics:
         #: Home-pose axes L1, L2, L3 (eq. 31), Line of shape (3, 3).
         self.home_axes = Line(np.stack([L1o.values, L2o.values,
                                         sandwich(M2o, L3o).values], axis=1))
-        self._tip_quadratic = _tip_quadratic_form(self.home_axes, self.home_points[:, 3])
+        self._tip_form = _tip_quadratic_form(self.home_axes, self.home_points[:, 3])
+        motor(self.home_axes, 0.0)  # checks that every axis is a unit line
+        self._axis_coordinates = coordinates(self.home_axes)      # (finger, joint, 8)
+
+    def _joint_motors(self, angles):
+        """Motors (..., 3, 3, 32) of the joints at ``angles`` (..., 3, 3), eqs. (32-34):
+        M = cos(θ/2) - sin(θ/2) L on the home axes (as :func:`motor`, whose line
+        checks ran once in the constructor)."""
+        half = 0.5 * angles
+        m = -np.sin(half)[..., None] * self._axis_coordinates
+        m[..., 0] += np.cos(half)
+        return from_coordinates(m).values
 
     def joint_angles(self, q):
         """The angles (..., 3, 3) of each finger's spread, inner and outer joints (rad).
@@ -120,22 +132,21 @@ class BarrettKinematics:
         """
         angles = self.joint_angles(q)
         axes = self.home_axes.values                               # (finger, joint, 32)
-        M1, M2, M3 = (motor(Line(axes[:, j]), angles[..., j]) for j in range(3))
+        joints = self._joint_motors(angles)
+        M1, M2, M3 = (Motor(joints[..., j, :]) for j in range(3))
         M12 = M1 * M2
         M123 = M12 * M3
-        points = self.home_points.values
-        moved = [sandwich(M1, Multivector(points[:, 0])),      # eq. (35)
-                 sandwich(M12, Multivector(points[:, 1])),     # eq. (36)
-                 sandwich(M123, Multivector(points[:, 2])),    # eq. (37)
-                 sandwich(M123, Multivector(points[:, 3]))]    # the pad tip, as eq. (37)
-        current_axes = np.stack(np.broadcast_arrays(
-            axes[:, 0],                                        # L1' = L1
-            sandwich(M1, Line(axes[:, 1])).values,             # eq. (39)
-            sandwich(M12, Line(axes[:, 2])).values,            # eq. (38)
-        ), axis=-2)
-        positions = [down(X) for X in moved]
-        return HandKinematics(fingertips=positions[3],
-                              joint_points=np.stack(positions[:3], axis=-2),
+        # Eqs. (35-37), and the pad tip moved like x3: one motor per home point.
+        point_motors = Motor(np.stack([M1.values, M12.values, M123.values, M123.values],
+                                      axis=-2))
+        positions = down(sandwich(point_motors, self.home_points))
+        # Eqs. (38-39): L2' = M1 L2 M̃1, L3' = M1 M2 L3 M̃2 M̃1; L1' = L1.
+        moved_axes = sandwich(Motor(np.stack([M1.values, M12.values], axis=-2)),
+                              Line(axes[:, 1:]))
+        current_axes = np.concatenate([np.broadcast_to(axes[:, :1], moved_axes.values.shape[
+            :-2] + (1, 32)), moved_axes.values], axis=-2)
+        return HandKinematics(fingertips=positions[..., 3, :],
+                              joint_points=positions[..., :3, :],
                               axes=Line(current_axes))
 
     def fingertip_positions(self, q):
@@ -144,15 +155,34 @@ class BarrettKinematics:
         The same CGA chain as :meth:`forward` (eq. 37 applied to the pad point),
         evaluated fast: with M_j = c_j - s_j L_j (c, s the cosine and sine of half
         the joint angle), M1 M2 M3 X M̃3 M̃2 M̃1 is a quadratic form in the eight
-        products w = c1 c2 c3, c1 c2 s3, ..., s1 s2 s3, whose coefficients
-        P_m X P̃_n (P_m the matching products of -L_j) are computed once with the
-        dense algebra.
+        products w = (c1 or s1)(c2 or s2)(c3 or s3), whose coefficients P_m X P̃_n
+        (P_m the matching products of -L_j) are computed once with the dense algebra.
+        The outer half-angle is a third of the inner one, so its cosine and sine give
+        the inner ones by the triple-angle formulas.
         """
-        half = 0.5 * self.joint_angles(q)
-        w = _half_angle_products(np.cos(half), np.sin(half))
-        quadratic = (w[..., :, None] * w[..., None, :]).reshape(w.shape[:-1] + (64,))
-        homogeneous = np.einsum("...kn,knc->...kc", quadratic, self._tip_quadratic)
-        return homogeneous[..., :3] / homogeneous[..., 3:]
+        q = check_configuration(q, self.params)
+        flat = q.reshape(-1, 4).T                                    # (4, n)
+        n = flat.shape[1]
+        half = np.empty((4, n))
+        half[0] = 0.5 * flat[0]
+        half[1:] = flat[1:] * (0.5 * OUTER_RATIO)                   # outer half-angles
+        c, s = np.cos(half), np.sin(half)
+        c3, s3 = c[1:], s[1:]
+        c2, s2 = c3 * (4 * c3 * c3 - 3), s3 * (3 - 4 * s3 * s3)     # inner half-angles
+        c1, s1 = np.empty((3, n)), np.empty((3, n))
+        spreads = _COUPLING[:, 0, 0][:, None] == 1                   # F3 does not spread
+        c1[:] = np.where(spreads, c[0], 1.0)
+        s1[:] = np.where(spreads, s[0], 0.0)
+        w = np.empty((3, 8, n))
+        for i, first in enumerate((c1 * c2, c1 * s2, s1 * c2, s1 * s2)):
+            np.multiply(first, c3, out=w[:, 2 * i])
+            np.multiply(first, s3, out=w[:, 2 * i + 1])
+        tips = np.empty((n, 3, 3))
+        for k in range(3):
+            partial = (self._tip_form[k] @ w[k]).reshape(8, 4, n)
+            homogeneous = np.einsum("pcn,pn->cn", partial, w[k])
+            tips[:, k] = (homogeneous[:3] / homogeneous[3]).T
+        return tips.reshape(q.shape[:-1] + (3, 3))
 
     def fingertip_jacobian(self, q):
         """d(fingertip)/dq, (..., 3, 3, 4): finger, xyz, q entry; eq. (40).
@@ -179,30 +209,19 @@ class BarrettKinematics:
         return np.einsum("...kxq,...q->...kx", self.fingertip_jacobian(q), qdot)
 
 
-def _half_angle_products(c, s):
-    """The eight products of (c_j or s_j) over j = 1, 2, 3, (..., 3, 8), index a·4 + b·2 + c."""
-    pairs = np.stack([c, s], axis=-1)                 # (..., finger, joint, 2)
-    first = pairs[..., 0, :, None, None]
-    second = pairs[..., 1, None, :, None]
-    third = pairs[..., 2, None, None, :]
-    return (first * second * third).reshape(pairs.shape[:-2] + (8,))
-
-
 def _tip_quadratic_form(axes, tips):
-    """Coefficients (3, 64, 4): Euclidean part and weight of P_m X P̃_n per finger."""
+    """Per finger, G (32, 8) with G[4p + c, m] the c-th of (x, y, z, weight) of
+    P_m X P̃_p, where P_m, m = 4a + 2b + d, is the product of the a-th, b-th and d-th
+    of (1, -L_j) for j = 1, 2, 3 (M_j = c_j 1 + s_j (-L_j))."""
     one = Multivector.scalar(np.ones(_FINGERS))
-    factors = [[one, -axes[:, j]] for j in range(3)]  # M_j = c_j (1) + s_j (-L_j)
-    products = []
-    for a in range(2):
-        for b in range(2):
-            for c in range(2):
-                products.append(factors[0][a] * factors[1][b] * factors[2][c])
-    form = np.zeros((_FINGERS, 8, 8, 4))
+    factors = [[one, -axes[:, j]] for j in range(3)]
+    products = [factors[0][a] * factors[1][b] * factors[2][d]
+                for a in range(2) for b in range(2) for d in range(2)]
+    form = np.zeros((_FINGERS, 8, 4, 8))
     for m, Pm in enumerate(products):
         left = Pm * tips
-        for n, Pn in enumerate(products):
-            X = (left * ~Pn).values
-            form[:, m, n, :3] = X[:, 1:4]
-            form[:, m, n, 3] = X[:, 5] - X[:, 4]          # -X·e∞, the weight
-    return form.reshape(_FINGERS, 64, 4)
-
+        for p, Pp in enumerate(products):
+            X = (left * ~Pp).values
+            form[:, p, :3, m] = X[:, 1:4]
+            form[:, p, 3, m] = X[:, 5] - X[:, 4]          # -X·e∞, the weight
+    return form.reshape(_FINGERS, 32, 8)

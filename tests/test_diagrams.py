@@ -1,0 +1,33 @@
+"""The runnable diagrams start, check themselves and exit when asked."""
+
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).parents[1]
+
+
+def test_hand_sliders_runs_headless_and_records(tmp_path):
+    record = tmp_path / "hand.html"
+    result = subprocess.run(
+        [sys.executable, str(ROOT / "diagrams" / "hand_sliders.py"), "--test", "--record",
+         str(record)], capture_output=True, text=True, timeout=300)
+    assert result.returncode == 0, result.stderr
+    assert "largest plant/CGA fingertip mismatch" in result.stdout
+    assert record.stat().st_size > 100_000  # a self-contained page with scripts inlined
+
+
+def test_hand_sliders_exits_after_its_duration():
+    result = subprocess.run(
+        [sys.executable, str(ROOT / "diagrams" / "hand_sliders.py"), "--duration", "0.5"],
+        capture_output=True, text=True, timeout=300)
+    assert result.returncode == 0, result.stderr
+    assert "open http://localhost:" in result.stdout
+
+
+def test_hand_sliders_rejects_a_bad_duration():
+    result = subprocess.run(
+        [sys.executable, str(ROOT / "diagrams" / "hand_sliders.py"), "--duration", "-1"],
+        capture_output=True, text=True, timeout=300)
+    assert result.returncode == 2
+    assert "--duration must be positive" in result.stderr
