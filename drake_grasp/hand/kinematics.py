@@ -177,11 +177,9 @@ class BarrettKinematics:
         for i, first in enumerate((c1 * c2, c1 * s2, s1 * c2, s1 * s2)):
             np.multiply(first, c3, out=w[:, 2 * i])
             np.multiply(first, s3, out=w[:, 2 * i + 1])
-        tips = np.empty((n, 3, 3))
-        for k in range(3):
-            partial = (self._tip_form[k] @ w[k]).reshape(8, 4, n)
-            homogeneous = np.einsum("pcn,pn->cn", partial, w[k])
-            tips[:, k] = (homogeneous[:3] / homogeneous[3]).T
+        partial = np.matmul(self._tip_form, w).reshape(3, 8, 4, n)   # Σ_m G[4p+c, m] w_m
+        homogeneous = np.einsum("kpcn,kpn->nkc", partial, w)            # Σ_p ... w_p
+        tips = homogeneous[..., :3] / homogeneous[..., 3:]
         return tips.reshape(q.shape[:-1] + (3, 3))
 
     def fingertip_jacobian(self, q):
