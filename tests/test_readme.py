@@ -1,4 +1,4 @@
-"""The README's Python example runs and prints what the README says."""
+"""The README's Python examples run and print what the README says."""
 
 import contextlib
 import io
@@ -8,11 +8,19 @@ from pathlib import Path
 README = Path(__file__).parents[1] / "README.md"
 
 
-def test_readme_example_runs_and_its_comments_hold():
-    text = README.read_text()
-    blocks = re.findall(r"```python\n(.*?)```", text, flags=re.S)
-    assert blocks, "README.md has no python example"
-    output = io.StringIO()
-    with contextlib.redirect_stdout(output):
-        exec(compile(blocks[0], "README.md", "exec"), {})
-    assert output.getvalue().splitlines()[0] == "[1.  1.  0.5]"
+def run_blocks():
+    blocks = re.findall(r"```python\n(.*?)```", README.read_text(), flags=re.S)
+    outputs = []
+    for block in blocks:
+        output = io.StringIO()
+        with contextlib.redirect_stdout(output):
+            exec(compile(block, "README.md", "exec"), {})
+        outputs.append(output.getvalue().splitlines())
+    return outputs
+
+
+def test_readme_examples_run_and_their_comments_hold():
+    cga, hand = run_blocks()
+    assert cga[0] == "[1.  1.  0.5]"
+    assert hand[0] == "True"
+    assert hand[1] == "[ 501. 7162. 8594. 5730.]"
