@@ -1,0 +1,29 @@
+"""Objects as parametric surfaces H(s, t) (section 7 of the paper, eqs. 41-46), their
+meshes and mass properties, and SDF models for Drake (written as text: no pydrake)."""
+
+from .library import (
+    GRASPABLE,
+    LIBRARY,
+    bottle,
+    box,
+    cup,
+    cylinder,
+    disk,
+    from_function,
+    make_object,
+    particle,
+    plane_patch,
+    sphere,
+    surface_of_revolution,
+    table1_cylinder,
+)
+from .mesh import MassProperties, is_closed, mass_properties
+from .sdf import cache_directory, object_sdf
+from .surface import ParametricSurface, Symmetry
+
+__all__ = [
+    "ParametricSurface", "Symmetry", "make_object", "LIBRARY", "GRASPABLE", "cylinder",
+    "box", "sphere", "disk", "bottle", "cup", "surface_of_revolution", "from_function",
+    "particle", "table1_cylinder", "plane_patch", "mass_properties", "MassProperties",
+    "is_closed", "object_sdf", "cache_directory",
+]

@@ -1,0 +1,149 @@
+"""Triangle meshes of objects: grids of H, solids of revolution, boxes, and the mass
+properties of a closed mesh (volume integrals by the divergence theorem)."""
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.spatial import ConvexHull
+
+
+def _weld(vertices, triangles, tol):
+    """Merge vertices closer than ``tol``; drop triangles that collapse."""
+    keys = np.round(vertices / tol).astype(np.int64)
+    _, first, inverse = np.unique(keys, axis=0, return_index=True, return_inverse=True)
+    triangles = inverse.reshape(-1)[triangles]
+    keep = ((triangles[:, 0] != triangles[:, 1]) & (triangles[:, 1] != triangles[:, 2])
+            & (triangles[:, 0] != triangles[:, 2]))
+    return vertices[first], triangles[keep]
+
+
+def grid_mesh(surface, n_s, n_t):
+    """Triangles of H over an (n_s + 1) × (n_t + 1) grid of [0, 1]², welded.
+
+    Seams (t = 0 and t = 1 meeting) and poles (a row collapsing to a point) are welded,
+    so a closed surface gives a closed mesh. Triangles face eq. (42)'s outward normal.
+    """
+    s, t = np.meshgrid(np.linspace(0, 1, n_s + 1), np.linspace(0, 1, n_t + 1), indexing="ij")
+    vertices = surface.points(s, t).reshape(-1, 3)
+    index = np.arange((n_s + 1) * (n_t + 1)).reshape(n_s + 1, n_t + 1)
+    a, b = index[:-1, :-1].ravel(), index[1:, :-1].ravel()
+    c, d = index[1:, 1:].ravel(), index[:-1, 1:].ravel()
+    triangles = np.concatenate([np.stack([a, b, c], 1), np.stack([a, c, d], 1)])
+    if surface.orientation == 1:
+        # These triangles wind along ∂H/∂s × ∂H/∂t; eq. (42) with orientation +1
+        # points the other way.
+        triangles = triangles[:, ::-1]
+    return _weld(vertices, triangles, tol=1e-9 * max(surface.size, 1e-12))
+
+
+def revolution_mesh(profile, segments):
+    """Closed mesh of the solid of revolution of a profile (n, 2) of (radius, height).
+
+    The profile runs from the axis (radius 0) to the axis; each knot becomes a ring of
+    ``segments`` vertices (one vertex on the axis), so rims and corners are exact.
+    """
+    profile = np.asarray(profile, dtype=float)
+    angles = 2 * np.pi * np.arange(segments) / segments
+    rings, vertices = [], []
+    for radius, height in profile:
+        start = len(vertices)
+        if radius == 0:
+            vertices.append([0.0, 0.0, height])
+            rings.append(np.full(segments, start))
+        else:
+            vertices.extend(np.stack([radius * np.cos(angles), radius * np.sin(angles),
+                                      np.full(segments, height)], axis=1))
+            rings.append(start + np.arange(segments))
+    triangles = []
+    for lower, upper in zip(rings[:-1], rings[1:]):
+        nxt = np.roll(np.arange(segments), -1)
+        # Counter-clockwise seen from outside when the profile runs bottom → top.
+        triangles.append(np.stack([lower, lower[nxt], upper[nxt]], 1))
+        triangles.append(np.stack([lower, upper[nxt], upper], 1))
+    vertices = np.array(vertices)
+    triangles = np.concatenate(triangles)
+    keep = ((triangles[:, 0] != triangles[:, 1]) & (triangles[:, 1] != triangles[:, 2])
+            & (triangles[:, 0] != triangles[:, 2]))
+    return vertices, triangles[keep]
+
+
+def box_mesh(size):
+    """Closed mesh of a box of edge lengths ``size`` centred at the origin, outward."""
+    half = np.asarray(size, dtype=float) / 2
+    hull = ConvexHull(np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1)
+                                for z in (-1, 1)]) * half)
+    return hull_mesh(hull.points, hull)
+
+
+def hull_mesh(points, hull=None):
+    """The convex hull of points as an outward mesh (vertices, triangles)."""
+    hull = hull or ConvexHull(points)
+    triangles = hull.simplices.copy()
+    normals = np.cross(points[triangles[:, 1]] - points[triangles[:, 0]],
+                       points[triangles[:, 2]] - points[triangles[:, 0]])
+    flip = np.sum(normals * hull.equations[:, :3], axis=-1) < 0
+    triangles[flip] = triangles[flip][:, ::-1]
+    used = np.unique(triangles)
+    remap = np.full(len(points), -1)
+    remap[used] = np.arange(len(used))
+    return points[used], remap[triangles]
+
+
+def is_closed(triangles):
+    """Whether every edge of the mesh is shared by exactly two triangles."""
+    edges = np.sort(np.concatenate([triangles[:, [0, 1]], triangles[:, [1, 2]],
+                                    triangles[:, [2, 0]]]), axis=1)
+    _, counts = np.unique(edges, axis=0, return_counts=True)
+    return bool(np.all(counts == 2))
+
+
+@dataclass(frozen=True)
+class MassProperties:
+    """Volume (m³), centre of mass (3,) and inertia about it (3, 3), for density 1."""
+
+    volume: float
+    centroid: np.ndarray
+    inertia: np.ndarray
+
+    def scaled(self, mass):
+        """The inertia (3, 3) about the centroid for a body of the given mass."""
+        return self.inertia * (mass / self.volume)
+
+
+def mass_properties(vertices, triangles):
+    """Volume, centroid and inertia of a closed, outward mesh (unit density).
+
+    Sums the signed tetrahedra (origin, a, b, c) with their exact second moments.
+
+    Raises
+    ------
+    ValueError
+        If the mesh is not closed or encloses no positive volume (inward or flat).
+    """
+    if not is_closed(triangles):
+        raise ValueError("mass_properties() needs a closed mesh (every edge shared by two "
+                         "triangles)")
+    a, b, c = (vertices[triangles[:, i]] for i in range(3))
+    volumes = np.einsum("ij,ij->i", a, np.cross(b, c)) / 6.0
+    volume = volumes.sum()
+    if not volume > 0:
+        raise ValueError(f"mesh encloses volume {volume:g} m³; it must be closed and outward")
+    centroid = (volumes[:, None] * (a + b + c) / 4.0).sum(0) / volume
+    # Second moments of each tetrahedron about the origin: ∫ x xᵀ dV.
+    vertex_sum = a + b + c
+    outer = (np.einsum("ni,nj->nij", a, a) + np.einsum("ni,nj->nij", b, b)
+             + np.einsum("ni,nj->nij", c, c) + np.einsum("ni,nj->nij", vertex_sum, vertex_sum))
+    second = (volumes[:, None, None] * outer / 20.0).sum(0)
+    second_about_centroid = second - volume * np.outer(centroid, centroid)
+    inertia = np.trace(second_about_centroid) * np.eye(3) - second_about_centroid
+    return MassProperties(float(volume), centroid, inertia)
+
+
+def write_obj(path, vertices, triangles):
+    """Write a Wavefront OBJ file (1-based faces)."""
+    with open(path, "w") as f:
+        f.write("# drake_grasp object mesh\n")
+        for v in vertices:
+            f.write(f"v {v[0]:.9g} {v[1]:.9g} {v[2]:.9g}\n")
+        for tri in triangles + 1:
+            f.write(f"f {tri[0]} {tri[1]} {tri[2]}\n")

@@ -1,0 +1,157 @@
+"""SDF models of objects for Drake, written as text (this module never imports pydrake).
+
+``object_sdf(obj)`` writes, into a cache directory keyed by everything that shapes the
+file, an SDF with: a visual mesh (OBJ) in a distinctive colour, collision geometry (the
+exact primitive for cylinders, disks, boxes and spheres; otherwise the convex hull of the
+mesh, declared convex), compliant hydroelastic contact with a resolution hint, friction,
+mass properties from the closed mesh, and a frame ``object_surface`` at the origin of H
+(the object's frame O, which is also the body frame).
+"""
+
+import hashlib
+import os
+from pathlib import Path
+
+import numpy as np
+
+from .mesh import hull_mesh, is_closed, mass_properties, write_obj
+
+#: Default contact and look of objects (docs/conventions.md).
+DEFAULT_DENSITY = 500.0          # kg/m³: a light plastic object
+DEFAULT_FRICTION = 0.8
+DEFAULT_MODULUS = 1.0e6          # Pa: a firm rubbery/plastic surface
+DEFAULT_COLOR = (0.95, 0.45, 0.05, 1.0)   # a saturated orange, easy to segment
+RELAXATION_TIME = 0.1
+
+
+def cache_directory():
+    """Where generated object models go: $DRAKE_GRASP_CACHE, else ~/.cache/drake_grasp."""
+    root = os.environ.get("DRAKE_GRASP_CACHE") or Path.home() / ".cache" / "drake_grasp"
+    return Path(root) / "objects"
+
+
+def _n(value):
+    """Shortest text that reads back as the same float."""
+    return repr(float(value))
+
+
+def _primitive(obj):
+    """(SDF geometry text, pose text) of an exact primitive, or None."""
+    d = obj.dimensions
+    if obj.name in ("cylinder", "disk"):
+        height = d["height"] if obj.name == "cylinder" else d["thickness"]
+        return (f"<cylinder><radius>{_n(d['radius'])}</radius><length>{_n(height)}</length>"
+                f"</cylinder>", f"0 0 {_n(height / 2)} 0 0 0")
+    if obj.name == "box":
+        x, y, z = d["size"]
+        return f"<box><size>{_n(x)} {_n(y)} {_n(z)}</size></box>", "0 0 0 0 0 0"
+    if obj.name == "sphere":
+        return f"<sphere><radius>{_n(d['radius'])}</radius></sphere>", "0 0 0 0 0 0"
+    return None
+
+
+def object_sdf(obj, mass=None, density=None, friction=DEFAULT_FRICTION,
+               hydroelastic_modulus=DEFAULT_MODULUS, color=DEFAULT_COLOR, resolution=48,
+               cache_dir=None):
+    """Write the SDF model of ``obj`` and return its path.
+
+    Parameters
+    ----------
+    obj : ParametricSurface
+    mass, density : float, optional
+        Give at most one (kg, kg/m³); the default is density 500 kg/m³.
+    friction : float
+        Coulomb friction coefficient (``drake:mu_dynamic``).
+    hydroelastic_modulus : float
+        Pa, for the compliant hydroelastic collision geometry.
+    color : (4,) RGBA in [0, 1]
+    resolution : int
+        Mesh resolution (see ``ParametricSurface.mesh``).
+    cache_dir : path, optional
+        Defaults to :func:`cache_directory`.
+
+    Returns
+    -------
+    Path
+        The ``.sdf`` file; its model is named ``obj.name`` and its body ``obj.name``.
+
+    Raises
+    ------
+    ValueError
+        For both mass and density, non-positive values, or a surface without volume.
+    """
+    if mass is not None and density is not None:
+        raise ValueError("give mass or density, not both")
+    for name, value in (("mass", mass), ("density", density), ("friction", friction),
+                        ("hydroelastic_modulus", hydroelastic_modulus)):
+        if value is not None and not (np.isfinite(value) and value > 0):
+            raise ValueError(f"{name} must be finite and > 0; got {value!r}")
+    color = tuple(float(c) for c in color)
+    if len(color) != 4 or not all(0 <= c <= 1 for c in color):
+        raise ValueError(f"color must be RGBA in [0, 1]; got {color}")
+
+    vertices, triangles = obj.mesh(resolution)
+    solid = (vertices, triangles) if is_closed(triangles) else hull_mesh(vertices)
+    properties = mass_properties(*solid)
+    if mass is None:
+        mass = (DEFAULT_DENSITY if density is None else density) * properties.volume
+    inertia = properties.scaled(mass)
+
+    key = repr((obj.key, float(mass), float(friction), float(hydroelastic_modulus), color,
+                int(resolution)))
+    folder = Path(cache_dir or cache_directory()) / (
+        f"{obj.name}_{hashlib.sha1(key.encode()).hexdigest()[:16]}")
+    sdf_path = folder / f"{obj.name}.sdf"
+    if sdf_path.is_file():
+        return sdf_path
+    folder.mkdir(parents=True, exist_ok=True)
+    write_obj(folder / "visual.obj", vertices, triangles)
+    primitive = _primitive(obj)
+    if primitive is None:
+        hull_vertices, hull_triangles = hull_mesh(vertices)
+        write_obj(folder / "collision.obj", hull_vertices, hull_triangles)
+        geometry = ("<mesh><uri>collision.obj</uri><drake:declare_convex/></mesh>",
+                    "0 0 0 0 0 0")
+    else:
+        geometry = primitive
+    hint = max(obj.size / 10.0, 1e-3)
+    ixx, iyy, izz = np.diag(inertia)
+    ixy, ixz, iyz = inertia[0, 1], inertia[0, 2], inertia[1, 2]
+    c = properties.centroid
+    text = f"""<?xml version="1.0"?>
+<!-- drake_grasp object model: {obj!r}; generated by drake_grasp.objects.object_sdf -->
+<sdf version="1.9" xmlns:drake="http://drake.mit.edu">
+<model name="{obj.name}">
+  <link name="{obj.name}">
+    <inertial>
+      <pose>{_n(c[0])} {_n(c[1])} {_n(c[2])} 0 0 0</pose>
+      <mass>{_n(mass)}</mass>
+      <inertia><ixx>{_n(ixx)}</ixx><iyy>{_n(iyy)}</iyy><izz>{_n(izz)}</izz>
+        <ixy>{_n(ixy)}</ixy><ixz>{_n(ixz)}</ixz><iyz>{_n(iyz)}</iyz></inertia>
+    </inertial>
+    <visual name="visual">
+      <geometry><mesh><uri>visual.obj</uri></mesh></geometry>
+      <material><diffuse>{" ".join(map(_n, color))}</diffuse></material>
+    </visual>
+    <collision name="collision">
+      <pose>{geometry[1]}</pose>
+      <geometry>{geometry[0]}</geometry>
+      <drake:proximity_properties>
+        <drake:compliant_hydroelastic/>
+        <drake:hydroelastic_modulus>{_n(hydroelastic_modulus)}</drake:hydroelastic_modulus>
+        <drake:mesh_resolution_hint>{_n(hint)}</drake:mesh_resolution_hint>
+        <drake:mu_dynamic>{_n(friction)}</drake:mu_dynamic>
+        <drake:relaxation_time>{RELAXATION_TIME}</drake:relaxation_time>
+      </drake:proximity_properties>
+    </collision>
+  </link>
+  <frame name="object_surface" attached_to="{obj.name}">
+    <pose>0 0 0 0 0 0</pose>
+  </frame>
+</model>
+</sdf>
+"""
+    temporary = folder / f".{obj.name}.sdf.{os.getpid()}"
+    temporary.write_text(text)
+    temporary.replace(sdf_path)   # atomic: a reader never sees a half-written file
+    return sdf_path

@@ -1,0 +1,260 @@
+"""Objects as parametric surfaces H(s, t), s, t ∈ [0, 1] (eqs. 41-46 of the paper).
+
+A :class:`ParametricSurface` wraps a vectorised function ``h(s, t) -> (..., 3)`` in the
+object's frame O, with optional analytic partial derivatives, the sign that makes eq.
+(42) point outward, a mesher for the closed solid, and the object's symmetry.
+"""
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.polynomial.legendre import leggauss
+
+from ..cga import I_e, Multivector
+
+#: Step of the numeric partial derivatives (in s and t) for user surfaces.
+DIFFERENCE_STEP = 1e-4
+#: |∂H/∂s × ∂H/∂t| below this fraction of |∂H/∂s| |∂H/∂t| (or of the size²) is degenerate.
+DEGENERATE = 1e-9
+
+
+@dataclass(frozen=True)
+class Symmetry:
+    """The rotations that leave an object unchanged (about its frame O).
+
+    Attributes
+    ----------
+    kind : str
+        "none", "discrete" (the finite group ``rotations``), "axial" (every rotation
+        about ``axis`` through the origin, plus ``rotations``, e.g. a flip), or
+        "spherical" (every rotation about the origin).
+    axis : (3,) array or None
+        The axis of an axial symmetry.
+    rotations : (k, 3, 3) array
+        The discrete rotations (the identity included).
+    """
+
+    kind: str = "none"
+    axis: np.ndarray = None
+    rotations: np.ndarray = field(default_factory=lambda: np.eye(3)[None])
+
+    def __post_init__(self):
+        if self.kind not in ("none", "discrete", "axial", "spherical"):
+            raise ValueError(f"unknown symmetry kind {self.kind!r}")
+        if self.kind == "axial" and self.axis is None:
+            raise ValueError("an axial symmetry needs its axis")
+
+
+def _dual_wedge():
+    """T (3, 3, 3) with ((a ∧ b) I_e)_k = Σ a_i b_j T[i, j, k] for Euclidean a, b:
+    eq. (42)'s map, read off the algebra's products once."""
+    basis = np.eye(32)[1:4]
+    table = np.zeros((3, 3, 3))
+    for i in range(3):
+        for j in range(3):
+            table[i, j] = ((Multivector(basis[i]) ^ Multivector(basis[j])) * I_e).values[1:4]
+    return table
+
+
+_DUAL_WEDGE = _dual_wedge()
+
+
+def _unit_interval(x, name):
+    x = np.asarray(x, dtype=float)
+    if not np.isfinite(x).all():
+        raise ValueError(f"{name} has non-finite entries")
+    if x.size and (x.min() < -1e-12 or x.max() > 1 + 1e-12):
+        raise ValueError(f"{name} must lie in [0, 1]; got values in [{x.min():g}, {x.max():g}]")
+    return np.clip(x, 0.0, 1.0)
+
+
+class ParametricSurface:
+    """An object's surface H(s, t) in its frame O, eq. (41).
+
+    Parameters
+    ----------
+    h : callable
+        ``h(s, t)`` takes two float arrays of equal shape and returns ``(..., 3)``.
+    name : str
+    dimensions : dict
+        The object's dimensions (metres), as given to its constructor.
+    partials : callable, optional
+        ``partials(s, t) -> (H_s, H_t)``, each ``(..., 3)``; numeric (fourth-order
+        central differences) if omitted.
+    orientation : {+1, -1}
+        Sign that makes eq. (42) point outward.
+    mesher : callable, optional
+        ``mesher(resolution) -> (vertices, triangles)`` for the closed solid; a
+        welded grid of H otherwise.
+    symmetry : Symmetry
+    closed : bool
+        Whether H covers a closed surface (a solid's boundary).
+    """
+
+    def __init__(self, h, name, dimensions=None, partials=None, orientation=1, mesher=None,
+                 symmetry=Symmetry(), closed=False, profile=None):
+        if not callable(h):
+            raise TypeError(f"h must be callable; got {type(h).__name__}")
+        if orientation not in (1, -1):
+            raise ValueError(f"orientation must be +1 or -1; got {orientation}")
+        self._h = h
+        self.name = name
+        self.dimensions = dict(dimensions or {})
+        self._partials = partials
+        self.orientation = orientation
+        self._mesher = mesher
+        self.symmetry = symmetry
+        self.closed = closed
+        #: For surfaces of revolution, the closed profile (n, 2) of (radius, height).
+        self.profile = profile
+
+    def __repr__(self):
+        dims = ", ".join(f"{k}={v!r}" for k, v in self.dimensions.items())
+        return f"{type(self).__name__}({self.name}: {dims})"
+
+    @property
+    def key(self):
+        """A text that identifies the object's shape (for caches)."""
+        return repr((self.name, sorted((k, np.asarray(v).tolist())
+                                       for k, v in self.dimensions.items())))
+
+    # ---- geometry ------------------------------------------------------------
+    def points(self, s, t):
+        """H(s, t), (..., 3), for s, t arrays in [0, 1] that broadcast together."""
+        s, t = np.broadcast_arrays(_unit_interval(s, "s"), _unit_interval(t, "t"))
+        out = np.asarray(self._h(s, t), dtype=float)
+        if out.shape != s.shape + (3,):
+            raise ValueError(f"surface {self.name!r}: h(s, t) must return shape "
+                             f"{s.shape + (3,)} for s of shape {s.shape}; got {out.shape}")
+        if not np.isfinite(out).all():
+            bad = np.argwhere(~np.isfinite(out))[0][:-1]
+            raise ValueError(f"surface {self.name!r}: h(s, t) is not finite at "
+                             f"(s, t) = ({s[tuple(bad)]:g}, {t[tuple(bad)]:g})")
+        return out
+
+    def partials(self, s, t):
+        """(∂H/∂s, ∂H/∂t), each (..., 3): analytic if known, else numeric."""
+        s, t = np.broadcast_arrays(_unit_interval(s, "s"), _unit_interval(t, "t"))
+        if self._partials is not None:
+            return tuple(np.asarray(d, dtype=float) for d in self._partials(s, t))
+        return (self._numeric_partial(s, t, axis=0), self._numeric_partial(s, t, axis=1))
+
+    def _numeric_partial(self, s, t, axis):
+        """Fourth-order central differences; near an edge of the square the stencil is
+        moved inside and the derivative carried back by the second derivative."""
+        h = DIFFERENCE_STEP
+        x = s if axis == 0 else t
+
+        def at(value):
+            return self.points(value, t) if axis == 0 else self.points(s, value)
+
+        centre = np.clip(x, 2 * h, 1 - 2 * h)
+        derivative = (at(centre - 2 * h) - 8 * at(centre - h) + 8 * at(centre + h)
+                      - at(centre + 2 * h)) / (12 * h)
+        shift = (x - centre)[..., None]
+        if np.any(shift):
+            derivative = derivative + shift * (at(centre + h) - 2 * at(centre)
+                                               + at(centre - h)) / h**2
+        return derivative
+
+    def normals(self, s, t):
+        """Outward unit normals, (..., 3): eq. (42), N = (∂H/∂s ∧ ∂H/∂t) I_e, in CGA.
+
+        Where the patch is degenerate (a pole or an axis, |∂H/∂s ∧ ∂H/∂t| = 0), the
+        normal is the limit from inside the parameter square.
+
+        Raises
+        ------
+        ValueError
+            Where the surface has no normal even in that limit (a zero-area patch,
+            e.g. a constant H).
+        """
+        s, t = np.broadcast_arrays(_unit_interval(s, "s"), _unit_interval(t, "t"))
+        normal, degenerate = self._raw_normals(s, t)
+        if np.any(degenerate):
+            # Step towards the middle of the square, where a pole's neighbours are regular.
+            step = 1e-6
+            s2 = s[degenerate] + np.where(s[degenerate] < 0.5, step, -step)
+            t2 = t[degenerate] + np.where(t[degenerate] < 0.5, step, -step)
+            nearby, still = self._raw_normals(s2, t2)
+            if np.any(still):
+                i = int(np.argmax(still))
+                raise ValueError(
+                    f"surface {self.name!r} has a degenerate (zero-area) patch at (s, t) = "
+                    f"({s[degenerate][i]:g}, {t[degenerate][i]:g}): ∂H/∂s ∧ ∂H/∂t = 0")
+            normal[degenerate] = nearby
+        return normal
+
+    def _raw_normals(self, s, t):
+        Hs, Ht = self.partials(s, t)
+        # (∂H/∂s ∧ ∂H/∂t) I_e through the kernel of that bilinear map (see _dual_wedge).
+        dual = np.einsum("...i,...j,ijk->...k", Hs, Ht, _DUAL_WEDGE) * self.orientation
+        length = np.linalg.norm(dual, axis=-1)
+        scale = np.linalg.norm(Hs, axis=-1) * np.linalg.norm(Ht, axis=-1)
+        degenerate = ~(length > DEGENERATE * np.maximum(scale, 1e-300))
+        return dual / np.where(degenerate, 1.0, length)[..., None], degenerate
+
+    def center_of_mass(self, order=64):
+        """C_m of eq. (45): the mean of H over the parameter square (Gauss-Legendre).
+
+        For a uniform parametrisation this is the area centroid; the solid's true centre
+        of mass is :func:`drake_grasp.objects.mass_properties` of :meth:`mesh`.
+        """
+        nodes, weights = leggauss(order)
+        nodes, weights = 0.5 * (nodes + 1), 0.5 * weights
+        s, t = np.meshgrid(nodes, nodes, indexing="ij")
+        return np.einsum("ij,ijk->k", np.outer(weights, weights), self.points(s, t))
+
+    def sample(self, n_s, n_t):
+        """A grid of (s, t) cell centres, (n_s, n_t) each: interior points of the square."""
+        s = (np.arange(n_s) + 0.5) / n_s
+        t = (np.arange(n_t) + 0.5) / n_t
+        return np.meshgrid(s, t, indexing="ij")
+
+    def critical_points(self, center=None, resolution=(48, 96), tol=1e-6, max_refinements=64):
+        """Parameters (k, 2) where (H - C) ∧ N = 0, eq. (46): the normal passes through C.
+
+        Found on a grid of ``resolution`` and refined by least squares; ``center``
+        defaults to :meth:`center_of_mass` (eq. 45). Continuous families (a cylinder's
+        waist, a whole sphere) come back as samples along them.
+        """
+        from scipy.optimize import least_squares
+
+        C = self.center_of_mass() if center is None else np.asarray(center, dtype=float)
+        s, t = (a.ravel() for a in self.sample(*resolution))
+        size = self.size
+        residual = self._criticality(s, t, C) / size
+        exact = residual <= tol
+        found = [np.stack([s[exact], t[exact]], axis=-1)]
+        # Refine the near misses, best first (at most max_refinements of them).
+        near = np.flatnonzero(~exact & (residual < 0.05))
+        for i in near[np.argsort(residual[near])][:max_refinements]:
+            result = least_squares(lambda x: self._criticality(x[:1], x[1:], C) / size,
+                                   [s[i], t[i]], bounds=([0, 0], [1, 1]), xtol=1e-12)
+            if np.sqrt(2 * result.cost) <= tol:
+                found.append(result.x[None])
+        return np.concatenate(found).reshape(-1, 2)
+
+    def _criticality(self, s, t, C):
+        """|(H - C) × N|, the moment arm of a unit normal force about C, (...)."""
+        return np.linalg.norm(np.cross(self.points(s, t) - C, self.normals(s, t)), axis=-1)
+
+    @property
+    def size(self):
+        """A characteristic length: the largest extent of the object's bounding box."""
+        points = self.points(*self.sample(32, 32))
+        return float(np.max(points.reshape(-1, 3).max(0) - points.reshape(-1, 3).min(0)))
+
+    def mesh(self, resolution=64):
+        """Vertices (V, 3) and triangles (F, 3) of the surface, outward-facing.
+
+        The object's own mesher for library solids (exact at edges and rims); a
+        welded grid of H for user surfaces.
+        """
+        if not (isinstance(resolution, (int, np.integer)) and resolution >= 4):
+            raise ValueError(f"resolution must be an integer >= 4; got {resolution!r}")
+        if self._mesher is not None:
+            return self._mesher(resolution)
+        from .mesh import grid_mesh
+
+        return grid_mesh(self, resolution, 2 * resolution)
