@@ -173,7 +173,8 @@ def main(argv=None):
                     for w, g, m, ok in table],
     }, indent=2) + "\n")
     print(f"\nwrote {args.output}")
+    return 0 if all(ok for *_, ok in table) else 1
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

@@ -103,6 +103,8 @@ def main(argv=None):
          ratio >= 20),
         ("CGA FK, one configuration", "<= 200 us", f"{rows['cga_fingertips_one_us']:.1f} us",
          rows["cga_fingertips_one_us"] <= 200),
+        ("CGA forward (eqs. 35-39), one", "<= 200 us",
+         f"{rows['cga_forward_one_us']:.1f} us", rows["cga_forward_one_us"] <= 200),
     ]
 
     print(f"\n{'measurement':<42}{'value':>12}")
@@ -130,7 +132,8 @@ def main(argv=None):
                     for w, g, m, ok in targets],
     }, indent=2) + "\n")
     print(f"\nwrote {args.output}")
+    return 0 if all(ok for *_, ok in targets) else 1
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

@@ -19,7 +19,7 @@ import sys
 import time
 
 import numpy as np
-from pydrake.geometry import Meshcat, MeshcatVisualizer, Rgba, Sphere, StartMeshcat
+from pydrake.geometry import MeshcatVisualizer, Rgba, Sphere, StartMeshcat
 from pydrake.math import RigidTransform
 from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
 from pydrake.systems.framework import DiagramBuilder
@@ -144,6 +144,8 @@ def main(argv=None):
     args = parser.parse_args(argv)
     if args.duration is not None and not args.duration > 0:
         parser.error(f"--duration must be positive; got {args.duration}")
+    if args.duration is not None and args.test:
+        parser.error("--test runs a fixed sweep; it does not take --duration")
     worst = run(duration=args.duration, test=args.test, record=args.record)
     return 0 if worst < 1e-9 else 1
 

@@ -6,7 +6,7 @@ q = (spread, inner_1, inner_2, inner_3); counts are (spread motor, F1, F2, F3 mo
 - BH8-262, the paper's hand (eqs. 32-34 as read in paper-notes.md): inner angle in
   degrees = counts / 125 (the outer joint follows at counts / 375), spread angle in
   degrees = counts / 17.5.
-- BH8-280/282: 4096 counts per motor revolution, with gear ratios 125 (inner),
+- BH8-280 and BH8-282: 4096 counts per motor revolution, with gear ratios 125 (inner),
   375 (outer) and 17.5 (spread): inner [rad] = 2π counts / (4096 · 125).
 """
 
@@ -16,13 +16,14 @@ import numpy as np
 COUNTS_PER_RADIAN = {
     "BH8-262": np.array([17.5, 125.0]) * 180.0 / np.pi,
     "BH8-280": np.array([17.5, 125.0]) * 4096.0 / (2.0 * np.pi),
+    "BH8-282": np.array([17.5, 125.0]) * 4096.0 / (2.0 * np.pi),   # same units as BH8-280
 }
 
 
 def _scale(model):
     try:
         spread, inner = COUNTS_PER_RADIAN[model]
-    except KeyError:
+    except (KeyError, TypeError):
         raise ValueError(f"unknown hand model {model!r}; known: "
                          f"{sorted(COUNTS_PER_RADIAN)}") from None
     return np.array([spread, inner, inner, inner])
@@ -33,7 +34,8 @@ def _four_vector(x, name):
     if not x.shape or x.shape[-1] != 4:
         raise ValueError(f"{name} must have shape (..., 4); got {x.shape}")
     if not np.isfinite(x).all():
-        raise ValueError(f"{name} has non-finite entries: {x}")
+        index = tuple(int(i[0]) for i in np.nonzero(~np.isfinite(x)))
+        raise ValueError(f"{name} has a non-finite entry {x[index]} at index {index}")
     return x
 
 

@@ -20,12 +20,16 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..cga import (Line, Motor, Multivector, coordinates, down, from_coordinates, line, motor,
+from ..cga import (Line, Motor, Multivector, coordinates, from_coordinates, line, motor,
                    sandwich, up)
+from ..cga.points import point_weight
 from ..cga import kernels
 from .params import DIRECTION_SIGNS, OUTER_RATIO, SPREAD_SIGNS, BarrettParams, check_configuration
 
 _FINGERS = 3
+if OUTER_RATIO != 1.0 / 3.0:
+    raise ImportError(f"BarrettKinematics.fingertip_positions uses the triple-angle formulas "
+                      f"of the 1/3 coupling; OUTER_RATIO is {OUTER_RATIO}")
 #: d(joint angle)/d(q) for the three joints (spread, inner, outer) of each finger, (3, 3, 4).
 _COUPLING = np.zeros((_FINGERS, 3, 4))
 for _k in range(_FINGERS):
@@ -139,7 +143,9 @@ class BarrettKinematics:
         # Eqs. (35-37), and the pad tip moved like x3: one motor per home point.
         point_motors = Motor(np.stack([M1.values, M12.values, M123.values, M123.values],
                                       axis=-2))
-        positions = down(sandwich(point_motors, self.home_points))
+        moved = sandwich(point_motors, self.home_points)
+        # Motors keep points null and of weight 1: x = X's Euclidean part / its weight.
+        positions = moved.values[..., 1:4] / point_weight(moved)[..., None]
         # Eqs. (38-39): L2' = M1 L2 M̃1, L3' = M1 M2 L3 M̃2 M̃1; L1' = L1.
         moved_axes = sandwich(Motor(np.stack([M1.values, M12.values], axis=-2)),
                               Line(axes[:, 1:]))
@@ -157,18 +163,17 @@ class BarrettKinematics:
         the joint angle), M1 M2 M3 X M̃3 M̃2 M̃1 is a quadratic form in the eight
         products w = (c1 or s1)(c2 or s2)(c3 or s3), whose coefficients P_m X P̃_n
         (P_m the matching products of -L_j) are computed once with the dense algebra.
-        The outer half-angle is a third of the inner one, so its cosine and sine give
-        the inner ones by the triple-angle formulas.
         """
         q = check_configuration(q, self.params)
         flat = q.reshape(-1, 4).T                                    # (4, n)
         n = flat.shape[1]
         half = np.empty((4, n))
-        half[0] = 0.5 * flat[0]
-        half[1:] = flat[1:] * (0.5 * OUTER_RATIO)                   # outer half-angles
+        half[0] = 0.5 * flat[0]                                      # spread
+        half[1:] = (0.5 * OUTER_RATIO) * flat[1:]                    # outer joints
         c, s = np.cos(half), np.sin(half)
         c3, s3 = c[1:], s[1:]
-        c2, s2 = c3 * (4 * c3 * c3 - 3), s3 * (3 - 4 * s3 * s3)     # inner half-angles
+        # The inner half-angle is three outer ones (OUTER_RATIO = 1/3, checked at import).
+        c2, s2 = c3 * (4 * c3 * c3 - 3), s3 * (3 - 4 * s3 * s3)
         c1, s1 = np.empty((3, n)), np.empty((3, n))
         spreads = _COUPLING[:, 0, 0][:, None] == 1                   # F3 does not spread
         c1[:] = np.where(spreads, c[0], 1.0)

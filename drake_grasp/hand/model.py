@@ -13,7 +13,7 @@ from pydrake.math import RigidTransform
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import DiscreteContactApproximation, MultibodyPlant
 
-from .params import OUTER_RATIO, BarrettParams, check_configuration
+from .params import OUTER_RATIO, BarrettParams, check_within
 from .sdf import barrett_hand_sdf
 
 PACKAGE_NAME = "drake_grasp"
@@ -119,8 +119,22 @@ def add_barrett_hand(plant, parent_frame=None, X_PH=None, params=BarrettParams()
 
 def joint_positions(q):
     """The positions of the eight hand joints (dict name → (...) array) for q (..., 4)."""
-    q = check_configuration(q)
+    q = np.asarray(q, dtype=float)
     return {joint: ratio * q[..., index] for joint, (index, ratio) in JOINT_SOURCES.items()}
+
+
+def configuration_limits(plant, model_instance):
+    """The lower and upper limits (4,) of q for this hand, read from the plant's joints."""
+    joints = [plant.GetJointByName(name, model_instance) for name in ACTUATED_JOINTS]
+    return (np.array([j.position_lower_limits()[0] for j in joints]),
+            np.array([j.position_upper_limits()[0] for j in joints]))
+
+
+def _checked(plant, model_instance, q):
+    q = np.asarray(q, dtype=float)
+    if q.shape != (4,):
+        raise ValueError(f"q must have shape (4,); got {q.shape}")
+    return check_within(q, *configuration_limits(plant, model_instance))
 
 
 def set_hand_positions(plant, context, model_instance, q):
@@ -132,11 +146,10 @@ def set_hand_positions(plant, context, model_instance, q):
     Raises
     ------
     ValueError
-        For a q that is not finite, not of shape (4,), or outside the joint ranges.
+        For a q that is not finite, not of shape (4,), or outside this hand's joint
+        limits (read from the plant).
     """
-    q = np.asarray(q, dtype=float)
-    if q.shape != (4,):
-        raise ValueError(f"q must have shape (4,); got {q.shape}")
+    q = _checked(plant, model_instance, q)
     for joint, value in joint_positions(q).items():
         plant.GetJointByName(joint, model_instance).set_angle(context, float(value))
 
@@ -162,10 +175,10 @@ def hand_desired_state(plant, model_instance, q, qdot=None):
     (8,) array
         Desired positions, then rates, of the actuated joints in actuator order.
     """
-    q = check_configuration(np.asarray(q, dtype=float))
+    q = _checked(plant, model_instance, q)
     qdot = np.zeros(4) if qdot is None else np.asarray(qdot, dtype=float)
-    if q.shape != (4,) or qdot.shape != (4,) or not np.isfinite(qdot).all():
-        raise ValueError(f"q and qdot must be finite arrays of shape (4,); got {q}, {qdot}")
+    if qdot.shape != (4,) or not np.isfinite(qdot).all():
+        raise ValueError(f"qdot must be a finite array of shape (4,); got {qdot}")
     order = [ACTUATED_JOINTS.index(plant.get_joint_actuator(index).joint().name())
              for index in plant.GetJointActuatorIndices(model_instance)]
     return np.concatenate([q[order], qdot[order]])

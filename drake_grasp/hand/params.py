@@ -61,23 +61,30 @@ class BarrettParams:
     pad_thickness: float = 0.003
 
     def __post_init__(self):
-        lengths = {name: getattr(self, name) for name in
-                   ("A1", "A2", "A3", "D3", "Dw", "palm_radius", "palm_depth",
-                    "finger_width", "pad_thickness")}
-        for name, value in {**lengths, "Aw": self.Aw}.items():
-            if not np.isfinite(value) or value < 0:
-                raise ValueError(f"BarrettParams.{name} must be finite and >= 0; got {value}")
-        for name, value in lengths.items():
-            if name != "D3" and value == 0:
-                raise ValueError(f"BarrettParams.{name} must be > 0; got {value}")
-        if not 0 < self.pad_thickness < self.D3:
+        for name in ("Aw", "A1", "A2", "A3", "D3", "Dw", "Phi2", "Phi3", "palm_radius",
+                     "palm_depth", "finger_width", "pad_thickness"):
+            value = getattr(self, name)
+            if not np.isfinite(value) or (value <= 0 and name not in ("Aw", "Phi2", "Phi3")) \
+                    or value < 0:
+                raise ValueError(f"BarrettParams.{name} must be finite and > 0 (Aw, Phi2, "
+                                 f"Phi3 may be 0); got {value!r}")
+        if not self.pad_thickness < self.D3:
             raise ValueError(f"BarrettParams.pad_thickness must lie in (0, D3 = {self.D3}); "
                              f"got {self.pad_thickness}")
+        if not self.Dw > 2 * self.palm_depth:
+            raise ValueError(f"BarrettParams.Dw = {self.Dw} must exceed twice palm_depth "
+                             f"({2 * self.palm_depth}): the palm plate lies below the knuckles")
         for name in ("spread_range", "inner_range"):
-            low, high = getattr(self, name)
-            if not (np.isfinite(low) and np.isfinite(high) and low < high):
-                raise ValueError(f"BarrettParams.{name} must be (low, high) with low < high; "
-                                 f"got {(low, high)}")
+            value = getattr(self, name)
+            try:
+                low, high = (float(v) for v in value)
+            except (TypeError, ValueError):
+                raise ValueError(f"BarrettParams.{name} must be (low, high); got {value!r}") \
+                    from None
+            if not (np.isfinite(low) and np.isfinite(high) and 0 <= low < high <= np.pi):
+                raise ValueError(f"BarrettParams.{name} must satisfy 0 <= low < high <= π "
+                                 f"(radians); got {(low, high)}")
+            object.__setattr__(self, name, (low, high))
 
     @property
     def lower_limits(self):
@@ -96,7 +103,7 @@ RANGE_TOLERANCE = 1e-3
 
 
 def check_configuration(q, params=BarrettParams(), tolerance=RANGE_TOLERANCE):
-    """``q`` as a float array (..., 4), checked to be finite and within the ranges.
+    """``q`` as a float array (..., 4), checked to be finite and within params' ranges.
 
     Raises
     ------
@@ -105,6 +112,12 @@ def check_configuration(q, params=BarrettParams(), tolerance=RANGE_TOLERANCE):
         outside its range; the message names the joint, the value and the range
         (and reminds that angles are radians).
     """
+    return check_within(q, params.lower_limits, params.upper_limits, tolerance)
+
+
+def check_within(q, low, high, tolerance=RANGE_TOLERANCE):
+    """``q`` (..., 4) checked against explicit limits ``low``, ``high`` (4,); see
+    :func:`check_configuration`."""
     q = np.asarray(q, dtype=float)
     if not q.shape or q.shape[-1] != 4:
         raise ValueError(f"q must have shape (..., 4) for {JOINT_NAMES}; got {q.shape}")
@@ -112,7 +125,6 @@ def check_configuration(q, params=BarrettParams(), tolerance=RANGE_TOLERANCE):
         index = tuple(int(i[0]) for i in np.nonzero(~np.isfinite(q)))
         raise ValueError(f"q has a non-finite entry {q[index]} ({JOINT_NAMES[index[-1]]}) "
                          f"at index {index}")
-    low, high = params.lower_limits, params.upper_limits
     outside = (q < low - tolerance) | (q > high + tolerance)
     if outside.any():
         index = tuple(int(i[0]) for i in np.nonzero(outside))

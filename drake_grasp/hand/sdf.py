@@ -11,8 +11,9 @@ module's output for the default parameters; regenerate it with
 
 Contact (documented in docs/conventions.md): the finger pads and the palm plate are
 compliant hydroelastic boxes (rubber: modulus 5 MPa, μ = 1.0; palm plate 10 MPa,
-μ = 0.8); the links' bodies use point contact with μ = 0.5. The hand never collides
-with itself.
+μ = 0.8); the links' bodies use point contact with μ = 0.5. The palm and knuckles never
+collide with each other (they touch by design); fingers can collide with each other and
+with the palm, and Drake filters every parent-child pair.
 """
 
 from pathlib import Path
@@ -32,8 +33,9 @@ SPREAD_EFFORT, INNER_EFFORT, JOINT_SPEED = 1.0, 1.0, 2.0
 SPREAD_GAINS, INNER_GAINS = (20.0, 0.5), (20.0, 0.1)
 #: Contact: (hydroelastic modulus [Pa] or None for point contact, mu_dynamic).
 PAD_CONTACT, PALM_CONTACT, LINK_CONTACT = (5.0e6, 1.0), (1.0e7, 0.8), (None, 0.5)
-#: SAP's dissipation time scale for every contact of the hand (s).
-RELAXATION_TIME = 0.1
+#: Contact dissipation of the hand: SAP's time scale (s), and Hunt-Crossley's (s/m) for
+#: the 'lagged' and 'similar' approximations.
+RELAXATION_TIME, HUNT_CROSSLEY = 0.1, 1.0
 
 _GREY, _DARK, _PAD = "0.75 0.76 0.78 1", "0.25 0.25 0.28 1", "0.1 0.1 0.1 1"
 
@@ -114,6 +116,7 @@ def _geometry(name, kind, size, center, color, contact):
       <drake:proximity_properties>
 {hydro}        <drake:mu_dynamic>{mu}</drake:mu_dynamic>
         <drake:relaxation_time>{RELAXATION_TIME}</drake:relaxation_time>
+        <drake:hunt_crossley_dissipation>{HUNT_CROSSLEY}</drake:hunt_crossley_dissipation>
       </drake:proximity_properties>
     </collision>
 """
@@ -168,9 +171,10 @@ def barrett_hand_sdf(params=BarrettParams()):
     """
     p = params
     parts = []
-    members = ["palm"]
+    members = ["palm"]   # the self-collision filter: palm and knuckles
     palm_top = p.Dw - p.palm_depth
-    plate = (0.076, 0.046, 0.012)
+    # The palm plate (76 x 46 x 12 mm by default) scales with the palm.
+    plate = (1.69 * p.palm_radius, 1.02 * p.palm_radius, p.palm_depth)
     cylinder_length = palm_top - plate[2]
     parts.append(f"""  <link name="palm">
 {_inertial(PALM_MASS, PALM_COM, PALM_INERTIA)}{_geometry("palm_body", "cylinder",
@@ -188,8 +192,8 @@ def barrett_hand_sdf(params=BarrettParams()):
         X_34 = _dh(-np.pi / 2, p.A3, 0.0, p.D3)
         if r != 0:
             knuckle = f"knuckle_{n}"
-            size = (p.A1 - 0.012, p.finger_width, 0.019)
-            center = (size[0] / 2, 0.0, -0.0095)
+            size = (0.76 * p.A1, p.finger_width, 2 * p.D3)
+            center = (size[0] / 2, 0.0, -p.D3)
             parts.append(_link(knuckle, "palm", X_W1, _inertial(
                 KNUCKLE_MASS, center, _box_inertia(KNUCKLE_MASS, size)),
                 [("body", ("box", size, center, _GREY, LINK_CONTACT))]))
@@ -197,8 +201,10 @@ def barrett_hand_sdf(params=BarrettParams()):
             inner_parent, X_parent_inner = knuckle, X_12
         else:
             inner_parent, X_parent_inner = "palm", X_W1 @ X_12
-        inner_body, inner_pad = _finger_link_shapes(p, p.A2, 0.0, 0.015)
-        outer_body, outer_pad = _finger_link_shapes(p, p.A3 + 0.0085, -0.006, p.A3 - 0.030)
+        # Link bodies and pads as fractions of the link lengths (the defaults give the
+        # real hand's 59 mm outer link, its pad from 20 mm to 2.5 mm past the tip).
+        inner_body, inner_pad = _finger_link_shapes(p, p.A2, 0.0, 0.2 * p.A2)
+        outer_body, outer_pad = _finger_link_shapes(p, 1.17 * p.A3, -0.12 * p.A3, 0.4 * p.A3)
         for link, parent, X, mass, body, pad in (
             (f"inner_link_{n}", inner_parent, X_parent_inner, INNER_MASS, inner_body, inner_pad),
             (f"outer_link_{n}", f"inner_link_{n}", X_23, OUTER_MASS, outer_body, outer_pad),
@@ -206,7 +212,6 @@ def barrett_hand_sdf(params=BarrettParams()):
             parts.append(_link(link, parent, X, _inertial(mass, body[1], _box_inertia(
                 mass, body[0])), [("body", ("box", *body, _GREY, LINK_CONTACT)),
                                   ("pad", ("box", *pad, _PAD, PAD_CONTACT))]))
-            members.append(link)
         parts.append(f"""  <frame name="finger_{n}_tip" attached_to="outer_link_{n}">
     <pose relative_to="outer_link_{n}">{_pose(X_34)}</pose>
   </frame>
@@ -231,8 +236,8 @@ def barrett_hand_sdf(params=BarrettParams()):
      Do not edit: run `python -m drake_grasp.hand.sdf` to regenerate. -->
 <sdf version="1.9" xmlns:drake="http://drake.mit.edu">
 <model name="barrett_hand">
-{"".join(parts)}{"".join(joints)}  <drake:collision_filter_group name="hand_self">
-{member_text}    <drake:ignored_collision_filter_group>hand_self</drake:ignored_collision_filter_group>
+{"".join(parts)}{"".join(joints)}  <drake:collision_filter_group name="palm_and_knuckles">
+{member_text}    <drake:ignored_collision_filter_group>palm_and_knuckles</drake:ignored_collision_filter_group>
   </drake:collision_filter_group>
 </model>
 </sdf>

@@ -284,8 +284,8 @@ def from_function(h, name="user_surface", partials=None, closed=False, orientati
     ...     0.03 * np.sin(np.pi * s) * np.cos(2 * np.pi * t),
     ...     0.03 * np.sin(np.pi * s) * np.sin(2 * np.pi * t),
     ...     -0.045 * np.cos(np.pi * s)], axis=-1), name="egg", closed=True)
-    >>> egg.normals(0.5, 0.0).round(6)
-    array([1., 0., 0.])
+    >>> bool(np.allclose(egg.normals(0.5, 0.0), [1.0, 0.0, 0.0]))
+    True
     """
     probe = ParametricSurface(h, name, partials=partials)
     probe.points(*probe.sample(4, 4))   # checks shape and finiteness early

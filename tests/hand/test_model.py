@@ -153,9 +153,117 @@ def test_simulated_hand_reaches_its_target_with_couplings_held():
     position = {name: log.data()[plant.GetJointByName(name, hand).position_start()]
                 for name in JOINT_SOURCES}
     q = np.stack([position[n] for n in ("spread_1", "inner_1", "inner_2", "inner_3")])
-    assert np.abs(q[:, -1] - target).max() < 0.01
+    error = np.abs(q - target[:, None]).max(axis=0)
+    reached = np.argmax(error < 0.01)
+    assert error[reached] < 0.01 and log.sample_times()[reached] <= 1.5
+    assert np.all(error[reached:] < 0.01)  # and it stays there
     for k in (1, 2, 3):
         assert np.abs(position[f"outer_{k}"] - position[f"inner_{k}"] / 3).max() < 1e-4
     assert np.abs(position["spread_1"] - position["spread_2"]).max() < 1e-4
     assert plant.GetJointByName("spread_1", hand).revolute_axis()[2] == -1.0
     assert plant.GetJointByName("spread_2", hand).revolute_axis()[2] == 1.0
+
+
+def scene(params=BarrettParams(), box_size=None):
+    """A welded hand with SceneGraph (and optionally a welded box between the fingers)."""
+    from pydrake.geometry import AddCompliantHydroelasticProperties, Box, ProximityProperties
+    from pydrake.math import RigidTransform
+    from pydrake.multibody.plant import CoulombFriction
+
+    builder = DiagramBuilder()
+    plant, scene_graph = AddMultibodyPlant(MultibodyPlantConfig(
+        time_step=0.001, discrete_contact_approximation="sap"), builder)
+    hand = add_barrett_hand(plant, plant.world_frame(), params=params)
+    if box_size is not None:
+        properties = ProximityProperties()
+        AddCompliantHydroelasticProperties(0.01, 1e6, properties)
+        properties.AddProperty("material", "coulomb_friction", CoulombFriction(0.8, 0.8))
+        plant.RegisterCollisionGeometry(plant.world_body(), RigidTransform([0, 0, 0.14]),
+                                        Box(*box_size), "box", properties)
+    plant.Finalize()
+    return builder, plant, scene_graph, hand
+
+
+def test_fingertips_lie_on_the_pads_facing_outward():
+    builder, plant, scene_graph, hand = scene()
+    diagram = builder.Build()
+    context = diagram.CreateDefaultContext()
+    plant_context = plant.GetMyMutableContextFromRoot(context)
+    query = scene_graph.get_query_output_port().Eval(
+        scene_graph.GetMyContextFromRoot(context))
+    inspector = query.inspector()
+    for q in random_configurations(5, seed=13):
+        set_hand_positions(plant, plant_context, hand, q)
+        query = scene_graph.get_query_output_port().Eval(
+            scene_graph.GetMyContextFromRoot(context))
+        palm, tips = hand_frames(plant, hand)
+        for k, tip in enumerate(tips, start=1):
+            X_WT = tip.CalcPoseInWorld(plant_context)
+            distances = {inspector.GetName(d.id_G): d.distance for d in
+                         query.ComputeSignedDistanceToPoint(X_WT.translation(), 0.02)}
+            pad, body = f"barrett_hand::outer_link_{k}_pad_collision", \
+                f"barrett_hand::outer_link_{k}_body_collision"
+            assert abs(distances[pad]) < 1e-9          # on the pad's surface
+            assert distances[body] == pytest.approx(BarrettParams().pad_thickness)
+            # The pad's outward normal at the tip is the tip frame's z axis.
+            gradient = [d.grad_W for d in query.ComputeSignedDistanceToPoint(
+                X_WT.translation() + 1e-4 * X_WT.rotation().matrix()[:, 2], 0.02)
+                if inspector.GetName(d.id_G) == pad][0]
+            np.testing.assert_allclose(gradient, X_WT.rotation().matrix()[:, 2], atol=1e-9)
+
+
+def test_contact_properties_are_the_documented_ones():
+    from pydrake.geometry import Role
+
+    builder, plant, scene_graph, hand = scene()
+    inspector = scene_graph.model_inspector()
+    found = {}
+    for geometry in inspector.GetAllGeometryIds(Role.kProximity):
+        name = inspector.GetName(geometry).split("::")[-1]
+        properties = inspector.GetProximityProperties(geometry)
+        compliant = properties.HasProperty("hydroelastic", "compliance_type")
+        modulus = (properties.GetProperty("hydroelastic", "hydroelastic_modulus")
+                   if properties.HasProperty("hydroelastic", "hydroelastic_modulus") else None)
+        mu = properties.GetProperty("material", "coulomb_friction").dynamic_friction()
+        found[name] = (compliant, modulus, mu)
+    for k in (1, 2, 3):
+        for link in ("inner", "outer"):
+            assert found[f"{link}_link_{k}_pad_collision"] == (True, 5e6, 1.0)
+            assert found[f"{link}_link_{k}_body_collision"][2] == 0.5
+    assert found["palm_plate_collision"] == (True, 1e7, 0.8)
+
+
+def test_every_joint_limit_follows_the_parameters():
+    params = BarrettParams(spread_range=(0.0, 1.0), inner_range=(0.0, 2.6))
+    plant, hand, context = welded_hand(params)
+    for name, (index, ratio) in JOINT_SOURCES.items():
+        joint = plant.GetJointByName(name, hand)
+        low, high = (params.spread_range if index == 0 else params.inner_range)
+        np.testing.assert_allclose([joint.position_lower_limits()[0],
+                                    joint.position_upper_limits()[0]],
+                                   [ratio * low, ratio * high], err_msg=name)
+    set_hand_positions(plant, context, hand, [0.9, 2.55, 0.0, 0.0])   # custom range
+    with pytest.raises(ValueError, match="spread.*outside its range \\[0, 1\\]"):
+        set_hand_positions(plant, context, hand, [2.0, 0.0, 0.0, 0.0])
+
+
+def test_pads_take_the_contact_when_the_hand_closes_on_a_box():
+    builder, plant, scene_graph, hand = scene(box_size=(0.04, 0.04, 0.04))
+    source = builder.AddSystem(ConstantVectorSource(hand_desired_state(
+        plant, hand, [0.0, 2.0, 2.0, 2.0])))
+    builder.Connect(source.get_output_port(), plant.get_desired_state_input_port(hand))
+    diagram = builder.Build()
+    simulator = Simulator(diagram)
+    simulator.AdvanceTo(0.5)
+    context = plant.GetMyContextFromRoot(simulator.get_context())
+    results = plant.get_contact_results_output_port().Eval(context)
+    inspector = scene_graph.model_inspector()
+    touching = set()
+    for i in range(results.num_hydroelastic_contacts()):
+        info = results.hydroelastic_contact_info(i)
+        names = {inspector.GetName(info.contact_surface().id_M()),
+                 inspector.GetName(info.contact_surface().id_N())}
+        if "box" in names and np.linalg.norm(info.F_Ac_W().translational()) > 0.1:
+            touching |= {n.split("::")[-1] for n in names if n != "box"}
+    assert {f"outer_link_{k}_pad_collision" for k in (1, 2, 3)} <= touching
+    assert not any("body" in name for name in touching)

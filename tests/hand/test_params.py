@@ -15,11 +15,15 @@ def test_defaults_are_barrett_numbers():
 
 
 @pytest.mark.parametrize("field, value, message", [
-    ("A2", -0.07, "A2 must be finite and >= 0"),
-    ("A1", 0.0, "A1 must be > 0"),
+    ("A2", -0.07, "A2 must be finite and > 0"),
+    ("A1", 0.0, "A1 must be finite and > 0"),
     ("Dw", np.nan, "Dw must be finite"),
+    ("Phi2", np.nan, "Phi2 must be finite"),
+    ("Dw", 0.02, "Dw = 0.02 must exceed twice palm_depth"),
     ("pad_thickness", 0.01, r"pad_thickness must lie in \(0, D3"),
     ("inner_range", (1.0, 0.5), "low < high"),
+    ("inner_range", (-1.0, 10.0), "0 <= low < high <= π"),
+    ("spread_range", 3.0, r"must be \(low, high\)"),
 ])
 def test_bad_params_are_rejected(field, value, message):
     with pytest.raises(ValueError, match=message):
@@ -59,10 +63,20 @@ def test_counts_round_trip(model):
     np.testing.assert_allclose(from_counts(to_counts(q, model), model), q, atol=1e-15)
 
 
+def test_ranges_become_hashable_tuples():
+    params = BarrettParams(inner_range=[0.0, 2.5])
+    assert params.inner_range == (0.0, 2.5)
+    hash(params)
+
+
 def test_counts_reject_bad_input():
     with pytest.raises(ValueError, match="unknown hand model 'BH8-999'"):
         to_counts(np.zeros(4), "BH8-999")
-    with pytest.raises(ValueError, match="non-finite"):
+    with pytest.raises(ValueError, match="unknown hand model"):
+        to_counts(np.zeros(4), ["BH8-262"])
+    with pytest.raises(ValueError, match=r"non-finite entry inf at index \(1,\)"):
         from_counts([0.0, np.inf, 0.0, 0.0])
+    np.testing.assert_array_equal(to_counts(np.ones(4), "BH8-282"), to_counts(np.ones(4),
+                                                                               "BH8-280"))
     with pytest.raises(ValueError, match=r"shape \(\.\.\., 4\)"):
         to_counts([0.0, 1.0])
