@@ -1,0 +1,394 @@
+"""The three grasp styles of section 7 (eqs. 43-51), as searches over H(s, t).
+
+Each search samples the surface, picks initial contact sets exhaustively and
+vectorised, and refines them with least squares on (s_i, t_i) until the style's
+equations hold (to 1e-9 in units of the object's size). The centre of mass c is the
+solid's (from its closed mesh; eq. 45's mean of H differs for non-uniform
+parametrisations, see paper-notes.md); λ, the torque scale, is the largest distance from
+c to the surface.
+"""
+
+from itertools import combinations
+
+import numpy as np
+from scipy.optimize import least_squares
+
+from ..cga import plane_through
+from .candidates import GraspCandidate, PalmContact
+from .quality import grasp_quality
+
+#: Residual (relative to the object's size) below which a refined grasp is accepted.
+TOLERANCE = 1e-9
+#: Style 3's line-of-action spacing (sec. 7.3): F1 to F2, and each of them to F3 (m).
+PAIR_SPACING, HALF_SPACING = 0.050, 0.025
+#: Style 2's spacing of the three palm points (sec. 7.2) (m).
+PALM_SPACING = 0.025
+#: How many contact sets each search refines, and keeps at most.
+REFINE, KEEP = 16, 6
+
+
+def _evaluate(model, params):
+    """Points and normals (..., 3) at params (..., 2)."""
+    s, t = params[..., 0], params[..., 1]
+    return model.surface.points(s, t), model.surface.normals(s, t)
+
+
+def _refine(model, initial, residual, iterations=40, step=1e-7):
+    """Batched Levenberg-Marquardt over the (s, t) of each contact, within [0, 1].
+
+    Parameters
+    ----------
+    initial : (B, k, 2) array
+        B independent problems of k contacts each.
+    residual : callable
+        ``residual(points (R, k, 3), normals (R, k, 3), rows (R,)) -> (R, m)``, where
+        ``rows`` says which of the B problems each row belongs to.
+
+    Returns
+    -------
+    params : (B, k, 2) array
+    cost : (B,) array
+        The residual's norm at the result.
+    """
+    x = np.array(initial, dtype=float).reshape(len(initial), -1)
+    shape = np.shape(initial)
+    n = x.shape[1]
+
+    problems = np.arange(len(x))
+
+    def f(values):
+        return residual(*_evaluate(model, values.reshape(shape)), problems)
+
+    r = f(x)
+    cost = np.linalg.norm(r, axis=-1)
+    damping = np.full(len(x), 1e-3)
+    stalled = 0
+    for _ in range(iterations):
+        active = cost > TOLERANCE
+        if not active.any() or stalled >= 4:
+            break
+        # Forward differences, all n columns of all B problems in one evaluation.
+        direction = np.where(x + step <= 1.0, step, -step)                     # (B, n)
+        moved = np.repeat(x[None], n, axis=0)                                  # (n, B, n)
+        moved[np.arange(n), :, np.arange(n)] += direction.T
+        shifted = residual(*_evaluate(model, moved.reshape((n * len(x),) + shape[1:])),
+                           np.tile(problems, n))
+        J = np.moveaxis((shifted.reshape(n, len(x), -1) - r) / direction.T[..., None], 0, -1)
+        normal = np.einsum("bmi,bmj->bij", J, J)
+        gradient = np.einsum("bmi,bm->bi", J, r)
+        diagonal = np.diagonal(normal, axis1=1, axis2=2)
+        # Marquardt's scaling, plus a small absolute term: symmetric objects leave
+        # directions along which the residual does not change (J^T J is singular).
+        floor = 1e-10 * (diagonal.max(-1) + 1e-30)
+        scaled = normal + np.eye(n) * (damping[:, None] * diagonal + floor[:, None])[:, None, :]
+        delta = -np.linalg.solve(scaled, gradient[..., None])[..., 0]
+        trial = np.clip(x + delta, 0.0, 1.0)
+        r_trial = f(trial)
+        cost_trial = np.linalg.norm(r_trial, axis=-1)
+        better = active & (cost_trial < cost)
+        stalled = 0 if np.any(better & (cost_trial < 0.5 * cost)) else stalled + 1
+        x[better], r[better], cost[better] = trial[better], r_trial[better], cost_trial[better]
+        damping = np.where(better, np.maximum(damping / 3.0, 1e-9), np.minimum(damping * 4.0, 1e8))
+    return x.reshape(shape), cost
+
+
+def _equilibrium(model, contacts, normals, forces):
+    """(|Σ f N| / Σ f, |Σ f (p - c) × N| / (λ Σ f)) for pushing forces f (normal magnitudes)."""
+    total = forces.sum()
+    net_force = np.linalg.norm((forces[:, None] * normals).sum(0)) / total
+    moments = np.cross(contacts - model.center, normals) * forces[:, None]
+    return float(net_force), float(np.linalg.norm(moments.sum(0)) / (model.torque_scale * total))
+
+
+def _candidate(model, style, params, forces, friction, palm=None, palm_forces=None):
+    contacts, normals = _evaluate(model, params)
+    all_points, all_normals, all_forces = contacts, normals, forces
+    if palm is not None:
+        all_points = np.vstack([contacts, palm.points])
+        all_normals = np.vstack([normals, palm.normals])
+        all_forces = np.concatenate([forces, palm_forces])
+    net_force, net_moment = _equilibrium(model, all_points, all_normals, all_forces)
+    quality = grasp_quality(all_points, all_normals, friction, model.center, model.torque_scale)
+    return GraspCandidate(style, params, contacts, normals, forces, net_force, net_moment,
+                          quality, palm)
+
+
+def _distinct(candidates, size):
+    """Drop candidates whose contacts repeat an earlier one's (within 2% of the size)."""
+    kept = []
+    for candidate in candidates:
+        if all(np.abs(candidate.contacts - other.contacts).max() > 0.02 * size
+               for other in kept):
+            kept.append(candidate)
+    return kept
+
+
+def _spread_subset(indices, points, count):
+    """At most ``count`` of ``indices``, spread over the surface (farthest-point order)."""
+    if len(indices) <= count:
+        return indices
+    chosen = [indices[0]]
+    distance = np.linalg.norm(points[indices] - points[indices[0]], axis=-1)
+    for _ in range(count - 1):
+        chosen.append(indices[int(np.argmax(distance))])
+        distance = np.minimum(distance, np.linalg.norm(points[indices] - points[chosen[-1]],
+                                                       axis=-1))
+    return np.array(chosen)
+
+
+def _order_fingers(contacts, params, lone):
+    """Rows in finger order: F3 takes contact ``lone``; F1 and F2 the other two, F1 the
+    one on the negative side of (p3 - c12) × n_plane (a convention the target solver may
+    swap)."""
+    others = [i for i in range(3) if i != lone]
+    p1, p2, p3 = contacts[others[0]], contacts[others[1]], contacts[lone]
+    plane_normal = np.cross(p2 - p1, p3 - p1)
+    side = np.dot(np.cross(p3 - 0.5 * (p1 + p2), plane_normal), p1 - p2)
+    order = others if side <= 0 else others[::-1]
+    return params[order + [lone]]
+
+
+# ---- style 1 ---------------------------------------------------------------------------
+
+def _style1_residual(model):
+    """Eqs. (43-44) for equal forces: Σ N = 0 and Σ (p - c) × N = 0 (over the size)."""
+    size = model.surface.size
+
+    def residual(points, normals, rows):
+        moment = np.cross(points - model.center, normals).sum(-2)
+        return np.concatenate([normals.sum(-2), moment / size], axis=-1)
+    return residual
+
+
+def _accept(model, style, params, costs, forces, friction, reach, lone=2):
+    """Candidates of the refined params (B, 3, 2) that converged, that the hand reaches
+    and that differ from each other (their quality computed for those only)."""
+    kept = []
+    for candidate_params, cost, force in zip(params, costs, forces):
+        if cost > TOLERANCE:
+            continue
+        contacts, _ = _evaluate(model, candidate_params)
+        gaps = [np.linalg.norm(contacts[i] - contacts[j]) for i, j in combinations(range(3), 2)]
+        if min(gaps) < 0.05 * model.surface.size:
+            continue
+        ordered = _order_fingers(contacts, candidate_params, lone)
+        order = [np.flatnonzero(np.all(candidate_params == row, axis=1))[0] for row in ordered]
+        contacts = contacts[order]
+        if reach is not None and reach.problems(contacts):
+            continue
+        if any(np.abs(contacts - other).max() <= 0.02 * model.surface.size
+               for other, *_ in kept):
+            continue
+        kept.append((contacts, ordered, force[order]))
+    return [_candidate(model, style, p, f, friction) for _, p, f in kept[:2 * KEEP]]
+
+
+def refine_style1(model, initial, friction, reach=None):
+    """Refine contact sets (B, 3, 2) (or one, (3, 2)) to equal forces in equilibrium,
+    eqs. (43-44). Returns the candidates that converge (and, with ``reach``, that the
+    hand can take)."""
+    initial = np.asarray(initial, dtype=float).reshape(-1, 3, 2)
+    params, costs = _refine(model, initial, _style1_residual(model))
+    forces = np.full((len(params), 3), 1.0 / 3)
+    return _accept(model, 1, params, costs, forces, friction, reach)
+
+
+def reflect_normal(n3, n1):
+    """N3 N1 N3⁻¹ of eq. (47) for unit vectors (..., 3): the reflection of N1 in the line
+    of N3, expanded as 2 (N1·N3) N3 - N1 (tests check it against the geometric product)."""
+    return 2.0 * np.sum(n1 * n3, axis=-1)[..., None] * n3 - n1
+
+
+def style1(model, friction, reach):
+    """Style 1 (sec. 7.1): equal forces through the centre of mass, else eq. (47).
+
+    Returns (candidates, reason): the reason says why there are none.
+    """
+    size = model.surface.size
+    arm = np.linalg.norm(np.cross(model.points - model.center, model.normals), axis=-1)
+    critical = np.flatnonzero(arm < 0.05 * model.torque_scale)         # eq. (46)
+    if len(critical) >= 3:
+        pool = _spread_subset(critical, model.points, 40)
+        triples = np.array(list(combinations(range(len(pool)), 3)))
+        sums = np.linalg.norm(model.normals[pool][triples].sum(axis=1), axis=-1)   # eq. (43)
+        order = np.argsort(sums)[:REFINE]
+        order = order[sums[order] < 0.3]
+        if len(order):
+            found = refine_style1(model, model.params[pool[triples[order]]], friction, reach)
+            if found:
+                return found, ""
+    # Relaxed (eq. 47): N2 = N3 N1 N3⁻¹, forces (f, f, -2 f N1·N3).
+    pool = _spread_subset(np.arange(len(model.points)), model.points, 48)
+    triples = np.array(list(combinations(range(len(pool)), 3)))
+    triples = np.concatenate([triples, triples[:, [1, 2, 0]], triples[:, [2, 0, 1]]])
+    n1, n2, n3 = (model.normals[pool][triples[:, i]] for i in range(3))
+    mismatch = np.linalg.norm(reflect_normal(n3, n1) - n2, axis=-1)
+    opposing = np.sum(n1 * n3, axis=-1) < -0.2
+    order = np.argsort(np.where(opposing, mismatch, np.inf))[:REFINE]
+    order = order[opposing[order]]
+    if len(order) == 0:
+        return [], "no surface normals oppose each other: no grasp balances (eqs. 43-47)"
+
+    def residual(points, normals, rows):
+        N1, N2, N3 = normals[:, 0], normals[:, 1], normals[:, 2]
+        weights = np.stack([np.ones(len(N1)), np.ones(len(N1)),
+                            -2.0 * np.sum(N1 * N3, -1)], axis=-1)
+        moment = (weights[..., None] * np.cross(points - model.center, normals)).sum(-2)
+        return np.concatenate([reflect_normal(N3, N1) - N2, moment / size], axis=-1)
+
+    params, costs = _refine(model, model.params[pool[triples[order]]], residual)
+    _, normals = _evaluate(model, params)
+    weight = -2.0 * np.sum(normals[:, 0] * normals[:, 2], axis=-1)
+    forces = np.stack([np.ones_like(weight), np.ones_like(weight), weight], -1)
+    forces /= forces.sum(-1, keepdims=True)
+    costs = np.where(weight > 0.2, costs, np.inf)
+    found = _accept(model, 1, params, costs, forces, friction, reach)
+    if found:
+        return found, ""
+    return [], ("no three contacts balance with equal forces (eqs. 43-44) or with two equal "
+                "forces symmetric about the third (eq. 47) within the hand's reach")
+
+
+# ---- style 3 ---------------------------------------------------------------------------
+
+def style3(model, friction, reach):
+    """Style 3 (sec. 7.3): parallel forces F3 = 2 F1 = 2 F2, N1 = N2 = -N3 (eqs. 49-51),
+    in the plane π_b = L_p · N through the principal axis, orthogonal to L_p, with the
+    F1 and F2 lines of action 50 mm apart and F3's midway (25 mm from each)."""
+    u = model.principal_axis
+    size = model.surface.size
+    side = np.flatnonzero(np.abs(model.normals @ u) < 0.1)
+    if len(side) == 0:
+        return [], "no surface normal is orthogonal to the principal axis L_p"
+    third = _spread_subset(side, model.points, 48)
+    p3, n3 = model.points[third], model.normals[third]                       # (T, 3)
+    along = u - (n3 @ u)[:, None] * n3
+    along /= np.linalg.norm(along, axis=-1, keepdims=True)
+    pairs = []
+    for sign in (1.0, -1.0):
+        target = p3 + sign * HALF_SPACING * along                             # (T, 3)
+        offset = model.points[None] - target[:, None]                         # (T, M, 3)
+        off_line = np.linalg.norm(offset - np.sum(offset * n3[:, None], -1)[..., None]
+                                  * n3[:, None], axis=-1)
+        score = off_line / size + np.linalg.norm(model.normals[None] + n3[:, None], axis=-1)
+        far = np.sum((model.points[None] - p3[:, None]) * n3[:, None], -1) < -1e-3
+        pairs.append(np.argmin(np.where(far, score, np.inf), axis=1))
+    scores = (np.linalg.norm(model.normals[pairs[0]] + n3, axis=-1)
+              + np.linalg.norm(model.normals[pairs[1]] + n3, axis=-1))
+    order = np.argsort(scores)[:REFINE]
+    order = order[scores[order] < 0.5]
+    if len(order) == 0:
+        return [], "no two surface points face a third one's opposite normal (N1 = N2 = -N3)"
+    initial = np.stack([model.params[pairs[0][order]], model.params[pairs[1][order]],
+                        model.params[third[order]]], axis=1)
+
+    def residual(points, normals, rows):
+        N1, N2, N3 = normals[:, 0], normals[:, 1], normals[:, 2]
+        direction = u - (N3 @ u)[:, None] * N3
+        direction /= np.maximum(np.linalg.norm(direction, axis=-1, keepdims=True), 1e-12)
+        lines = []
+        for p, sign in ((points[:, 0], 1.0), (points[:, 1], -1.0)):
+            offset = p - points[:, 2]
+            lines.append((offset - np.sum(offset * N3, -1)[:, None] * N3
+                          - sign * HALF_SPACING * direction) / size)
+        return np.concatenate([N1 - N2, N1 + N3, (N3 @ u)[:, None], *lines], axis=-1)
+
+    params, costs = _refine(model, initial, residual)
+    forces = np.tile([0.25, 0.25, 0.5], (len(params), 1))                  # eq. (50)
+    found = _accept(model, 3, params, costs, forces, friction, reach)
+    if found:
+        return found, ""
+    return [], ("no parallel grasp N1 = N2 = -N3 with lines of action 50 mm / 25 mm apart "
+                "orthogonal to the principal axis within the hand's reach")
+
+
+# ---- style 2 ---------------------------------------------------------------------------
+
+def _rotate(vectors, axis, angle):
+    """Rodrigues: vectors (..., 3) turned right-handed about the unit ``axis``."""
+    return (vectors * np.cos(angle) + np.cross(axis, vectors) * np.sin(angle)
+            + np.outer(vectors @ axis, axis).reshape(vectors.shape) * (1 - np.cos(angle)))
+
+
+def _nearest_sample(model, targets, normals):
+    """Params (..., 2) of the samples nearest target points with similar normals."""
+    score = (np.linalg.norm(model.points - targets[..., None, :], axis=-1)
+             + model.surface.size * np.linalg.norm(model.normals - normals[..., None, :], axis=-1))
+    return model.params[np.argmin(score, axis=-1)]
+
+
+def _balance(model, points, normals):
+    """Non-negative force magnitudes (k,), summing to 1, that best balance the contacts."""
+    from scipy.optimize import nnls
+
+    rows = np.vstack([normals.T, np.cross(points - model.center, normals).T
+                      / model.torque_scale, 10.0 * np.ones((1, len(points)))])
+    target = np.zeros(len(rows))
+    target[-1] = 10.0
+    forces, _ = nnls(rows, target)
+    return forces / forces.sum()
+
+
+def style2(model, friction, reach, hand_width):
+    """Style 2 (sec. 7.2): the palm on the object, aligned with three points 25 mm apart
+    whose normals are parallel to π_b (eq. 48), π_b the plane through the centre of mass
+    orthogonal to the principal axis L_p. The palm pushes along -n(π1); F3 and F1/F2 take
+    the points of the palm's cross-section whose normals are the palm's turned by ±120°
+    about L_p (F1 and F2 ± hand_width/2 along L_p); the forces that balance all six
+    contacts best (non-negative least squares) are the candidate's."""
+    u = model.principal_axis
+    size = model.surface.size
+    height = (model.points - model.center) @ u
+    parallel = np.flatnonzero((np.abs(model.normals @ u) < 0.05) & (np.abs(height) < 0.1 * size))
+    if len(parallel) == 0:
+        return [], "no surface point near π_b has its normal parallel to π_b (eq. 48)"
+    sites = _spread_subset(parallel, model.points, 6)
+    p0, n0 = model.points[sites], model.normals[sites]                    # (S, 3)
+    tangent = np.cross(u, n0)
+    angles = np.pi / 2 + 2 * np.pi / 3 * np.arange(3)
+    corners = p0[:, None] + PALM_SPACING / np.sqrt(3) * (
+        np.cos(angles)[None, :, None] * u + np.sin(angles)[None, :, None] * tangent[:, None])
+
+    def on_surface(points, normals, rows):
+        return ((points - corners[rows]) / size).reshape(len(points), -1)
+
+    start = _nearest_sample(model, corners, np.repeat(n0[:, None], 3, axis=1))
+    palm_params, palm_costs = _refine(model, start, on_surface)
+    palm_points, palm_normals = _evaluate(model, palm_params)
+    # Fingertip targets: normals turned by -120° (F1, F2) and +120° (F3) about L_p.
+    turns = np.array([-2 * np.pi / 3, -2 * np.pi / 3, 2 * np.pi / 3])
+    targets_n = np.stack([_rotate(n0, u, a) for a in turns], axis=1)     # (S, 3, 3)
+    levels = ((p0 - model.center) @ u)[:, None] + np.array([-0.5, 0.5, 0.0]) * hand_width
+
+    def fingertip(points, normals, rows):
+        level = ((points - model.center) @ u - levels[rows]) / size
+        return np.concatenate([(normals - targets_n[rows]).reshape(len(points), -1), level],
+                              axis=-1)
+
+    start = model.params[np.argmin(
+        np.linalg.norm(model.normals[None, None] - targets_n[:, :, None], axis=-1)
+        + np.abs(height[None, None] - levels[..., None]) / size, axis=-1)]
+    finger_params, finger_costs = _refine(model, start, fingertip)
+    found = []
+    for k in range(len(sites)):
+        # The palm points are the surface's nearest to a flat 25 mm triangle (a
+        # projection: not zero residual); the fingertip points must solve exactly.
+        if palm_costs[k] * size > 0.005 or finger_costs[k] > TOLERANCE:
+            continue
+        if np.max(np.abs(palm_normals[k] @ u)) > 1e-3:
+            continue
+        plane = plane_through(*palm_points[k])             # π1 = x1 ∧ x2 ∧ x3 ∧ e∞
+        normal = plane.normal if plane.normal @ n0[k] > 0 else -plane.normal
+        palm = PalmContact(palm_points[k].mean(axis=0), normal, palm_points[k],
+                           palm_params[k], palm_normals[k])
+        contacts, normals = _evaluate(model, finger_params[k])
+        forces = _balance(model, np.vstack([contacts, palm.points]),
+                          np.vstack([normals, palm.normals]))
+        candidate = _candidate(model, 2, finger_params[k], forces[:3], friction, palm,
+                               palm_forces=forces[3:])
+        if not reach.problems(candidate.contacts):
+            found.append(candidate)
+    if found:
+        return _distinct(found, size), ""
+    return [], ("no palm site with three points 25 mm apart whose normals are parallel to π_b "
+                "has fingertip points at ±120° about L_p within the hand's reach")
