@@ -22,6 +22,7 @@ bench: $(STAMP)
 	$(BIN)/python -m pip install --quiet -e '.[test,bench]'
 	$(BIN)/python benchmarks/bench_cga.py
 	$(BIN)/python benchmarks/bench_hand.py
+	$(BIN)/python benchmarks/bench_grasp_planning.py
 
 clean:
 	rm -rf $(VENV) .pytest_cache .hypothesis

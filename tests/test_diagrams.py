@@ -31,3 +31,13 @@ def test_hand_sliders_rejects_a_bad_duration():
         capture_output=True, text=True, timeout=300)
     assert result.returncode == 2
     assert "--duration must be positive" in result.stderr
+
+
+def test_grasp_styles_draws_and_saves_a_png(tmp_path):
+    png = tmp_path / "grasps.png"
+    result = subprocess.run(
+        [sys.executable, str(ROOT / "diagrams" / "grasp_styles.py"), "--object", "box",
+         "--png", str(png), "--test"], capture_output=True, text=True, timeout=300)
+    assert result.returncode == 0, result.stderr
+    assert "style 1: epsilon" in result.stdout and "style 2: none" in result.stdout
+    assert png.stat().st_size > 10_000

@@ -180,7 +180,7 @@ def _accept(model, style, params, costs, forces, friction, reach, lone=2):
                for other, *_ in kept):
             continue
         kept.append((contacts, ordered, force[order]))
-    return [_candidate(model, style, p, f, friction) for _, p, f in kept[:2 * KEEP]]
+    return [_candidate(model, style, p, f, friction) for _, p, f in kept[:KEEP]]
 
 
 def refine_style1(model, initial, friction, reach=None):

@@ -194,7 +194,7 @@ class ParametricSurface:
         degenerate = ~(length > DEGENERATE * np.maximum(scale, 1e-300))
         return dual / np.where(degenerate, 1.0, length)[..., None], degenerate
 
-    def center_of_mass(self, order=64):
+    def center_of_mass(self, order=128):
         """C_m of eq. (45): the mean of H over the parameter square (Gauss-Legendre).
 
         For a uniform parametrisation this is the area centroid; the solid's true centre

@@ -1,0 +1,83 @@
+"""Time plan_grasps for every library object (all three styles), after a warm-up call.
+
+Prints a table per object and style (candidates found, best epsilon, time) and writes
+benchmarks/results/grasp_planning.json. Run with `make bench`. Target (issue 4):
+<= 200 ms per object on one core; for scale, GraspIt! advertises stable grasps in under
+a minute and Dex-Net plans in 0.8 s (their published figures, not run here).
+"""
+
+import argparse
+import json
+import os
+import platform
+import statistics
+import sys
+import time
+from datetime import datetime, timezone
+from pathlib import Path
+
+import numpy as np
+
+from drake_grasp.grasping import plan_grasps
+from drake_grasp.objects import GRASPABLE, make_object
+
+RESULTS = Path(__file__).parent / "results" / "grasp_planning.json"
+TARGET_SECONDS = 0.200
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--output", type=Path, default=RESULTS)
+    args = parser.parse_args(argv)
+    if args.repeats < 1:
+        parser.error("--repeats must be positive")
+    rows = []
+    print(f"bench_grasp_planning: {len(GRASPABLE)} objects, median of {args.repeats} "
+          f"(threads: OMP_NUM_THREADS={os.environ.get('OMP_NUM_THREADS', 'unset')})", flush=True)
+    print(f"\n{'object':<10}{'time (ms)':>11}  {'style':>5}{'found':>7}{'best epsilon':>14}"
+          f"  reason")
+    for kind in GRASPABLE:
+        obj = make_object(kind)
+        plan_grasps(obj)                                   # warm-up
+        times = []
+        for _ in range(args.repeats):
+            start = time.perf_counter()
+            plan = plan_grasps(obj)
+            times.append(time.perf_counter() - start)
+        median = statistics.median(times)
+        styles = {}
+        for style in (1, 2, 3):
+            found = [c for c in plan if c.style == style]
+            best = max((c.quality.epsilon for c in found), default=None)
+            styles[style] = {"found": len(found), "best_epsilon": best,
+                             "reason": plan.reasons.get(style, "")}
+            label = f"{1000 * median:>11.1f}" if style == 1 else " " * 11
+            name = kind if style == 1 else ""
+            eps = f"{best:.4f}" if best is not None else "-"
+            print(f"{name:<10}{label}  {style:>5}{len(found):>7}{eps:>14}  "
+                  f"{styles[style]['reason'][:60]}")
+        rows.append({"object": kind, "median_seconds": median, "times": times,
+                     "styles": styles, "met": median <= TARGET_SECONDS})
+    worst = max(row["median_seconds"] for row in rows)
+    met = worst <= TARGET_SECONDS
+    print(f"\ntarget: <= {1000 * TARGET_SECONDS:.0f} ms per object; slowest "
+          f"{1000 * worst:.1f} ms: {'met' if met else 'MISSED'}")
+    args.output.parent.mkdir(parents=True, exist_ok=True)
+    args.output.write_text(json.dumps({
+        "benchmark": "grasp_planning",
+        "date": datetime.now(timezone.utc).isoformat(timespec="seconds"),
+        "machine": {"python": sys.version.split()[0], "platform": platform.platform(),
+                    "numpy": np.__version__},
+        "repeats": args.repeats,
+        "target_seconds": TARGET_SECONDS,
+        "objects": rows,
+        "slowest_seconds": worst,
+        "met": met,
+    }, indent=2) + "\n")
+    print(f"wrote {args.output}")
+    return 0 if met else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,177 @@
+"""The three grasp styles (eqs. 43-51) and their quality."""
+
+import numpy as np
+import pytest
+
+from drake_grasp.cga import Multivector
+from drake_grasp.grasping import (grasp_quality, hand_reach, object_model, plan_grasps,
+                                  refine_style1)
+from drake_grasp.grasping.quality import contact_wrenches
+from drake_grasp.grasping.styles import HALF_SPACING, PAIR_SPACING, reflect_normal
+from drake_grasp.hand import BarrettParams
+from drake_grasp.objects import make_object
+
+
+def test_cylinder_style_1_is_one_cross_section_at_120_degrees():
+    obj = make_object("cylinder")
+    plan = plan_grasps(obj, styles=(1,))
+    assert plan and not plan.reasons
+    size = obj.size
+    for grasp in plan:
+        z = grasp.contacts[:, 2]
+        assert np.ptp(z) < 1e-6 * size                              # one cross-section
+        angles = np.degrees(np.arccos(np.clip(grasp.normals @ grasp.normals.T, -1, 1)))
+        np.testing.assert_allclose(angles[np.triu_indices(3, 1)], 120.0, atol=1e-4)
+        assert np.linalg.norm(grasp.normals.sum(0)) <= 1e-6          # eq. (43)
+        moment = np.cross(grasp.contacts, grasp.normals).sum(0)      # eq. (44), H ∧ N
+        assert np.linalg.norm(moment) / size <= 1e-6
+        assert grasp.quality.force_closure
+
+
+def test_sphere_style_1_exists_for_every_orientation_of_the_triangle():
+    obj = make_object("sphere", radius=0.04)
+    model = object_model(obj)
+    rng = np.random.default_rng(21)
+    for _ in range(12):
+        axis = rng.standard_normal(3)
+        axis /= np.linalg.norm(axis)
+        first = np.cross(axis, rng.standard_normal(3))
+        first /= np.linalg.norm(first)
+        second = np.cross(axis, first)
+        directions = [np.cos(a) * first + np.sin(a) * second
+                      for a in 2 * np.pi / 3 * np.arange(3) + 0.1 * rng.standard_normal(3)]
+        # Initial (s, t) of the perturbed triangle's corners.
+        params = [[np.arccos(-d[2]) / np.pi, (np.arctan2(d[1], d[0]) / (2 * np.pi)) % 1.0]
+                  for d in directions]
+        found = refine_style1(model, np.array(params), friction=0.5)
+        assert found, f"no style-1 grasp for the triangle normal to {axis}"
+        grasp = found[0]
+        assert np.linalg.norm(grasp.normals.sum(0)) < 1e-6
+        plane_normal = np.cross(*(grasp.contacts[1:] - grasp.contacts[0]))
+        assert abs(plane_normal @ grasp.contacts[0]) / np.linalg.norm(plane_normal) < 1e-6
+
+
+def support_minimum(wrenches, directions):
+    """min over unit directions u of max_i u·w_i: the distance from the origin to the
+    boundary of conv(w), from above (an oracle independent of the hull's facets):
+    sampled directions, the best refined by Nelder-Mead on the unit sphere."""
+    from scipy.optimize import minimize
+
+    def support(u):
+        return float((wrenches @ (u / np.linalg.norm(u))).max())
+
+    values = (directions @ wrenches.T).max(axis=1)
+    best = [minimize(support, directions[i], method="Nelder-Mead",
+                     options={"xatol": 1e-10, "fatol": 1e-12, "maxiter": 20000}).fun
+            for i in np.argsort(values)[:20]]
+    return min(min(best), float(values.min()))
+
+
+def test_epsilon_of_a_symmetric_sphere_grasp_against_an_independent_oracle():
+    radius, friction = 0.04, 0.5
+    angles = 2 * np.pi / 3 * np.arange(3)
+    normals = np.stack([np.cos(angles), np.sin(angles), np.zeros(3)], axis=1)
+    contacts = radius * normals
+    quality = grasp_quality(contacts, normals, friction, np.zeros(3), radius)
+    assert quality.force_closure
+    wrenches = contact_wrenches(contacts, normals, friction, np.zeros(3), radius)
+    directions = np.random.default_rng(3).standard_normal((50_000, 6))
+    directions /= np.linalg.norm(directions, axis=1, keepdims=True)
+    oracle = support_minimum(wrenches, directions)
+    assert quality.epsilon <= oracle + 1e-12        # no direction has less support
+    assert oracle <= 1.01 * quality.epsilon         # and the search comes close
+    # By the grasp's symmetry, a pure torque about the triangle's axis has support
+    # μ · (max over edges of the unit tangential moment) = μ; epsilon is no larger.
+    assert quality.epsilon <= friction + 1e-12
+
+
+def test_frictionless_grasps_are_never_force_closure_but_with_friction_they_are():
+    for kind in ("cylinder", "sphere", "box"):
+        plan = plan_grasps(make_object(kind), styles=(1,), friction=0.5)
+        assert plan and all(g.quality.force_closure for g in plan)
+        model = object_model(make_object(kind))
+        for grasp in plan:
+            frictionless = grasp_quality(grasp.contacts, grasp.normals, 0.0, model.center,
+                                         model.torque_scale)
+            assert not frictionless.force_closure and frictionless.epsilon == 0.0
+
+
+@pytest.mark.parametrize("kind", ["box", "cylinder"])
+def test_style_3_parallel_grasps(kind):
+    obj = make_object(kind)
+    plan = plan_grasps(obj, styles=(3,))
+    assert plan, plan.reasons
+    model = object_model(obj)
+    for grasp in plan:
+        n1, n2, n3 = grasp.normals
+        np.testing.assert_allclose(n1, n2, atol=1e-6)               # eq. (51)
+        np.testing.assert_allclose(n1, -n3, atol=1e-6)
+        assert abs(n3 @ model.principal_axis) < 1e-6                 # orthogonal to L_p
+        p1, p2, p3 = grasp.contacts
+
+        def across(a, b):
+            d = a - b
+            return np.linalg.norm(d - (d @ n3) * n3)
+        assert across(p1, p2) == pytest.approx(PAIR_SPACING, abs=1e-4)
+        assert across(p1, p3) == pytest.approx(HALF_SPACING, abs=1e-4)
+        assert across(p2, p3) == pytest.approx(HALF_SPACING, abs=1e-4)
+        np.testing.assert_allclose(grasp.forces, [0.25, 0.25, 0.5])  # eq. (50)
+
+
+def test_style_2_on_a_bottle_puts_normals_in_pi_b():
+    obj = make_object("bottle")
+    plan = plan_grasps(obj, styles=(2,))
+    assert plan, plan.reasons
+    axis = object_model(obj).principal_axis
+    np.testing.assert_allclose(np.abs(axis), [0, 0, 1], atol=1e-9)
+    for grasp in plan:
+        assert np.abs(grasp.palm.normals @ axis).max() < 1e-3        # eq. (48)
+        gaps = np.linalg.norm(grasp.palm.points[:, None] - grasp.palm.points[None], axis=-1)
+        np.testing.assert_allclose(gaps[np.triu_indices(3, 1)], 0.025, atol=1e-3)
+        assert np.abs(grasp.normals @ axis).max() < 1e-6
+        assert grasp.net_force < 1e-6 and grasp.net_moment < 1e-6
+        assert grasp.palm.normal @ (grasp.palm.center - object_model(obj).center) > 0
+
+
+def test_reflection_of_eq_47_is_the_geometric_product():
+    rng = np.random.default_rng(8)
+    n1, n3 = rng.standard_normal((2, 3))
+    n1, n3 = n1 / np.linalg.norm(n1), n3 / np.linalg.norm(n3)
+
+    def vector(v):
+        values = np.zeros(32)
+        values[1:4] = v
+        return Multivector(values)
+    product = (vector(n3) * vector(n1) * vector(n3).inverse()).values
+    np.testing.assert_allclose(product[1:4], reflect_normal(n3, n1), atol=1e-15)
+    assert np.abs(np.delete(product, [1, 2, 3])).max() < 1e-15
+
+
+def test_plans_say_why_a_style_has_no_grasp():
+    plan = plan_grasps(make_object("sphere"))
+    assert plan.best(1) is not None
+    assert 3 in plan.reasons and "parallel" in plan.reasons[3]
+    cup = plan_grasps(make_object("cup"), styles=(3,))
+    assert not cup and "orthogonal to the principal axis" in cup.reasons[3]
+
+
+def test_an_object_too_big_for_the_hand_gets_a_reason():
+    plan = plan_grasps(make_object("box", size=(0.4, 0.4, 0.4)))
+    assert len(plan) == 0
+    assert all("too big for the hand" in reason for reason in plan.reasons.values())
+    small_hand = BarrettParams(A2=0.04, A3=0.03)
+    opening = hand_reach(small_hand).max_aperture
+    wide = make_object("cylinder", radius=0.6 * opening, height=3 * opening)
+    plan = plan_grasps(wide, hand=small_hand)
+    assert len(plan) == 0
+    assert all("too big for the hand" in reason for reason in plan.reasons.values())
+    assert plan_grasps(wide)                       # the default hand can take it
+
+
+def test_plan_grasps_rejects_bad_arguments():
+    with pytest.raises(ValueError, match="subset of \\(1, 2, 3\\)"):
+        plan_grasps(make_object("sphere"), styles=(4,))
+    with pytest.raises(ValueError, match="friction must be finite"):
+        plan_grasps(make_object("sphere"), friction=-1)
+    with pytest.raises(ValueError, match="degenerate"):
+        plan_grasps(make_object("particle"))

@@ -1,0 +1,79 @@
+"""object_sdf models load into Drake, carry the mesh's mass properties, and come to rest."""
+
+import numpy as np
+import pytest
+from pydrake.geometry import AddRigidHydroelasticProperties, Box, ProximityProperties
+from pydrake.math import RigidTransform
+from pydrake.multibody.parsing import Parser
+from pydrake.multibody.plant import AddMultibodyPlant, CoulombFriction, MultibodyPlantConfig
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+
+from drake_grasp.objects import make_object, mass_properties, object_sdf
+
+
+def drop(obj, sdf, height=0.05, duration=1.0):
+    builder = DiagramBuilder()
+    plant, _ = AddMultibodyPlant(MultibodyPlantConfig(
+        time_step=0.001, discrete_contact_approximation="sap"), builder)
+    (instance,) = Parser(plant).AddModels(str(sdf))
+    table = ProximityProperties()
+    AddRigidHydroelasticProperties(0.01, table)
+    table.AddProperty("material", "coulomb_friction", CoulombFriction(0.8, 0.8))
+    plant.RegisterCollisionGeometry(plant.world_body(), RigidTransform([0, 0, -0.05]),
+                                    Box(1, 1, 0.1), "table", table)
+    plant.Finalize()
+    simulator = Simulator(builder.Build())
+    context = plant.GetMyMutableContextFromRoot(simulator.get_mutable_context())
+    body = plant.GetBodyByName(obj.name, instance)
+    lowest = obj.points(*obj.sample(40, 40))[..., 2].min()
+    plant.SetFreeBodyPose(context, body, RigidTransform([0, 0, height - lowest]))
+    simulator.AdvanceTo(duration)
+    return plant, body, context
+
+
+@pytest.mark.parametrize("kind", ["cylinder", "box", "bottle"])
+def test_dropped_object_comes_to_rest_on_the_table(kind, tmp_path):
+    obj = make_object(kind)
+    sdf = object_sdf(obj, mass=0.3, cache_dir=tmp_path)
+    plant, body, context = drop(obj, sdf)
+    velocity = plant.EvalBodySpatialVelocityInWorld(context, body)
+    assert np.linalg.norm(velocity.translational()) < 1e-3
+    assert np.linalg.norm(velocity.rotational()) < 1e-2
+    X = plant.EvalBodyPoseInWorld(context, body)
+    lowest = obj.points(*obj.sample(40, 40))[..., 2].min()
+    assert X.translation()[2] + lowest == pytest.approx(0.0, abs=2e-3)   # resting on z = 0
+    assert body.default_mass() == pytest.approx(0.3)
+
+
+def test_sdf_mass_properties_are_the_mesh_ones(tmp_path):
+    obj = make_object("bottle")
+    sdf = object_sdf(obj, density=800.0, cache_dir=tmp_path)
+    plant, body, context = drop(obj, sdf, duration=0.0)
+    properties = mass_properties(*obj.mesh(48))
+    assert body.default_mass() == pytest.approx(800.0 * properties.volume)
+    inertia = body.default_spatial_inertia()
+    np.testing.assert_allclose(inertia.get_com(), properties.centroid, atol=1e-12)
+    assert plant.HasFrameNamed("object_surface")
+    text = sdf.read_text()
+    assert "<drake:declare_convex/>" in text          # a bottle has no primitive
+    assert "<drake:compliant_hydroelastic/>" in text and "mesh_resolution_hint" in text
+
+
+def test_models_are_cached_by_their_parameters(tmp_path):
+    obj = make_object("cylinder")
+    first = object_sdf(obj, cache_dir=tmp_path)
+    assert object_sdf(obj, cache_dir=tmp_path) == first
+    assert object_sdf(obj, friction=0.3, cache_dir=tmp_path) != first
+    assert object_sdf(make_object("cylinder", radius=0.031), cache_dir=tmp_path) != first
+    assert "<cylinder>" in first.read_text()
+
+
+def test_object_sdf_rejects_bad_arguments(tmp_path):
+    obj = make_object("sphere")
+    with pytest.raises(ValueError, match="mass or density, not both"):
+        object_sdf(obj, mass=1.0, density=1.0, cache_dir=tmp_path)
+    with pytest.raises(ValueError, match="mass must be finite and > 0"):
+        object_sdf(obj, mass=-1.0, cache_dir=tmp_path)
+    with pytest.raises(ValueError, match="color must be RGBA"):
+        object_sdf(obj, color=(2, 0, 0, 1), cache_dir=tmp_path)

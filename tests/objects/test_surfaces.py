@@ -1,0 +1,132 @@
+"""Parametric surfaces (eqs. 41-46): normals, centre of mass, meshes, mass properties."""
+
+import numpy as np
+import pytest
+
+from drake_grasp.objects import (GRASPABLE, from_function, is_closed, make_object,
+                                 mass_properties, particle, plane_patch, table1_cylinder)
+
+
+def winding_numbers(points, vertices, triangles):
+    """Generalised winding number of a closed mesh at points (1 inside, 0 outside)."""
+    a, b, c = (vertices[triangles[:, i]][None] - points[:, None] for i in range(3))
+    la, lb, lc = (np.linalg.norm(v, axis=-1) for v in (a, b, c))
+    numerator = np.einsum("pfi,pfi->pf", a, np.cross(b, c))
+    denominator = (la * lb * lc + np.einsum("pfi,pfi->pf", a, b) * lc
+                   + np.einsum("pfi,pfi->pf", b, c) * la + np.einsum("pfi,pfi->pf", c, a) * lb)
+    return 2 * np.arctan2(numerator, denominator).sum(axis=1) / (4 * np.pi)
+
+
+@pytest.mark.parametrize("kind", GRASPABLE)
+def test_normals_are_unit_and_outward_against_the_mesh(kind):
+    """A step along +N leaves the closed mesh, a step along -N enters it."""
+    obj = make_object(kind)
+    vertices, triangles = obj.mesh(48)
+    assert is_closed(triangles)
+    s, t = obj.sample(12, 24)
+    points, normals = obj.points(s, t).reshape(-1, 3), obj.normals(s, t).reshape(-1, 3)
+    np.testing.assert_allclose(np.linalg.norm(normals, axis=-1), 1.0, atol=1e-12)
+    step = 1e-3 * obj.size
+    outside = winding_numbers(points + step * normals, vertices, triangles)
+    inside = winding_numbers(points - step * normals, vertices, triangles)
+    np.testing.assert_allclose(outside, 0.0, atol=1e-6)
+    np.testing.assert_allclose(inside, 1.0, atol=1e-6)
+
+
+def test_numeric_normals_of_a_user_surface_match_the_analytic_ones():
+    cylinder = make_object("cylinder")
+    user = from_function(lambda s, t: cylinder.points(s, t), name="copy", closed=True)
+    # Away from the profile's corners (s = 1/6 and 5/6: r, h, r of 0.03, 0.12, 0.03).
+    s = np.array([0.05, 0.1, 0.3, 0.5, 0.7, 0.9, 0.95])
+    s, t = np.meshgrid(s, np.linspace(0.0, 1.0, 9), indexing="ij")
+    np.testing.assert_allclose(user.normals(s, t), cylinder.normals(s, t), atol=1e-7)
+
+
+@pytest.mark.parametrize("kind", ["cylinder", "bottle", "sphere", "box"])
+def test_center_of_mass_is_eq_45(kind):
+    obj = make_object(kind)
+    n = 600
+    s, t = obj.sample(n, n)  # midpoint rule, independent of the Gauss-Legendre nodes
+    mean = obj.points(s, t).reshape(-1, 3).mean(axis=0)
+    np.testing.assert_allclose(obj.center_of_mass(), mean, atol=1e-4 * obj.size)
+
+
+def test_mass_properties_of_cylinder_and_box_match_closed_forms():
+    r, h = 0.03, 0.12
+    properties = mass_properties(*make_object("cylinder", radius=r, height=h).mesh(64))
+    volume = np.pi * r * r * h
+    assert properties.volume == pytest.approx(volume, rel=0.005)
+    np.testing.assert_allclose(properties.centroid, [0, 0, h / 2], atol=1e-9)
+    expected = volume * np.array([(3 * r * r + h * h) / 12] * 2 + [r * r / 2])
+    np.testing.assert_allclose(np.diag(properties.inertia), expected, rtol=0.005)
+    size = np.array([0.05, 0.07, 0.11])
+    properties = mass_properties(*make_object("box", size=size).mesh(8))
+    assert properties.volume == pytest.approx(np.prod(size), rel=1e-12)
+    expected = np.prod(size) / 12 * np.array([size[1] ** 2 + size[2] ** 2,
+                                              size[0] ** 2 + size[2] ** 2,
+                                              size[0] ** 2 + size[1] ** 2])
+    np.testing.assert_allclose(properties.inertia, np.diag(expected), atol=1e-15)
+
+
+def test_frames_of_the_library():
+    cylinder = make_object("cylinder", radius=0.03, height=0.1)
+    z = cylinder.points(*cylinder.sample(16, 16))[..., 2]
+    assert z.min() >= 0 and z.max() <= 0.1                  # origin at the base
+    box = make_object("box", size=(0.02, 0.04, 0.06))
+    points = box.points(*box.sample(40, 40)).reshape(-1, 3)
+    np.testing.assert_allclose(np.abs(points).max(axis=0), [0.01, 0.02, 0.03], atol=1e-4)
+    sphere = make_object("sphere", radius=0.05)
+    np.testing.assert_allclose(np.linalg.norm(sphere.points(*sphere.sample(8, 8)), axis=-1),
+                               0.05)
+
+
+def test_symmetries():
+    assert make_object("bottle").symmetry.kind == "axial"
+    assert make_object("sphere").symmetry.kind == "spherical"
+    assert len(make_object("box", size=(0.05, 0.06, 0.07)).symmetry.rotations) == 4
+    assert len(make_object("box", size=(0.05, 0.05, 0.07)).symmetry.rotations) == 8
+    assert len(make_object("box", size=(0.05, 0.05, 0.05)).symmetry.rotations) == 24
+
+
+def test_critical_points_of_a_cylinder_are_its_waist_and_cap_centres():
+    cylinder = make_object("cylinder", radius=0.03, height=0.12)
+    params = cylinder.critical_points()
+    points = cylinder.points(params[:, 0], params[:, 1])
+    on_waist = np.isclose(points[:, 2], 0.06, atol=1e-6)
+    on_axis = np.linalg.norm(points[:, :2], axis=-1) < 1e-6
+    assert on_waist.sum() > 10
+    assert np.all(on_waist | on_axis)
+
+
+def test_table_1_objects():
+    np.testing.assert_allclose(particle().points(0.3, 0.7), [0.03, 0.04, 0.05])
+    side = table1_cylinder(radius=1.0, height=1.0)
+    np.testing.assert_allclose(side.points(0.5, 0.25), [0.0, 1.0, 0.5], atol=1e-15)
+    np.testing.assert_allclose(side.normals(0.5, 0.25), [0.0, 1.0, 0.0], atol=1e-9)
+    patch = plane_patch(unit=1.0)
+    np.testing.assert_allclose(patch.points(1.0, 1.0), [1.0, 1.0, 9.0])
+    n = patch.normals(0.5, 0.5)
+    np.testing.assert_allclose(np.abs(n), np.abs([4, 3, -1]) / np.sqrt(26), atol=1e-9)
+
+
+def test_bad_surfaces_give_clear_errors():
+    with pytest.raises(ValueError, match="degenerate \\(zero-area\\) patch"):
+        particle().normals(0.5, 0.5)
+    with pytest.raises(ValueError, match="not finite at \\(s, t\\)"), np.errstate(invalid="ignore"):
+        from_function(lambda s, t: np.stack([s, t, np.log(s - 0.5)], -1), name="bad")
+    with pytest.raises(ValueError, match="must return shape"):
+        from_function(lambda s, t: np.stack([s, t], -1), name="flat")
+    with pytest.raises(ValueError, match="must lie in \\[0, 1\\]"):
+        make_object("sphere").points(1.5, 0.0)
+    with pytest.raises(ValueError, match="radius must be a finite length > 0"):
+        make_object("cylinder", radius=-0.01)
+    with pytest.raises(ValueError, match="size\\[z\\] must be a finite length"):
+        make_object("box", size=(0.1, 0.1, 0.0))
+    with pytest.raises(ValueError, match="neck_radius"):
+        make_object("bottle", radius=0.01, neck_radius=0.02)
+    with pytest.raises(ValueError, match="unknown object kind 'teapot'"):
+        make_object("teapot")
+    with pytest.raises(ValueError, match="unexpected keyword"):
+        make_object("sphere", height=0.1)
+    with pytest.raises(ValueError, match="profile must be an \\(n, 2\\) array"):
+        make_object("surface_of_revolution", profile=[1.0, 2.0])
