@@ -11,12 +11,7 @@ per point than kingdon's batched sandwich.
 """
 
 import argparse
-import json
-import platform
-import statistics
 import sys
-import time
-from datetime import datetime, timezone
 from importlib import metadata
 from pathlib import Path
 
@@ -25,23 +20,12 @@ import numpy as np
 from drake_grasp.cga import Multivector, down, line, motor, sandwich, transform_points, up
 from drake_grasp.cga.kernels import BITMAPS, BLADES
 from drake_grasp.cga.versors import COORDINATES
+from report import median_seconds, write_report
 
 # Dense positions of a motor: its coordinates and their e_i5 / e1235 partners.
 MOTOR_INDEX = sorted(np.r_[COORDINATES, COORDINATES[4:] + 1].tolist())
 
 RESULTS = Path(__file__).parent / "results" / "cga.json"
-
-
-def median_call_seconds(function, calls, repeats):
-    """Median over ``repeats`` of the mean time of ``calls`` back-to-back calls."""
-    function()  # warm up (kingdon generates code on first use)
-    samples = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        for _ in range(calls):
-            function()
-        samples.append((time.perf_counter() - start) / calls)
-    return statistics.median(samples)
 
 
 def kingdon_peer():
@@ -88,13 +72,13 @@ def run(points, repeats):
 
     rows = {}
     ours = {
-        "geometric_product_us": 1e6 * median_call_seconds(lambda: a * b, 2000, repeats),
-        "motor_on_point_us": 1e6 * median_call_seconds(lambda: transform_points(M, x), 2000,
-                                                       repeats),
-        "motor_sandwich_on_point_us": 1e6 * median_call_seconds(
-            lambda: sandwich(M, up(x)), 500, repeats),
-        "motor_on_points_ns_per_point": 1e9 * median_call_seconds(
-            lambda: transform_points(M, cloud), 1, max(3, repeats // 4)) / points,
+        "geometric_product_us": 1e6 * median_seconds(lambda: a * b, repeats, calls=2000),
+        "motor_on_point_us": 1e6 * median_seconds(lambda: transform_points(M, x), repeats,
+                                                  calls=2000),
+        "motor_sandwich_on_point_us": 1e6 * median_seconds(
+            lambda: sandwich(M, up(x)), repeats, calls=500),
+        "motor_on_points_ns_per_point": 1e9 * median_seconds(
+            lambda: transform_points(M, cloud), max(3, repeats // 4)) / points,
     }
     rows["drake_grasp"] = {"version": metadata.version("drake-grasp"), **ours}
     reference = transform_points(M, cloud)
@@ -106,14 +90,14 @@ def run(points, repeats):
         pa, pb, pM = dense(a_values), dense(b_values), motors(M.values)
         pX = vectors(up(x).values)
         result = {"version": version}
-        result["geometric_product_us"] = 1e6 * median_call_seconds(lambda: pa * pb, 2000,
-                                                                   repeats)
-        result["motor_on_point_us"] = 1e6 * median_call_seconds(lambda: pM * pX * ~pM, 2000,
-                                                                repeats)
+        result["geometric_product_us"] = 1e6 * median_seconds(lambda: pa * pb, repeats,
+                                                              calls=2000)
+        result["motor_on_point_us"] = 1e6 * median_seconds(lambda: pM * pX * ~pM, repeats,
+                                                           calls=2000)
         if name == "kingdon":
             batch = vectors(cloud_up.T)
-            result["motor_on_points_ns_per_point"] = 1e9 * median_call_seconds(
-                lambda: pM >> batch, 1, max(3, repeats // 4)) / points
+            result["motor_on_points_ns_per_point"] = 1e9 * median_seconds(
+                lambda: pM >> batch, max(3, repeats // 4)) / points
             moved = pM >> batch
             moved_values = np.zeros((points, 32))
             for key, value in zip(moved.keys(), moved.values()):
@@ -159,21 +143,8 @@ def main(argv=None):
     for what, goal, measured, ok in table:
         print(f"{what:<34}{goal:<26}{measured:<12}{'met' if ok else 'MISSED'}")
 
-    args.output.parent.mkdir(parents=True, exist_ok=True)
-    args.output.write_text(json.dumps({
-        "benchmark": "cga",
-        "date": datetime.now(timezone.utc).isoformat(timespec="seconds"),
-        "machine": {"python": sys.version.split()[0], "platform": platform.platform(),
-                    "numpy": np.__version__},
-        "points": args.points,
-        "repeats": args.repeats,
-        "results": rows,
-        "speedup_vs_kingdon_batched": speedup,
-        "targets": [{"what": w, "goal": g, "measured": m, "met": bool(ok)}
-                    for w, g, m, ok in table],
-    }, indent=2) + "\n")
-    print(f"\nwrote {args.output}")
-    return 0 if all(ok for *_, ok in table) else 1
+    return write_report(args.output, "cga", table, points=args.points, repeats=args.repeats,
+                        results=rows, speedup_vs_kingdon_batched=speedup)
 
 
 if __name__ == "__main__":

@@ -7,19 +7,17 @@ a minute and Dex-Net plans in 0.8 s (their published figures, not run here).
 """
 
 import argparse
-import json
 import os
-import platform
 import statistics
 import sys
 import time
-from datetime import datetime, timezone
 from pathlib import Path
 
 import numpy as np
 
 from drake_grasp.grasping import plan_grasps
 from drake_grasp.objects import GRASPABLE, make_object
+from report import write_report
 
 RESULTS = Path(__file__).parent / "results" / "grasp_planning.json"
 TARGET_SECONDS = 0.200
@@ -63,20 +61,10 @@ def main(argv=None):
     met = worst <= TARGET_SECONDS
     print(f"\ntarget: <= {1000 * TARGET_SECONDS:.0f} ms per object; slowest "
           f"{1000 * worst:.1f} ms: {'met' if met else 'MISSED'}")
-    args.output.parent.mkdir(parents=True, exist_ok=True)
-    args.output.write_text(json.dumps({
-        "benchmark": "grasp_planning",
-        "date": datetime.now(timezone.utc).isoformat(timespec="seconds"),
-        "machine": {"python": sys.version.split()[0], "platform": platform.platform(),
-                    "numpy": np.__version__},
-        "repeats": args.repeats,
-        "target_seconds": TARGET_SECONDS,
-        "objects": rows,
-        "slowest_seconds": worst,
-        "met": met,
-    }, indent=2) + "\n")
-    print(f"wrote {args.output}")
-    return 0 if met else 1
+    return write_report(args.output, "grasp_planning",
+                        [("plan_grasps, slowest object", f"<= {1000 * TARGET_SECONDS:.0f} ms",
+                          f"{1000 * worst:.1f} ms", met)],
+                        repeats=args.repeats, objects=rows, slowest_seconds=worst)
 
 
 if __name__ == "__main__":

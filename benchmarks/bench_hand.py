@@ -13,13 +13,7 @@ loop; one-configuration CGA FK <= 200 us.
 """
 
 import argparse
-import json
-import platform
-import statistics
 import sys
-import time
-from datetime import datetime, timezone
-from importlib import metadata
 from pathlib import Path
 
 import numpy as np
@@ -27,18 +21,9 @@ from pydrake.multibody.plant import MultibodyPlant
 
 from drake_grasp.hand import BarrettKinematics, add_barrett_hand, hand_frames
 from drake_grasp.hand.model import JOINT_SOURCES
+from report import median_seconds, write_report
 
 RESULTS = Path(__file__).parent / "results" / "hand.json"
-
-
-def median_seconds(function, repeats):
-    function()
-    samples = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        function()
-        samples.append(time.perf_counter() - start)
-    return statistics.median(samples)
 
 
 def plant_loop(configurations):
@@ -82,7 +67,7 @@ def main(argv=None):
     print(f"bench_hand: {n} configurations, {args.repeats} repeats (medians) ...", flush=True)
 
     def per_call(function, calls=200):
-        return median_seconds(lambda: [function() for _ in range(calls)], args.repeats) / calls
+        return median_seconds(function, args.repeats, calls=calls)
 
     plant_run = plant_loop(Q)
     rows = {
@@ -116,23 +101,10 @@ def main(argv=None):
     for what, goal, measured, ok in targets:
         print(f"{what:<34}{goal:<34}{measured:<12}{'met' if ok else 'MISSED'}")
 
-    args.output.parent.mkdir(parents=True, exist_ok=True)
-    args.output.write_text(json.dumps({
-        "benchmark": "hand",
-        "date": datetime.now(timezone.utc).isoformat(timespec="seconds"),
-        "machine": {"python": sys.version.split()[0], "platform": platform.platform(),
-                    "numpy": np.__version__, "drake": metadata.version("drake")},
-        "configurations": n,
-        "repeats": args.repeats,
-        "results": rows,
-        "speedup_batched_vs_plant": ratio,
-        "speedup_dense_forward_batched_vs_plant": ratio_dense,
-        "max_deviation_m": deviation,
-        "targets": [{"what": w, "goal": g, "measured": m, "met": bool(ok)}
-                    for w, g, m, ok in targets],
-    }, indent=2) + "\n")
-    print(f"\nwrote {args.output}")
-    return 0 if all(ok for *_, ok in targets) else 1
+    return write_report(args.output, "hand", targets, configurations=n, repeats=args.repeats,
+                        results=rows, speedup_batched_vs_plant=ratio,
+                        speedup_dense_forward_batched_vs_plant=ratio_dense,
+                        max_deviation_m=deviation)
 
 
 if __name__ == "__main__":
