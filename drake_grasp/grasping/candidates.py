@@ -24,6 +24,10 @@ class PalmContact:
         Their (s, t).
     normals : (3, 3) array
         The surface's outward normals there.
+    bulge : float
+        How far (m) the surface between the points stands out past π1 towards the palm
+        (the sagitta of a curved surface; 0 on a flat face). A flat palm resting on the
+        object touches the bulge, this far from the three points' plane.
     """
 
     center: np.ndarray
@@ -31,6 +35,7 @@ class PalmContact:
     points: np.ndarray
     params: np.ndarray
     normals: np.ndarray
+    bulge: float
 
 
 @dataclass(frozen=True)
@@ -103,4 +108,4 @@ class ObjectModel:
     center: np.ndarray          # (3,) the solid's centre of mass
     torque_scale: float         # λ: largest distance from the centre to the surface
     principal_axis: np.ndarray  # (3,) L_p's direction (unit)
-    extent: np.ndarray = field(default=None)   # (3,) half-widths along the object's axes
+    extent: np.ndarray = field(default=None)   # (3,) full widths along its principal axes

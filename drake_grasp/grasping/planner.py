@@ -5,7 +5,7 @@ import numpy as np
 from ..hand import BarrettParams
 from ..objects.mesh import is_closed, mass_properties
 from .candidates import GraspPlan, ObjectModel
-from .reach import hand_reach
+from .reach import MARGIN, hand_reach
 from .styles import KEEP, style1, style2, style3
 
 #: Surface samples (s × t) that the searches start from.
@@ -78,10 +78,10 @@ def plan_grasps(obj, styles=(1, 2, 3), hand=BarrettParams(), friction=0.5):
     reach = hand_reach(hand)
     reasons = {}
     narrowest = float(model.extent.min())
-    if narrowest > reach.max_aperture:
+    if narrowest > reach.max_aperture - MARGIN:
         reason = (f"the object is too big for the hand: its narrowest width "
                   f"{1000 * narrowest:.0f} mm exceeds the hand's opening "
-                  f"{1000 * reach.max_aperture:.0f} mm")
+                  f"{1000 * (reach.max_aperture - MARGIN):.0f} mm")
         return GraspPlan([], {style: reason for style in styles}, obj.name)
     candidates = []
     searches = {1: lambda: style1(model, friction, reach),

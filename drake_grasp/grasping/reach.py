@@ -22,16 +22,17 @@ class HandReach:
 
     Attributes
     ----------
-    max_aperture, min_aperture : float
-        The largest and smallest distance from F3's fingertip to the midpoint of the
-        F1 and F2 fingertips.
-    min_pair, max_pair : float
-        The smallest and largest distance between the F1 and F2 fingertips.
+    max_aperture : float
+        The largest distance from F3's fingertip to the midpoint of the F1 and F2
+        fingertips (the open hand).
+    max_pair : float
+        The largest distance between the F1 and F2 fingertips.
+
+    The hand closes fully (both smallest distances are about 0), so there is no lower
+    bound to test.
     """
 
     max_aperture: float
-    min_aperture: float
-    min_pair: float
     max_pair: float
 
     def problems(self, contacts):
@@ -42,30 +43,21 @@ class HandReach:
         if width > self.max_aperture - MARGIN:
             return (f"F3 to F1/F2 width {1000 * width:.0f} mm exceeds the hand's opening "
                     f"{1000 * (self.max_aperture - MARGIN):.0f} mm")
-        if width < self.min_aperture:
-            return (f"F3 to F1/F2 width {1000 * width:.0f} mm is below the closed hand's "
-                    f"{1000 * self.min_aperture:.0f} mm")
-        if not self.min_pair - MARGIN <= pair <= self.max_pair - MARGIN:
-            return (f"F1-F2 distance {1000 * pair:.0f} mm is outside the hand's "
-                    f"{1000 * self.min_pair:.0f}-{1000 * (self.max_pair - MARGIN):.0f} mm")
+        if pair > self.max_pair - MARGIN:
+            return (f"F1-F2 distance {1000 * pair:.0f} mm exceeds the hand's "
+                    f"{1000 * (self.max_pair - MARGIN):.0f} mm")
         return ""
 
 
 @lru_cache(maxsize=8)
 def hand_reach(params=BarrettParams()):
-    """The :class:`HandReach` of a hand (cached per parameter set)."""
+    """The :class:`HandReach` of a hand (cached per parameter set): the extremes over a
+    grid of spread and inner angles, F3 and F1/F2 closing independently."""
     kinematics = BarrettKinematics(params)
     spread = np.linspace(*params.spread_range, 13)
-    inner = np.linspace(*params.inner_range, 29)
-    grid = np.stack(np.meshgrid(spread, inner, inner, inner, indexing="ij"), -1)[
-        :, :, :1, :1].reshape(-1, 4)
-    grid[:, 2] = grid[:, 1]
-    grid[:, 3] = grid[:, 1]
-    # Besides equal closure, F3 alone and F1/F2 alone at each extreme.
-    extra = np.array([[s, a, a, b] for s in spread for a in inner[[0, -1]]
-                      for b in inner[[0, -1]]])
-    tips = kinematics.fingertip_positions(np.concatenate([grid, extra]))
+    inner = np.linspace(*params.inner_range, 15)
+    grid = np.array([[s, a, a, b] for s in spread for a in inner for b in inner])
+    tips = kinematics.fingertip_positions(grid)
     width = np.linalg.norm(tips[:, 2] - 0.5 * (tips[:, 0] + tips[:, 1]), axis=-1)
     pair = np.linalg.norm(tips[:, 0] - tips[:, 1], axis=-1)
-    return HandReach(float(width.max()), float(width.min()), float(pair.min()),
-                     float(pair.max()))
+    return HandReach(float(width.max()), float(pair.max()))

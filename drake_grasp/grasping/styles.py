@@ -33,7 +33,7 @@ def _evaluate(model, params):
     return model.surface.points(s, t), model.surface.normals(s, t)
 
 
-def _refine(model, initial, residual, iterations=40, step=1e-7):
+def _refine(model, initial, residual, iterations=25, step=1e-7):
     """Batched Levenberg-Marquardt over the (s, t) of each contact, within [0, 1].
 
     Parameters
@@ -55,6 +55,12 @@ def _refine(model, initial, residual, iterations=40, step=1e-7):
     n = x.shape[1]
 
     problems = np.arange(len(x))
+    # t (the odd columns) wraps around where the surface closes on itself in t.
+    wraps = np.zeros(n, dtype=bool)
+    wraps[1::2] = model.surface.periodic_t
+
+    def bounded(values):
+        return np.where(wraps, values % 1.0, np.clip(values, 0.0, 1.0))
 
     def f(values):
         return residual(*_evaluate(model, values.reshape(shape)), problems)
@@ -68,10 +74,10 @@ def _refine(model, initial, residual, iterations=40, step=1e-7):
         if not active.any() or stalled >= 4:
             break
         # Forward differences, all n columns of all B problems in one evaluation.
-        direction = np.where(x + step <= 1.0, step, -step)                     # (B, n)
+        direction = np.where(wraps | (x + step <= 1.0), step, -step)           # (B, n)
         moved = np.repeat(x[None], n, axis=0)                                  # (n, B, n)
         moved[np.arange(n), :, np.arange(n)] += direction.T
-        shifted = residual(*_evaluate(model, moved.reshape((n * len(x),) + shape[1:])),
+        shifted = residual(*_evaluate(model, bounded(moved).reshape((n * len(x),) + shape[1:])),
                            np.tile(problems, n))
         J = np.moveaxis((shifted.reshape(n, len(x), -1) - r) / direction.T[..., None], 0, -1)
         normal = np.einsum("bmi,bmj->bij", J, J)
@@ -82,11 +88,11 @@ def _refine(model, initial, residual, iterations=40, step=1e-7):
         floor = 1e-10 * (diagonal.max(-1) + 1e-30)
         scaled = normal + np.eye(n) * (damping[:, None] * diagonal + floor[:, None])[:, None, :]
         delta = -np.linalg.solve(scaled, gradient[..., None])[..., 0]
-        trial = np.clip(x + delta, 0.0, 1.0)
+        trial = bounded(x + delta)
         r_trial = f(trial)
         cost_trial = np.linalg.norm(r_trial, axis=-1)
         better = active & (cost_trial < cost)
-        stalled = 0 if np.any(better & (cost_trial < 0.5 * cost)) else stalled + 1
+        stalled = 0 if np.any(better) else stalled + 1
         x[better], r[better], cost[better] = trial[better], r_trial[better], cost_trial[better]
         damping = np.where(better, np.maximum(damping / 3.0, 1e-9), np.minimum(damping * 4.0, 1e8))
     return x.reshape(shape), cost
@@ -113,14 +119,30 @@ def _candidate(model, style, params, forces, friction, palm=None, palm_forces=No
                           quality, palm)
 
 
-def _distinct(candidates, size):
-    """Drop candidates whose contacts repeat an earlier one's (within 2% of the size)."""
-    kept = []
-    for candidate in candidates:
-        if all(np.abs(candidate.contacts - other.contacts).max() > 0.02 * size
-               for other in kept):
-            kept.append(candidate)
-    return kept
+def _signature(model, contacts):
+    """What a rotation in the object's symmetry group leaves unchanged of contacts (3, 3)."""
+    symmetry = model.surface.symmetry
+    gaps = [np.linalg.norm(contacts[i] - contacts[j]) for i, j in combinations(range(3), 2)]
+    if symmetry.kind == "spherical":
+        return np.concatenate([gaps, np.linalg.norm(contacts - model.center, axis=-1)])
+    if symmetry.kind == "axial":
+        axis = symmetry.axis / np.linalg.norm(symmetry.axis)
+        height = contacts @ axis
+        radius = np.linalg.norm(contacts - height[:, None] * axis, axis=-1)
+        return np.concatenate([gaps, height, radius])
+    return None
+
+
+def _equivalent(model, a, b):
+    """Whether two contact sets (3, 3) are one grasp up to the object's symmetry (within
+    2% of its size): equal invariants for axial and spherical symmetry, a group rotation
+    mapping one onto the other for a discrete one."""
+    tol = 0.02 * model.surface.size
+    symmetry = model.surface.symmetry
+    if symmetry.kind in ("spherical", "axial"):
+        return np.abs(_signature(model, a) - _signature(model, b)).max() <= tol
+    rotations = symmetry.rotations if symmetry.kind == "discrete" else np.eye(3)[None]
+    return any(np.abs(a @ R.T - b).max() <= tol for R in rotations)
 
 
 def _spread_subset(indices, points, count):
@@ -136,16 +158,11 @@ def _spread_subset(indices, points, count):
     return np.array(chosen)
 
 
-def _order_fingers(contacts, params, lone):
-    """Rows in finger order: F3 takes contact ``lone``; F1 and F2 the other two, F1 the
-    one on the negative side of (p3 - c12) × n_plane (a convention the target solver may
-    swap)."""
-    others = [i for i in range(3) if i != lone]
-    p1, p2, p3 = contacts[others[0]], contacts[others[1]], contacts[lone]
-    plane_normal = np.cross(p2 - p1, p3 - p1)
-    side = np.dot(np.cross(p3 - 0.5 * (p1 + p2), plane_normal), p1 - p2)
-    order = others if side <= 0 else others[::-1]
-    return params[order + [lone]]
+def _finger_rows(lone):
+    """Row order (F1, F2, F3): F3 takes contact ``lone`` (the lone, larger force); F1 and
+    F2 the other two in the order found. Which of them is F1 is the target solver's
+    choice (it tries both)."""
+    return [i for i in range(3) if i != lone] + [lone]
 
 
 # ---- style 1 ---------------------------------------------------------------------------
@@ -162,7 +179,8 @@ def _style1_residual(model):
 
 def _accept(model, style, params, costs, forces, friction, reach, lone=2):
     """Candidates of the refined params (B, 3, 2) that converged, that the hand reaches
-    and that differ from each other (their quality computed for those only)."""
+    and that differ from each other up to the object's symmetry (their quality computed
+    for those only)."""
     kept = []
     for candidate_params, cost, force in zip(params, costs, forces):
         if cost > TOLERANCE:
@@ -171,15 +189,13 @@ def _accept(model, style, params, costs, forces, friction, reach, lone=2):
         gaps = [np.linalg.norm(contacts[i] - contacts[j]) for i, j in combinations(range(3), 2)]
         if min(gaps) < 0.05 * model.surface.size:
             continue
-        ordered = _order_fingers(contacts, candidate_params, lone)
-        order = [np.flatnonzero(np.all(candidate_params == row, axis=1))[0] for row in ordered]
+        order = _finger_rows(lone)
         contacts = contacts[order]
         if reach is not None and reach.problems(contacts):
             continue
-        if any(np.abs(contacts - other).max() <= 0.02 * model.surface.size
-               for other, *_ in kept):
+        if any(_equivalent(model, contacts, other) for other, *_ in kept):
             continue
-        kept.append((contacts, ordered, force[order]))
+        kept.append((contacts, candidate_params[order], force[order]))
     return [_candidate(model, style, p, f, friction) for _, p, f in kept[:KEEP]]
 
 
@@ -205,8 +221,8 @@ def style1(model, friction, reach):
     Returns (candidates, reason): the reason says why there are none.
     """
     size = model.surface.size
-    arm = np.linalg.norm(np.cross(model.points - model.center, model.normals), axis=-1)
-    critical = np.flatnonzero(arm < 0.05 * model.torque_scale)         # eq. (46)
+    arm = model.surface.moment_arm(model.params[:, 0], model.params[:, 1], model.center)
+    critical = np.flatnonzero(arm < 0.05 * model.torque_scale)         # near eq. (46)
     if len(critical) >= 3:
         pool = _spread_subset(critical, model.points, 40)
         triples = np.array(list(combinations(range(len(pool)), 3)))
@@ -291,7 +307,10 @@ def style3(model, friction, reach):
             offset = p - points[:, 2]
             lines.append((offset - np.sum(offset * N3, -1)[:, None] * N3
                           - sign * HALF_SPACING * direction) / size)
-        return np.concatenate([N1 - N2, N1 + N3, (N3 @ u)[:, None], *lines], axis=-1)
+        # The forces lie in π_b = L_p · N3, the plane through L_p containing N3.
+        in_plane = np.sum((points[:, 2] - model.center) * np.cross(u, N3), -1)[:, None] / size
+        return np.concatenate([N1 - N2, N1 + N3, (N3 @ u)[:, None], in_plane, *lines],
+                              axis=-1)
 
     params, costs = _refine(model, initial, residual)
     forces = np.tile([0.25, 0.25, 0.5], (len(params), 1))                  # eq. (50)
@@ -315,6 +334,23 @@ def _nearest_sample(model, targets, normals):
     score = (np.linalg.norm(model.points - targets[..., None, :], axis=-1)
              + model.surface.size * np.linalg.norm(model.normals - normals[..., None, :], axis=-1))
     return model.params[np.argmin(score, axis=-1)]
+
+
+def _bulge(model, params, points, normal):
+    """How far (m) the surface under the palm triangle stands out past the plane π1 of
+    its three points, towards the palm: 0 on a flat face, the sagitta on a curved one."""
+    low, high = params.min(axis=0), params.max(axis=0)
+    s, t = np.meshgrid(np.linspace(low[0], high[0], 15), np.linspace(low[1], high[1], 15),
+                       indexing="ij")
+    samples = model.surface.points(s, t).reshape(-1, 3)
+    a, b, c = points
+    # Inside the triangle (barycentric coordinates of the projection all >= 0).
+    e1, e2, d = b - a, c - a, samples - a
+    m = np.array([[e1 @ e1, e1 @ e2], [e1 @ e2, e2 @ e2]])
+    beta, gamma = np.linalg.solve(m, np.stack([d @ e1, d @ e2]))
+    inside = (beta >= 0) & (gamma >= 0) & (beta + gamma <= 1)
+    height = (samples - a) @ normal
+    return float(max(height[inside].max(initial=0.0), 0.0))
 
 
 def _balance(model, points, normals):
@@ -345,15 +381,28 @@ def style2(model, friction, reach, hand_width):
     sites = _spread_subset(parallel, model.points, 6)
     p0, n0 = model.points[sites], model.normals[sites]                    # (S, 3)
     tangent = np.cross(u, n0)
-    angles = np.pi / 2 + 2 * np.pi / 3 * np.arange(3)
+    angles = 2 * np.pi / 3 * np.arange(3)          # the first corner along +L_p
     corners = p0[:, None] + PALM_SPACING / np.sqrt(3) * (
         np.cos(angles)[None, :, None] * u + np.sin(angles)[None, :, None] * tangent[:, None])
 
-    def on_surface(points, normals, rows):
+    def triangle(points, normals, rows):
+        """Three surface points exactly 25 mm apart, centred on the site (in its tangent
+        plane), the first one along +L_p from the centre."""
+        centre = points.mean(axis=1)
+        gaps = [np.linalg.norm(points[:, i] - points[:, j], axis=-1) - PALM_SPACING
+                for i, j in combinations(range(3), 2)]
+        offset = centre - p0[rows]
+        return np.stack(gaps + [offset @ u, np.sum(offset * tangent[rows], -1),
+                                np.sum((points[:, 0] - centre) * tangent[rows], -1)],
+                        axis=-1) / size
+
+    def projection(points, normals, rows):
         return ((points - corners[rows]) / size).reshape(len(points), -1)
 
+    # Project the flat triangle's corners on the surface, then make the spacing exact.
     start = _nearest_sample(model, corners, np.repeat(n0[:, None], 3, axis=1))
-    palm_params, palm_costs = _refine(model, start, on_surface)
+    start, _ = _refine(model, start, projection)
+    palm_params, palm_costs = _refine(model, start, triangle)
     palm_points, palm_normals = _evaluate(model, palm_params)
     # Fingertip targets: normals turned by -120° (F1, F2) and +120° (F3) about L_p.
     turns = np.array([-2 * np.pi / 3, -2 * np.pi / 3, 2 * np.pi / 3])
@@ -371,24 +420,24 @@ def style2(model, friction, reach, hand_width):
     finger_params, finger_costs = _refine(model, start, fingertip)
     found = []
     for k in range(len(sites)):
-        # The palm points are the surface's nearest to a flat 25 mm triangle (a
-        # projection: not zero residual); the fingertip points must solve exactly.
-        if palm_costs[k] * size > 0.005 or finger_costs[k] > TOLERANCE:
+        if palm_costs[k] > TOLERANCE or finger_costs[k] > TOLERANCE:
             continue
         if np.max(np.abs(palm_normals[k] @ u)) > 1e-3:
             continue
         plane = plane_through(*palm_points[k])             # π1 = x1 ∧ x2 ∧ x3 ∧ e∞
         normal = plane.normal if plane.normal @ n0[k] > 0 else -plane.normal
         palm = PalmContact(palm_points[k].mean(axis=0), normal, palm_points[k],
-                           palm_params[k], palm_normals[k])
+                           palm_params[k], palm_normals[k],
+                           _bulge(model, palm_params[k], palm_points[k], normal))
         contacts, normals = _evaluate(model, finger_params[k])
         forces = _balance(model, np.vstack([contacts, palm.points]),
                           np.vstack([normals, palm.normals]))
         candidate = _candidate(model, 2, finger_params[k], forces[:3], friction, palm,
                                palm_forces=forces[3:])
-        if not reach.problems(candidate.contacts):
+        if not reach.problems(candidate.contacts) and not any(
+                _equivalent(model, candidate.contacts, other.contacts) for other in found):
             found.append(candidate)
     if found:
-        return _distinct(found, size), ""
+        return found, ""
     return [], ("no palm site with three points 25 mm apart whose normals are parallel to π_b "
                 "has fingertip points at ±120° about L_p within the hand's reach")

@@ -102,6 +102,7 @@ class BarrettKinematics:
         self.home_axes = Line(np.stack([L1o.values, L2o.values,
                                         sandwich(M2o, L3o).values], axis=1))
         self._tip_form = _tip_quadratic_form(self.home_axes, self.home_points[:, 3])
+        self._end_form = _tip_quadratic_form(self.home_axes, self.home_points[:, 2])
         motor(self.home_axes, 0.0)  # checks that every axis is a unit line
         self._axis_coordinates = coordinates(self.home_axes)      # (finger, joint, 8)
 
@@ -164,6 +165,22 @@ class BarrettKinematics:
         products w = (c1 or s1)(c2 or s2)(c3 or s3), whose coefficients P_m X P̃_n
         (P_m the matching products of -L_j) are computed once with the dense algebra.
         """
+        return self._quadratic_points(q, self._tip_form)
+
+    def fingertip_frames(self, q):
+        """Fingertip points and the pads' outward unit normals, each (..., 3, 3).
+
+        The normal is (x4' - x3') / D3: the pad point's offset across the outer link
+        (the z axis of the SDF's ``finger_k_tip`` frame). Both points come from the
+        fast quadratic forms of :meth:`fingertip_positions`.
+        """
+        if not self.params.D3 > 0:
+            raise ValueError("fingertip_frames() needs D3 > 0 (the pad's offset)")
+        tips = self._quadratic_points(q, self._tip_form)
+        ends = self._quadratic_points(q, self._end_form)
+        return tips, (tips - ends) / self.params.D3
+
+    def _quadratic_points(self, q, form):
         q = check_configuration(q, self.params)
         flat = q.reshape(-1, 4).T                                    # (4, n)
         n = flat.shape[1]
@@ -182,10 +199,10 @@ class BarrettKinematics:
         for i, first in enumerate((c1 * c2, c1 * s2, s1 * c2, s1 * s2)):
             np.multiply(first, c3, out=w[:, 2 * i])
             np.multiply(first, s3, out=w[:, 2 * i + 1])
-        partial = np.matmul(self._tip_form, w).reshape(3, 8, 4, n)   # Σ_m G[4p+c, m] w_m
-        homogeneous = np.einsum("kpcn,kpn->nkc", partial, w)            # Σ_p ... w_p
-        tips = homogeneous[..., :3] / homogeneous[..., 3:]
-        return tips.reshape(q.shape[:-1] + (3, 3))
+        partial = np.matmul(form, w).reshape(3, 8, 4, n)             # Σ_m G[4p+c, m] w_m
+        homogeneous = np.einsum("kpcn,kpn->nkc", partial, w)         # Σ_p ... w_p
+        points = homogeneous[..., :3] / homogeneous[..., 3:]
+        return points.reshape(q.shape[:-1] + (3, 3))
 
     def fingertip_jacobian(self, q):
         """d(fingertip)/dq, (..., 3, 3, 4): finger, xyz, q entry; eq. (40).

@@ -73,11 +73,13 @@ def surface_of_revolution(profile, name="surface_of_revolution", dimensions=None
 
     def h(s, t):
         r, z = np.moveaxis(rz(s), -1, 0)
+        r = np.maximum(r, 0.0)          # exactly 0 on the axis, not -1e-17
         angle = 2 * np.pi * t
         return np.stack([r * np.cos(angle), r * np.sin(angle), z], axis=-1)
 
     def partials(s, t):
         r, _ = np.moveaxis(rz(s), -1, 0)
+        r = np.maximum(r, 0.0)
         dr, dz = np.moveaxis(slopes[segment(s)], -1, 0)
         angle = 2 * np.pi * t
         c, si = np.cos(angle), np.sin(angle)
@@ -91,7 +93,7 @@ def surface_of_revolution(profile, name="surface_of_revolution", dimensions=None
         partials=partials, orientation=_orientation(h, partials, axis_center, True),
         mesher=lambda resolution: revolution_mesh(profile, 2 * resolution),
         symmetry=Symmetry("axial", axis=np.array([0.0, 0.0, 1.0])), closed=True,
-        profile=profile)
+        profile=profile, periodic_t=True)
 
 
 def cylinder(radius=0.03, height=0.12):
@@ -166,7 +168,7 @@ def sphere(radius=0.04):
 
     return ParametricSurface(h, "sphere", {"radius": r}, partials=partials,
                              orientation=_orientation(h, partials, np.zeros(3), True),
-                             symmetry=Symmetry("spherical"), closed=True)
+                             symmetry=Symmetry("spherical"), closed=True, periodic_t=True)
 
 
 def _box_rotations(size):
@@ -218,7 +220,7 @@ def box(size=(0.06, 0.06, 0.12)):
     return ParametricSurface(
         h, "box", {"size": tuple(size.tolist())}, partials=partials,
         orientation=_orientation(h, partials, np.zeros(3), True),
-        mesher=lambda resolution: box_mesh(size), closed=True,
+        mesher=lambda resolution: box_mesh(size), closed=True, periodic_t=True,
         symmetry=Symmetry("discrete", rotations=_box_rotations(size)))
 
 
@@ -248,7 +250,8 @@ def table1_cylinder(radius=0.03, height=0.12):
 
     return ParametricSurface(h, "table1_cylinder", {"radius": r, "height": hgt},
                              orientation=_orientation(h, None, np.zeros(3), False),
-                             symmetry=Symmetry("axial", axis=np.array([0.0, 0.0, 1.0])))
+                             symmetry=Symmetry("axial", axis=np.array([0.0, 0.0, 1.0])),
+                             periodic_t=True)
 
 
 def plane_patch(unit=0.01):
@@ -262,7 +265,7 @@ def plane_patch(unit=0.01):
 
 
 def from_function(h, name="user_surface", partials=None, closed=False, orientation=None,
-                  symmetry=Symmetry(), dimensions=None):
+                  symmetry=Symmetry(), dimensions=None, periodic_t=False):
     """A user's own surface H(s, t).
 
     Parameters
@@ -276,6 +279,8 @@ def from_function(h, name="user_surface", partials=None, closed=False, orientati
         Whether H covers a closed solid's whole boundary; then eq. (42) is oriented
         away from the surface's centre, and the mesh and mass properties are the
         solid's. An open surface keeps eq. (42)'s sign unless ``orientation = -1``.
+    periodic_t : bool
+        Whether H(s, 0) = H(s, 1), so that grasp searches may wrap t.
 
     Examples
     --------
@@ -293,7 +298,8 @@ def from_function(h, name="user_surface", partials=None, closed=False, orientati
         center = probe.center_of_mass()
         orientation = _orientation(h, partials, center, closed) if closed else 1
     return ParametricSurface(h, name, dimensions or {}, partials=partials,
-                             orientation=orientation, symmetry=symmetry, closed=closed)
+                             orientation=orientation, symmetry=symmetry, closed=closed,
+                             periodic_t=periodic_t)
 
 
 LIBRARY = {

@@ -33,7 +33,10 @@ def grid_mesh(surface, n_s, n_t):
         # These triangles wind along ∂H/∂s × ∂H/∂t; eq. (42) with orientation +1
         # points the other way.
         triangles = triangles[:, ::-1]
-    return _weld(vertices, triangles, tol=1e-9 * max(surface.size, 1e-12))
+    size = surface.size
+    if not size > 0:
+        raise ValueError(f"surface {surface.name!r} has zero size: there is nothing to mesh")
+    return _weld(vertices, triangles, tol=1e-9 * size)
 
 
 def revolution_mesh(profile, segments):

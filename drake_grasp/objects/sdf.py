@@ -22,6 +22,8 @@ DEFAULT_FRICTION = 0.8
 DEFAULT_MODULUS = 1.0e6          # Pa: a firm rubbery/plastic surface
 DEFAULT_COLOR = (0.95, 0.45, 0.05, 1.0)   # a saturated orange, easy to segment
 RELAXATION_TIME = 0.1
+#: Bump when the generated files change, so old cache entries are not reused.
+FORMAT_VERSION = 2
 
 
 def cache_directory():
@@ -91,14 +93,20 @@ def object_sdf(obj, mass=None, density=None, friction=DEFAULT_FRICTION,
         raise ValueError(f"color must be RGBA in [0, 1]; got {color}")
 
     vertices, triangles = obj.mesh(resolution)
+    spread = np.linalg.svd(vertices - vertices.mean(axis=0), compute_uv=False)
+    if not spread[-1] > 1e-9 * max(spread[0], 1e-12):
+        raise ValueError(f"object {obj.name!r} is flat or a point: it has no volume to give "
+                         "a body")
     solid = (vertices, triangles) if is_closed(triangles) else hull_mesh(vertices)
     properties = mass_properties(*solid)
     if mass is None:
         mass = (DEFAULT_DENSITY if density is None else density) * properties.volume
     inertia = properties.scaled(mass)
 
-    key = repr((obj.key, float(mass), float(friction), float(hydroelastic_modulus), color,
-                int(resolution)))
+    # The shape enters through its mesh: two user surfaces may share a name.
+    shape = hashlib.sha1(np.round(vertices, 9).tobytes() + triangles.tobytes()).hexdigest()
+    key = repr((FORMAT_VERSION, obj.key, shape, float(mass), float(friction),
+                float(hydroelastic_modulus), color, int(resolution), RELAXATION_TIME))
     folder = Path(cache_dir or cache_directory()) / (
         f"{obj.name}_{hashlib.sha1(key.encode()).hexdigest()[:16]}")
     sdf_path = folder / f"{obj.name}.sdf"

@@ -89,10 +89,12 @@ class ParametricSurface:
     symmetry : Symmetry
     closed : bool
         Whether H covers a closed surface (a solid's boundary).
+    periodic_t : bool
+        Whether H(s, 0) = H(s, 1) (t goes around an axis), so searches wrap t.
     """
 
     def __init__(self, h, name, dimensions=None, partials=None, orientation=1, mesher=None,
-                 symmetry=Symmetry(), closed=False, profile=None):
+                 symmetry=Symmetry(), closed=False, profile=None, periodic_t=False):
         if not callable(h):
             raise TypeError(f"h must be callable; got {type(h).__name__}")
         if orientation not in (1, -1):
@@ -105,8 +107,13 @@ class ParametricSurface:
         self._mesher = mesher
         self.symmetry = symmetry
         self.closed = closed
+        self.periodic_t = periodic_t
         #: For surfaces of revolution, the closed profile (n, 2) of (radius, height).
         self.profile = profile
+        points = self.points(*self.sample(32, 32)).reshape(-1, 3)
+        #: A characteristic length: the largest extent of the object's bounding box.
+        self.size = float(np.max(points.max(axis=0) - points.min(axis=0)))
+        self._reference_area = self.size ** 2
 
     def __repr__(self):
         dims = ", ".join(f"{k}={v!r}" for k, v in self.dimensions.items())
@@ -191,7 +198,10 @@ class ParametricSurface:
         dual = np.einsum("...i,...j,ijk->...k", Hs, Ht, _DUAL_WEDGE) * self.orientation
         length = np.linalg.norm(dual, axis=-1)
         scale = np.linalg.norm(Hs, axis=-1) * np.linalg.norm(Ht, axis=-1)
-        degenerate = ~(length > DEGENERATE * np.maximum(scale, 1e-300))
+        # Relative to the partials, and absolute against the object's size (a pole's
+        # partial can be 1e-16 rather than 0).
+        degenerate = ~((length > DEGENERATE * np.maximum(scale, 1e-300))
+                       & (length > 1e-12 * self._reference_area))
         return dual / np.where(degenerate, 1.0, length)[..., None], degenerate
 
     def center_of_mass(self, order=128):
@@ -223,27 +233,23 @@ class ParametricSurface:
         C = self.center_of_mass() if center is None else np.asarray(center, dtype=float)
         s, t = (a.ravel() for a in self.sample(*resolution))
         size = self.size
-        residual = self._criticality(s, t, C) / size
+        residual = self.moment_arm(s, t, C) / size
         exact = residual <= tol
         found = [np.stack([s[exact], t[exact]], axis=-1)]
         # Refine the near misses, best first (at most max_refinements of them).
         near = np.flatnonzero(~exact & (residual < 0.05))
         for i in near[np.argsort(residual[near])][:max_refinements]:
-            result = least_squares(lambda x: self._criticality(x[:1], x[1:], C) / size,
+            result = least_squares(lambda x: self.moment_arm(x[:1], x[1:], C) / size,
                                    [s[i], t[i]], bounds=([0, 0], [1, 1]), xtol=1e-12)
             if np.sqrt(2 * result.cost) <= tol:
                 found.append(result.x[None])
         return np.concatenate(found).reshape(-1, 2)
 
-    def _criticality(self, s, t, C):
-        """|(H - C) × N|, the moment arm of a unit normal force about C, (...)."""
+    def moment_arm(self, s, t, center):
+        """|(H - C) × N|: the moment arm about C of a unit force along the normal, (...);
+        zero at the critical points of eq. (46)."""
+        C = center
         return np.linalg.norm(np.cross(self.points(s, t) - C, self.normals(s, t)), axis=-1)
-
-    @property
-    def size(self):
-        """A characteristic length: the largest extent of the object's bounding box."""
-        points = self.points(*self.sample(32, 32))
-        return float(np.max(points.reshape(-1, 3).max(0) - points.reshape(-1, 3).min(0)))
 
     def mesh(self, resolution=64):
         """Vertices (V, 3) and triangles (F, 3) of the surface, outward-facing.

@@ -48,7 +48,10 @@ def test_sphere_style_1_exists_for_every_orientation_of_the_triangle():
         grasp = found[0]
         assert np.linalg.norm(grasp.normals.sum(0)) < 1e-6
         plane_normal = np.cross(*(grasp.contacts[1:] - grasp.contacts[0]))
-        assert abs(plane_normal @ grasp.contacts[0]) / np.linalg.norm(plane_normal) < 1e-6
+        plane_normal /= np.linalg.norm(plane_normal)
+        assert abs(plane_normal @ grasp.contacts[0]) < 1e-6           # a great circle
+        # ... near the requested one (the refinement moves the perturbed corners).
+        assert abs(plane_normal @ axis) > np.cos(np.radians(15))
 
 
 def support_minimum(wrenches, directions):
@@ -85,6 +88,31 @@ def test_epsilon_of_a_symmetric_sphere_grasp_against_an_independent_oracle():
     assert quality.epsilon <= friction + 1e-12
 
 
+def test_frictionless_wrench_spaces_need_enough_contacts():
+    from drake_grasp.grasping.quality import wrench_space_quality
+
+    # Two contacts on each face of a unit cube, off-centre so they resist torques:
+    # 12 frictionless contacts can hold it; the six of one half cannot.
+    contacts, normals = [], []
+    for axis in range(3):
+        for sign in (1.0, -1.0):
+            for offset in (0.3, -0.3):
+                n = np.zeros(3)
+                n[axis] = sign
+                p = 0.5 * n.copy()
+                p[(axis + 1) % 3] = offset
+                p[(axis + 2) % 3] = 0.2 * offset / abs(offset) * sign
+                contacts.append(p)
+                normals.append(n)
+    contacts, normals = np.array(contacts), np.array(normals)
+    held = wrench_space_quality(contact_wrenches(contacts, normals, 0.0, np.zeros(3), 1.0))
+    assert held.force_closure and held.epsilon > 0
+    upper = normals @ [1.0, 1.0, 1.0] > 0
+    loose = wrench_space_quality(contact_wrenches(contacts[upper], normals[upper], 0.0,
+                                                  np.zeros(3), 1.0))
+    assert not loose.force_closure
+
+
 def test_frictionless_grasps_are_never_force_closure_but_with_friction_they_are():
     for kind in ("cylinder", "sphere", "box"):
         plan = plan_grasps(make_object(kind), styles=(1,), friction=0.5)
@@ -107,6 +135,10 @@ def test_style_3_parallel_grasps(kind):
         np.testing.assert_allclose(n1, n2, atol=1e-6)               # eq. (51)
         np.testing.assert_allclose(n1, -n3, atol=1e-6)
         assert abs(n3 @ model.principal_axis) < 1e-6                 # orthogonal to L_p
+        # In π_b = L_p · N3, the plane through the principal axis containing N3.
+        pi_b_normal = np.cross(model.principal_axis, n3)
+        for p in grasp.contacts:
+            assert abs((p - model.center) @ pi_b_normal) < 1e-6
         p1, p2, p3 = grasp.contacts
 
         def across(a, b):
@@ -118,8 +150,9 @@ def test_style_3_parallel_grasps(kind):
         np.testing.assert_allclose(grasp.forces, [0.25, 0.25, 0.5])  # eq. (50)
 
 
-def test_style_2_on_a_bottle_puts_normals_in_pi_b():
-    obj = make_object("bottle")
+@pytest.mark.parametrize("kind", ["bottle", "cylinder"])
+def test_style_2_puts_normals_in_pi_b(kind):
+    obj = make_object(kind)
     plan = plan_grasps(obj, styles=(2,))
     assert plan, plan.reasons
     axis = object_model(obj).principal_axis
@@ -127,7 +160,10 @@ def test_style_2_on_a_bottle_puts_normals_in_pi_b():
     for grasp in plan:
         assert np.abs(grasp.palm.normals @ axis).max() < 1e-3        # eq. (48)
         gaps = np.linalg.norm(grasp.palm.points[:, None] - grasp.palm.points[None], axis=-1)
-        np.testing.assert_allclose(gaps[np.triu_indices(3, 1)], 0.025, atol=1e-3)
+        np.testing.assert_allclose(gaps[np.triu_indices(3, 1)], 0.025, atol=1e-6)
+        # A flat palm on a curved side touches its bulge: reported, a few mm here.
+        radius = obj.dimensions["radius"]
+        assert 0 < grasp.palm.bulge < 0.025**2 / radius
         assert np.abs(grasp.normals @ axis).max() < 1e-6
         assert grasp.net_force < 1e-6 and grasp.net_moment < 1e-6
         assert grasp.palm.normal @ (grasp.palm.center - object_model(obj).center) > 0

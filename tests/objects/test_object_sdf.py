@@ -69,6 +69,18 @@ def test_models_are_cached_by_their_parameters(tmp_path):
     assert "<cylinder>" in first.read_text()
 
 
+def test_user_surfaces_with_one_name_get_their_own_models(tmp_path):
+    from drake_grasp.objects import from_function
+
+    def ball(centre, radius):
+        return from_function(lambda s, t: centre + radius * np.stack([
+            np.sin(np.pi * s) * np.cos(2 * np.pi * t), np.sin(np.pi * s) * np.sin(
+                2 * np.pi * t), -np.cos(np.pi * s)], axis=-1), closed=True)
+    first = object_sdf(ball(np.zeros(3), 0.03), mass=0.2, cache_dir=tmp_path)
+    moved = object_sdf(ball(np.array([0.1, 0, 0]), 0.03), mass=0.2, cache_dir=tmp_path)
+    assert first != moved
+
+
 def test_object_sdf_rejects_bad_arguments(tmp_path):
     obj = make_object("sphere")
     with pytest.raises(ValueError, match="mass or density, not both"):
@@ -77,3 +89,9 @@ def test_object_sdf_rejects_bad_arguments(tmp_path):
         object_sdf(obj, mass=-1.0, cache_dir=tmp_path)
     with pytest.raises(ValueError, match="color must be RGBA"):
         object_sdf(obj, color=(2, 0, 0, 1), cache_dir=tmp_path)
+    from drake_grasp.objects import particle, plane_patch
+
+    with pytest.raises(ValueError, match="flat or a point"):
+        object_sdf(plane_patch(), cache_dir=tmp_path)
+    with pytest.raises(ValueError, match="zero size"):
+        object_sdf(particle(), cache_dir=tmp_path)

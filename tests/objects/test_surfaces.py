@@ -24,6 +24,9 @@ def test_normals_are_unit_and_outward_against_the_mesh(kind):
     vertices, triangles = obj.mesh(48)
     assert is_closed(triangles)
     s, t = obj.sample(12, 24)
+    # ... and the edges of the square: poles, cap centres, seams.
+    s = np.concatenate([s.ravel(), np.repeat([0.0, 1.0], 24), np.full(12, 0.5)])
+    t = np.concatenate([t.ravel(), np.tile(np.linspace(0, 1, 24), 2), np.linspace(0, 1, 12)])
     points, normals = obj.points(s, t).reshape(-1, 3), obj.normals(s, t).reshape(-1, 3)
     np.testing.assert_allclose(np.linalg.norm(normals, axis=-1), 1.0, atol=1e-12)
     step = 1e-3 * obj.size
