@@ -1,0 +1,93 @@
+"""The offline table of grasp targets for an object (sec. 8: "computed off line for each
+style of grasping of each object"), cached on disk."""
+
+import hashlib
+import os
+import pickle
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+from ..hand import BarrettKinematics, BarrettParams
+from ..objects import cache_directory, mass_properties
+from .planner import plan_grasps
+from .target import solve_target
+
+#: Bump when targets are computed differently, so old cache entries are not reused.
+TABLE_VERSION = 1
+
+
+@dataclass(frozen=True)
+class TargetTable:
+    """Feasible grasp targets of one object, best first within each style.
+
+    Attributes
+    ----------
+    object_name : str
+    targets : list of GraspTarget
+        At most ``keep`` feasible targets per style, in the planner's order.
+    reasons : dict
+        For each requested style without a feasible target, why.
+    seconds : float
+        How long building the table took (0 when it came from the cache... the time of
+        the original build).
+    """
+
+    object_name: str
+    targets: list
+    reasons: dict
+    seconds: float
+
+    def for_style(self, style):
+        return [t for t in self.targets if t.grasp.style == style]
+
+
+def _key(obj, styles, hand, friction, keep, pregrasp_distance):
+    vertices, _ = obj.mesh(24)
+    shape = hashlib.sha1(vertices.round(9).tobytes()).hexdigest()
+    text = repr((TABLE_VERSION, obj.key, shape, tuple(styles), hand, float(friction),
+                 int(keep), float(pregrasp_distance)))
+    return hashlib.sha1(text.encode()).hexdigest()[:20]
+
+
+def build_target_table(obj, styles=(1, 2, 3), hand=BarrettParams(), friction=0.5, keep=2,
+                       pregrasp_distance=0.08, cache_dir=None, use_cache=True):
+    """Plan grasps, solve their targets, keep the feasible ones (``keep`` per style).
+
+    The table is cached under ``cache_dir`` (default: the objects' cache directory's
+    sibling ``targets``), keyed by the object's shape and parameters, the hand's
+    parameters and every argument; a second call returns it at once.
+    """
+    if not (isinstance(keep, int) and keep >= 1):
+        raise ValueError(f"keep must be a positive integer; got {keep!r}")
+    folder = Path(cache_dir or cache_directory().parent / "targets")
+    path = folder / f"{obj.name}_{_key(obj, styles, hand, friction, keep, pregrasp_distance)}.pkl"
+    if use_cache and path.is_file():
+        with open(path, "rb") as f:
+            return pickle.load(f)
+    start = time.perf_counter()
+    plan = plan_grasps(obj, styles=styles, hand=hand, friction=friction)
+    kinematics = BarrettKinematics(hand)
+    center = mass_properties(*obj.mesh(48)).centroid if obj.closed else obj.center_of_mass()
+    targets, reasons = [], dict(plan.reasons)
+    for style in styles:
+        found, last_reason = [], None
+        for grasp in (g for g in plan if g.style == style):
+            target = solve_target(obj, grasp, kinematics, pregrasp_distance, center=center)
+            if target.feasible:
+                found.append(target)
+                if len(found) == keep:
+                    break
+            else:
+                last_reason = target.reason
+        targets.extend(found)
+        if not found and style not in reasons:
+            reasons[style] = f"no feasible target: {last_reason}"
+    table = TargetTable(obj.name, targets, reasons, time.perf_counter() - start)
+    if use_cache:
+        folder.mkdir(parents=True, exist_ok=True)
+        temporary = folder / f".{path.name}.{os.getpid()}"
+        with open(temporary, "wb") as f:
+            pickle.dump(table, f, protocol=pickle.HIGHEST_PROTOCOL)
+        temporary.replace(path)
+    return table
