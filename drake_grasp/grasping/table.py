@@ -9,12 +9,12 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..hand import BarrettKinematics, BarrettParams
-from ..objects import cache_directory, mass_properties
+from ..objects import cache_directory
 from .planner import plan_grasps
 from .target import solve_target
 
 #: Bump when targets are computed differently, so old cache entries are not reused.
-TABLE_VERSION = 1
+TABLE_VERSION = 2
 
 
 @dataclass(frozen=True)
@@ -42,17 +42,18 @@ class TargetTable:
         return [t for t in self.targets if t.grasp.style == style]
 
 
-def _key(obj, styles, hand, friction, keep, pregrasp_distance):
+def _key(obj, styles, hand, friction, keep, pregrasp_distance, attempts):
     vertices, _ = obj.mesh(24)
     shape = hashlib.sha1(vertices.round(9).tobytes()).hexdigest()
     text = repr((TABLE_VERSION, obj.key, shape, tuple(styles), hand, float(friction),
-                 int(keep), float(pregrasp_distance)))
+                 int(keep), float(pregrasp_distance), int(attempts)))
     return hashlib.sha1(text.encode()).hexdigest()[:20]
 
 
 def build_target_table(obj, styles=(1, 2, 3), hand=BarrettParams(), friction=0.5, keep=2,
-                       pregrasp_distance=0.08, cache_dir=None, use_cache=True):
-    """Plan grasps, solve their targets, keep the feasible ones (``keep`` per style).
+                       pregrasp_distance=0.08, cache_dir=None, use_cache=True, attempts=4):
+    """Plan grasps, solve their targets, keep the feasible ones (``keep`` per style, from
+    at most ``attempts`` candidates per style, best first).
 
     The table is cached under ``cache_dir`` (default: the objects' cache directory's
     sibling ``targets``), keyed by the object's shape and parameters, the hand's
@@ -61,19 +62,20 @@ def build_target_table(obj, styles=(1, 2, 3), hand=BarrettParams(), friction=0.5
     if not (isinstance(keep, int) and keep >= 1):
         raise ValueError(f"keep must be a positive integer; got {keep!r}")
     folder = Path(cache_dir or cache_directory().parent / "targets")
-    path = folder / f"{obj.name}_{_key(obj, styles, hand, friction, keep, pregrasp_distance)}.pkl"
+    key = _key(obj, styles, hand, friction, keep, pregrasp_distance, attempts)
+    path = folder / f"{obj.name}_{key}.pkl"
     if use_cache and path.is_file():
         with open(path, "rb") as f:
             return pickle.load(f)
     start = time.perf_counter()
     plan = plan_grasps(obj, styles=styles, hand=hand, friction=friction)
     kinematics = BarrettKinematics(hand)
-    center = mass_properties(*obj.mesh(48)).centroid if obj.closed else obj.center_of_mass()
+    mesh = obj.mesh(32) if obj.closed else None
     targets, reasons = [], dict(plan.reasons)
     for style in styles:
         found, last_reason = [], None
-        for grasp in (g for g in plan if g.style == style):
-            target = solve_target(obj, grasp, kinematics, pregrasp_distance, center=center)
+        for grasp in [g for g in plan if g.style == style][:attempts]:
+            target = solve_target(obj, grasp, kinematics, pregrasp_distance, mesh=mesh)
             if target.feasible:
                 found.append(target)
                 if len(found) == keep:

@@ -265,38 +265,40 @@ def hand_surface_points(kinematics, q):
     return np.concatenate(points)
 
 
-def penetration(obj, kinematics, M_OH, q, resolution=32):
+def penetration(obj, kinematics, M_OH, q, mesh=None, support=None):
     """The deepest (m) any hand surface point of :func:`hand_surface_points` lies inside
-    the object's closed mesh (0 if none): distance to the nearest mesh vertex."""
-    if not obj.closed:
-        return 0.0
-    vertices, triangles = obj.mesh(resolution)
+    the object's closed mesh (distance to its nearest vertex; ``mesh`` defaults to
+    ``obj.mesh(32)``), or below the support plane ``support = (up, height)`` (points p
+    with p·up < height); 0 if none."""
     points = transform_points(M_OH, hand_surface_points(kinematics, q))
-    inside = _winding(points, vertices, triangles) > 0.5
-    if not inside.any():
-        return 0.0
-    depth = np.linalg.norm(points[inside][:, None] - vertices[None], axis=-1).min(axis=1)
-    return float(depth.max())
+    depth = 0.0
+    if support is not None:
+        up, height = support
+        depth = max(depth, float(np.max(height - points @ up, initial=0.0)))
+    if obj.closed:
+        vertices, triangles = mesh if mesh is not None else obj.mesh(32)
+        inside = _winding(points, vertices, triangles) > 0.5
+        if inside.any():
+            nearest = np.linalg.norm(points[inside][:, None] - vertices[None], axis=-1)
+            depth = max(depth, float(nearest.min(axis=1).max()))
+    return depth
 
 
 # ---- the target -------------------------------------------------------------------------
 
-def _palm_side(obj, grasp, center):
-    """The side of the contacts' plane the palm takes: the palm's own normal for style 2;
-    otherwise away from the centre of mass, or (in its plane) where less object lies."""
+def _palm_sides(grasp, up):
+    """The sides of the contacts' plane the palm may take, preferred first: the palm's own
+    normal for style 2; otherwise both, the one more along ``up`` first (an object on a
+    table is grasped from above rather than through the table)."""
     if grasp.palm is not None:
-        return grasp.palm.normal
+        return [grasp.palm.normal]
     normal = np.cross(grasp.contacts[1] - grasp.contacts[0], grasp.contacts[2] - grasp.contacts[0])
     normal /= np.linalg.norm(normal)
-    offset = (center - grasp.contacts.mean(axis=0)) @ normal
-    if abs(offset) > 1e-3 * obj.size:
-        return -np.sign(offset) * normal
-    points = obj.points(*obj.sample(24, 48)).reshape(-1, 3)
-    heights = (points - grasp.contacts.mean(axis=0)) @ normal
-    return normal if heights.max() <= -heights.min() else -normal
+    return [normal, -normal] if normal @ up >= 0 else [-normal, normal]
 
 
-def solve_target(obj, grasp, hand=None, pregrasp_distance=PREGRASP_DISTANCE, center=None):
+def solve_target(obj, grasp, hand=None, pregrasp_distance=PREGRASP_DISTANCE,
+                 up=(0.0, 0.0, 1.0), on_table=True, mesh=None):
     """The :class:`GraspTarget` of ``grasp`` on ``obj``.
 
     Parameters
@@ -307,52 +309,65 @@ def solve_target(obj, grasp, hand=None, pregrasp_distance=PREGRASP_DISTANCE, cen
         Defaults to ``BarrettKinematics()``.
     pregrasp_distance : float
         How far (m) the pre-grasp pose backs off along the palm normal.
-    center : (3,) array, optional
-        The object's centre of mass (to pick the palm's side); the mesh's by default.
+    up : (3,) array
+        The object frame's "up": the palm prefers the side of the contacts along it.
+    on_table : bool
+        The object stands on a support plane through its lowest point (along ``up``):
+        the hand must not reach below it.
+    mesh : (vertices, triangles), optional
+        The object's mesh for the penetration check (``obj.mesh(32)`` by default).
 
     Returns
     -------
     GraspTarget
         ``feasible`` when every fingertip is within 1 mm of its contact and the hand
-        does not reach more than 1 mm into the object; ``reason`` says why not.
+        reaches no more than 1 mm into the object (or below its support); ``reason``
+        says why not. Both palm sides (styles 1 and 3) and both ways of giving the F1/F2
+        pair's contacts to F1 and F2 are tried, the preferred side first.
     """
     kinematics = hand or BarrettKinematics()
     if not (np.isfinite(pregrasp_distance) and pregrasp_distance >= 0):
         raise ValueError(f"pregrasp_distance must be finite and >= 0; got {pregrasp_distance!r}")
-    if center is None:
-        from ..objects import mass_properties
-
-        center = mass_properties(*obj.mesh(48)).centroid if obj.closed else obj.center_of_mass()
-    side = _palm_side(obj, grasp, center)
-    # Which contact F1 takes: the closed form of both assignments, the better refined
-    # first, the other only if the first misses.
-    starts = []
-    for order in ([0, 1, 2], [1, 0, 2]):
-        contacts, normals = grasp.contacts[order], grasp.normals[order]
-        q0, M0 = closed_form(kinematics, contacts, side)
-        closed_tips, _ = _fingertips_in_object(kinematics, M0, q0)
-        starts.append((np.linalg.norm(closed_tips - contacts, axis=-1), order, q0, M0))
-    starts.sort(key=lambda start: start[0].max())
+    up = np.asarray(up, dtype=float) / np.linalg.norm(up)
+    support = None
+    if on_table:
+        lowest = float((obj.points(*obj.sample(24, 48)).reshape(-1, 3) @ up).min())
+        support = (up, lowest)
+    if mesh is None and obj.closed:
+        mesh = obj.mesh(32)
     best = None
-    for closed_residuals, order, q0, M0 in starts:
-        contacts, normals = grasp.contacts[order], grasp.normals[order]
-        M, q = refine(kinematics, contacts, normals, M0, q0, obj.size)
-        tips, pads = _fingertips_in_object(kinematics, M, q)
-        residuals = np.linalg.norm(tips - contacts, axis=-1)
-        candidate = (residuals.max(), order, M, q, residuals, closed_residuals,
-                     np.arccos(np.clip(np.sum(-pads * normals, axis=-1), -1, 1)))
-        if best is None or candidate[0] < best[0]:
-            best = candidate
-        if best[0] <= RESIDUAL_LIMIT:
+    for side in _palm_sides(grasp, up):
+        starts = []
+        for order in ([0, 1, 2], [1, 0, 2]):
+            contacts = grasp.contacts[order]
+            q0, M0 = closed_form(kinematics, contacts, side)
+            closed_tips, _ = _fingertips_in_object(kinematics, M0, q0)
+            starts.append((np.linalg.norm(closed_tips - contacts, axis=-1), order, q0, M0))
+        starts.sort(key=lambda start: start[0].max())
+        for attempt, (closed_residuals, order, q0, M0) in enumerate(starts):
+            contacts, normals = grasp.contacts[order], grasp.normals[order]
+            M, q = refine(kinematics, contacts, normals, M0, q0, obj.size)
+            tips, pads = _fingertips_in_object(kinematics, M, q)
+            residuals = np.linalg.norm(tips - contacts, axis=-1)
+            depth = penetration(obj, kinematics, M, q, mesh=mesh, support=support)
+            score = max(residuals.max() - RESIDUAL_LIMIT, 0) + max(depth - PENETRATION_LIMIT, 0)
+            candidate = (score, order, M, q, residuals, closed_residuals, depth,
+                         np.arccos(np.clip(np.sum(-pads * normals, axis=-1), -1, 1)))
+            if best is None or candidate[0] < best[0]:
+                best = candidate
+            # The other F1/F2 assignment can only help a fingertip that misses.
+            if best[0] == 0 or residuals.max() <= RESIDUAL_LIMIT:
+                break
+        if best[0] == 0:
             break
-    _, order, M, q, residuals, closed_residuals, misalignment = best
-    depth = penetration(obj, kinematics, M, q)
+    _, order, M, q, residuals, closed_residuals, depth, misalignment = best
     reasons = []
     if residuals.max() > RESIDUAL_LIMIT:
         reasons.append(f"a fingertip stays {1000 * residuals.max():.1f} mm from its contact "
                        f"(limit {1000 * RESIDUAL_LIMIT:.0f} mm): the hand cannot reach it")
     if depth > PENETRATION_LIMIT:
-        reasons.append(f"the hand reaches {1000 * depth:.1f} mm into the object")
+        reasons.append(f"the hand reaches {1000 * depth:.1f} mm into the object or below "
+                       "its support")
     palm_normal = to_matrix(M)[:3, 2]
     M_pregrasp = translator(-pregrasp_distance * palm_normal) * M
     q_pregrasp = np.array([q[0], 0.0, 0.0, 0.0])
