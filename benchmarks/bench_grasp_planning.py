@@ -1,9 +1,11 @@
-"""Time plan_grasps for every library object (all three styles), after a warm-up call.
+"""Time plan_grasps and the target table for every library object, after a warm-up call.
 
-Prints a table per object and style (candidates found, best epsilon, time) and writes
-benchmarks/results/grasp_planning.json. Run with `make bench`. Target (issue 4):
-<= 200 ms per object on one core; for scale, GraspIt! advertises stable grasps in under
-a minute and Dex-Net plans in 0.8 s (their published figures, not run here).
+Prints a table per object and style (candidates found, best epsilon, time), then the
+target tables (time, feasible targets, fingertip residuals) and writes
+benchmarks/results/grasp_planning.json. Run with `make bench`. Targets: plan_grasps
+<= 200 ms per object (issue 4); the full target table <= 1 s per object (issue 5), both on
+one core. For scale, GraspIt! advertises stable grasps in under a minute and Dex-Net plans
+in 0.8 s (their published figures, not run here).
 """
 
 import argparse
@@ -15,12 +17,13 @@ from pathlib import Path
 
 import numpy as np
 
-from drake_grasp.grasping import plan_grasps
+from drake_grasp.grasping import build_target_table, plan_grasps
 from drake_grasp.objects import GRASPABLE, make_object
 from report import write_report
 
 RESULTS = Path(__file__).parent / "results" / "grasp_planning.json"
 TARGET_SECONDS = 0.200
+TABLE_TARGET_SECONDS = 1.0
 
 
 def main(argv=None):
@@ -61,10 +64,37 @@ def main(argv=None):
     met = worst <= TARGET_SECONDS
     print(f"\ntarget: <= {1000 * TARGET_SECONDS:.0f} ms per object; slowest "
           f"{1000 * worst:.1f} ms: {'met' if met else 'MISSED'}")
-    return write_report(args.output, "grasp_planning",
-                        [("plan_grasps, slowest object", f"<= {1000 * TARGET_SECONDS:.0f} ms",
-                          f"{1000 * worst:.1f} ms", met)],
-                        repeats=args.repeats, objects=rows, slowest_seconds=worst)
+
+    print(f"\n{'object':<10}{'table (s)':>10}{'targets':>9}{'median residual':>17}"
+          f"{'max residual':>14}{'closed form max':>17}  (mm)")
+    tables = []
+    for kind in GRASPABLE:
+        times = []
+        for _ in range(max(1, args.repeats // 2)):
+            start = time.perf_counter()
+            table = build_target_table(make_object(kind), use_cache=False)
+            times.append(time.perf_counter() - start)
+        residuals = np.concatenate([t.residuals for t in table.targets]) if table.targets \
+            else np.array([np.nan])
+        closed = max((t.closed_form_residuals.max() for t in table.targets), default=np.nan)
+        median_time = statistics.median(times)
+        tables.append({"object": kind, "median_seconds": median_time, "targets": len(
+            table.targets), "styles": sorted({t.grasp.style for t in table.targets}),
+            "residual_median_m": float(np.median(residuals)),
+            "residual_max_m": float(np.max(residuals)), "closed_form_max_m": float(closed),
+            "reasons": {str(k): v for k, v in table.reasons.items()}})
+        print(f"{kind:<10}{median_time:>10.2f}{len(table.targets):>9}"
+              f"{1000 * np.median(residuals):>17.4f}{1000 * np.max(residuals):>14.4f}"
+              f"{1000 * closed:>17.1f}")
+    slowest_table = max(row["median_seconds"] for row in tables)
+    print(f"\ntarget: table <= {TABLE_TARGET_SECONDS:.0f} s per object; slowest "
+          f"{slowest_table:.2f} s: {'met' if slowest_table <= TABLE_TARGET_SECONDS else 'MISSED'}")
+    return write_report(args.output, "grasp_planning", [
+        ("plan_grasps, slowest object", f"<= {1000 * TARGET_SECONDS:.0f} ms",
+         f"{1000 * worst:.1f} ms", met),
+        ("target table, slowest object", f"<= {TABLE_TARGET_SECONDS:.0f} s",
+         f"{slowest_table:.2f} s", slowest_table <= TABLE_TARGET_SECONDS)],
+        repeats=args.repeats, objects=rows, slowest_seconds=worst, tables=tables)
 
 
 if __name__ == "__main__":

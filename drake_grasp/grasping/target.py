@@ -220,7 +220,7 @@ def refine(kinematics, contacts, normals, M0, q0, size, step=1e-7):
 
     x = np.concatenate([np.zeros(6), np.clip(q0, p.lower_limits, p.upper_limits)])
     # A loose first stage (the pads' alignment only shapes the start), an exact second.
-    for weight, tolerance, evaluations in ((NORMAL_WEIGHT, 1e-6, 60), (0.0, 1e-12, 80)):
+    for weight, tolerance, evaluations in ((NORMAL_WEIGHT, 1e-6, 30), (0.0, 1e-12, 80)):
         result = least_squares(
             lambda v, w=weight: residuals(v, w)[0], x, jac=lambda v, w=weight: jacobian(v, w),
             bounds=(low, high), xtol=tolerance, ftol=tolerance, gtol=tolerance,

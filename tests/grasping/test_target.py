@@ -1,0 +1,91 @@
+"""Grasp targets (sec. 8): fingertips on the contacts, the paper's closed form, tables."""
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from drake_grasp.cga import to_matrix
+from drake_grasp.grasping import (build_target_table, object_model, plan_grasps,
+                                  refine_style1, solve_target)
+from drake_grasp.hand import BarrettKinematics, BarrettParams
+from drake_grasp.objects import GRASPABLE, make_object
+
+KINEMATICS = BarrettKinematics()
+
+
+@pytest.fixture(scope="module")
+def tables(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("targets")
+    return {kind: build_target_table(make_object(kind), cache_dir=folder) for kind in GRASPABLE}
+
+
+@pytest.mark.parametrize("kind", GRASPABLE)
+def test_targets_put_fingertips_on_contacts_within_limits(tables, kind):
+    table = tables[kind]
+    params = BarrettParams()
+    for target in table.targets:
+        assert target.feasible
+        assert np.all(target.q >= params.lower_limits - 1e-12)
+        assert np.all(target.q <= params.upper_limits + 1e-12)
+        # The dense CGA chain (eqs. 35-39), not the solver's fast path, as the check.
+        tips_W = KINEMATICS.forward(target.q).fingertips
+        T = target.T_OH
+        tips_O = tips_W @ T[:3, :3].T + T[:3, 3]
+        assert np.linalg.norm(tips_O - target.grasp.contacts, axis=-1).max() <= 1e-3
+        assert target.penetration <= 1e-3
+        # The pre-grasp pose is behind the target along the palm normal, fingers open.
+        back = to_matrix(target.M_OH_pregrasp)[:3, 3] - T[:3, 3]
+        np.testing.assert_allclose(back, -0.08 * T[:3, 2], atol=1e-9)
+        np.testing.assert_array_equal(target.q_pregrasp[1:], 0.0)
+
+
+def test_every_library_object_has_a_target(tables):
+    assert all(tables[kind].targets for kind in GRASPABLE)
+    styles = {kind: {t.grasp.style for t in tables[kind].targets} for kind in GRASPABLE}
+    assert styles["cylinder"] == {1, 2, 3}
+    for kind in GRASPABLE:
+        for style in {1, 2, 3} - styles[kind]:
+            assert tables[kind].reasons[style], (kind, style)
+
+
+@pytest.mark.parametrize("kind", ["cylinder", "box"])
+def test_the_papers_closed_form_lands_within_3_cm(tables, kind):
+    """Eqs. 52-58 alone, before refinement: measured 8-24 mm (docs/results.md)."""
+    for target in tables[kind].targets:
+        assert target.closed_form_residuals.max() < 0.03
+        assert target.residuals.max() < 1e-3 < target.closed_form_residuals.max()
+
+
+def test_unreachable_grasps_are_infeasible_with_a_reason():
+    wide = make_object("cylinder", radius=0.2, height=0.1)
+    model = object_model(wide)
+    angles = 2 * np.pi / 3 * np.arange(3)
+    initial = np.stack([np.full(3, 0.5), angles / (2 * np.pi)], axis=-1)
+    (grasp,) = refine_style1(model, initial, friction=0.5)      # no reach check
+    target = solve_target(wide, grasp)
+    assert not target.feasible
+    assert "cannot reach" in target.reason
+
+
+def test_tables_are_cached(tmp_path):
+    obj = make_object("sphere")
+    first = build_target_table(obj, cache_dir=tmp_path)
+    second = build_target_table(obj, cache_dir=tmp_path)
+    assert second.seconds == first.seconds                      # read back, not rebuilt
+    np.testing.assert_array_equal(second.targets[0].q, first.targets[0].q)
+    other = build_target_table(obj, friction=0.3, cache_dir=tmp_path)
+    assert other is not second
+
+
+def test_cli_plan_prints_every_style():
+    result = subprocess.run([sys.executable, "-m", "drake_grasp.cli", "plan", "--object",
+                             "cylinder"], capture_output=True, text=True, timeout=300)
+    assert result.returncode == 0, result.stderr
+    for text in ("style 1:", "style 2:", "style 3:", "BH8-262 counts", "X_OH",
+                 "fingertip residuals"):
+        assert text in result.stdout
+    bad = subprocess.run([sys.executable, "-m", "drake_grasp.cli", "plan", "--object",
+                          "teapot"], capture_output=True, text=True, timeout=300)
+    assert bad.returncode == 2 and "invalid choice: 'teapot'" in bad.stderr
