@@ -14,7 +14,7 @@ from .planner import plan_grasps
 from .target import solve_target
 
 #: Bump when targets are computed differently, so old cache entries are not reused.
-TABLE_VERSION = 2
+TABLE_VERSION = 3
 
 
 @dataclass(frozen=True)

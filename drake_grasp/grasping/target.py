@@ -56,6 +56,9 @@ class GraspTarget:
         Angle (rad) between each pad's outward normal and the contact's inward normal.
     penetration : float
         How deep (m) the palm or a finger link reaches into the object (0 if none).
+    palm_gap : float
+        Style 2: the distance (m) from the palm's surface centre to the palm contact's
+        plane (the bulge on it), along the palm normal; NaN for styles 1 and 3.
     feasible : bool
     reason : str
         Why the target is not feasible ("" if it is).
@@ -70,6 +73,7 @@ class GraspTarget:
     closed_form_residuals: np.ndarray
     pad_misalignment: np.ndarray
     penetration: float
+    palm_gap: float
     feasible: bool
     reason: str
 
@@ -373,8 +377,15 @@ def solve_target(obj, grasp, hand=None, pregrasp_distance=PREGRASP_DISTANCE,
     q_pregrasp = np.array([q[0], 0.0, 0.0, 0.0])
     ordered = replace(grasp, params=grasp.params[order], contacts=grasp.contacts[order],
                       normals=grasp.normals[order], forces=grasp.forces[order])
+    palm_gap = np.nan
+    if grasp.palm is not None:
+        T = to_matrix(M)
+        palm_centre = T[:3, :3] @ [0.0, 0.0, kinematics.params.Dw - kinematics.params.palm_depth] \
+            + T[:3, 3]
+        palm_gap = float((palm_centre - grasp.palm.center) @ grasp.palm.normal
+                         - grasp.palm.bulge)
     return GraspTarget(ordered, M, q, M_pregrasp, q_pregrasp, residuals, closed_residuals,
-                       misalignment, depth, not reasons, "; ".join(reasons))
+                       misalignment, depth, palm_gap, not reasons, "; ".join(reasons))
 
 
 __all__ = ["GraspTarget", "solve_target", "closed_form", "refine", "finger_reach",

@@ -1,0 +1,145 @@
+"""The hand posed at each style's grasp target around an object (sec. 8).
+
+    python diagrams/grasp_targets.py --object bottle               # Meshcat, until Ctrl-C
+    python diagrams/grasp_targets.py --object cylinder --png targets.png --test
+
+Meshcat shows one object and one Barrett hand (the Drake model) per style, side by side,
+the fingertips on their contacts; the PNG draws the same with the CGA skeleton of the
+hand. Runs headless: Meshcat serves on localhost.
+"""
+
+import argparse
+import sys
+import time
+
+import numpy as np
+
+from drake_grasp.grasping import build_target_table
+from drake_grasp.hand import BarrettKinematics
+from drake_grasp.objects import GRASPABLE, make_object
+
+COLORS = {1: "tab:red", 2: "tab:green", 3: "tab:blue"}
+
+
+def first_targets(table):
+    """The best target of each style that has one, style order."""
+    return [table.for_style(style)[0] for style in (1, 2, 3) if table.for_style(style)]
+
+
+def draw_png(path, obj, targets, table):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    kinematics = BarrettKinematics()
+    vertices, triangles = obj.mesh(32)
+    figure = plt.figure(figsize=(5 * max(len(targets), 1), 5))
+    for column, target in enumerate(targets):
+        axes = figure.add_subplot(1, len(targets), column + 1, projection="3d")
+        axes.plot_trisurf(*vertices.T, triangles=triangles, color=(0.95, 0.55, 0.2),
+                          alpha=0.3, linewidth=0)
+        T = target.T_OH
+        hand = kinematics.forward(target.q)
+        palm = np.array([[x, y, kinematics.params.Dw - kinematics.params.palm_depth]
+                         for x, y in ((-0.038, -0.023), (0.038, -0.023), (0.038, 0.023),
+                                      (-0.038, 0.023), (-0.038, -0.023))])
+        palm = palm @ T[:3, :3].T + T[:3, 3]
+        axes.plot(*palm.T, color="k", linewidth=1.5)
+        for k in range(3):
+            base = hand.axes[k, 0].point * [1, 1, 0] + [0, 0, kinematics.params.Dw]
+            chain = np.vstack([base, hand.joint_points[k], hand.fingertips[k]])
+            chain = chain @ T[:3, :3].T + T[:3, 3]
+            axes.plot(*chain.T, color=COLORS[target.grasp.style], linewidth=2.5)
+            axes.scatter(*target.grasp.contacts[k], color="k", s=20)
+        axes.set_title(f"style {target.grasp.style}: q = "
+                       + ", ".join(f"{a:.0f}°" for a in np.degrees(target.q))
+                       + f"\nmax fingertip residual {1000 * target.residuals.max():.3f} mm",
+                       fontsize=9)
+        points = np.vstack([vertices, palm])
+        span = np.ptp(points, axis=0).max() * 0.55
+        centre = points.mean(axis=0)
+        for setter, c in zip((axes.set_xlim, axes.set_ylim, axes.set_zlim), centre):
+            setter(c - span, c + span)
+        axes.set_box_aspect((1, 1, 1))
+        axes.set_axis_off()
+    missing = {s: r for s, r in table.reasons.items()}
+    figure.suptitle(f"Grasp targets on the {obj.name}" + (
+        "" if not missing else "   (no target: " + ", ".join(
+            f"style {s}" for s in sorted(missing)) + ")"))
+    figure.tight_layout()
+    figure.savefig(path, dpi=100)
+    plt.close(figure)
+
+
+def draw_meshcat(meshcat, obj, targets, spacing):
+    from pydrake.math import RigidTransform
+    from pydrake.multibody.parsing import Parser
+    from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
+    from pydrake.geometry import MeshcatVisualizer
+    from pydrake.systems.framework import DiagramBuilder
+
+    from drake_grasp.hand import add_barrett_hand, set_hand_positions
+    from drake_grasp.objects import object_sdf
+
+    builder = DiagramBuilder()
+    plant, scene_graph = AddMultibodyPlant(MultibodyPlantConfig(
+        time_step=0.001, discrete_contact_approximation="sap"), builder)
+    sdf = object_sdf(obj)
+    hands = []
+    for column, target in enumerate(targets):
+        X_WO = RigidTransform([(column - (len(targets) - 1) / 2) * spacing, 0.0, 0.0])
+        (instance,) = Parser(plant, f"object_{column}").AddModels(str(sdf))
+        plant.WeldFrames(plant.world_frame(), plant.GetFrameByName(obj.name, instance), X_WO)
+        hand = add_barrett_hand(plant, plant.world_frame(), X_WO @ target.X_OH,
+                                name=f"style_{target.grasp.style}")
+        hands.append((hand, target))
+    plant.Finalize()
+    MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat)
+    diagram = builder.Build()
+    context = diagram.CreateDefaultContext()
+    plant_context = plant.GetMyMutableContextFromRoot(context)
+    for hand, target in hands:
+        set_hand_positions(plant, plant_context, hand, target.q)
+    meshcat.SetProperty("/Grid", "visible", False)
+    diagram.ForcedPublish(context)
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--object", default="bottle", choices=GRASPABLE)
+    parser.add_argument("--png", help="also save a matplotlib PNG here")
+    parser.add_argument("--duration", type=float, help="exit after this many seconds")
+    parser.add_argument("--test", action="store_true", help="draw once and exit")
+    args = parser.parse_args(argv)
+    if args.duration is not None and not args.duration > 0:
+        parser.error(f"--duration must be positive; got {args.duration}")
+    obj = make_object(args.object)
+    table = build_target_table(obj)
+    targets = first_targets(table)
+    for target in targets:
+        print(f"style {target.grasp.style}: q (deg) {np.degrees(target.q).round(1)}, "
+              f"max fingertip residual {1000 * target.residuals.max():.4f} mm")
+    for style, reason in sorted(table.reasons.items()):
+        print(f"style {style}: none: {reason}")
+    if args.png:
+        draw_png(args.png, obj, targets, table)
+        print(f"grasp_targets: wrote {args.png}")
+    from pydrake.geometry import StartMeshcat
+
+    meshcat = StartMeshcat()
+    draw_meshcat(meshcat, obj, targets, spacing=0.45)
+    if args.test:
+        return 0
+    print(f"grasp_targets: open {meshcat.web_url()} (Ctrl-C to end)", flush=True)
+    start = time.monotonic()
+    try:
+        while args.duration is None or time.monotonic() - start < args.duration:
+            time.sleep(0.1)
+    except KeyboardInterrupt:
+        pass
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
