@@ -10,13 +10,13 @@ shows the same with matplotlib. Runs headless: Meshcat serves on localhost.
 
 import argparse
 import sys
-import time
 
 import numpy as np
 
 from drake_grasp.grasping import plan_grasps
 from drake_grasp.grasping.quality import tangent_frames
 from drake_grasp.objects import GRASPABLE, make_object
+from serving import serve
 
 COLORS = {1: (0.85, 0.1, 0.1), 2: (0.1, 0.6, 0.1), 3: (0.1, 0.3, 0.9)}
 FINGER_LABELS = ("F1", "F2", "F3")
@@ -130,14 +130,7 @@ def main(argv=None):
     draw_meshcat(meshcat, obj, plan, args.friction, spacing=2.5 * obj.size)
     if args.test:
         return 0
-    print(f"grasp_styles: open {meshcat.web_url()} (Ctrl-C to end)", flush=True)
-    start = time.monotonic()
-    try:
-        while args.duration is None or time.monotonic() - start < args.duration:
-            time.sleep(0.1)
-    except KeyboardInterrupt:
-        pass
-    return 0
+    return serve(meshcat, "grasp_styles", args.duration)
 
 
 if __name__ == "__main__":

@@ -10,13 +10,13 @@ hand. Runs headless: Meshcat serves on localhost.
 
 import argparse
 import sys
-import time
 
 import numpy as np
 
 from drake_grasp.grasping import build_target_table
 from drake_grasp.hand import BarrettKinematics
 from drake_grasp.objects import GRASPABLE, make_object
+from serving import serve
 
 COLORS = {1: "tab:red", 2: "tab:green", 3: "tab:blue"}
 
@@ -131,14 +131,7 @@ def main(argv=None):
     draw_meshcat(meshcat, obj, targets, spacing=0.45)
     if args.test:
         return 0
-    print(f"grasp_targets: open {meshcat.web_url()} (Ctrl-C to end)", flush=True)
-    start = time.monotonic()
-    try:
-        while args.duration is None or time.monotonic() - start < args.duration:
-            time.sleep(0.1)
-    except KeyboardInterrupt:
-        pass
-    return 0
+    return serve(meshcat, "grasp_targets", args.duration)
 
 
 if __name__ == "__main__":

@@ -20,6 +20,7 @@ from ..cga.kernels import EUCLIDEAN_BIVECTOR, INFINITY_VECTOR, bivector_from_vec
 from ..cga.multivector import Multivector
 from ..hand import BarrettKinematics
 from ..hand.params import SPREAD_SIGNS
+from ..objects.mesh import winding_numbers
 
 #: Largest fingertip-to-contact distance (m) of a feasible target.
 RESIDUAL_LIMIT = 1e-3
@@ -235,15 +236,6 @@ def refine(kinematics, contacts, normals, M0, q0, size, step=1e-7):
 
 # ---- penetration ------------------------------------------------------------------------
 
-def _winding(points, vertices, triangles):
-    a, b, c = (vertices[triangles[:, i]][None] - points[:, None] for i in range(3))
-    la, lb, lc = (np.linalg.norm(v, axis=-1) for v in (a, b, c))
-    numerator = np.einsum("pfi,pfi->pf", a, np.cross(b, c))
-    denominator = (la * lb * lc + np.einsum("pfi,pfi->pf", a, b) * lc
-                   + np.einsum("pfi,pfi->pf", b, c) * la + np.einsum("pfi,pfi->pf", c, a) * lb)
-    return 2 * np.arctan2(numerator, denominator).sum(axis=1) / (4 * np.pi)
-
-
 def hand_surface_points(kinematics, q):
     """Points (n, 3) in W on the surfaces of the hand that face an object: the palm
     plate's top and each finger link's pad side (away from the fingertip itself)."""
@@ -281,7 +273,7 @@ def penetration(obj, kinematics, M_OH, q, mesh=None, support=None):
         depth = max(depth, float(np.max(height - points @ up, initial=0.0)))
     if obj.closed:
         vertices, triangles = mesh if mesh is not None else obj.mesh(32)
-        inside = _winding(points, vertices, triangles) > 0.5
+        inside = winding_numbers(points, vertices, triangles) > 0.5
         if inside.any():
             nearest = np.linalg.norm(points[inside][:, None] - vertices[None], axis=-1)
             depth = max(depth, float(nearest.min(axis=1).max()))

@@ -142,6 +142,17 @@ def mass_properties(vertices, triangles):
     return MassProperties(float(volume), centroid, inertia)
 
 
+def winding_numbers(points, vertices, triangles):
+    """Generalised winding numbers (P,) of a closed, outward mesh at points (P, 3): 1
+    inside, 0 outside (the solid angles of the triangles, Van Oosterom-Strackee)."""
+    a, b, c = (vertices[triangles[:, i]][None] - points[:, None] for i in range(3))
+    la, lb, lc = (np.linalg.norm(v, axis=-1) for v in (a, b, c))
+    numerator = np.einsum("pfi,pfi->pf", a, np.cross(b, c))
+    denominator = (la * lb * lc + np.einsum("pfi,pfi->pf", a, b) * lc
+                   + np.einsum("pfi,pfi->pf", b, c) * la + np.einsum("pfi,pfi->pf", c, a) * lb)
+    return 2 * np.arctan2(numerator, denominator).sum(axis=1) / (4 * np.pi)
+
+
 def write_obj(path, vertices, triangles):
     """Write a Wavefront OBJ file (1-based faces)."""
     with open(path, "w") as f:

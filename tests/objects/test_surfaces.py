@@ -5,16 +5,7 @@ import pytest
 
 from drake_grasp.objects import (GRASPABLE, from_function, is_closed, make_object,
                                  mass_properties, particle, plane_patch, table1_cylinder)
-
-
-def winding_numbers(points, vertices, triangles):
-    """Generalised winding number of a closed mesh at points (1 inside, 0 outside)."""
-    a, b, c = (vertices[triangles[:, i]][None] - points[:, None] for i in range(3))
-    la, lb, lc = (np.linalg.norm(v, axis=-1) for v in (a, b, c))
-    numerator = np.einsum("pfi,pfi->pf", a, np.cross(b, c))
-    denominator = (la * lb * lc + np.einsum("pfi,pfi->pf", a, b) * lc
-                   + np.einsum("pfi,pfi->pf", b, c) * la + np.einsum("pfi,pfi->pf", c, a) * lb)
-    return 2 * np.arctan2(numerator, denominator).sum(axis=1) / (4 * np.pi)
+from drake_grasp.objects.mesh import winding_numbers
 
 
 @pytest.mark.parametrize("kind", GRASPABLE)
