@@ -28,6 +28,8 @@ class PalmContact:
         How far (m) the surface between the points stands out past π1 towards the palm
         (the sagitta of a curved surface; 0 on a flat face). A flat palm resting on the
         object touches the bulge, this far from the three points' plane.
+    touch : (3,) array
+        Where it touches: the surface point that stands out most (the centre if flat).
     """
 
     center: np.ndarray
@@ -36,6 +38,7 @@ class PalmContact:
     params: np.ndarray
     normals: np.ndarray
     bulge: float
+    touch: np.ndarray
 
 
 @dataclass(frozen=True)

@@ -338,19 +338,26 @@ def _nearest_sample(model, targets, normals):
 
 def _bulge(model, params, points, normal):
     """How far (m) the surface under the palm triangle stands out past the plane π1 of
-    its three points, towards the palm: 0 on a flat face, the sagitta on a curved one."""
+    its three points, towards the palm (0 on a flat face, the sagitta on a curved one),
+    and the surface point that stands out most (where a flat palm touches)."""
+    params = params.copy()
+    if model.surface.periodic_t and np.ptp(params[:, 1]) > 0.5:
+        params[params[:, 1] < 0.5, 1] += 1.0            # the short way round the seam
     low, high = params.min(axis=0), params.max(axis=0)
-    s, t = np.meshgrid(np.linspace(low[0], high[0], 15), np.linspace(low[1], high[1], 15),
+    s, t = np.meshgrid(np.linspace(low[0], high[0], 25), np.linspace(low[1], high[1], 25),
                        indexing="ij")
-    samples = model.surface.points(s, t).reshape(-1, 3)
+    samples = model.surface.points(s, t % 1.0 if model.surface.periodic_t else t).reshape(-1, 3)
     a, b, c = points
     # Inside the triangle (barycentric coordinates of the projection all >= 0).
     e1, e2, d = b - a, c - a, samples - a
     m = np.array([[e1 @ e1, e1 @ e2], [e1 @ e2, e2 @ e2]])
     beta, gamma = np.linalg.solve(m, np.stack([d @ e1, d @ e2]))
     inside = (beta >= 0) & (gamma >= 0) & (beta + gamma <= 1)
-    height = (samples - a) @ normal
-    return float(max(height[inside].max(initial=0.0), 0.0))
+    height = np.where(inside, (samples - a) @ normal, -np.inf)
+    top = int(np.argmax(height))
+    if not height[top] > 0:
+        return 0.0, points.mean(axis=0)
+    return float(height[top]), samples[top]
 
 
 def _balance(model, points, normals):
@@ -381,19 +388,21 @@ def style2(model, friction, reach, hand_width):
     sites = _spread_subset(parallel, model.points, 6)
     p0, n0 = model.points[sites], model.normals[sites]                    # (S, 3)
     tangent = np.cross(u, n0)
-    angles = 2 * np.pi / 3 * np.arange(3)          # the first corner along +L_p
-    corners = p0[:, None] + PALM_SPACING / np.sqrt(3) * (
-        np.cos(angles)[None, :, None] * u + np.sin(angles)[None, :, None] * tangent[:, None])
+    # An equilateral triangle with its first edge along L_p, so that π1 stays parallel
+    # to L_p (a palm resting on a body of revolution touches it along a line).
+    along = np.array([0.5, -0.5, 0.0]) * PALM_SPACING
+    across = np.array([-1.0, -1.0, 2.0]) * PALM_SPACING * np.sqrt(3) / 6
+    corners = p0[:, None] + along[None, :, None] * u + across[None, :, None] * tangent[:, None]
 
     def triangle(points, normals, rows):
         """Three surface points exactly 25 mm apart, centred on the site (in its tangent
-        plane), the first one along +L_p from the centre."""
+        plane), the edge from the second to the first along L_p."""
         centre = points.mean(axis=1)
         gaps = [np.linalg.norm(points[:, i] - points[:, j], axis=-1) - PALM_SPACING
                 for i, j in combinations(range(3), 2)]
         offset = centre - p0[rows]
         return np.stack(gaps + [offset @ u, np.sum(offset * tangent[rows], -1),
-                                np.sum((points[:, 0] - centre) * tangent[rows], -1)],
+                                np.sum((points[:, 0] - points[:, 1]) * tangent[rows], -1)],
                         axis=-1) / size
 
     def projection(points, normals, rows):
@@ -428,7 +437,7 @@ def style2(model, friction, reach, hand_width):
         normal = plane.normal if plane.normal @ n0[k] > 0 else -plane.normal
         palm = PalmContact(palm_points[k].mean(axis=0), normal, palm_points[k],
                            palm_params[k], palm_normals[k],
-                           _bulge(model, palm_params[k], palm_points[k], normal))
+                           *_bulge(model, palm_params[k], palm_points[k], normal))
         contacts, normals = _evaluate(model, finger_params[k])
         forces = _balance(model, np.vstack([contacts, palm.points]),
                           np.vstack([normals, palm.normals]))

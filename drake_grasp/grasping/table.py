@@ -14,7 +14,7 @@ from .planner import plan_grasps
 from .target import solve_target
 
 #: Bump when targets are computed differently, so old cache entries are not reused.
-TABLE_VERSION = 3
+TABLE_VERSION = 5
 
 
 @dataclass(frozen=True)
@@ -75,7 +75,8 @@ def build_target_table(obj, styles=(1, 2, 3), hand=BarrettParams(), friction=0.5
     for style in styles:
         found, last_reason = [], None
         for grasp in [g for g in plan if g.style == style][:attempts]:
-            target = solve_target(obj, grasp, kinematics, pregrasp_distance, mesh=mesh)
+            target = solve_target(obj, grasp, kinematics, pregrasp_distance, mesh=mesh,
+                                  friction=friction)
             if target.feasible:
                 found.append(target)
                 if len(found) == keep:

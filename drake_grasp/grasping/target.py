@@ -20,7 +20,7 @@ from ..cga.kernels import EUCLIDEAN_BIVECTOR, INFINITY_VECTOR, bivector_from_vec
 from ..cga.multivector import Multivector
 from ..hand import BarrettKinematics
 from ..hand.params import SPREAD_SIGNS
-from ..objects.mesh import winding_numbers
+from ..objects.mesh import distance_to_mesh, winding_numbers
 
 #: Largest fingertip-to-contact distance (m) of a feasible target.
 RESIDUAL_LIMIT = 1e-3
@@ -58,8 +58,8 @@ class GraspTarget:
     penetration : float
         How deep (m) the palm or a finger link reaches into the object (0 if none).
     palm_gap : float
-        Style 2: the distance (m) from the palm's surface centre to the palm contact's
-        plane (the bulge on it), along the palm normal; NaN for styles 1 and 3.
+        Style 2: the distance (m) from the palm surface's centre to where it touches the
+        object (0 by construction); NaN for styles 1 and 3.
     feasible : bool
     reason : str
         Why the target is not feasible ("" if it is).
@@ -263,7 +263,7 @@ def hand_surface_points(kinematics, q):
 
 def penetration(obj, kinematics, M_OH, q, mesh=None, support=None):
     """The deepest (m) any hand surface point of :func:`hand_surface_points` lies inside
-    the object's closed mesh (distance to its nearest vertex; ``mesh`` defaults to
+    the object's closed mesh (its distance to the mesh; ``mesh`` defaults to
     ``obj.mesh(32)``), or below the support plane ``support = (up, height)`` (points p
     with p·up < height); 0 if none."""
     points = transform_points(M_OH, hand_surface_points(kinematics, q))
@@ -275,8 +275,8 @@ def penetration(obj, kinematics, M_OH, q, mesh=None, support=None):
         vertices, triangles = mesh if mesh is not None else obj.mesh(32)
         inside = winding_numbers(points, vertices, triangles) > 0.5
         if inside.any():
-            nearest = np.linalg.norm(points[inside][:, None] - vertices[None], axis=-1)
-            depth = max(depth, float(nearest.min(axis=1).max()))
+            depth = max(depth, float(distance_to_mesh(points[inside], vertices,
+                                                      triangles).max()))
     return depth
 
 
@@ -293,8 +293,70 @@ def _palm_sides(grasp, up):
     return [normal, -normal] if normal @ up >= 0 else [-normal, normal]
 
 
+def _palm_on_object(obj, kinematics, grasp, mesh, support):
+    """Style 2's target (sec. 7.2): the palm on the object, aligned with the three points'
+    plane π1 (z_W = -n(π1), the palm surface's centre on ``palm.touch``, x_W along the
+    F1-F2 pair), then each finger closes (spread 0) until its pad point meets the surface.
+
+    Returns (M_OH, q, landed (3, 3), depth), or None if a finger closes on nothing."""
+    from ..cga import from_matrix
+
+    p = kinematics.params
+    palm = grasp.palm
+    z = -palm.normal
+    pair = grasp.contacts[1] - grasp.contacts[0]
+    x = pair - (pair @ z) * z
+    x /= np.linalg.norm(x)
+    T = np.eye(4)
+    T[:3, :3] = np.stack([x, np.cross(z, x), z], axis=1)
+    T[:3, 3] = palm.touch - (p.Dw - p.palm_depth) * z
+    M = from_matrix(T)
+    vertices, triangles = mesh
+    angles = np.linspace(*p.inner_range, 71)
+    q = np.zeros(4)
+    for k in range(3):
+        def tips(theta):
+            configuration = np.zeros((np.size(theta), 4))
+            configuration[:, 1 + k] = theta
+            return transform_points(M, kinematics.fingertip_positions(configuration)[:, k])
+        inside = winding_numbers(tips(angles), vertices, triangles) > 0.5
+        first = int(np.argmax(inside))
+        if not inside[first] or first == 0:
+            return None
+        low, high = angles[first - 1], angles[first]
+        for _ in range(30):                         # bisection onto the surface
+            middle = 0.5 * (low + high)
+            if winding_numbers(tips(middle), vertices, triangles)[0] > 0.5:
+                high = middle
+            else:
+                low = middle
+        q[1 + k] = low
+    landed, _ = _fingertips_in_object(kinematics, M, q)
+    return M, q, landed, penetration(obj, kinematics, M, q, mesh=mesh, support=support)
+
+
+def _landed_grasp(obj, grasp, landed, friction):
+    """The style-2 grasp with its finger contacts where the fingers landed."""
+    from .planner import object_model
+    from .styles import _balance, _evaluate, _refine
+
+    model = object_model(obj)
+    start = model.params[np.argmin(np.linalg.norm(model.points[None] - landed[:, None],
+                                                  axis=-1), axis=1)][None]
+    params, _ = _refine(model, start, lambda pts, nrm, rows: ((pts - landed) /
+                                                              obj.size).reshape(len(pts), -1))
+    params = params[0]
+    contacts, normals = _evaluate(model, params)
+    palm = grasp.palm
+    forces = _balance(model, np.vstack([contacts, palm.points]),
+                      np.vstack([normals, palm.normals]))
+    from .styles import _candidate
+
+    return _candidate(model, 2, params, forces[:3], friction, palm, palm_forces=forces[3:])
+
+
 def solve_target(obj, grasp, hand=None, pregrasp_distance=PREGRASP_DISTANCE,
-                 up=(0.0, 0.0, 1.0), on_table=True, mesh=None):
+                 up=(0.0, 0.0, 1.0), on_table=True, mesh=None, friction=0.5):
     """The :class:`GraspTarget` of ``grasp`` on ``obj``.
 
     Parameters
@@ -312,6 +374,9 @@ def solve_target(obj, grasp, hand=None, pregrasp_distance=PREGRASP_DISTANCE,
         the hand must not reach below it.
     mesh : (vertices, triangles), optional
         The object's mesh for the penetration check (``obj.mesh(32)`` by default).
+    friction : float
+        For the quality of a style-2 grasp, whose finger contacts are where the fingers
+        land (the palm is placed first).
 
     Returns
     -------
@@ -331,6 +396,8 @@ def solve_target(obj, grasp, hand=None, pregrasp_distance=PREGRASP_DISTANCE,
         support = (up, lowest)
     if mesh is None and obj.closed:
         mesh = obj.mesh(32)
+    if grasp.palm is not None:
+        return _palm_target(obj, kinematics, grasp, mesh, support, pregrasp_distance, friction)
     best = None
     for side in _palm_sides(grasp, up):
         starts = []
@@ -369,14 +436,42 @@ def solve_target(obj, grasp, hand=None, pregrasp_distance=PREGRASP_DISTANCE,
     q_pregrasp = np.array([q[0], 0.0, 0.0, 0.0])
     ordered = replace(grasp, params=grasp.params[order], contacts=grasp.contacts[order],
                       normals=grasp.normals[order], forces=grasp.forces[order])
-    palm_gap = np.nan
-    if grasp.palm is not None:
-        T = to_matrix(M)
-        palm_centre = T[:3, :3] @ [0.0, 0.0, kinematics.params.Dw - kinematics.params.palm_depth] \
-            + T[:3, 3]
-        palm_gap = float((palm_centre - grasp.palm.center) @ grasp.palm.normal
-                         - grasp.palm.bulge)
     return GraspTarget(ordered, M, q, M_pregrasp, q_pregrasp, residuals, closed_residuals,
+                       misalignment, depth, np.nan, not reasons, "; ".join(reasons))
+
+
+def _palm_target(obj, kinematics, grasp, mesh, support, pregrasp_distance, friction):
+    """Style 2: the palm on the object first, the fingers closed onto it."""
+    if mesh is None:
+        raise ValueError("a style-2 target needs a closed object (its mesh)")
+    landing = _palm_on_object(obj, kinematics, grasp, mesh, support)
+    palm_normal = -grasp.palm.normal
+    if landing is None:
+        return GraspTarget(grasp, translator(np.zeros(3)), np.zeros(4), translator(
+            np.zeros(3)), np.zeros(4), np.full(3, np.inf), np.full(3, np.nan),
+            np.full(3, np.nan), 0.0, np.nan, False,
+            "with the palm on the object, a finger closes without touching it")
+    M, q, landed, depth = landing
+    landed_grasp = _landed_grasp(obj, grasp, landed, friction)
+    tips, pads = _fingertips_in_object(kinematics, M, q)
+    residuals = np.linalg.norm(tips - landed_grasp.contacts, axis=-1)
+    q0, M0 = closed_form(kinematics, landed_grasp.contacts, grasp.palm.normal)
+    closed_tips, _ = _fingertips_in_object(kinematics, M0, q0)
+    misalignment = np.arccos(np.clip(np.sum(-pads * landed_grasp.normals, -1), -1, 1))
+    T = to_matrix(M)
+    palm_centre = T[:3, :3] @ [0.0, 0.0, kinematics.params.Dw - kinematics.params.palm_depth] \
+        + T[:3, 3]
+    palm_gap = float(np.linalg.norm(palm_centre - grasp.palm.touch))
+    reasons = []
+    if residuals.max() > RESIDUAL_LIMIT:
+        reasons.append(f"a fingertip stays {1000 * residuals.max():.1f} mm from the surface")
+    if depth > PENETRATION_LIMIT:
+        reasons.append(f"closing on the object, the hand reaches {1000 * depth:.1f} mm into "
+                       "it (the inner links meet it before the pads: the real hand's "
+                       "TorqueSwitch would stop them)")
+    M_pregrasp = translator(pregrasp_distance * (-palm_normal)) * M
+    return GraspTarget(landed_grasp, M, q, M_pregrasp, np.zeros(4), residuals,
+                       np.linalg.norm(closed_tips - landed_grasp.contacts, axis=-1),
                        misalignment, depth, palm_gap, not reasons, "; ".join(reasons))
 
 

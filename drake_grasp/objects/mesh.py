@@ -153,6 +153,34 @@ def winding_numbers(points, vertices, triangles):
     return 2 * np.arctan2(numerator, denominator).sum(axis=1) / (4 * np.pi)
 
 
+def distance_to_mesh(points, vertices, triangles):
+    """Unsigned distance (P,) from points (P, 3) to the nearest point of a triangle mesh:
+    the closest point of each triangle (its face, an edge or a vertex), minimised."""
+    a, b, c = (vertices[triangles[:, i]][None] for i in range(3))       # (1, F, 3)
+    p = points[:, None]                                                  # (P, 1, 3)
+    ab, ac = b - a, c - a
+    normal = np.cross(ab, ac)
+    area2 = np.sum(normal * normal, axis=-1)
+    # Barycentric coordinates of the projection onto each triangle's plane.
+    ap = p - a
+    d1, d2 = np.sum(ab * ap, -1), np.sum(ac * ap, -1)
+    d00, d01, d11 = np.sum(ab * ab, -1), np.sum(ab * ac, -1), np.sum(ac * ac, -1)
+    denominator = np.where(area2 > 0, d00 * d11 - d01 * d01, 1.0)
+    v = (d11 * d1 - d01 * d2) / denominator
+    w = (d00 * d2 - d01 * d1) / denominator
+    inside = (v >= 0) & (w >= 0) & (v + w <= 1) & (area2 > 0)
+    plane = np.abs(np.sum(ap * normal, -1)) / np.sqrt(np.where(area2 > 0, area2, 1.0))
+
+    def segment(x, y):
+        direction = y - x
+        t = np.clip(np.sum((p - x) * direction, -1) / np.maximum(
+            np.sum(direction * direction, -1), 1e-300), 0.0, 1.0)
+        return np.linalg.norm(p - x - t[..., None] * direction, axis=-1)
+
+    edges = np.minimum(np.minimum(segment(a, b), segment(b, c)), segment(c, a))
+    return np.where(inside, plane, edges).min(axis=1)
+
+
 def write_obj(path, vertices, triangles):
     """Write a Wavefront OBJ file (1-based faces)."""
     with open(path, "w") as f:

@@ -44,7 +44,7 @@ def test_targets_put_fingertips_on_contacts_within_limits(tables, kind):
 def test_every_library_object_has_a_target(tables):
     assert all(tables[kind].targets for kind in GRASPABLE)
     styles = {kind: {t.grasp.style for t in tables[kind].targets} for kind in GRASPABLE}
-    assert styles["cylinder"] == {1, 2, 3}
+    assert {1, 3} <= styles["cylinder"] and 2 in styles["bottle"]
     for kind in GRASPABLE:
         for style in {1, 2, 3} - styles[kind]:
             assert tables[kind].reasons[style], (kind, style)
@@ -56,6 +56,17 @@ def test_the_papers_closed_form_lands_within_3_cm(tables, kind):
     for target in tables[kind].targets:
         assert target.closed_form_residuals.max() < 0.03
         assert target.residuals.max() < 1e-3 < target.closed_form_residuals.max()
+
+
+def test_style_2_puts_the_palm_on_the_object(tables):
+    (target, *_) = tables["bottle"].for_style(2)
+    palm = target.grasp.palm
+    T = target.T_OH
+    np.testing.assert_allclose(T[:3, 2], -palm.normal, atol=1e-9)       # aligned with π1
+    surface = T[:3, :3] @ [0, 0, 0.084 - 0.012] + T[:3, 3]
+    np.testing.assert_allclose(surface, palm.touch, atol=1e-9)           # touching it
+    assert target.palm_gap < 1e-9 and target.penetration <= 1e-3
+    assert target.grasp.quality.force_closure and target.grasp.net_force < 1e-6
 
 
 def test_unreachable_grasps_are_infeasible_with_a_reason():
