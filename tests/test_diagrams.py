@@ -46,8 +46,8 @@ def test_grasp_styles_draws_and_saves_a_png(tmp_path):
 def test_grasp_targets_draws_and_saves_a_png(tmp_path):
     png = tmp_path / "targets.png"
     result = subprocess.run(
-        [sys.executable, str(ROOT / "diagrams" / "grasp_targets.py"), "--object", "sphere",
+        [sys.executable, str(ROOT / "diagrams" / "grasp_targets.py"), "--object", "box",
          "--png", str(png), "--test"], capture_output=True, text=True, timeout=300)
     assert result.returncode == 0, result.stderr
-    assert "style 1: q (deg)" in result.stdout and "style 3: none" in result.stdout
+    assert "style 3: q (deg)" in result.stdout and "style 2: none" in result.stdout
     assert png.stat().st_size > 10_000

@@ -10,11 +10,11 @@ from pathlib import Path
 
 from ..hand import BarrettKinematics, BarrettParams
 from ..objects import cache_directory
-from .planner import plan_grasps
+from .planner import object_model, plan_grasps
 from .target import solve_target
 
 #: Bump when targets are computed differently, so old cache entries are not reused.
-TABLE_VERSION = 5
+TABLE_VERSION = 8
 
 
 @dataclass(frozen=True)
@@ -71,12 +71,13 @@ def build_target_table(obj, styles=(1, 2, 3), hand=BarrettParams(), friction=0.5
     plan = plan_grasps(obj, styles=styles, hand=hand, friction=friction)
     kinematics = BarrettKinematics(hand)
     mesh = obj.mesh(32) if obj.closed else None
+    model = object_model(obj)
     targets, reasons = [], dict(plan.reasons)
     for style in styles:
         found, last_reason = [], None
         for grasp in [g for g in plan if g.style == style][:attempts]:
             target = solve_target(obj, grasp, kinematics, pregrasp_distance, mesh=mesh,
-                                  friction=friction)
+                                  friction=friction, model=model)
             if target.feasible:
                 found.append(target)
                 if len(found) == keep:

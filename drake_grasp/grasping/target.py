@@ -7,6 +7,12 @@ fingertip circle with the contact circle) and refines it by least squares on the
 forward kinematics within the joint limits, trying both ways of giving the two contacts
 of the F1/F2 pair to F1 and F2. The pose is a CGA motor M_OH (hand frame W → object
 frame O); the math here never imports pydrake (``GraspTarget.X_OH`` converts on demand).
+
+Contact model: the outer link ends in a rounded tip, a cylinder of radius D3 about the
+link's joint axis centred on x3' (the paper's x3, the end of the link axis). A fingertip
+touches a contact P of outward normal N when x3' = P + D3 N, with the touching direction
+-N on the pad's side of the finger (within 90° of the pad normal); its pad point (the
+D-H tip) is where the tip touches a contact facing the pad squarely.
 """
 
 from dataclasses import dataclass, replace
@@ -21,11 +27,15 @@ from ..cga.multivector import Multivector
 from ..hand import BarrettKinematics
 from ..hand.params import SPREAD_SIGNS
 from ..objects.mesh import distance_to_mesh, winding_numbers
+from .planner import object_model
 
 #: Largest fingertip-to-contact distance (m) of a feasible target.
 RESIDUAL_LIMIT = 1e-3
 #: Largest penetration (m) of the hand into the object at a feasible target.
 PENETRATION_LIMIT = 1e-3
+#: Largest angle (rad) between a pad's outward normal and the direction from the
+#: rounded tip's centre to the contact (beyond it the finger's back would touch).
+PAD_ALIGNMENT_LIMIT = np.radians(90.0)
 #: Default distance (m) of the pre-grasp pose behind the target, along the palm normal.
 PREGRASP_DISTANCE = 0.08
 #: Weight (per radian, relative to metres) of the pads' alignment with the contact
@@ -61,6 +71,9 @@ class GraspTarget:
         Style 2: the distance (m) from the palm surface's centre to where it touches the
         object (0 by construction); NaN for styles 1 and 3.
     feasible : bool
+        Fingertips within RESIDUAL_LIMIT of the contacts, no hand point deeper than
+        PENETRATION_LIMIT in the object or below its table, every pad within
+        PAD_ALIGNMENT_LIMIT of facing its contact.
     reason : str
         Why the target is not feasible ("" if it is).
     """
@@ -101,17 +114,13 @@ class GraspTarget:
 # ---- the paper's closed form ------------------------------------------------------------
 
 def finger_reach(params, theta):
-    """In-plane distance from a finger's spread axis to its pad point, and the pad point's
-    height above W, at inner angle θ (outer θ/3): eq. (57) with the pad offset D3.
-
-    Eq. (57) reads A1 + A2 cos(θ + Φ2) + A3 cos(4θ/3 + Φ2 + Φ3) for the end of the
-    link axis; the pad point adds D3 across the outer link.
-    """
+    """In-plane distance from a finger's spread axis to x3 (the end of the outer link's
+    axis, the rounded tip's centre), and its height above W, at inner angle θ (outer θ/3):
+    eq. (57), x3'·e2 = A1 + A2 cos(θ + Φ2) + A3 cos(4θ/3 + Φ2 + Φ3)."""
     p = params
     inner, outer = theta + p.Phi2, 4.0 * theta / 3.0 + p.Phi2 + p.Phi3
-    reach = p.A1 + p.A2 * np.cos(inner) + p.A3 * np.cos(outer) - p.D3 * np.sin(outer)
-    height = p.Dw + p.A2 * np.sin(inner) + p.A3 * np.sin(outer) + p.D3 * np.cos(outer)
-    return reach, height
+    return (p.A1 + p.A2 * np.cos(inner) + p.A3 * np.cos(outer),
+            p.Dw + p.A2 * np.sin(inner) + p.A3 * np.sin(outer))
 
 
 def _solve_opening(params, distance):
@@ -124,12 +133,12 @@ def _solve_opening(params, distance):
 
 
 def closed_form(kinematics, contacts, palm_side):
-    """The paper's target: (q, M_OH) from eqs. (52-58).
+    """The paper's target: (q, M_OH) from eqs. (52-58), putting x3' on ``contacts``.
 
     Parameters
     ----------
     contacts : (3, 3) array
-        P1, P2, P3 in O, rows F1, F2, F3.
+        The points x3' must reach (rows F1, F2, F3), in O: P + D3 N for the rounded tips.
     palm_side : (3,) array
         A unit vector: the palm sits on this side of the contacts' plane.
     """
@@ -156,7 +165,7 @@ def closed_form(kinematics, contacts, palm_side):
     # Eq. (58): M1 moves the fingertip circle's centre onto the contact circle's, M2 turns
     # its plane onto theirs (the hand's z onto z), M3 turns about the circle's axis until
     # X3 lies on P3. Applied in that order: M = M3 M2 M1.
-    tips = kinematics.fingertip_positions(q)
+    tips = kinematics.tip_centres(q)
     Z_h = circle_through(*tips)                       # Z_h* = X1 ∧ X2 ∧ X3
     M1 = translator(c - Z_h.center)
     n_h = Z_h.normal if Z_h.normal[2] > 0 else -Z_h.normal   # the hand's side: +z of W
@@ -190,8 +199,10 @@ def _pose_update(delta):
 
 
 def _fingertips_in_object(kinematics, M, q):
-    """Fingertips and pad normals (..., 3, 3) in O for motors M (...) and q (..., 4)."""
+    """Rounded-tip centres x3' and pad normals (..., 3, 3) in O for motors M (...) and
+    q (..., 4)."""
     tips, normals = kinematics.fingertip_frames(q)
+    tips = tips - kinematics.params.D3 * normals     # x3' = the pad point - D3 n
     T = to_matrix(M)
     rotation = T[..., None, :3, :3]
     moved = np.einsum("...ij,...j->...i", rotation, tips) + T[..., None, :3, 3]
@@ -199,9 +210,10 @@ def _fingertips_in_object(kinematics, M, q):
 
 
 def refine(kinematics, contacts, normals, M0, q0, size, step=1e-7):
-    """Least squares on (pose, q) within joint limits: first fingertips on contacts with
-    the pads facing the contacts (weighted), then the fingertips exactly. The pose is
-    exp(δ) M0; Jacobians are forward differences evaluated as one batch."""
+    """Least squares on (pose, q) within joint limits: the rounded tips' centres onto
+    ``contacts`` (the points P + D3 N), first with the pads facing the contacts
+    (weighted), then exactly. The pose is exp(δ) M0; Jacobians are forward differences
+    evaluated as one batch."""
     p = kinematics.params
     low = np.concatenate([np.full(6, -np.inf), p.lower_limits])
     high = np.concatenate([np.full(6, np.inf), p.upper_limits])
@@ -236,28 +248,53 @@ def refine(kinematics, contacts, normals, M0, q0, size, step=1e-7):
 
 # ---- penetration ------------------------------------------------------------------------
 
+def _box_surface(extents, frame, count=(5, 3, 3)):
+    """Points (n, 3) on the six faces of a box given by extents ((x0, x1), (y0, y1),
+    (z0, z1)) in a frame (origin, x, y, z axes as a (4, 3) array), ``count`` per axis."""
+    axes = [np.linspace(low, high, n) for (low, high), n in zip(extents, count)]
+    points = []
+    for axis in range(3):
+        others = [a for a in range(3) if a != axis]
+        grid = np.meshgrid(axes[others[0]], axes[others[1]], indexing="ij")
+        for value in extents[axis]:
+            local = np.zeros((grid[0].size, 3))
+            local[:, axis] = value
+            local[:, others[0]], local[:, others[1]] = grid[0].ravel(), grid[1].ravel()
+            points.append(local)
+    local = np.concatenate(points)
+    return frame[0] + local @ frame[1:]
+
+
 def hand_surface_points(kinematics, q):
-    """Points (n, 3) in W on the surfaces of the hand that face an object: the palm
-    plate's top and each finger link's pad side (away from the fingertip itself)."""
+    """Points (n, 3) in W on the hand's collision boxes as the SDF builds them: the palm
+    plate's top and every face of each finger link's box (body and pad), so that a link
+    reaching into an object shows, wherever on the link it does."""
+    from ..hand.sdf import finger_link_extents
+
     p = kinematics.params
     hand = kinematics.forward(q)
     top = p.Dw - p.palm_depth
-    gx, gy = np.meshgrid(np.linspace(-0.8, 0.8, 5) * p.palm_radius,
-                         np.linspace(-0.45, 0.45, 3) * p.palm_radius)
-    palm = np.stack([gx.ravel(), gy.ravel(), np.full(gx.size, top)], axis=-1)
-    points = [palm]
+    gx, gy = np.meshgrid(np.linspace(-0.84, 0.84, 7) * p.palm_radius,
+                         np.linspace(-0.51, 0.51, 5) * p.palm_radius)
+    points = [np.stack([gx.ravel(), gy.ravel(), np.full(gx.size, top)], axis=-1)]
+    extents = finger_link_extents(p)
     for k in range(3):
         x1, x2, x3 = hand.joint_points[k]
         pad = (hand.fingertips[k] - x3) / p.D3            # the outer link's inner normal
-        axis = hand.axes.direction[k, 1]
-        inner_normal = np.cross(axis, (x2 - x1) / np.linalg.norm(x2 - x1))
-        # Orient the inner link's normal like the outer one's (same side of the finger).
-        outer_normal = np.cross(axis, (x3 - x2) / np.linalg.norm(x3 - x2))
-        if outer_normal @ pad < 0:
-            inner_normal = -inner_normal
-        for start, end, normal, stop in ((x1, x2, inner_normal, 1.0), (x2, x3, pad, 0.6)):
-            for f in np.linspace(0.15, stop, 5):
-                points.append((start + f * (end - start) + p.D3 * normal)[None])
+        z = hand.axes.direction[k, 1]
+        for origin, end, name in ((x1, x2, "inner"), (x2, x3, "outer")):
+            x = (end - origin) / np.linalg.norm(end - origin)
+            y = np.cross(z, x)
+            if np.cross(z, (x3 - x2) / np.linalg.norm(x3 - x2)) @ pad < 0:
+                y = -y                                    # the pad side is +y
+            frame = np.stack([origin, x, y, np.cross(x, y)])
+            points.append(_box_surface(extents[name], frame))
+        # The rounded tip: the half cylinder of radius D3 about the joint axis at x3'.
+        angle, height = np.meshgrid(np.linspace(-np.pi / 2, np.pi / 2, 9),
+                                    np.linspace(-0.5, 0.5, 3) * p.finger_width)
+        local = np.stack([p.D3 * np.cos(angle.ravel()), p.D3 * np.sin(angle.ravel()),
+                          height.ravel()], axis=-1)
+        points.append(x3 + local @ frame[1:])
     return np.concatenate(points)
 
 
@@ -273,9 +310,13 @@ def penetration(obj, kinematics, M_OH, q, mesh=None, support=None):
         depth = max(depth, float(np.max(height - points @ up, initial=0.0)))
     if obj.closed:
         vertices, triangles = mesh if mesh is not None else obj.mesh(32)
-        inside = winding_numbers(points, vertices, triangles) > 0.5
+        # Only points inside the mesh's bounding box can be inside the mesh.
+        near = np.all((points >= vertices.min(axis=0)) & (points <= vertices.max(axis=0)),
+                      axis=1)
+        candidates = points[near]
+        inside = winding_numbers(candidates, vertices, triangles) > 0.5
         if inside.any():
-            depth = max(depth, float(distance_to_mesh(points[inside], vertices,
+            depth = max(depth, float(distance_to_mesh(candidates[inside], vertices,
                                                       triangles).max()))
     return depth
 
@@ -312,21 +353,28 @@ def _palm_on_object(obj, kinematics, grasp, mesh, support):
     T[:3, 3] = palm.touch - (p.Dw - p.palm_depth) * z
     M = from_matrix(T)
     vertices, triangles = mesh
+
+    def clearance(points):
+        """Signed distance of rounded-tip centres to the surface, less the tip radius."""
+        distance = distance_to_mesh(points, vertices, triangles)
+        inside = winding_numbers(points, vertices, triangles) > 0.5
+        return np.where(inside, -distance, distance) - p.D3
+
     angles = np.linspace(*p.inner_range, 71)
     q = np.zeros(4)
     for k in range(3):
-        def tips(theta):
+        def centres(theta):
             configuration = np.zeros((np.size(theta), 4))
             configuration[:, 1 + k] = theta
-            return transform_points(M, kinematics.fingertip_positions(configuration)[:, k])
-        inside = winding_numbers(tips(angles), vertices, triangles) > 0.5
-        first = int(np.argmax(inside))
-        if not inside[first] or first == 0:
+            return transform_points(M, kinematics.tip_centres(configuration)[:, k])
+        touching = clearance(centres(angles)) <= 0
+        first = int(np.argmax(touching))
+        if not touching[first] or first == 0:
             return None
         low, high = angles[first - 1], angles[first]
-        for _ in range(30):                         # bisection onto the surface
+        for _ in range(20):                         # bisection onto the surface
             middle = 0.5 * (low + high)
-            if winding_numbers(tips(middle), vertices, triangles)[0] > 0.5:
+            if clearance(centres(middle))[0] <= 0:
                 high = middle
             else:
                 low = middle
@@ -335,12 +383,11 @@ def _palm_on_object(obj, kinematics, grasp, mesh, support):
     return M, q, landed, penetration(obj, kinematics, M, q, mesh=mesh, support=support)
 
 
-def _landed_grasp(obj, grasp, landed, friction):
+def _landed_grasp(model, grasp, landed, friction):
     """The style-2 grasp with its finger contacts where the fingers landed."""
-    from .planner import object_model
     from .styles import _balance, _evaluate, _refine
 
-    model = object_model(obj)
+    obj = model.surface
     start = model.params[np.argmin(np.linalg.norm(model.points[None] - landed[:, None],
                                                   axis=-1), axis=1)][None]
     params, _ = _refine(model, start, lambda pts, nrm, rows: ((pts - landed) /
@@ -356,7 +403,7 @@ def _landed_grasp(obj, grasp, landed, friction):
 
 
 def solve_target(obj, grasp, hand=None, pregrasp_distance=PREGRASP_DISTANCE,
-                 up=(0.0, 0.0, 1.0), on_table=True, mesh=None, friction=0.5):
+                 up=(0.0, 0.0, 1.0), on_table=True, mesh=None, friction=0.5, model=None):
     """The :class:`GraspTarget` of ``grasp`` on ``obj``.
 
     Parameters
@@ -377,6 +424,8 @@ def solve_target(obj, grasp, hand=None, pregrasp_distance=PREGRASP_DISTANCE,
     friction : float
         For the quality of a style-2 grasp, whose finger contacts are where the fingers
         land (the palm is placed first).
+    model : ObjectModel, optional
+        The planner's model of ``obj`` (computed for style 2 if not given).
 
     Returns
     -------
@@ -397,25 +446,33 @@ def solve_target(obj, grasp, hand=None, pregrasp_distance=PREGRASP_DISTANCE,
     if mesh is None and obj.closed:
         mesh = obj.mesh(32)
     if grasp.palm is not None:
-        return _palm_target(obj, kinematics, grasp, mesh, support, pregrasp_distance, friction)
+        return _palm_target(obj, kinematics, grasp, mesh, support, pregrasp_distance, friction,
+                            model)
     best = None
     for side in _palm_sides(grasp, up):
         starts = []
         for order in ([0, 1, 2], [1, 0, 2]):
-            contacts = grasp.contacts[order]
-            q0, M0 = closed_form(kinematics, contacts, side)
+            centres = grasp.contacts[order] + kinematics.params.D3 * grasp.normals[order]
+            q0, M0 = closed_form(kinematics, centres, side)
             closed_tips, _ = _fingertips_in_object(kinematics, M0, q0)
-            starts.append((np.linalg.norm(closed_tips - contacts, axis=-1), order, q0, M0))
+            starts.append((np.linalg.norm(closed_tips - centres, axis=-1), order, q0, M0))
         starts.sort(key=lambda start: start[0].max())
+        if support is not None and best is not None:
+            # A palm that starts below the table cannot end above it: skip this side.
+            palm = to_matrix(starts[0][3])[:3, 3]
+            if palm @ support[0] < support[1]:
+                continue
         for attempt, (closed_residuals, order, q0, M0) in enumerate(starts):
             contacts, normals = grasp.contacts[order], grasp.normals[order]
-            M, q = refine(kinematics, contacts, normals, M0, q0, obj.size)
+            centres = contacts + kinematics.params.D3 * normals
+            M, q = refine(kinematics, centres, normals, M0, q0, obj.size)
             tips, pads = _fingertips_in_object(kinematics, M, q)
-            residuals = np.linalg.norm(tips - contacts, axis=-1)
+            residuals = np.linalg.norm(tips - centres, axis=-1)
             depth = penetration(obj, kinematics, M, q, mesh=mesh, support=support)
-            score = max(residuals.max() - RESIDUAL_LIMIT, 0) + max(depth - PENETRATION_LIMIT, 0)
-            candidate = (score, order, M, q, residuals, closed_residuals, depth,
-                         np.arccos(np.clip(np.sum(-pads * normals, axis=-1), -1, 1)))
+            misalignment = np.arccos(np.clip(np.sum(-pads * normals, axis=-1), -1, 1))
+            score = (max(residuals.max() - RESIDUAL_LIMIT, 0) + max(depth - PENETRATION_LIMIT, 0)
+                     + 0.01 * max(misalignment.max() - PAD_ALIGNMENT_LIMIT, 0))
+            candidate = (score, order, M, q, residuals, closed_residuals, depth, misalignment)
             if best is None or candidate[0] < best[0]:
                 best = candidate
             # The other F1/F2 assignment can only help a fingertip that misses.
@@ -431,6 +488,10 @@ def solve_target(obj, grasp, hand=None, pregrasp_distance=PREGRASP_DISTANCE,
     if depth > PENETRATION_LIMIT:
         reasons.append(f"the hand reaches {1000 * depth:.1f} mm into the object or below "
                        "its support")
+    if misalignment.max() > PAD_ALIGNMENT_LIMIT:
+        reasons.append(f"a pad meets its contact at {np.degrees(misalignment.max()):.0f}° "
+                       f"(limit {np.degrees(PAD_ALIGNMENT_LIMIT):.0f}°): the finger's side or "
+                       "back would touch")
     palm_normal = to_matrix(M)[:3, 2]
     M_pregrasp = translator(-pregrasp_distance * palm_normal) * M
     q_pregrasp = np.array([q[0], 0.0, 0.0, 0.0])
@@ -440,7 +501,8 @@ def solve_target(obj, grasp, hand=None, pregrasp_distance=PREGRASP_DISTANCE,
                        misalignment, depth, np.nan, not reasons, "; ".join(reasons))
 
 
-def _palm_target(obj, kinematics, grasp, mesh, support, pregrasp_distance, friction):
+def _palm_target(obj, kinematics, grasp, mesh, support, pregrasp_distance, friction,
+                 model=None):
     """Style 2: the palm on the object first, the fingers closed onto it."""
     if mesh is None:
         raise ValueError("a style-2 target needs a closed object (its mesh)")
@@ -452,10 +514,11 @@ def _palm_target(obj, kinematics, grasp, mesh, support, pregrasp_distance, frict
             np.full(3, np.nan), 0.0, np.nan, False,
             "with the palm on the object, a finger closes without touching it")
     M, q, landed, depth = landing
-    landed_grasp = _landed_grasp(obj, grasp, landed, friction)
+    landed_grasp = _landed_grasp(model or object_model(obj), grasp, landed, friction)
     tips, pads = _fingertips_in_object(kinematics, M, q)
-    residuals = np.linalg.norm(tips - landed_grasp.contacts, axis=-1)
-    q0, M0 = closed_form(kinematics, landed_grasp.contacts, grasp.palm.normal)
+    centres = landed_grasp.contacts + kinematics.params.D3 * landed_grasp.normals
+    residuals = np.linalg.norm(tips - centres, axis=-1)
+    q0, M0 = closed_form(kinematics, centres, grasp.palm.normal)
     closed_tips, _ = _fingertips_in_object(kinematics, M0, q0)
     misalignment = np.arccos(np.clip(np.sum(-pads * landed_grasp.normals, -1), -1, 1))
     T = to_matrix(M)
@@ -469,9 +532,11 @@ def _palm_target(obj, kinematics, grasp, mesh, support, pregrasp_distance, frict
         reasons.append(f"closing on the object, the hand reaches {1000 * depth:.1f} mm into "
                        "it (the inner links meet it before the pads: the real hand's "
                        "TorqueSwitch would stop them)")
+    if misalignment.max() > PAD_ALIGNMENT_LIMIT:
+        reasons.append(f"a pad meets the object at {np.degrees(misalignment.max()):.0f}°")
     M_pregrasp = translator(pregrasp_distance * (-palm_normal)) * M
     return GraspTarget(landed_grasp, M, q, M_pregrasp, np.zeros(4), residuals,
-                       np.linalg.norm(closed_tips - landed_grasp.contacts, axis=-1),
+                       np.linalg.norm(closed_tips - centres, axis=-1),
                        misalignment, depth, palm_gap, not reasons, "; ".join(reasons))
 
 

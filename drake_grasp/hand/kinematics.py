@@ -180,6 +180,11 @@ class BarrettKinematics:
         ends = self._quadratic_points(q, self._end_form)
         return tips, (tips - ends) / self.params.D3
 
+    def tip_centres(self, q):
+        """x3' (..., 3, 3): the end of each outer link's axis, the centre of its rounded
+        tip (the paper's x3, eq. 37), by the fast quadratic form."""
+        return self._quadratic_points(q, self._end_form)
+
     def _quadratic_points(self, q, form):
         q = check_configuration(q, self.params)
         flat = q.reshape(-1, 4).T                                    # (4, n)

@@ -104,6 +104,8 @@ def _geometry(name, kind, size, center, color, contact):
     hydro = "" if modulus is None else (
         "        <drake:compliant_hydroelastic/>\n"
         f"        <drake:hydroelastic_modulus>{modulus:g}</drake:hydroelastic_modulus>\n")
+    if modulus is not None and kind == "cylinder":
+        hydro += f"        <drake:mesh_resolution_hint>{_num(size[0] / 2)}</drake:mesh_resolution_hint>\n"
     pose = f"{_num(center[0])} {_num(center[1])} {_num(center[2])} 0 0 0"
     return f"""    <visual name="{name}_visual">
       <pose>{pose}</pose>
@@ -160,6 +162,19 @@ def _finger_link_shapes(p, length, start, pad_start):
     return body, pad
 
 
+def finger_link_extents(params=BarrettParams()):
+    """The extents of each finger link's collision boxes (body and pad together) in its
+    D-H frame: {"inner" | "outer": ((x0, x1), (y0, y1), (z0, z1))}, metres. y runs to the
+    pad's surface at D3 on the inner side. The outer link's box ends at x = A3, where its
+    rounded tip (a cylinder of radius D3 about the link's z axis) takes over."""
+    p = params
+    extents = {}
+    for name, (length, start) in (("inner", (p.A2, 0.0)), ("outer", (1.12 * p.A3, -0.12 * p.A3))):
+        extents[name] = ((start, start + length), (-(p.D3 - p.pad_thickness), p.D3),
+                         (-p.finger_width / 2, p.finger_width / 2))
+    return extents
+
+
 def barrett_hand_sdf(params=BarrettParams()):
     """The SDFormat text of the hand for ``params``.
 
@@ -202,16 +217,23 @@ def barrett_hand_sdf(params=BarrettParams()):
         else:
             inner_parent, X_parent_inner = "palm", X_W1 @ X_12
         # Link bodies and pads as fractions of the link lengths (the defaults give the
-        # real hand's 59 mm outer link, its pad from 20 mm to 2.5 mm past the tip).
-        inner_body, inner_pad = _finger_link_shapes(p, p.A2, 0.0, 0.2 * p.A2)
-        outer_body, outer_pad = _finger_link_shapes(p, 1.17 * p.A3, -0.12 * p.A3, 0.4 * p.A3)
-        for link, parent, X, mass, body, pad in (
-            (f"inner_link_{n}", inner_parent, X_parent_inner, INNER_MASS, inner_body, inner_pad),
-            (f"outer_link_{n}", f"inner_link_{n}", X_23, OUTER_MASS, outer_body, outer_pad),
+        # real hand's outer link: its pad from 20 mm to the tip, then the rounded tip of
+        # radius D3, 65.5 mm in all).
+        extents = finger_link_extents(p)
+        inner_body, inner_pad = _finger_link_shapes(p, p.A2, extents["inner"][0][0], 0.2 * p.A2)
+        outer_body, outer_pad = _finger_link_shapes(
+            p, np.ptp(extents["outer"][0]), extents["outer"][0][0], 0.4 * p.A3)
+        rounded_tip = ("tip", ("cylinder", (p.D3, p.finger_width), (p.A3, 0.0, 0.0), _PAD,
+                               PAD_CONTACT))
+        for link, parent, X, mass, body, pad, extra in (
+            (f"inner_link_{n}", inner_parent, X_parent_inner, INNER_MASS, inner_body, inner_pad,
+             []),
+            (f"outer_link_{n}", f"inner_link_{n}", X_23, OUTER_MASS, outer_body, outer_pad,
+             [rounded_tip]),
         ):
             parts.append(_link(link, parent, X, _inertial(mass, body[1], _box_inertia(
                 mass, body[0])), [("body", ("box", *body, _GREY, LINK_CONTACT)),
-                                  ("pad", ("box", *pad, _PAD, PAD_CONTACT))]))
+                                  ("pad", ("box", *pad, _PAD, PAD_CONTACT))] + extra))
         parts.append(f"""  <frame name="finger_{n}_tip" attached_to="outer_link_{n}">
     <pose relative_to="outer_link_{n}">{_pose(X_34)}</pose>
   </frame>

@@ -106,8 +106,8 @@ class GraspTargetLookup(LeafSystem):
         index, T_WO_chosen = context.get_abstract_state(self._choice).get_value()
         errors = pose_error(T_WO @ self._T_OH, T_WH)
         best = int(np.argmin(errors))
-        # Moved "substantially": past replan_distance or replan_angle (ε > √2 with those
-        # as the scales means one of them is exceeded, or both nearly).
+        # Moved "substantially": the pose error with replan_distance and replan_angle as
+        # the scales exceeds 1 (one of them is passed, or both nearly).
         moved = pose_error(T_WO, T_WO_chosen, *self._replan) > 1.0
         if index < 0 or moved or errors[best] < errors[index] - self._hysteresis:
             index, T_WO_chosen = best, T_WO
@@ -115,9 +115,10 @@ class GraspTargetLookup(LeafSystem):
 
     def _index(self, context):
         index = context.get_abstract_state(self._choice).get_value()[0]
-        if index < 0:   # no update has run yet: the closest target now
-            T_WO, T_WH = self._poses(context)
-            index = int(np.argmin(pose_error(T_WO @ self._T_OH, T_WH)))
+        if index < 0:
+            raise RuntimeError(
+                "GraspTargetLookup has not chosen a target yet: its initialization event "
+                "runs when a Simulator initializes (or call ExecuteForcedEvents(context))")
         return index
 
     def CalcStyle(self, context, output):

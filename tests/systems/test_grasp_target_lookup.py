@@ -11,16 +11,15 @@ from drake_grasp.systems import GraspTargetLookup, pose_error
 
 @pytest.fixture(scope="module")
 def table(tmp_path_factory):
-    return build_target_table(make_object("cylinder"),
+    return build_target_table(make_object("box"),
                               cache_dir=tmp_path_factory.mktemp("targets"))
 
 
-def evaluate(system, context, X_WO, X_WH, update=True):
+def evaluate(system, context, X_WO, X_WH):
     system.GetInputPort("X_WO").FixValue(context, X_WO)
     system.GetInputPort("X_WH").FixValue(context, X_WH)
     system.GetInputPort("q").FixValue(context, np.zeros(4))
-    if update:
-        system.ExecuteForcedEvents(context)
+    system.ExecuteForcedEvents(context)
     return {name: system.GetOutputPort(name).Eval(context) for name in
             ("style", "X_WH_target", "X_WH_pregrasp", "q_target", "error")}
 
@@ -63,30 +62,70 @@ def test_the_choice_follows_the_closest_target(table):
         assert np.exp(-far**2) < 1e-6
 
 
-def test_hysteresis_holds_the_choice_under_noise_and_replans_when_the_object_moves(table):
-    system = GraspTargetLookup(table)
+def near_tie(T_a, T_b, margin):
+    """A hand pose on the way from T_a to T_b where ε to T_a is ``margin`` below ε to T_b."""
+    from scipy.spatial.transform import Rotation, Slerp
+
+    slerp = Slerp([0, 1], Rotation.from_matrix([T_a[:3, :3], T_b[:3, :3]]))
+
+    def at(l):
+        T = np.eye(4)
+        T[:3, :3] = slerp(l).as_matrix()
+        T[:3, 3] = (1 - l) * T_a[:3, 3] + l * T_b[:3, 3]
+        return T
+    low, high = 0.0, 1.0
+    for _ in range(60):   # ε_b - ε_a falls from ε(a, b) to -ε(a, b) along the way
+        middle = 0.5 * (low + high)
+        gap = pose_error(T_b, at(middle)) - pose_error(T_a, at(middle))
+        low, high = (middle, high) if gap > margin else (low, middle)
+    return at(low)
+
+
+@pytest.mark.parametrize("hysteresis", [0.25, 0.0])
+def test_hysteresis_holds_the_choice_under_noise(table, hysteresis):
+    system = GraspTargetLookup(table, hysteresis=hysteresis)
     context = system.CreateDefaultContext()
     X_WO = pose([0.5, 0.0, 0.0])
-    T_WO = X_WO.GetAsMatrix4()
-    # A hand pose halfway (in position) between the first two targets.
-    a, b = (T_WO @ t.T_OH for t in table.targets[:2])
-    halfway = a.copy()
-    halfway[:3, 3] = 0.5 * (a[:3, 3] + b[:3, 3])
-    X_WH = RigidTransform(halfway)
+    a, b = (X_WO.GetAsMatrix4() @ t.T_OH for t in table.targets[:2])
+    X_WH = RigidTransform(near_tie(a, b, margin=0.02))   # a closer, by 0.02 in ε
     evaluate(system, context, X_WO, X_WH)
-    chosen = system.choice(context)
+    assert system.choice(context) == 0
     rng = np.random.default_rng(4)
-    for _ in range(50):
+    choices = set()
+    for _ in range(60):
         noisy = pose(np.array([0.5, 0, 0]) + rng.uniform(-1e-3, 1e-3, 3),
                      rng.uniform(-0.5, 0.5, 3))
         evaluate(system, context, noisy, X_WH)
-        assert system.choice(context) == chosen
-    # Move the object 10 cm and put the hand at another target there: it re-chooses.
-    moved = pose([0.6, 0.05, 0.0], (0, 0, 40))
-    other = (chosen + 3) % len(table.targets)
-    X_WH_other = RigidTransform(moved.GetAsMatrix4() @ table.targets[other].T_OH)
-    evaluate(system, context, moved, X_WH_other)
-    assert system.choice(context) == other
+        choices.add(system.choice(context))
+    # ±1 mm / ±0.5° noise moves ε by more than 0.02: without hysteresis the choice flips.
+    assert choices == ({0} if hysteresis else {0, 1})
+
+
+@pytest.mark.parametrize("replan_distance, switches", [(0.02, True), (10.0, False)])
+def test_a_moved_object_is_planned_afresh(table, replan_distance, switches):
+    system = GraspTargetLookup(table, replan_distance=replan_distance,
+                               replan_angle=np.radians(10) if switches else 10.0)
+    context = system.CreateDefaultContext()
+    X_WO = pose([0.5, 0.0, 0.0])
+    a, b = (X_WO.GetAsMatrix4() @ t.T_OH for t in table.targets[:2])
+    evaluate(system, context, X_WO, RigidTransform(a))
+    assert system.choice(context) == 0
+    # The object moves 10 cm; the hand is where target 1 is now closer, but by less than
+    # the hysteresis: only a fresh plan takes it.
+    moved = pose([0.6, 0.0, 0.0])
+    a2, b2 = (moved.GetAsMatrix4() @ t.T_OH for t in table.targets[:2])
+    evaluate(system, context, moved, RigidTransform(near_tie(b2, a2, margin=0.1)))
+    assert system.choice(context) == (1 if switches else 0)
+
+
+def test_outputs_before_a_choice_raise(table):
+    system = GraspTargetLookup(table)
+    context = system.CreateDefaultContext()
+    system.GetInputPort("X_WO").FixValue(context, pose([0.5, 0, 0]))
+    system.GetInputPort("X_WH").FixValue(context, pose([0.5, 0, 0.2]))
+    system.GetInputPort("q").FixValue(context, np.zeros(4))
+    with pytest.raises(RuntimeError, match="has not chosen a target yet"):
+        system.GetOutputPort("style").Eval(context)
 
 
 def test_pose_error_scales():
