@@ -41,9 +41,11 @@ def draw_png(path, obj, targets, table):
                           alpha=0.3, linewidth=0)
         T = target.T_OH
         hand = kinematics.forward(target.q)
-        palm = np.array([[x, y, kinematics.params.Dw - kinematics.params.palm_depth]
-                         for x, y in ((-0.038, -0.023), (0.038, -0.023), (0.038, 0.023),
-                                      (-0.038, 0.023), (-0.038, -0.023))])
+        p = kinematics.params
+        half_x, half_y = 0.845 * p.palm_radius, 0.51 * p.palm_radius   # the SDF's plate
+        palm = np.array([[x, y, p.Dw - p.palm_depth]
+                         for x, y in ((-half_x, -half_y), (half_x, -half_y), (half_x, half_y),
+                                      (-half_x, half_y), (-half_x, -half_y))])
         palm = palm @ T[:3, :3].T + T[:3, 3]
         axes.plot(*palm.T, color="k", linewidth=1.5)
         for k in range(3):
@@ -63,10 +65,9 @@ def draw_png(path, obj, targets, table):
             setter(c - span, c + span)
         axes.set_box_aspect((1, 1, 1))
         axes.set_axis_off()
-    missing = {s: r for s, r in table.reasons.items()}
     figure.suptitle(f"Grasp targets on the {obj.name}" + (
-        "" if not missing else "   (no target: " + ", ".join(
-            f"style {s}" for s in sorted(missing)) + ")"))
+        "" if not table.reasons else "   (no target: " + ", ".join(
+            f"style {s}" for s in sorted(table.reasons)) + ")"))
     figure.tight_layout()
     figure.savefig(path, dpi=100)
     plt.close(figure)

@@ -36,7 +36,9 @@ def plan(args):
     obj = make_object(args.object)
     table = build_target_table(obj, styles=tuple(args.style), friction=args.friction,
                                keep=args.keep, use_cache=not args.no_cache)
-    print(f"{obj!r}: target table built in {table.seconds:.2f} s")
+    source = "read from the cache (built" if table.cached else "built"
+    print(f"{obj!r}: target table {source} in {table.seconds:.2f} s"
+          + (")" if table.cached else ""))
     for style in args.style:
         targets = table.for_style(style)
         print(f"\nstyle {style}: " + (f"{len(targets)} target(s)" if targets else
@@ -61,7 +63,11 @@ def main(argv=None):
         parser.error(f"--friction must be >= 0; got {args.friction}")
     if args.keep < 1:
         parser.error(f"--keep must be >= 1; got {args.keep}")
-    return {"plan": plan}[args.command](args)
+    try:
+        return {"plan": plan}[args.command](args)
+    except BrokenPipeError:              # piped into `head`: stop quietly
+        sys.stderr.close()
+        return 0
 
 
 if __name__ == "__main__":

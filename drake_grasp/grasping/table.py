@@ -5,7 +5,7 @@ import hashlib
 import os
 import pickle
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 from ..hand import BarrettKinematics, BarrettParams
@@ -29,24 +29,38 @@ class TargetTable:
     reasons : dict
         For each requested style without a feasible target, why.
     seconds : float
-        How long building the table took (0 when it came from the cache... the time of
-        the original build).
+        How long building the table took (when it was built, also if it is read back
+        from the cache).
+    cached : bool
+        Whether this copy was read from the cache.
     """
 
     object_name: str
     targets: list
     reasons: dict
     seconds: float
+    cached: bool = False
 
     def for_style(self, style):
         return [t for t in self.targets if t.grasp.style == style]
 
 
+def _source_digest():
+    """A digest of the code that computes targets, so a cached table from other code is
+    never read back."""
+    package = Path(__file__).resolve().parents[1]
+    digest = hashlib.sha1()
+    for folder in ("cga", "hand", "objects", "grasping"):
+        for path in sorted((package / folder).glob("*.py")):
+            digest.update(path.read_bytes())
+    return digest.hexdigest()
+
+
 def _key(obj, styles, hand, friction, keep, pregrasp_distance, attempts):
     vertices, _ = obj.mesh(24)
     shape = hashlib.sha1(vertices.round(9).tobytes()).hexdigest()
-    text = repr((TABLE_VERSION, obj.key, shape, tuple(styles), hand, float(friction),
-                 int(keep), float(pregrasp_distance), int(attempts)))
+    text = repr((TABLE_VERSION, _source_digest(), obj.key, shape, tuple(styles), hand,
+                 float(friction), int(keep), float(pregrasp_distance), int(attempts)))
     return hashlib.sha1(text.encode()).hexdigest()[:20]
 
 
@@ -57,7 +71,7 @@ def build_target_table(obj, styles=(1, 2, 3), hand=BarrettParams(), friction=0.5
 
     The table is cached under ``cache_dir`` (default: the objects' cache directory's
     sibling ``targets``), keyed by the object's shape and parameters, the hand's
-    parameters and every argument; a second call returns it at once.
+    parameters, every argument and a digest of the code; a second call returns it at once.
     """
     if not (isinstance(keep, int) and keep >= 1):
         raise ValueError(f"keep must be a positive integer; got {keep!r}")
@@ -65,8 +79,11 @@ def build_target_table(obj, styles=(1, 2, 3), hand=BarrettParams(), friction=0.5
     key = _key(obj, styles, hand, friction, keep, pregrasp_distance, attempts)
     path = folder / f"{obj.name}_{key}.pkl"
     if use_cache and path.is_file():
-        with open(path, "rb") as f:
-            return pickle.load(f)
+        try:
+            with open(path, "rb") as f:
+                return replace(pickle.load(f), cached=True)
+        except (pickle.UnpicklingError, EOFError, AttributeError, TypeError):
+            path.unlink()                       # unreadable: build it again
     start = time.perf_counter()
     plan = plan_grasps(obj, styles=styles, hand=hand, friction=friction)
     kinematics = BarrettKinematics(hand)

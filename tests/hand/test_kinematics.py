@@ -103,3 +103,15 @@ def test_kinematics_reject_bad_configurations():
         KINEMATICS.forward([0, np.nan, 0, 0])
     with pytest.raises(ValueError, match="shape"):
         KINEMATICS.fingertip_jacobian([0, 0, 0])
+
+
+def test_fast_tip_frames_match_the_dense_chain():
+    q = random_configurations(50, seed=9)
+    hand = KINEMATICS.forward(q)
+    tips, pads = KINEMATICS.fingertip_frames(q)
+    np.testing.assert_allclose(tips, hand.fingertips, atol=1e-12)
+    np.testing.assert_allclose(KINEMATICS.tip_centres(q), hand.joint_points[..., 2, :],
+                               atol=1e-12)
+    np.testing.assert_allclose(pads, (hand.fingertips - hand.joint_points[..., 2, :])
+                               / PARAMS.D3, atol=1e-9)
+    np.testing.assert_allclose(np.linalg.norm(pads, axis=-1), 1.0, atol=1e-9)
