@@ -18,11 +18,14 @@ demo: $(STAMP)
 test: $(STAMP)
 	$(BIN)/python -m pytest
 
+# Every benchmark runs; the target fails if any of them missed a target.
 bench: $(STAMP)
 	$(BIN)/python -m pip install --quiet -e '.[test,bench]'
-	$(BIN)/python benchmarks/bench_cga.py
-	$(BIN)/python benchmarks/bench_hand.py
-	$(BIN)/python benchmarks/bench_grasp_planning.py
+	status=0; \
+	for b in bench_cga bench_hand bench_grasp_planning; do \
+		$(BIN)/python benchmarks/$$b.py || status=1; \
+	done; \
+	exit $$status
 
 clean:
 	rm -rf $(VENV) .pytest_cache .hypothesis
