@@ -8,15 +8,14 @@ The Meshcat view puts the three styles side by side (style 1 left, 3 right); the
 shows the same with matplotlib. Runs headless: Meshcat serves on localhost.
 """
 
-import argparse
 import sys
 
 import numpy as np
 
 from drake_grasp.grasping import plan_grasps
 from drake_grasp.grasping.quality import tangent_frames
-from drake_grasp.objects import GRASPABLE, make_object
-from serving import serve
+from drake_grasp.objects import make_object
+from serving import object_diagram_arguments, serve
 
 COLORS = {1: (0.85, 0.1, 0.1), 2: (0.1, 0.6, 0.1), 3: (0.1, 0.3, 0.9)}
 FINGER_LABELS = ("F1", "F2", "F3")
@@ -105,15 +104,9 @@ def draw_png(path, obj, plan, friction):
 
 
 def main(argv=None):
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--object", default="bottle", choices=GRASPABLE)
-    parser.add_argument("--friction", type=float, default=0.5)
-    parser.add_argument("--png", help="also save a matplotlib PNG here")
-    parser.add_argument("--duration", type=float, help="exit after this many seconds")
-    parser.add_argument("--test", action="store_true", help="draw once and exit")
-    args = parser.parse_args(argv)
-    if args.duration is not None and not args.duration > 0:
-        parser.error(f"--duration must be positive; got {args.duration}")
+    args = object_diagram_arguments(
+        __doc__.splitlines()[0], argv,
+        lambda parser: parser.add_argument("--friction", type=float, default=0.5))
     obj = make_object(args.object)
     plan = plan_grasps(obj, friction=args.friction)
     for style in (1, 2, 3):

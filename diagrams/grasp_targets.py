@@ -8,15 +8,14 @@ the fingertips on their contacts; the PNG draws the same with the CGA skeleton o
 hand. Runs headless: Meshcat serves on localhost.
 """
 
-import argparse
 import sys
 
 import numpy as np
 
 from drake_grasp.grasping import build_target_table
 from drake_grasp.hand import BarrettKinematics
-from drake_grasp.objects import GRASPABLE, make_object
-from serving import serve
+from drake_grasp.objects import make_object
+from serving import object_diagram_arguments, serve
 
 COLORS = {1: "tab:red", 2: "tab:green", 3: "tab:blue"}
 
@@ -107,14 +106,7 @@ def draw_meshcat(meshcat, obj, targets, spacing):
 
 
 def main(argv=None):
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--object", default="bottle", choices=GRASPABLE)
-    parser.add_argument("--png", help="also save a matplotlib PNG here")
-    parser.add_argument("--duration", type=float, help="exit after this many seconds")
-    parser.add_argument("--test", action="store_true", help="draw once and exit")
-    args = parser.parse_args(argv)
-    if args.duration is not None and not args.duration > 0:
-        parser.error(f"--duration must be positive; got {args.duration}")
+    args = object_diagram_arguments(__doc__.splitlines()[0], argv)
     obj = make_object(args.object)
     table = build_target_table(obj)
     targets = first_targets(table)

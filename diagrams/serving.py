@@ -1,6 +1,25 @@
-"""What the diagram scripts share: keeping a Meshcat page up until asked to stop."""
+"""What the diagram scripts share: their common options, and keeping a Meshcat page up
+until asked to stop."""
 
+import argparse
 import time
+
+from drake_grasp.objects import GRASPABLE
+
+
+def object_diagram_arguments(description, argv, add=None):
+    """Parse --object, --png, --duration, --test (and ``add(parser)``'s own options)."""
+    parser = argparse.ArgumentParser(description=description)
+    parser.add_argument("--object", default="bottle", choices=GRASPABLE)
+    parser.add_argument("--png", help="also save a matplotlib PNG here")
+    parser.add_argument("--duration", type=float, help="exit after this many seconds")
+    parser.add_argument("--test", action="store_true", help="draw once and exit")
+    if add is not None:
+        add(parser)
+    args = parser.parse_args(argv)
+    if args.duration is not None and not args.duration > 0:
+        parser.error(f"--duration must be positive; got {args.duration}")
+    return args
 
 
 def serve(meshcat, name, duration=None):
