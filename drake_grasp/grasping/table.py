@@ -14,7 +14,7 @@ from .planner import object_model, plan_grasps
 from .target import solve_target
 
 #: Bump when targets are computed differently, so old cache entries are not reused.
-TABLE_VERSION = 8
+TABLE_VERSION = 9
 
 
 @dataclass(frozen=True)

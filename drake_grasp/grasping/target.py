@@ -38,9 +38,12 @@ PENETRATION_LIMIT = 1e-3
 PAD_ALIGNMENT_LIMIT = np.radians(90.0)
 #: Default distance (m) of the pre-grasp pose behind the target, along the palm normal.
 PREGRASP_DISTANCE = 0.08
-#: Weight (per radian, relative to metres) of the pads' alignment with the contact
-#: normals in the first refinement stage.
+#: Weight (per radian, relative to the object's size) of the pads' alignment with the
+#: contact normals in the first refinement stage.
 NORMAL_WEIGHT = 0.01
+#: Weight of each contact normal's component along its finger's joint axis in the exact
+#: stage (the tips' positions have weight 1 / size).
+PLANE_WEIGHT = 1.0
 
 
 @dataclass(frozen=True)
@@ -209,39 +212,59 @@ def _fingertips_in_object(kinematics, M, q):
     return moved, np.einsum("...ij,...j->...i", rotation, normals)
 
 
+def joint_axes(q, params):
+    """Each finger's flexion axis direction (..., 3, 3) in W: the finger closes in the
+    plane orthogonal to it. F1 and F2 turn with the spread (mirrored), F3 does not."""
+    from ..hand.params import DIRECTION_SIGNS
+
+    spread = np.asarray(q)[..., 0]
+    axes = []
+    for k in range(3):
+        angle = SPREAD_SIGNS[k] * spread
+        home = -DIRECTION_SIGNS[k]          # a_k = d_k × e3 = -j_k e1 at zero spread
+        axes.append(np.stack([home * np.cos(angle), home * np.sin(angle),
+                              np.zeros_like(angle)], axis=-1))
+    return np.stack(axes, axis=-2)
+
+
 def refine(kinematics, contacts, normals, M0, q0, size, step=1e-7):
     """Least squares on (pose, q) within joint limits: the rounded tips' centres onto
-    ``contacts`` (the points P + D3 N), first with the pads facing the contacts
-    (weighted), then exactly. The pose is exp(δ) M0; Jacobians are forward differences
-    evaluated as one batch."""
+    ``contacts`` (the points P + D3 N), with each contact normal in its finger's closing
+    plane (N · a_k = 0: the rounded tip's side meets it, not its end) - weighted with the
+    pads facing the contacts in a first stage, then with the tips exactly. The pose is
+    exp(δ) M0; Jacobians are forward differences evaluated as one batch."""
     p = kinematics.params
     low = np.concatenate([np.full(6, -np.inf), p.lower_limits])
     high = np.concatenate([np.full(6, np.inf), p.upper_limits])
 
-    def residuals(X, weight):
+    def residuals(X, weights):
+        pad_weight, plane_weight = weights
         X = np.atleast_2d(X)
         M = _pose_update(X[:, :6]) * M0
         q = np.clip(X[:, 6:], p.lower_limits, p.upper_limits)
         tips, pads = _fingertips_in_object(kinematics, M, q)
-        position = (tips - contacts).reshape(len(X), -1) / size
-        if weight == 0:
-            return position
-        return np.concatenate([position, weight * (pads + normals).reshape(len(X), -1) / size],
-                              axis=1)
+        rotation = to_matrix(M)[..., None, :3, :3]
+        axes = np.einsum("...ij,...j->...i", rotation, joint_axes(q, p))
+        parts = [(tips - contacts).reshape(len(X), -1) / size,
+                 plane_weight * np.sum(axes * normals, axis=-1)]
+        if pad_weight:
+            parts.append(pad_weight * (pads + normals).reshape(len(X), -1))
+        return np.concatenate(parts, axis=1)
 
-    def jacobian(x, weight):
+    def jacobian(x, weights):
         # Step inside the bounds: backwards at an upper limit.
         h = np.where(x + step <= high, step, -step)
         X = x + np.diag(h)
-        return ((residuals(X, weight) - residuals(x, weight)) / h[:, None]).T
+        return ((residuals(X, weights) - residuals(x, weights)) / h[:, None]).T
 
     x = np.concatenate([np.zeros(6), np.clip(q0, p.lower_limits, p.upper_limits)])
     # A loose first stage (the pads' alignment only shapes the start), an exact second.
-    for weight, tolerance, evaluations in ((NORMAL_WEIGHT, 1e-6, 30), (0.0, 1e-12, 80)):
+    for weights, tolerance, evaluations in (((NORMAL_WEIGHT, 1.0), 1e-6, 40),
+                                            ((0.0, PLANE_WEIGHT), 1e-12, 80)):
         result = least_squares(
-            lambda v, w=weight: residuals(v, w)[0], x, jac=lambda v, w=weight: jacobian(v, w),
-            bounds=(low, high), xtol=tolerance, ftol=tolerance, gtol=tolerance,
-            max_nfev=evaluations)
+            lambda v, w=weights: residuals(v, w)[0], x,
+            jac=lambda v, w=weights: jacobian(v, w), bounds=(low, high), xtol=tolerance,
+            ftol=tolerance, gtol=tolerance, max_nfev=evaluations)
         x = result.x
     return _pose_update(x[:6]) * M0, x[6:]
 
