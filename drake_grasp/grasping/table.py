@@ -65,7 +65,7 @@ def _key(obj, styles, hand, friction, keep, pregrasp_distance, attempts):
 
 
 def build_target_table(obj, styles=(1, 2, 3), hand=BarrettParams(), friction=0.5, keep=2,
-                       pregrasp_distance=0.08, cache_dir=None, use_cache=True, attempts=3):
+                       pregrasp_distance=0.08, cache_dir=None, use_cache=True, attempts=2):
     """Plan grasps, solve their targets, keep the feasible ones (``keep`` per style, from
     at most ``attempts`` candidates per style, best first).
 
