@@ -109,3 +109,12 @@ def test_cli_plan_prints_every_style():
     bad = subprocess.run([sys.executable, "-m", "drake_grasp.cli", "plan", "--object",
                           "teapot"], capture_output=True, text=True, timeout=300)
     assert bad.returncode == 2 and "invalid choice: 'teapot'" in bad.stderr
+
+
+def test_joint_axes_are_the_current_cga_axes():
+    from drake_grasp.grasping.target import joint_axes
+
+    q = np.random.default_rng(2).uniform(KINEMATICS.params.lower_limits,
+                                         KINEMATICS.params.upper_limits, (50, 4))
+    np.testing.assert_allclose(joint_axes(q, KINEMATICS.params),
+                               KINEMATICS.forward(q).axes.direction[:, :, 1], atol=1e-12)
