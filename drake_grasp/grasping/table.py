@@ -14,7 +14,7 @@ from .planner import object_model, plan_grasps
 from .target import solve_target
 
 #: Bump when targets are computed differently, so old cache entries are not reused.
-TABLE_VERSION = 9
+TABLE_VERSION = 10
 
 
 @dataclass(frozen=True)
@@ -91,7 +91,7 @@ def build_target_table(obj, styles=(1, 2, 3), hand=BarrettParams(), friction=0.5
     model = object_model(obj)
     targets, reasons = [], dict(plan.reasons)
     for style in styles:
-        found, last_reason = [], None
+        found, first_reason = [], None
         for grasp in [g for g in plan if g.style == style][:attempts]:
             target = solve_target(obj, grasp, kinematics, pregrasp_distance, mesh=mesh,
                                   friction=friction, model=model)
@@ -99,11 +99,11 @@ def build_target_table(obj, styles=(1, 2, 3), hand=BarrettParams(), friction=0.5
                 found.append(target)
                 if len(found) == keep:
                     break
-            else:
-                last_reason = target.reason
+            elif first_reason is None:
+                first_reason = target.reason      # the best-ranked candidate's
         targets.extend(found)
         if not found and style not in reasons:
-            reasons[style] = f"no feasible target: {last_reason}"
+            reasons[style] = f"no feasible target: {first_reason}"
     table = TargetTable(obj.name, targets, reasons, time.perf_counter() - start)
     if use_cache:
         folder.mkdir(parents=True, exist_ok=True)

@@ -34,8 +34,11 @@ RESIDUAL_LIMIT = 1e-3
 #: Largest penetration (m) of the hand into the object at a feasible target.
 PENETRATION_LIMIT = 1e-3
 #: Largest angle (rad) between a pad's outward normal and the direction from the
-#: rounded tip's centre to the contact (beyond it the finger's back would touch).
+#: rounded tip's centre to the contact: the pad's side or the tip's end, not its back.
 PAD_ALIGNMENT_LIMIT = np.radians(90.0)
+#: Largest |N · a_k|: how far a contact normal may leave its finger's closing plane
+#: (0.05 is 2.9°) before the rounded tip's end, not its side, would meet it.
+PLANE_LIMIT = 0.05
 #: Default distance (m) of the pre-grasp pose behind the target, along the palm normal.
 PREGRASP_DISTANCE = 0.08
 #: Weight (per radian, relative to the object's size) of the pads' alignment with the
@@ -135,18 +138,18 @@ def _solve_opening(params, distance):
     return brentq(f, low, high, xtol=1e-12)
 
 
-def closed_form(kinematics, contacts, palm_side):
-    """The paper's target: (q, M_OH) from eqs. (52-58), putting x3' on ``contacts``.
+def closed_form(kinematics, centres, palm_side):
+    """The paper's target: (q, M_OH) from eqs. (52-58), putting x3' on ``centres``.
 
     Parameters
     ----------
-    contacts : (3, 3) array
+    centres : (3, 3) array
         The points x3' must reach (rows F1, F2, F3), in O: P + D3 N for the rounded tips.
     palm_side : (3,) array
         A unit vector: the palm sits on this side of the contacts' plane.
     """
     p = kinematics.params
-    P1, P2, P3 = contacts
+    P1, P2, P3 = centres
     Z_o = circle_through(P1, P2, P3)                  # Z_o* = P1 ∧ P2 ∧ P3
     c, n_o = Z_o.center, Z_o.normal
     # Eq. (52), with C_m the centre of the contact circle.
@@ -161,7 +164,7 @@ def closed_form(kinematics, contacts, palm_side):
     x = np.cross(y, z)
     q = np.zeros(4)
     q[0] = beta
-    for k, P in enumerate(contacts):
+    for k, P in enumerate(centres):
         planar = np.array([(P - c) @ x, (P - c) @ y])
         axis = np.array([SPREAD_SIGNS[k] * p.Aw, 0.0])
         q[1 + k] = _solve_opening(p, np.linalg.norm(planar - axis))
@@ -259,7 +262,7 @@ def refine(kinematics, contacts, normals, M0, q0, size, step=1e-7):
 
     x = np.concatenate([np.zeros(6), np.clip(q0, p.lower_limits, p.upper_limits)])
     # A loose first stage (the pads' alignment only shapes the start), an exact second.
-    for weights, tolerance, evaluations in (((NORMAL_WEIGHT, 1.0), 1e-6, 40),
+    for weights, tolerance, evaluations in (((NORMAL_WEIGHT, PLANE_WEIGHT), 1e-6, 40),
                                             ((0.0, PLANE_WEIGHT), 1e-12, 80)):
         result = least_squares(
             lambda v, w=weights: residuals(v, w)[0], x,
@@ -289,17 +292,23 @@ def _box_surface(extents, frame, count=(5, 3, 3)):
 
 
 def hand_surface_points(kinematics, q):
-    """Points (n, 3) in W on the hand's collision boxes as the SDF builds them: the palm
-    plate's top and every face of each finger link's box (body and pad), so that a link
-    reaching into an object shows, wherever on the link it does."""
+    """Points (n, 3) in W on the hand's collision geometry as the SDF builds it: the palm
+    plate and the palm body's cylinder, every face of each finger link's box (body and
+    pad), and the rounded tips (the knuckles, below the palm's top, are left out), so that
+    a part reaching into an object shows, wherever on it it does."""
     from ..hand.sdf import finger_link_extents
 
     p = kinematics.params
     hand = kinematics.forward(q)
     top = p.Dw - p.palm_depth
-    gx, gy = np.meshgrid(np.linspace(-0.84, 0.84, 7) * p.palm_radius,
-                         np.linspace(-0.51, 0.51, 5) * p.palm_radius)
-    points = [np.stack([gx.ravel(), gy.ravel(), np.full(gx.size, top)], axis=-1)]
+    # The palm plate (its top and sides) and the palm body's cylinder.
+    plate = ((-0.845 * p.palm_radius, 0.845 * p.palm_radius),
+             (-0.51 * p.palm_radius, 0.51 * p.palm_radius), (top - p.palm_depth, top))
+    points = [_box_surface(plate, np.vstack([np.zeros(3), np.eye(3)]), count=(7, 5, 2))]
+    angle, height = np.meshgrid(np.linspace(0, 2 * np.pi, 16, endpoint=False),
+                                np.linspace(0.0, top - p.palm_depth, 4))
+    points.append(np.stack([p.palm_radius * np.cos(angle.ravel()),
+                            p.palm_radius * np.sin(angle.ravel()), height.ravel()], axis=-1))
     extents = finger_link_extents(p)
     for k in range(3):
         x1, x2, x3 = hand.joint_points[k]
@@ -453,10 +462,11 @@ def solve_target(obj, grasp, hand=None, pregrasp_distance=PREGRASP_DISTANCE,
     Returns
     -------
     GraspTarget
-        ``feasible`` when every fingertip is within 1 mm of its contact and the hand
-        reaches no more than 1 mm into the object (or below its support); ``reason``
-        says why not. Both palm sides (styles 1 and 3) and both ways of giving the F1/F2
-        pair's contacts to F1 and F2 are tried, the preferred side first.
+        ``feasible`` when every rounded tip is within 1 mm of its target, the hand
+        reaches no more than 1 mm into the object (or below its support), every contact
+        meets a pad's side or a tip's end and lies in its finger's closing plane;
+        ``reason`` says why not. Both palm sides (styles 1 and 3) and both ways of giving
+        the F1/F2 pair's contacts to F1 and F2 are tried, the preferred side first.
     """
     kinematics = hand or BarrettKinematics()
     if not (np.isfinite(pregrasp_distance) and pregrasp_distance >= 0):
@@ -481,11 +491,12 @@ def solve_target(obj, grasp, hand=None, pregrasp_distance=PREGRASP_DISTANCE,
             starts.append((np.linalg.norm(closed_tips - centres, axis=-1), order, q0, M0))
         starts.sort(key=lambda start: start[0].max())
         if support is not None and best is not None:
-            # A palm that starts below the table cannot end above it: skip this side.
+            # A palm that starts below the table is not expected to end above it (the
+            # refinement moves the pose by 15-25 mm): skip this side, to save time.
             palm = to_matrix(starts[0][3])[:3, 3]
             if palm @ support[0] < support[1]:
                 continue
-        for attempt, (closed_residuals, order, q0, M0) in enumerate(starts):
+        for closed_residuals, order, q0, M0 in starts:
             contacts, normals = grasp.contacts[order], grasp.normals[order]
             centres = contacts + kinematics.params.D3 * normals
             M, q = refine(kinematics, centres, normals, M0, q0, obj.size)
@@ -493,17 +504,22 @@ def solve_target(obj, grasp, hand=None, pregrasp_distance=PREGRASP_DISTANCE,
             residuals = np.linalg.norm(tips - centres, axis=-1)
             depth = penetration(obj, kinematics, M, q, mesh=mesh, support=support)
             misalignment = np.arccos(np.clip(np.sum(-pads * normals, axis=-1), -1, 1))
+            axes = joint_axes(q, kinematics.params) @ to_matrix(M)[:3, :3].T
+            off_plane = float(np.abs(np.sum(axes * normals, axis=-1)).max())
             score = (max(residuals.max() - RESIDUAL_LIMIT, 0) + max(depth - PENETRATION_LIMIT, 0)
-                     + 0.01 * max(misalignment.max() - PAD_ALIGNMENT_LIMIT, 0))
-            candidate = (score, order, M, q, residuals, closed_residuals, depth, misalignment)
+                     + 0.01 * max(misalignment.max() - PAD_ALIGNMENT_LIMIT, 0)
+                     + 0.01 * max(off_plane - PLANE_LIMIT, 0))
+            candidate = (score, order, M, q, residuals, closed_residuals, depth, misalignment,
+                         off_plane)
             if best is None or candidate[0] < best[0]:
                 best = candidate
-            # The other F1/F2 assignment can only help a fingertip that misses.
+            # Try the other F1/F2 assignment only when a fingertip misses (a heuristic to
+            # save time: when the tips reach, the other assignment was not seen to help).
             if best[0] == 0 or residuals.max() <= RESIDUAL_LIMIT:
                 break
         if best[0] == 0:
             break
-    _, order, M, q, residuals, closed_residuals, depth, misalignment = best
+    _, order, M, q, residuals, closed_residuals, depth, misalignment, off_plane = best
     reasons = []
     if residuals.max() > RESIDUAL_LIMIT:
         reasons.append(f"a fingertip stays {1000 * residuals.max():.1f} mm from its contact "
@@ -513,8 +529,11 @@ def solve_target(obj, grasp, hand=None, pregrasp_distance=PREGRASP_DISTANCE,
                        "its support")
     if misalignment.max() > PAD_ALIGNMENT_LIMIT:
         reasons.append(f"a pad meets its contact at {np.degrees(misalignment.max()):.0f}° "
-                       f"(limit {np.degrees(PAD_ALIGNMENT_LIMIT):.0f}°): the finger's side or "
-                       "back would touch")
+                       f"(limit {np.degrees(PAD_ALIGNMENT_LIMIT):.0f}°): the finger's back "
+                       "would touch")
+    if off_plane > PLANE_LIMIT:
+        reasons.append(f"a contact normal leaves its finger's closing plane (|N·a| = "
+                       f"{off_plane:.2f}, limit {PLANE_LIMIT})")
     palm_normal = to_matrix(M)[:3, 2]
     M_pregrasp = translator(-pregrasp_distance * palm_normal) * M
     q_pregrasp = np.array([q[0], 0.0, 0.0, 0.0])

@@ -18,6 +18,13 @@ def closest_hand_geometry(obj, target):
         time_step=0.001, discrete_contact_approximation="sap"), builder)
     (instance,) = Parser(plant).AddModels(str(object_sdf(obj)))
     plant.WeldFrames(plant.world_frame(), plant.GetFrameByName(obj.name, instance))
+    # The table the object stands on: a slab below its lowest point.
+    from pydrake.geometry import Box, ProximityProperties
+    from pydrake.math import RigidTransform
+
+    lowest = obj.points(*obj.sample(24, 48))[..., 2].min()
+    plant.RegisterCollisionGeometry(plant.world_body(), RigidTransform([0, 0, lowest - 0.05]),
+                                    Box(2, 2, 0.1), "table", ProximityProperties())
     hand = add_barrett_hand(plant, plant.world_frame(), target.X_OH)
     plant.Finalize()
     diagram = builder.Build()
@@ -29,12 +36,13 @@ def closest_hand_geometry(obj, target):
     for pair in query.ComputeSignedDistancePairwiseClosestPoints(0.05):
         names = {inspector.GetName(pair.id_A), inspector.GetName(pair.id_B)}
         hand_names = [n for n in names if n.startswith("barrett_hand::")]
+        # The hand against the object or the table (not against itself).
         if len(hand_names) == 1 and pair.distance < closest[0]:
             closest = (pair.distance, hand_names[0])
     return closest
 
 
-@pytest.mark.parametrize("kind", ["cylinder", "box", "sphere"])
+@pytest.mark.parametrize("kind", ["cylinder", "box", "sphere", "bottle"])
 def test_targets_touch_with_the_tips_and_nothing_else(kind):
     obj = make_object(kind)
     table = build_target_table(obj)
