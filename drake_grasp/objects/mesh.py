@@ -182,10 +182,16 @@ def distance_to_mesh(points, vertices, triangles):
 
 
 def write_obj(path, vertices, triangles):
-    """Write a Wavefront OBJ file (1-based faces)."""
+    """Write a Wavefront OBJ file (1-based faces) with one normal per face (flat shading:
+    Drake's VTK renderer needs normals)."""
+    corners = vertices[triangles]
+    normals = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
+    normals /= np.maximum(np.linalg.norm(normals, axis=-1, keepdims=True), 1e-300)
     with open(path, "w") as f:
         f.write("# drake_grasp object mesh\n")
         for v in vertices:
             f.write(f"v {v[0]:.9g} {v[1]:.9g} {v[2]:.9g}\n")
-        for tri in triangles + 1:
-            f.write(f"f {tri[0]} {tri[1]} {tri[2]}\n")
+        for n in normals:
+            f.write(f"vn {n[0]:.6g} {n[1]:.6g} {n[2]:.6g}\n")
+        for k, tri in enumerate(triangles + 1, start=1):
+            f.write(f"f {tri[0]}//{k} {tri[1]}//{k} {tri[2]}//{k}\n")

@@ -23,7 +23,7 @@ DEFAULT_MODULUS = 1.0e6          # Pa: a firm rubbery/plastic surface
 DEFAULT_COLOR = (0.95, 0.45, 0.05, 1.0)   # a saturated orange, easy to segment
 RELAXATION_TIME = 0.1
 #: Bump when the generated files change, so old cache entries are not reused.
-FORMAT_VERSION = 2
+FORMAT_VERSION = 3
 
 
 def cache_directory():

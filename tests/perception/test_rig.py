@@ -1,0 +1,76 @@
+"""The stereo rig's pinhole model against what Drake renders, and segmentation."""
+
+import numpy as np
+import pytest
+
+from drake_grasp.objects import make_object
+from drake_grasp.perception import StereoRigParams, segment_by_color, segment_by_label
+from drake_grasp.perception.render import render_stereo
+
+PARAMS = StereoRigParams()
+
+
+def predicted_sphere_mask(params, camera, center, radius, offset):
+    """Pixels whose ray (through the pixel centre, principal point w/2 - 0.5 + offset)
+    hits the sphere: the silhouette the pinhole model predicts."""
+    X_WC = params.camera_poses()[camera]
+    u, v = np.meshgrid(np.arange(params.width), np.arange(params.height))
+    cx, cy = 0.5 * params.width - 0.5 + offset, 0.5 * params.height - 0.5 + offset
+    rays = np.stack([(u - cx) / params.focal, (v - cy) / params.focal, np.ones(u.shape)], -1)
+    rays /= np.linalg.norm(rays, axis=-1, keepdims=True)
+    c = (center - X_WC[:3, 3]) @ X_WC[:3, :3]                  # the centre in camera axes
+    along = rays @ c
+    return along**2 - (c @ c - radius**2) >= 0
+
+
+@pytest.mark.parametrize("center", [[0.0, 0.15, 0.05], [0.08, 0.25, 0.02], [-0.1, 0.05, 0.1]])
+def test_the_pinhole_model_matches_the_rendered_silhouettes(center):
+    """Drake documents cx = w/2 - 0.5; its images sit 0.5 px further (RENDER_OFFSET)."""
+    radius = 0.03
+    T = np.eye(4)
+    T[:3, 3] = center
+    images = render_stereo(make_object("sphere", radius=radius), T, PARAMS)
+    for camera, label in enumerate((images.label_left, images.label_right)):
+        rendered = segment_by_label(label, images.object_label)
+        ours = predicted_sphere_mask(PARAMS, camera, np.array(center), radius, -0.5)
+        documented = predicted_sphere_mask(PARAMS, camera, np.array(center), radius, 0.0)
+        mismatch_ours = np.count_nonzero(rendered ^ ours)
+        mismatch_documented = np.count_nonzero(rendered ^ documented)
+        # Measured: 0-2 pixels of 1400-2700 differ with ours, 58-91 with the documented one.
+        assert mismatch_ours <= 5, mismatch_ours
+        assert mismatch_documented > 40, mismatch_documented
+
+
+def test_projection_of_a_point_lands_on_the_silhouette_centroid():
+    center = np.array([0.03, 0.2, 0.1])
+    T = np.eye(4)
+    T[:3, 3] = center
+    images = render_stereo(make_object("sphere", radius=0.01), T, PARAMS)
+    pixels, depths = PARAMS.project(center)
+    for camera, label in enumerate((images.label_left, images.label_right)):
+        v, u = np.nonzero(segment_by_label(label, images.object_label))
+        np.testing.assert_allclose([u.mean(), v.mean()], pixels[camera], atol=0.15)
+    assert np.all(depths > 0)
+
+
+def test_colour_segmentation_finds_the_object():
+    T = np.eye(4)
+    T[:3, 3] = [0.0, 0.15, 0.0]
+    images = render_stereo(make_object("cylinder"), T, PARAMS)
+    exact = segment_by_label(images.label_left, images.object_label)
+    colour = segment_by_color(images.color_left)
+    overlap = np.count_nonzero(exact & colour) / np.count_nonzero(exact | colour)
+    assert overlap > 0.95
+    empty = segment_by_color(np.zeros((48, 64, 4), dtype=np.uint8))
+    assert not empty.any()
+
+
+def test_rig_parameters_are_checked():
+    with pytest.raises(ValueError, match="baseline must be > 0"):
+        StereoRigParams(baseline=0.0)
+    with pytest.raises(ValueError, match="fov_y"):
+        StereoRigParams(fov_y=4.0)
+    with pytest.raises(ValueError, match="X_WR must be a 4x4 rigid transform"):
+        StereoRigParams(X_WR=np.ones((4, 4)))
+    with pytest.raises(ValueError, match="color_image must be"):
+        segment_by_color(np.zeros((4, 4)))
