@@ -15,7 +15,7 @@ import numpy as np
 from drake_grasp.grasping import plan_grasps
 from drake_grasp.grasping.quality import tangent_frames
 from drake_grasp.objects import make_object
-from serving import object_diagram_arguments, serve
+from serving import frame_cube, object_diagram_arguments, serve
 
 COLORS = {1: (0.85, 0.1, 0.1), 2: (0.1, 0.6, 0.1), 3: (0.1, 0.3, 0.9)}
 FINGER_LABELS = ("F1", "F2", "F3")
@@ -91,12 +91,7 @@ def draw_png(path, obj, plan, friction):
                     if label != "palm" or p is points[0]:
                         axes.text(*(p + 0.035 * n), label, fontsize=8)
         axes.set_title(title, fontsize=9)
-        span = np.ptp(vertices, axis=0).max() * 0.38
-        centre = vertices.mean(axis=0)
-        for setter, c in zip((axes.set_xlim, axes.set_ylim, axes.set_zlim), centre):
-            setter(c - span, c + span)
-        axes.set_box_aspect((1, 1, 1))
-        axes.set_axis_off()
+        frame_cube(axes, vertices, 0.38)
     figure.suptitle(f"Best grasp of each style on the {obj.name} (μ = {friction})")
     figure.tight_layout()
     figure.savefig(path, dpi=100)

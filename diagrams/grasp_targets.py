@@ -15,7 +15,7 @@ import numpy as np
 from drake_grasp.grasping import build_target_table
 from drake_grasp.hand import BarrettKinematics
 from drake_grasp.objects import make_object
-from serving import object_diagram_arguments, serve
+from serving import frame_cube, object_diagram_arguments, serve
 
 COLORS = {1: "tab:red", 2: "tab:green", 3: "tab:blue"}
 
@@ -57,13 +57,7 @@ def draw_png(path, obj, targets, table):
                        + ", ".join(f"{a:.0f}°" for a in np.degrees(target.q))
                        + f"\nmax fingertip residual {1000 * target.residuals.max():.3f} mm",
                        fontsize=9)
-        points = np.vstack([vertices, palm])
-        span = np.ptp(points, axis=0).max() * 0.55
-        centre = points.mean(axis=0)
-        for setter, c in zip((axes.set_xlim, axes.set_ylim, axes.set_zlim), centre):
-            setter(c - span, c + span)
-        axes.set_box_aspect((1, 1, 1))
-        axes.set_axis_off()
+        frame_cube(axes, np.vstack([vertices, palm]), 0.55)
     figure.suptitle(f"Grasp targets on the {obj.name}" + (
         "" if not table.reasons else "   (no target: " + ", ".join(
             f"style {s}" for s in sorted(table.reasons)) + ")"))

@@ -1,8 +1,10 @@
-"""What the diagram scripts share: their common options, and keeping a Meshcat page up
-until asked to stop."""
+"""What the diagram scripts share: their common options, framing a 3-D matplotlib view,
+and keeping a Meshcat page up until asked to stop."""
 
 import argparse
 import time
+
+import numpy as np
 
 from drake_grasp.objects import GRASPABLE
 
@@ -20,6 +22,16 @@ def object_diagram_arguments(description, argv, add=None):
     if args.duration is not None and not args.duration > 0:
         parser.error(f"--duration must be positive; got {args.duration}")
     return args
+
+
+def frame_cube(axes, points, half_span):
+    """Frame 3-D ``axes`` on a cube around the mean of ``points`` (N x 3) whose half-width
+    is ``half_span`` times the points' largest extent, with equal scales and no axes."""
+    span = np.ptp(points, axis=0).max() * half_span
+    for setter, c in zip((axes.set_xlim, axes.set_ylim, axes.set_zlim), points.mean(axis=0)):
+        setter(c - span, c + span)
+    axes.set_box_aspect((1, 1, 1))
+    axes.set_axis_off()
 
 
 def serve(meshcat, name, duration=None):
