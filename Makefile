@@ -22,7 +22,7 @@ test: $(STAMP)
 bench: $(STAMP)
 	$(BIN)/python -m pip install --quiet -e '.[test,bench]'
 	status=0; \
-	for b in bench_cga bench_hand bench_grasp_planning; do \
+	for b in bench_cga bench_hand bench_grasp_planning bench_pose; do \
 		$(BIN)/python benchmarks/$$b.py || status=1; \
 	done; \
 	exit $$status

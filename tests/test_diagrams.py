@@ -1,5 +1,6 @@
 """The runnable diagrams start, check themselves and exit when asked."""
 
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -51,3 +52,42 @@ def test_grasp_targets_draws_and_saves_a_png(tmp_path):
     assert result.returncode == 0, result.stderr
     assert "style 3: q (deg)" in result.stdout and "style 2: none" in result.stdout
     assert png.stat().st_size > 10_000
+
+
+def largest_error(stdout):
+    """(deg, mm, frames not found, frames) from pose_tracking's summary line."""
+    match = re.search(r"largest error of the frames found ([\d.]+) deg, ([\d.]+) mm; "
+                      r"(\d+) of (\d+) frames not found", stdout)
+    assert match, stdout
+    return float(match[1]), float(match[2]), int(match[3]), int(match[4])
+
+
+def test_pose_tracking_tracks_a_moving_object_and_saves_ar_frames(tmp_path):
+    record = tmp_path / "tracking.html"
+    result = subprocess.run(
+        [sys.executable, str(ROOT / "diagrams" / "pose_tracking.py"), "--object", "cylinder",
+         "--duration", "0.5", "--ar", str(tmp_path), "--record", str(record)],
+        capture_output=True, text=True, timeout=300)
+    assert result.returncode == 0, result.stderr
+    degrees, millimetres, missed, frames = largest_error(result.stdout)
+    assert (missed, frames) == (0, 8), result.stdout
+    assert degrees < 1.0 and millimetres < 3.0, result.stdout
+    assert len(list(tmp_path.glob("ar_cylinder_*.png"))) == 2
+    assert record.stat().st_size > 100_000
+
+
+def test_pose_tracking_with_a_moving_rig_keeps_the_still_object_in_place():
+    result = subprocess.run(
+        [sys.executable, str(ROOT / "diagrams" / "pose_tracking.py"), "--object", "box",
+         "--move", "rig", "--segmentation", "label", "--duration", "0.4"],
+        capture_output=True, text=True, timeout=300)
+    assert result.returncode == 0, result.stderr
+    _, millimetres, missed, frames = largest_error(result.stdout)
+    assert (missed, frames) == (0, 7) and millimetres < 2.0, result.stdout
+
+
+def test_pose_tracking_rejects_a_bad_rate():
+    result = subprocess.run(
+        [sys.executable, str(ROOT / "diagrams" / "pose_tracking.py"), "--rate", "0"],
+        capture_output=True, text=True, timeout=300)
+    assert result.returncode == 2 and "--duration and --rate must be positive" in result.stderr

@@ -377,6 +377,23 @@ def motor_exp(B):
     return from_coordinates(m)
 
 
+def twist_motor(twist):
+    """The motor of a rigid-body twist (ω, v), (..., 6): exp(-½ (ω I_e + v∧e∞)).
+
+    It moves points as the matrix exponential of the twist does,
+    ``to_matrix(twist_motor(ξ)) == expm([[ω]×, v], [0, 0]])``; for a small step,
+    x ↦ x + ω × x + v. This is the update a Gauss-Newton step in the algebra makes.
+    """
+    twist = np.asarray(twist, dtype=float)
+    if twist.shape[-1:] != (6,) or not np.all(np.isfinite(twist)):
+        raise ValueError(f"twist must be finite with shape (..., 6); got {twist.shape}")
+    values = np.zeros(twist.shape[:-1] + (kernels.SIZE,))
+    values[..., EUCLIDEAN_BIVECTOR] = bivector_from_vector(-0.5 * twist[..., :3])
+    values[..., INFINITY_VECTOR] = -0.5 * twist[..., 3:]
+    values[..., INFINITY_VECTOR + 1] = -0.5 * twist[..., 3:]
+    return motor_exp(Multivector(values))
+
+
 def motor_log(M):
     """The motor bivector B with motor_exp(B) = ±M, inverse of :func:`motor_exp`.
 

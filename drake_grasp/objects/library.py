@@ -52,12 +52,14 @@ def _closed_profile(profile):
     return profile
 
 
-def surface_of_revolution(profile, name="surface_of_revolution", dimensions=None):
+def surface_of_revolution(profile, name="surface_of_revolution", dimensions=None,
+                          symmetry=None):
     """The closed solid whose profile (n, 2) of (radius, height) turns about z.
 
     The profile is closed with caps where it does not start or end on the axis. H(s, t)
     runs along the profile by arc length in s and around the axis in t; partial
-    derivatives are analytic (piecewise, per profile segment).
+    derivatives are analytic (piecewise, per profile segment). ``symmetry`` defaults
+    to every rotation about z (pass one with a flip for a profile symmetric in height).
     """
     profile = _closed_profile(profile)
     lengths = np.linalg.norm(np.diff(profile, axis=0), axis=1)
@@ -92,22 +94,29 @@ def surface_of_revolution(profile, name="surface_of_revolution", dimensions=None
         h, name, dimensions if dimensions is not None else {"profile": profile.tolist()},
         partials=partials, orientation=_orientation(h, partials, axis_center, True),
         mesher=lambda resolution: revolution_mesh(profile, 2 * resolution),
-        symmetry=Symmetry("axial", axis=np.array([0.0, 0.0, 1.0])), closed=True,
+        symmetry=symmetry or Symmetry("axial", axis=np.array([0.0, 0.0, 1.0])), closed=True,
         profile=profile, periodic_t=True)
+
+
+def _turn_over_symmetry(height):
+    """Rotations about z, and the half turn about x through mid-height: a cylinder's."""
+    return Symmetry("axial", axis=np.array([0.0, 0.0, 1.0]),
+                    rotations=np.stack([np.eye(3), np.diag([1.0, -1.0, -1.0])]),
+                    center=np.array([0.0, 0.0, height / 2]))
 
 
 def cylinder(radius=0.03, height=0.12):
     """A closed cylinder (with caps), axis z, base at the origin."""
     r, h = _positive("radius", radius), _positive("height", height)
     return surface_of_revolution([[0, 0], [r, 0], [r, h], [0, h]], "cylinder",
-                                 {"radius": r, "height": h})
+                                 {"radius": r, "height": h}, _turn_over_symmetry(h))
 
 
 def disk(radius=0.05, thickness=0.01):
     """A flat cylinder (the paper's disk of fig. 8)."""
     r, h = _positive("radius", radius), _positive("thickness", thickness)
     return surface_of_revolution([[0, 0], [r, 0], [r, h], [0, h]], "disk",
-                                 {"radius": r, "thickness": h})
+                                 {"radius": r, "thickness": h}, _turn_over_symmetry(h))
 
 
 def cup(bottom_radius=0.028, top_radius=0.038, height=0.10):

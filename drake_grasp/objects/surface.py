@@ -20,29 +20,65 @@ DEGENERATE = 1e-9
 
 @dataclass(frozen=True)
 class Symmetry:
-    """The rotations that leave an object unchanged (about its frame O).
+    """The rotations that leave an object unchanged, about its symmetry centre.
 
     Attributes
     ----------
     kind : str
         "none", "discrete" (the finite group ``rotations``), "axial" (every rotation
-        about ``axis`` through the origin, plus ``rotations``, e.g. a flip), or
-        "spherical" (every rotation about the origin).
+        about ``axis`` through ``center``, plus ``rotations``, e.g. a flip), or
+        "spherical" (every rotation about ``center``).
     axis : (3,) array or None
-        The axis of an axial symmetry.
+        The axis of an axial symmetry (a unit vector in O).
     rotations : (k, 3, 3) array
-        The discrete rotations (the identity included).
+        The discrete rotations (the identity included), about ``center``.
+    center : (3,) array
+        The point of O that every symmetry fixes (the origin by default).
     """
 
     kind: str = "none"
     axis: np.ndarray = None
     rotations: np.ndarray = field(default_factory=lambda: np.eye(3)[None])
+    center: np.ndarray = field(default_factory=lambda: np.zeros(3))
 
     def __post_init__(self):
         if self.kind not in ("none", "discrete", "axial", "spherical"):
             raise ValueError(f"unknown symmetry kind {self.kind!r}")
         if self.kind == "axial" and self.axis is None:
             raise ValueError("an axial symmetry needs its axis")
+        if self.axis is not None:
+            axis = np.asarray(self.axis, dtype=float)
+            object.__setattr__(self, "axis", axis / np.linalg.norm(axis))
+        object.__setattr__(self, "center", np.asarray(self.center, dtype=float))
+        object.__setattr__(self, "rotations", np.asarray(self.rotations, dtype=float))
+
+    def pose_error(self, X_a, X_b):
+        """How far apart two poses (4x4) of the object are, up to its symmetry.
+
+        Returns
+        -------
+        (float, float)
+            The smallest rotation angle (rad) between them over the symmetry group, and
+            the distance (m) between the positions of the symmetry centre, which every
+            symmetry leaves in place. Rotations about an axial symmetry's axis, and all
+            rotations of a spherical one, count as no error.
+        """
+        X_a, X_b = np.asarray(X_a, dtype=float), np.asarray(X_b, dtype=float)
+        distance = float(np.linalg.norm(X_a[:3, :3] @ self.center + X_a[:3, 3]
+                                        - X_b[:3, :3] @ self.center - X_b[:3, 3]))
+        if self.kind == "spherical":
+            return 0.0, distance
+        R_a, R_b = X_a[:3, :3], X_b[:3, :3]
+        if self.kind == "axial":       # the angle between the axes, over the extras
+            a, b = R_a @ self.axis, R_b @ self.rotations @ self.axis
+            angles = np.arctan2(np.linalg.norm(np.cross(a, b), axis=-1), b @ a)
+        else:                          # the angle of the relative rotation (atan2: exact
+            relative = R_a.T @ R_b @ self.rotations          # near zero as well)
+            skew = relative - np.swapaxes(relative, -1, -2)
+            sine = 0.5 * np.linalg.norm(skew[..., [2, 0, 1], [1, 2, 0]], axis=-1)
+            cosine = 0.5 * (np.trace(relative, axis1=-2, axis2=-1) - 1.0)
+            angles = np.arctan2(sine, cosine)
+        return float(np.min(angles)), distance
 
 
 def _dual_wedge():

@@ -1,16 +1,29 @@
 """The stereo pair in Drake: two RgbdSensors on a VTK renderer (headless), and a
 one-call renderer of an object for tests and benchmarks."""
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from pydrake.geometry import (ClippingRange, ColorRenderCamera, DepthRange,
-                              DepthRenderCamera, MakeRenderEngineVtk, RenderCameraCore,
-                              RenderEngineVtkParams)
+                              DepthRenderCamera, LightParameter, MakeRenderEngineVtk,
+                              RenderCameraCore, RenderEngineVtkParams)
 from pydrake.math import RigidTransform
 from pydrake.systems.sensors import CameraInfo, RgbdSensor
 
 RENDERER = "drake_grasp_vtk"
+#: Six world-fixed directional lights along ±x, ±y, ±z, so every surface gets at least
+#: 0.45 of full light whatever its normal. Drake's default is one light at the camera,
+#: which leaves the object's rim, where the silhouette is, nearly black, and colour
+#: segmentation loses it.
+LIGHT_DIRECTIONS = ((0, 0, -1), (0, 0, 1), (1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0))
+LIGHT_INTENSITY = 0.45
+
+
+def render_engine_params():
+    """RenderEngineVtkParams with the studio lights (:data:`LIGHT_DIRECTIONS`)."""
+    lights = [LightParameter(type="directional", frame="world", direction=list(d),
+                             intensity=LIGHT_INTENSITY) for d in LIGHT_DIRECTIONS]
+    return RenderEngineVtkParams(lights=lights)
 
 
 def _cameras(params):
@@ -42,7 +55,7 @@ def add_stereo_rig(builder, scene_graph, params, parent_frame_id=None, name="ste
         ``label_image`` and ``body_pose_in_world``.
     """
     if not scene_graph.HasRenderer(RENDERER):
-        scene_graph.AddRenderer(RENDERER, MakeRenderEngineVtk(RenderEngineVtkParams()))
+        scene_graph.AddRenderer(RENDERER, MakeRenderEngineVtk(render_engine_params()))
     if parent_frame_id is None:
         parent_frame_id = scene_graph.world_frame_id()
     color, depth = _cameras(params)
@@ -70,6 +83,78 @@ class StereoImages:
     object_label: int
 
 
+class StereoRenderer:
+    """Renders one object, at any pose, with the rig at any pose: one diagram built
+    once, for tests and benchmarks (a few ms per camera after the first image).
+
+    Parameters
+    ----------
+    obj : ParametricSurface
+    params : StereoRigParams
+    sdf : path, optional
+        The object's model; ``object_sdf(obj)`` by default.
+    occluders : list of ((3,) size, (4, 4) X_WB), optional
+        Grey boxes in the world, e.g. a finger in front of the object.
+    """
+
+    def __init__(self, obj, params, sdf=None, occluders=()):
+        from pydrake.geometry import Box
+        from pydrake.multibody.parsing import Parser
+        from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
+        from pydrake.multibody.tree import SpatialInertia
+        from pydrake.systems.framework import DiagramBuilder
+
+        from ..objects import object_sdf
+
+        self.params = params
+        builder = DiagramBuilder()
+        plant, scene_graph = AddMultibodyPlant(MultibodyPlantConfig(time_step=0.0), builder)
+        (instance,) = Parser(plant).AddModels(str(sdf or object_sdf(obj)))
+        self._body = plant.GetBodyByName(obj.name, instance)
+        inertia = SpatialInertia.SolidBoxWithMass(0.1, 0.05, 0.05, 0.05)
+        scene = plant.AddModelInstance("render_scene")
+        self._rig = plant.AddRigidBody("stereo_rig", scene, inertia)
+        self.occluder_labels = []
+        for k, (size, X_WB) in enumerate(occluders):
+            body = plant.AddRigidBody(f"occluder_{k}", scene, inertia)
+            plant.WeldFrames(plant.world_frame(), body.body_frame(),
+                             RigidTransform(np.asarray(X_WB, dtype=float)))
+            plant.RegisterVisualGeometry(body, RigidTransform(), Box(*size), f"occluder_{k}",
+                                         np.array([0.4, 0.4, 0.45, 1.0]))
+            self.occluder_labels.append(int(body.index()))
+        plant.Finalize()
+        relative = replace(params, X_WR=np.eye(4))
+        self._sensors = add_stereo_rig(builder, scene_graph, relative,
+                                       plant.GetBodyFrameIdOrThrow(self._rig.index()))
+        self._plant = plant
+        self._diagram = builder.Build()
+        self._context = self._diagram.CreateDefaultContext()
+        self._plant_context = plant.GetMyContextFromRoot(self._context)
+        #: The object's value in the label images.
+        self.object_label = int(self._body.index())
+
+    def render(self, X_WO, X_WR=None, color=True):
+        """StereoImages of the object at X_WO with the rig at X_WR (``params.X_WR`` by
+        default); ``color=False`` skips the colour images (None), which cost most."""
+        X_WO = X_WO if isinstance(X_WO, RigidTransform) else RigidTransform(np.asarray(X_WO))
+        X_WR = self.params.X_WR if X_WR is None else X_WR
+        X_WR = X_WR if isinstance(X_WR, RigidTransform) else RigidTransform(np.asarray(X_WR))
+        self._plant.SetFreeBodyPose(self._plant_context, self._body, X_WO)
+        self._plant.SetFreeBodyPose(self._plant_context, self._rig, X_WR)
+        images = {}
+        for side, sensor in zip(("left", "right"), self._sensors):
+            sensor_context = sensor.GetMyContextFromRoot(self._context)
+            images[f"color_{side}"] = (np.array(
+                sensor.color_image_output_port().Eval(sensor_context).data, copy=True)
+                if color else None)
+            images[f"label_{side}"] = np.array(
+                sensor.label_image_output_port().Eval(sensor_context).data, copy=True)[..., 0]
+            images[f"depth_{side}"] = np.array(
+                sensor.depth_image_32F_output_port().Eval(sensor_context).data,
+                copy=True)[..., 0]
+        return StereoImages(**images, object_label=self.object_label)
+
+
 def render_stereo(obj, X_WO, params, sdf=None):
     """Render ``obj`` at pose X_WO (4x4 or RigidTransform) with the rig ``params``.
 
@@ -77,29 +162,4 @@ def render_stereo(obj, X_WO, params, sdf=None):
     -------
     StereoImages
     """
-    from pydrake.multibody.parsing import Parser
-    from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
-    from pydrake.systems.framework import DiagramBuilder
-
-    from ..objects import object_sdf
-
-    X_WO = X_WO if isinstance(X_WO, RigidTransform) else RigidTransform(np.asarray(X_WO))
-    builder = DiagramBuilder()
-    plant, scene_graph = AddMultibodyPlant(MultibodyPlantConfig(time_step=0.0), builder)
-    (instance,) = Parser(plant).AddModels(str(sdf or object_sdf(obj)))
-    body = plant.GetBodyByName(obj.name, instance)
-    plant.WeldFrames(plant.world_frame(), body.body_frame(), X_WO)
-    plant.Finalize()
-    left, right = add_stereo_rig(builder, scene_graph, params)
-    diagram = builder.Build()
-    context = diagram.CreateDefaultContext()
-    images = {}
-    for side, sensor in (("left", left), ("right", right)):
-        sensor_context = sensor.GetMyContextFromRoot(context)
-        images[f"color_{side}"] = np.array(
-            sensor.color_image_output_port().Eval(sensor_context).data, copy=True)
-        images[f"label_{side}"] = np.array(
-            sensor.label_image_output_port().Eval(sensor_context).data, copy=True)[..., 0]
-        images[f"depth_{side}"] = np.array(
-            sensor.depth_image_32F_output_port().Eval(sensor_context).data, copy=True)[..., 0]
-    return StereoImages(**images, object_label=int(body.index()))
+    return StereoRenderer(obj, params, sdf).render(X_WO)

@@ -89,6 +89,14 @@ class StereoRigParams:
         right[0, 3] = self.baseline
         return np.stack([T, T @ right])
 
+    def camera(self, side="left", X_WR=None):
+        """The :class:`PinholeCamera` ``side`` ("left" or "right") of the rig at X_WR."""
+        if side not in ("left", "right"):
+            raise ValueError(f"side must be 'left' or 'right'; got {side!r}")
+        cx, cy = self.principal_point
+        X_WC = self.camera_poses(X_WR)[0 if side == "left" else 1]
+        return PinholeCamera(self.width, self.height, self.focal, cx, cy, X_WC)
+
     def project(self, points_W, X_WR=None):
         """Pixel coordinates (2, ..., 2) (u, v) of world points (..., 3) in both cameras,
         and their depths (2, ...) along each camera's z."""
@@ -102,3 +110,22 @@ class StereoRigParams:
                                     self.focal * local[..., 1] / depth + cy], axis=-1))
             depths.append(depth)
         return np.stack(pixels), np.stack(depths)
+
+
+@dataclass(frozen=True)
+class PinholeCamera:
+    """One camera: intrinsics (pixels) and its pose X_WC (4x4), Drake's camera axes."""
+
+    width: int
+    height: int
+    focal: float
+    cx: float
+    cy: float
+    X_WC: np.ndarray
+
+    def project(self, points_W):
+        """Pixel coordinates (..., 2) and depths (...) of world points (..., 3)."""
+        local = (np.asarray(points_W, dtype=float) - self.X_WC[:3, 3]) @ self.X_WC[:3, :3]
+        depth = local[..., 2]
+        return np.stack([self.focal * local[..., 0] / depth + self.cx,
+                         self.focal * local[..., 1] / depth + self.cy], axis=-1), depth

@@ -17,7 +17,7 @@ def segment_by_label(label_image, label):
     return label_image == label
 
 
-def segment_by_color(color_image, color=DEFAULT_COLOR, hue_tolerance=10, min_saturation=120,
+def segment_by_color(color_image, color=DEFAULT_COLOR, hue_tolerance=10, min_saturation=70,
                      min_value=60, close=3):
     """The object's mask from a colour image: an HSV threshold around ``color``'s hue,
     a morphological close, and the largest connected component.
@@ -28,6 +28,13 @@ def segment_by_color(color_image, color=DEFAULT_COLOR, hue_tolerance=10, min_sat
         RGB(A), as Drake renders it.
     color : RGB(A) in [0, 1]
         The object's colour (its SDF's diffuse colour).
+    hue_tolerance, min_saturation, min_value : int
+        OpenCV HSV units (hue 0-179, the others 0-255). Lit by the studio lights,
+        the orange's saturation drops to about 85 where the light is strongest; the
+        background's is about 50 (measured: with 70, 0 pixels of 24 rendered masks
+        are lost and 1 gained; with 120, 418 were lost).
+    close : int
+        Size (px) of the morphological close; 0 for none.
 
     Returns
     -------
@@ -38,12 +45,20 @@ def segment_by_color(color_image, color=DEFAULT_COLOR, hue_tolerance=10, min_sat
     if image.ndim != 3 or image.shape[-1] not in (3, 4) or image.dtype != np.uint8:
         raise ValueError(f"color_image must be (h, w, 3 or 4) uint8; got {image.shape} "
                          f"{image.dtype}")
-    hsv = cv2.cvtColor(np.ascontiguousarray(image[..., :3]), cv2.COLOR_RGB2HSV)
-    reference = cv2.cvtColor(np.uint8([[np.array(color[:3]) * 255]]), cv2.COLOR_RGB2HSV)[0, 0]
-    hue = hsv[..., 0].astype(int)
-    distance = np.minimum(np.abs(hue - int(reference[0])), 180 - np.abs(hue - int(reference[0])))
-    mask = ((distance <= hue_tolerance) & (hsv[..., 1] >= min_saturation)
-            & (hsv[..., 2] >= min_value)).astype(np.uint8)
+    rgb = cv2.cvtColor(image, cv2.COLOR_RGBA2RGB) if image.shape[-1] == 4 else image
+    hsv = cv2.cvtColor(rgb, cv2.COLOR_RGB2HSV)
+    reference = int(cv2.cvtColor(np.uint8([[np.array(color[:3]) * 255]]),
+                                 cv2.COLOR_RGB2HSV)[0, 0, 0])
+    # OpenCV's hue runs over [0, 180): a band across 0 is two ranges.
+    low, high = reference - hue_tolerance, reference + hue_tolerance
+    bands = [(max(low, 0), min(high, 179))]
+    if low < 0:
+        bands.append((180 + low, 179))
+    if high > 179:
+        bands.append((0, high - 180))
+    mask = np.zeros(hsv.shape[:2], dtype=np.uint8)
+    for a, b in bands:
+        mask |= cv2.inRange(hsv, (a, min_saturation, min_value), (b, 255, 255))
     if close > 0:
         kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (close, close))
         mask = cv2.morphologyEx(mask, cv2.MORPH_CLOSE, kernel)

@@ -8,7 +8,7 @@ from hypothesis import strategies as st
 from drake_grasp.cga import (
     Motor, Multivector, as_motor, chain, down, e1, from_matrix, line, line_through, motor,
     motor_exp, motor_log, normalize_motor, plane, reflect, rotor, sandwich, to_matrix,
-    transform_points, translator, up,
+    transform_points, translator, twist_motor, up,
 )
 
 from .strategies import angles, axis_angle_matrix, bivector, motors, points, random_rotation, unit_vectors
@@ -130,6 +130,24 @@ def test_exp_matches_rotor_and_translator(axis, angle, t):
     assert_same_motor(motor_exp(bivector(0.5 * angle * axis, [0, 0, 0])), rotor(axis, angle),
                       atol=1e-12)
     assert_same_motor(motor_exp(bivector([0, 0, 0], -0.5 * t)), translator(t), atol=1e-12)
+
+
+@given(unit_vectors, st.floats(0, 3.0, width=64), points)
+def test_twist_motor_is_the_matrix_exponential_of_the_twist(axis, angle, v):
+    from scipy.linalg import expm
+
+    omega = angle * axis
+    twist = np.zeros((4, 4))
+    twist[:3, :3] = [[0, -omega[2], omega[1]], [omega[2], 0, -omega[0]],
+                     [-omega[1], omega[0], 0]]
+    twist[:3, 3] = v
+    np.testing.assert_allclose(to_matrix(twist_motor(np.r_[omega, v])), expm(twist),
+                               atol=1e-9)
+
+
+def test_twist_motor_rejects_bad_twists():
+    with pytest.raises(ValueError, match=r"twist must be finite with shape \(\.\.\., 6\)"):
+        twist_motor(np.zeros(5))
 
 
 def test_exp_rejects_non_motor_bivectors():

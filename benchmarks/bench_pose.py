@@ -1,0 +1,196 @@
+"""Accuracy and speed of the CGA stereo pose estimator on Drake's renderings.
+
+For each object (cylinder, bottle, box, disk, cup) and each of --poses seeded random
+poses (0.4-0.8 m from the rig, whole in both views, random orientations) the scene is
+rendered once; then the pose is estimated:
+  label        label-image masks, cold start (no prior)
+  label-track  the same masks, from the truth perturbed by 1 cm and 5 degrees
+  color        colour-segmented masks, cold start
+  color-noise  colour masks of the image with Gaussian noise (sigma 2 of 255), cold
+  noise-track  the noisy colour masks, from the perturbed truth
+Errors are symmetry-aware (Symmetry.pose_error): the smallest rotation over the object's
+symmetry group and the distance between the symmetry centres. Time per stereo pair is
+split into rendering (label and colour images, in Drake), segmentation and
+optimisation; the ratio of optimisation to label rendering is the same-run yardstick.
+
+Prints a table and writes benchmarks/results/pose.json. Run with `make bench`.
+Targets (issue 6): label masks max <= 0.2 deg and <= 1 mm; noisy colour masks max
+<= 0.4 deg and <= 2 mm; tracking <= 20 ms per stereo pair excluding rendering; cold
+start <= 200 ms. Estimates the estimator itself flags (found = False) are left out of
+the maxima and counted.
+"""
+
+import argparse
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from drake_grasp.objects import make_object
+from drake_grasp.perception import StereoRigParams, segment_by_color, segment_by_label
+from drake_grasp.perception.estimator import PoseEstimator
+from drake_grasp.perception.poses import perturb, random_pose_in_view
+from drake_grasp.perception.render import StereoRenderer
+from report import write_report
+
+RESULTS = Path(__file__).parent / "results" / "pose.json"
+OBJECTS = ("cylinder", "bottle", "box", "disk", "cup")
+MODES = ("label", "label-track", "color", "color-noise", "noise-track")
+NOISE_SIGMA = 2.0
+PAPER = (0.4, 5.0)          # the paper's maximum error for its disk: degrees, mm
+
+
+def noisy(image, rng, sigma=NOISE_SIGMA):
+    """The colour image with Gaussian noise of ``sigma`` (of 255) on R, G and B."""
+    out = image.astype(float)
+    out[..., :3] += rng.normal(0.0, sigma, out[..., :3].shape)
+    return np.clip(np.round(out), 0, 255).astype(np.uint8)
+
+
+def timed(function):
+    start = time.perf_counter()
+    out = function()
+    return out, time.perf_counter() - start
+
+
+def run_object(kind, poses, rng, rig):
+    """Per-mode lists of (rotation deg, translation mm, found, segmentation s, fit s),
+    and the rendering times (s) of label and colour images."""
+    obj = make_object(kind)
+    renderer = StereoRenderer(obj, rig)
+    estimator = PoseEstimator(obj, rig)
+    renderer.render(np.eye(4))                     # the renderer's first image is slow
+    out = {mode: [] for mode in MODES}
+    render_label, render_color = [], []
+    for n in range(poses):
+        X_WO = random_pose_in_view(rng, estimator.model, rig)
+        _, seconds = timed(lambda: renderer.render(X_WO, color=False))
+        render_label.append(seconds)
+        images, seconds = timed(lambda: renderer.render(X_WO, color=True))
+        render_color.append(seconds)
+        start = perturb(rng, X_WO)
+        label_masks, label_s = timed(lambda: [segment_by_label(images.label_left, images.object_label),
+                                              segment_by_label(images.label_right, images.object_label)])
+        color_masks, color_s = timed(lambda: [segment_by_color(images.color_left),
+                                              segment_by_color(images.color_right)])
+        left, right = noisy(images.color_left, rng), noisy(images.color_right, rng)
+        noise_masks, noise_s = timed(lambda: [segment_by_color(left), segment_by_color(right)])
+        for mode, masks, seg_s, initial in (("label", label_masks, label_s, None),
+                                            ("label-track", label_masks, label_s, start),
+                                            ("color", color_masks, color_s, None),
+                                            ("color-noise", noise_masks, noise_s, None),
+                                            ("noise-track", noise_masks, noise_s, start)):
+            estimate, fit_s = timed(lambda: estimator.estimate(*masks, initial=initial))
+            rotation, translation = obj.symmetry.pose_error(estimate.X_WO, X_WO)
+            out[mode].append((np.degrees(rotation), 1e3 * translation, estimate.found, seg_s,
+                              fit_s, n))
+        print(f"  {kind} {n + 1}/{poses}", end="\r", flush=True)
+    return out, render_label, render_color
+
+
+def summarize(rows):
+    rows = np.array(rows, dtype=float)
+    found = rows[:, 2] > 0
+    kept = rows[found] if found.any() else rows[:0]
+
+    def stats(column):
+        values = kept[:, column]
+        if not len(values):
+            return {"median": None, "p95": None, "max": None}
+        return {"median": float(np.median(values)), "p95": float(np.percentile(values, 95)),
+                "max": float(values.max())}
+
+    worst = int(kept[np.argmax(kept[:, 0]), 5]) if len(kept) else None
+    return {
+        "rotation_deg": stats(0), "translation_mm": stats(1),
+        "worst_rotation_pose": worst,
+        "flagged": int(np.count_nonzero(~found)),
+        "within_paper": float(np.mean((rows[:, 0] <= PAPER[0]) & (rows[:, 1] <= PAPER[1]))),
+        "within_5deg_5cm": float(np.mean((rows[:, 0] <= 5.0) & (rows[:, 1] <= 50.0))),
+        "segmentation_ms": 1e3 * float(np.median(rows[:, 3])),
+        "optimisation_ms": {"median": 1e3 * float(np.median(rows[:, 4])),
+                            "p95": 1e3 * float(np.percentile(rows[:, 4], 95)),
+                            "max": 1e3 * float(rows[:, 4].max())},
+    }
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--poses", type=int, default=50)
+    parser.add_argument("--objects", nargs="+", default=list(OBJECTS), choices=OBJECTS)
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--output", type=Path, default=RESULTS)
+    args = parser.parse_args(argv)
+    if args.poses < 1:
+        parser.error("--poses must be positive")
+    rig = StereoRigParams()
+    rng = np.random.default_rng(args.seed)
+    print(f"bench_pose: {len(args.objects)} objects x {args.poses} poses, seed {args.seed} ...",
+          flush=True)
+    results, all_rows = {}, {mode: [] for mode in MODES}
+    renders = {"label": [], "color": []}
+    for kind in args.objects:
+        rows, render_label, render_color = run_object(kind, args.poses, rng, rig)
+        renders["label"] += render_label
+        renders["color"] += render_color
+        results[kind] = {mode: summarize(rows[mode]) for mode in MODES}
+        for mode in MODES:
+            all_rows[mode] += rows[mode]
+    results["all"] = {mode: summarize(all_rows[mode]) for mode in MODES}
+    render_ms = {k: 1e3 * statistics.median(v) for k, v in renders.items()}
+
+    print(f"\n{'object':<9}{'mode':<13}{'rot med/p95/max (deg)':<24}{'trans med/p95/max (mm)':<25}"
+          f"{'flag':>5}{'<=0.4/5':>9}{'<=5/50':>8}{'seg ms':>8}{'fit ms med/p95':>16}")
+    for kind, modes in results.items():
+        for mode, r in modes.items():
+            rot, tra, fit = r["rotation_deg"], r["translation_mm"], r["optimisation_ms"]
+            fmt = (lambda s: "-" if s["median"] is None else
+                   f"{s['median']:.3f}/{s['p95']:.3f}/{s['max']:.3f}")
+            print(f"{kind:<9}{mode:<13}{fmt(rot):<24}{fmt(tra):<25}{r['flagged']:>5}"
+                  f"{100 * r['within_paper']:>8.0f}%{100 * r['within_5deg_5cm']:>7.0f}%"
+                  f"{r['segmentation_ms']:>8.2f}{fit['median']:>8.1f}/{fit['p95']:<7.1f}")
+    print(f"\nrendering per stereo pair (median): label {2 * render_ms['label']:.1f} ms, "
+          f"label+colour+depth {render_ms['color']:.1f} ms")
+
+    total = results["all"]
+
+    def worst(mode, key):
+        value = total[mode][key]["max"]
+        return np.inf if value is None else value
+
+    def track_ms(mode):
+        return total[mode]["optimisation_ms"]["p95"] + total[mode]["segmentation_ms"]
+
+    cold_ms = max(total[m]["optimisation_ms"]["p95"] + total[m]["segmentation_ms"]
+                  for m in ("label", "color", "color-noise"))
+    targets = [
+        ("label masks, max rotation error", "<= 0.2 deg", f"{worst('label', 'rotation_deg'):.3f} deg",
+         worst("label", "rotation_deg") <= 0.2),
+        ("label masks, max translation error", "<= 1 mm",
+         f"{worst('label', 'translation_mm'):.3f} mm", worst("label", "translation_mm") <= 1.0),
+        ("noisy colour masks, max rotation", "<= 0.4 deg",
+         f"{worst('color-noise', 'rotation_deg'):.3f} deg",
+         worst("color-noise", "rotation_deg") <= 0.4),
+        ("noisy colour masks, max translation", "<= 2 mm",
+         f"{worst('color-noise', 'translation_mm'):.3f} mm",
+         worst("color-noise", "translation_mm") <= 2.0),
+        ("tracking per stereo pair (p95, no render)", "<= 20 ms",
+         f"{max(track_ms('label-track'), track_ms('noise-track')):.1f} ms",
+         max(track_ms("label-track"), track_ms("noise-track")) <= 20.0),
+        ("cold start per stereo pair (p95, no render)", "<= 200 ms", f"{cold_ms:.1f} ms",
+         cold_ms <= 200.0),
+    ]
+    flagged = {mode: total[mode]["flagged"] for mode in MODES}
+    print(f"flagged (found = False, left out of the maxima): {flagged}")
+    print(f"\n{'target':<46}{'goal':<13}{'measured':<13}result")
+    for what, goal, measured, ok in targets:
+        print(f"{what:<46}{goal:<13}{measured:<13}{'met' if ok else 'MISSED'}")
+    return write_report(args.output, "pose", targets, poses=args.poses, seed=args.seed,
+                        noise_sigma=NOISE_SIGMA, paper_max_error=list(PAPER),
+                        rendering_ms=render_ms, results=results)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

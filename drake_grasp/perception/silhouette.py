@@ -1,0 +1,214 @@
+"""The object's silhouette from its model (sec. 6): the contour generator of the mesh
+that Drake renders, seen from a camera centre and sampled densely, and the projected
+solid as a raster. No pydrake here.
+
+The contour generator of a closed mesh seen from a point c is the set of edges whose
+two faces face c differently (one towards it, one away). Edges between coplanar faces
+never are, and are dropped once. For a convex solid every contour point lies on the
+outline of its projection; for a non-convex one some lie inside it (the neck of a
+bottle seen from above, in front of its shoulder) or behind the solid, and
+:meth:`SilhouetteModel.outline` removes them with a raster of the projected solid.
+"""
+
+import cv2
+import numpy as np
+from scipy.spatial import ConvexHull
+
+from ..objects.mesh import mass_properties
+
+#: Sub-pixel bits of cv2's polygon filling.
+_SHIFT = 4
+#: Most vertices of one convex piece that a raster draws.
+MAX_PIECE_VERTICES = 64
+#: How far (px) from a contour point its outline test looks, outwards and inwards.
+OUTLINE_PROBE = 1.5
+
+
+class SilhouetteModel:
+    """The contour samples of an object's visual mesh.
+
+    Parameters
+    ----------
+    obj : ParametricSurface
+    resolution : int
+        The mesh resolution; ``object_sdf``'s default (48) makes this the very mesh
+        that is rendered.
+    spacing : float
+        Largest distance (m) between contour samples along an edge.
+    """
+
+    def __init__(self, obj, resolution=48, spacing=0.002):
+        if not spacing > 0:
+            raise ValueError(f"spacing must be > 0 m; got {spacing!r}")
+        vertices, triangles = obj.mesh(resolution)
+        self.vertices = np.asarray(vertices, dtype=float)
+        self.triangles = np.asarray(triangles)
+        corners = self.vertices[self.triangles]
+        normals = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
+        keep = np.linalg.norm(normals, axis=1) > 1e-14
+        self.triangles, corners, normals = self.triangles[keep], corners[keep], normals[keep]
+        self.face_normals = normals / np.linalg.norm(normals, axis=1, keepdims=True)
+        self.face_offsets = np.sum(self.face_normals * corners[:, 0], axis=1)
+
+        edges, faces, thirds = self._edges()
+        self.edge_vertices, self.edge_faces, self.edge_thirds = edges, faces, thirds
+        lengths = np.linalg.norm(self.vertices[edges[:, 1]] - self.vertices[edges[:, 0]], axis=1)
+        counts = np.maximum(1, np.ceil(lengths / spacing).astype(int))
+        self.sample_edges = np.repeat(np.arange(len(edges)), counts)
+        starts = np.repeat(np.cumsum(counts) - counts, counts)
+        fractions = (np.arange(counts.sum()) - starts + 0.5) / counts[self.sample_edges]
+        a, b = self.vertices[edges[self.sample_edges, 0]], self.vertices[edges[self.sample_edges, 1]]
+        #: Contour sample points (S, 3) in O, ``sample_edges`` (S,) their edges.
+        self.points = a + fractions[:, None] * (b - a)
+
+        hull = ConvexHull(self.vertices)
+        volume = mass_properties(self.vertices, self.triangles).volume
+        #: Whether the solid is convex (its hull adds less than 1e-6 of its volume).
+        self.convex = bool(hull.volume - volume <= 1e-6 * hull.volume)
+        pieces = ([np.unique(hull.simplices)] if self.convex
+                  else self._revolution_pieces(obj) or list(self.triangles))
+        # A raster needs no more than about 64 vertices a piece (rings of 96 lose
+        # under 0.2 mm at their widest).
+        pieces = [p[::max(1, len(p) // MAX_PIECE_VERTICES)] for p in pieces]
+        used = np.unique(np.concatenate(pieces))
+        remap = np.full(len(self.vertices), -1)
+        remap[used] = np.arange(len(used))
+        #: The vertices (K, 3) the raster is drawn from, and ``pieces``: index sets
+        #: into them whose convex hulls are convex parts that cover the solid.
+        self.raster_vertices = self.vertices[used]
+        self.pieces = [remap[p] for p in pieces]
+        #: The centre of the mesh's bounding box, in O.
+        self.center = 0.5 * (self.vertices.min(axis=0) + self.vertices.max(axis=0))
+
+    def _edges(self):
+        """Edges (E, 2) between faces that are not coplanar, their two faces (E, 2),
+        and each face's vertex off the edge (E, 2). Open edges get one face twice."""
+        tri = self.triangles
+        pairs = np.concatenate([tri[:, [0, 1]], tri[:, [1, 2]], tri[:, [2, 0]]])
+        third = np.concatenate([tri[:, 2], tri[:, 0], tri[:, 1]])
+        face = np.tile(np.arange(len(tri)), 3)
+        key = np.sort(pairs, axis=1)
+        _, inverse, counts = np.unique(key, axis=0, return_inverse=True, return_counts=True)
+        if counts.max() > 2:
+            raise ValueError("the object's mesh has an edge shared by more than two faces")
+        order = np.argsort(inverse, kind="stable")
+        first = np.searchsorted(inverse[order], np.arange(len(counts)))
+        second = first + counts - 1
+        i, j = order[first], order[second]
+        faces = np.stack([face[i], face[j]], axis=1)
+        thirds = np.stack([third[i], third[j]], axis=1)
+        edges = pairs[i]
+        crease = np.sum(self.face_normals[faces[:, 0]] * self.face_normals[faces[:, 1]],
+                        axis=1) < 1 - 1e-9
+        keep = crease | (counts == 1)
+        return edges[keep], faces[keep], thirds[keep]
+
+    def _revolution_pieces(self, obj):
+        """For a solid of revolution, the frusta between consecutive profile knots."""
+        if obj.profile is None:
+            return None
+        radius = np.hypot(self.vertices[:, 0], self.vertices[:, 1])
+        knots = [np.flatnonzero((np.abs(radius - r) < 1e-9) & (np.abs(self.vertices[:, 2] - z)
+                                                               < 1e-9))
+                 for r, z in obj.profile]
+        if any(len(k) == 0 for k in knots) or sum(map(len, knots)) != len(self.vertices):
+            return None
+        return [np.concatenate([a, b]) for a, b in zip(knots[:-1], knots[1:])]
+
+    def contour(self, camera_O):
+        """The contour samples seen from ``camera_O``, the camera centre (3,) in O.
+
+        Returns
+        -------
+        (samples, front) : ((N,) int, (N,) int)
+            Indices into :attr:`points`, and for each the vertex, off its edge, of the
+            edge's face that looks at the camera (it projects inside the outline).
+        """
+        facing = self.face_normals @ np.asarray(camera_O, dtype=float) > self.face_offsets
+        faces_facing = facing[self.edge_faces]
+        silhouette = faces_facing[:, 0] != faces_facing[:, 1]
+        silhouette |= self.edge_faces[:, 0] == self.edge_faces[:, 1]
+        samples = np.flatnonzero(silhouette[self.sample_edges])
+        edges = self.sample_edges[samples]
+        front = self.edge_thirds[edges, np.where(faces_facing[edges, 0], 0, 1)]
+        return samples, front
+
+    def image_normals(self, samples, front, project):
+        """Outward unit normals (N, 2) of the projected outline at contour samples:
+        perpendicular to each sample's projected edge, away from the projection of the
+        edge's face that looks at the camera (``front``, from :meth:`contour`)."""
+        edges = self.sample_edges[samples]
+        a = project(self.vertices[self.edge_vertices[edges, 0]])
+        direction = project(self.vertices[self.edge_vertices[edges, 1]]) - a
+        normal = np.stack([direction[:, 1], -direction[:, 0]], axis=1)
+        normal /= np.maximum(np.linalg.norm(normal, axis=1, keepdims=True), 1e-12)
+        inward = np.sum((project(self.vertices[front]) - a) * normal, axis=1) > 0
+        normal[inward] *= -1
+        return normal
+
+    def contour_edges(self, camera_O):
+        """Indices into :attr:`edge_vertices` of the contour generator seen from
+        ``camera_O`` (3,) in O."""
+        facing = self.face_normals @ np.asarray(camera_O, dtype=float) > self.face_offsets
+        faces_facing = facing[self.edge_faces]
+        return np.flatnonzero((faces_facing[:, 0] != faces_facing[:, 1])
+                              | (self.edge_faces[:, 0] == self.edge_faces[:, 1]))
+
+    def rasterize(self, vertices_uv, shape, origin=(0, 0)):
+        """The projected solid as a boolean image.
+
+        Parameters
+        ----------
+        vertices_uv : (K, 2) array
+            The projected :attr:`raster_vertices` (pixels; pixel centres at integers).
+        shape : (h, w)
+            Size of the raster.
+        origin : (u0, v0)
+            The image pixel at the raster's [0, 0].
+        """
+        raster = np.zeros(shape, dtype=np.uint8)
+        fixed = np.round((np.asarray(vertices_uv) - origin) * (1 << _SHIFT)).astype(np.int32)
+        for piece in self.pieces:
+            outline = cv2.convexHull(fixed[piece])
+            cv2.fillConvexPoly(raster, outline, 1, cv2.LINE_8, _SHIFT)
+        return raster.astype(bool)
+
+    def outline(self, samples, front, samples_uv, project, shape):
+        """Which contour samples lie on the outline of the projected solid.
+
+        Every sample does for a convex solid. Otherwise a sample is kept when the point
+        :data:`OUTLINE_PROBE` px outwards (away from the edge's front face) is off the
+        raster of the projected solid and the point as far inwards is on it.
+
+        Parameters
+        ----------
+        samples, front : (N,) int
+            From :meth:`contour`.
+        samples_uv : (N, 2)
+            Their projections.
+        project : callable
+            ``project(points_O) -> (M, 2)`` pixels of points of O in this camera.
+        shape : (h, w)
+            The image size.
+        """
+        if self.convex or len(samples) == 0:
+            return np.ones(len(samples), dtype=bool)
+        normal = self.image_normals(samples, front, project)
+        vertices_uv = project(self.raster_vertices)
+        low = np.maximum(np.floor(np.min(vertices_uv, axis=0)).astype(int) - 3, 0)
+        high = np.minimum(np.ceil(np.max(vertices_uv, axis=0)).astype(int) + 4,
+                          [shape[1], shape[0]])
+        if np.any(high <= low):
+            return np.zeros(len(samples), dtype=bool)
+        raster = self.rasterize(vertices_uv, (high[1] - low[1], high[0] - low[0]), low)
+
+        def covered(points):
+            pixel = np.round(points - low).astype(int)
+            inside = ((pixel[:, 0] >= 0) & (pixel[:, 1] >= 0) & (pixel[:, 0] < raster.shape[1])
+                      & (pixel[:, 1] < raster.shape[0]))
+            out = np.zeros(len(points), dtype=bool)
+            out[inside] = raster[pixel[inside, 1], pixel[inside, 0]]
+            return out
+
+        return (~covered(samples_uv + OUTLINE_PROBE * normal)
+                & covered(samples_uv - OUTLINE_PROBE * normal))

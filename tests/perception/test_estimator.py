@@ -1,0 +1,158 @@
+"""The stereo pose estimator against Drake's renderings (the ground truth)."""
+
+import cv2
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+from drake_grasp.objects import make_object
+from drake_grasp.perception import StereoRigParams, segment_by_color, segment_by_label
+from drake_grasp.perception.estimator import PoseEstimator
+from drake_grasp.perception.poses import perturb, random_pose_in_view
+from drake_grasp.perception.render import StereoRenderer
+
+RIG = StereoRigParams()
+
+
+@pytest.fixture(scope="module", params=["cylinder", "box", "bottle"])
+def scene(request):
+    obj = make_object(request.param)
+    return obj, StereoRenderer(obj, RIG), PoseEstimator(obj, RIG)
+
+
+def errors(obj, X_est, X_true):
+    rotation, translation = obj.symmetry.pose_error(X_est, X_true)
+    return np.degrees(rotation), 1e3 * translation
+
+
+def label_masks(images):
+    return (segment_by_label(images.label_left, images.object_label),
+            segment_by_label(images.label_right, images.object_label))
+
+
+def test_label_and_colour_masks_give_the_pose_at_five_random_poses(scene):
+    """Issue 6: label masks within 0.5 deg and 2 mm, colour masks within 1 deg and 3 mm."""
+    obj, renderer, estimator = scene
+    rng = np.random.default_rng(6)
+    for _ in range(5):
+        X_WO = random_pose_in_view(rng, estimator.model, RIG)
+        images = renderer.render(X_WO)
+        label = estimator.estimate(*label_masks(images))
+        colour = estimator.estimate(segment_by_color(images.color_left),
+                                    segment_by_color(images.color_right))
+        assert label.found and colour.found, (label.reason, colour.reason)
+        rotation, translation = errors(obj, label.X_WO, X_WO)
+        assert rotation <= 0.5 and translation <= 2.0, (rotation, translation)
+        rotation, translation = errors(obj, colour.X_WO, X_WO)
+        assert rotation <= 1.0 and translation <= 3.0, (rotation, translation)
+        assert label.confidence > 0.9 and label.residual_px < 0.5
+
+
+def test_tracking_from_a_perturbed_pose_converges_in_few_iterations(scene):
+    obj, renderer, estimator = scene
+    rng = np.random.default_rng(7)
+    X_WO = random_pose_in_view(rng, estimator.model, RIG)
+    masks = label_masks(renderer.render(X_WO, color=False))
+    cold = estimator.estimate(*masks)
+    tracked = estimator.estimate(*masks, initial=perturb(rng, X_WO))
+    assert tracked.found
+    rotation, translation = errors(obj, tracked.X_WO, X_WO)
+    assert rotation <= 0.5 and translation <= 2.0
+    assert tracked.iterations < cold.iterations / 3, (tracked.iterations, cold.iterations)
+
+
+def test_a_moving_rig_sees_a_still_object_where_it_is():
+    """The rig's pose comes in with the images; the world-frame estimate stays put."""
+    obj = make_object("cylinder")
+    renderer, estimator = StereoRenderer(obj, RIG), PoseEstimator(obj, RIG)
+    X_WO = np.eye(4)
+    X_WO[:3, 3] = [0.02, 0.15, 0.0]
+    previous = None
+    for k, angle in enumerate(np.radians([-8.0, -3.0, 2.0, 7.0])):
+        X_WR = RIG.X_WR.copy()
+        X_WR[:3, :3] = Rotation.from_rotvec([0.0, 0.0, angle]).as_matrix() @ X_WR[:3, :3]
+        X_WR[:3, 3] += [0.03 * k, 0.0, -0.01 * k]
+        masks = label_masks(renderer.render(X_WO, X_WR, color=False))
+        previous = estimator.estimate(*masks, initial=previous, X_WR=X_WR)
+        assert previous.found, previous.reason
+        assert errors(obj, previous.X_WO, X_WO)[1] <= 2.0
+
+
+def hidden_outline_fraction(unoccluded, occluded, occluder_labels):
+    """The fraction of the object's mask outline (both cameras) behind an occluder."""
+    hidden = total = 0
+    for side in ("left", "right"):
+        mask = segment_by_label(getattr(unoccluded, f"label_{side}"), unoccluded.object_label)
+        outline = mask & ~cv2.erode(mask.astype(np.uint8), np.ones((3, 3), np.uint8)).astype(bool)
+        cover = np.isin(getattr(occluded, f"label_{side}"), occluder_labels)
+        hidden += np.count_nonzero(outline & cover)
+        total += np.count_nonzero(outline)
+    return hidden / total
+
+
+def test_a_finger_hiding_40_percent_of_the_outline_leaves_the_pose_accurate():
+    obj = make_object("cylinder")
+    X_WO = np.eye(4)
+    X_WO[:3, :3] = Rotation.from_euler("xyz", [0.3, 0.2, 0.0]).as_matrix()
+    X_WO[:3, 3] = [0.0, 0.15, 0.0]
+    centre = X_WO[:3, :3] @ [0.0, 0.0, 0.06] + X_WO[:3, 3]
+    X_WB = np.eye(4)                  # a finger-like bar between the rig and the object
+    X_WB[:3, :3] = RIG.X_WR[:3, :3]
+    X_WB[:3, 3] = (RIG.X_WR[:3, 3] + 0.6 * (centre - RIG.X_WR[:3, 3])
+                   + RIG.X_WR[:3, :3] @ [0.015, 0.0, 0.0])
+    # 26 mm wide, about a Barrett finger link's width.
+    renderer = StereoRenderer(obj, RIG, occluders=[((0.026, 0.2, 0.026), X_WB)])
+    images = renderer.render(X_WO)
+    hidden = hidden_outline_fraction(StereoRenderer(obj, RIG).render(X_WO), images,
+                                     renderer.occluder_labels)
+    assert hidden >= 0.40, hidden
+    occluders = tuple(np.isin(getattr(images, f"label_{side}"), renderer.occluder_labels)
+                      for side in ("left", "right"))
+    estimator = PoseEstimator(obj, RIG)
+    estimate = estimator.estimate(*label_masks(images), occluders=occluders)
+    assert estimate.found, estimate.reason
+    rotation, translation = errors(obj, estimate.X_WO, X_WO)
+    assert rotation <= 1.0 and translation <= 3.0, (hidden, rotation, translation)
+    # Without being told about the finger, the fit is not trusted rather than wrong.
+    blind = estimator.estimate(*label_masks(images))
+    assert not blind.found or errors(obj, blind.X_WO, X_WO)[1] <= 3.0
+
+
+def test_no_object_in_view_is_not_found():
+    obj = make_object("box")
+    renderer, estimator = StereoRenderer(obj, RIG), PoseEstimator(obj, RIG)
+    behind = RIG.X_WR.copy()
+    behind[:3, 3] -= 0.5 * RIG.X_WR[:3, 2]               # half a metre behind the rig
+    estimate = estimator.estimate(*label_masks(renderer.render(behind, color=False)))
+    assert not estimate.found and "no object in the left mask" in estimate.reason
+    empty = np.zeros((RIG.height, RIG.width), dtype=bool)
+    assert not estimator.estimate(empty, empty).found
+
+
+def test_an_object_half_out_of_view_is_never_a_confident_wrong_pose():
+    obj = make_object("cylinder")
+    renderer, estimator = StereoRenderer(obj, RIG), PoseEstimator(obj, RIG)
+    rng = np.random.default_rng(8)
+    flagged = 0
+    for shift in (0.20, 0.24, 0.27):
+        X_WO = RIG.X_WR.copy()                           # at the left image's edge
+        X_WO[:3, 3] += 0.55 * RIG.X_WR[:3, 2] - shift * RIG.X_WR[:3, 0]
+        X_WO[:3, :3] = Rotation.random(random_state=rng).as_matrix()
+        masks = label_masks(renderer.render(X_WO, color=False))
+        assert masks[0][:, 0].any() or masks[1][:, 0].any()     # cut by the border
+        estimate = estimator.estimate(*masks)
+        if estimate.found:
+            rotation, translation = errors(obj, estimate.X_WO, X_WO)
+            assert rotation <= 2.0 and translation <= 5.0, (shift, rotation, translation)
+        else:
+            flagged += 1
+            assert estimate.reason
+    assert flagged >= 1
+
+
+def test_masks_that_do_not_match_the_rig_are_refused():
+    estimator = PoseEstimator(make_object("cylinder"), RIG)
+    with pytest.raises(ValueError, match=r"left mask must be \(480, 640\)"):
+        estimator.estimate(np.zeros((10, 10), bool), np.zeros((480, 640), bool))
+    with pytest.raises(ValueError, match="min_confidence"):
+        PoseEstimator(make_object("cylinder"), RIG, min_confidence=2.0)

@@ -1,0 +1,101 @@
+"""The model side of the estimator: contour samples, the outline test, the signed
+distance to a mask, the pose sampler and the augmented-reality picture."""
+
+import numpy as np
+import pytest
+
+from drake_grasp.objects import make_object
+from drake_grasp.perception import StereoRigParams
+from drake_grasp.perception.distance import SignedDistance
+from drake_grasp.perception.overlay import augmented_reality
+from drake_grasp.perception.poses import perturb, random_pose_in_view
+from drake_grasp.perception.silhouette import SilhouetteModel
+
+RIG = StereoRigParams()
+
+
+def test_a_box_seen_along_a_diagonal_has_a_hexagon_for_contour():
+    model = SilhouetteModel(make_object("box", size=(0.1, 0.1, 0.1)))
+    edges = model.contour_edges([1.0, 1.0, 1.0])
+    assert len(edges) == 6 and model.convex
+    # The six edges that touch neither the nearest corner nor the farthest one.
+    ends = model.vertices[model.edge_vertices[edges]]
+    corners = np.abs(ends.sum(axis=-1)) > 0.149         # (±0.05)·3 at those two corners
+    assert not corners.any()
+
+
+def test_a_cylinder_seen_from_the_side_has_two_rim_arcs_and_two_side_lines():
+    model = SilhouetteModel(make_object("cylinder", radius=0.03, height=0.12), spacing=0.001)
+    samples, _ = model.contour([0.0, -1.0, 0.06])        # at mid-height
+    points = model.points[samples]
+    side = np.abs(points[:, 2] - 0.06) < 0.0595
+    assert np.allclose(np.abs(points[side, 0]), 0.03, atol=1e-3)     # the two lines x = ±r
+    assert np.count_nonzero(side) >= 2 * 110                          # 0.12 m at 1 mm each
+
+
+def test_the_bottle_neck_behind_its_body_is_not_on_the_outline():
+    obj = make_object("bottle")
+    model = SilhouetteModel(obj)
+    assert not model.convex and len(model.pieces) > 1
+    camera = RIG.camera("left")
+    X_WO = np.eye(4)                      # seen from below its base, the neck is hidden
+    X_WO[:3, :3] = camera.X_WC[:3, :3] @ np.diag([1.0, -1.0, -1.0])
+    X_WO[:3, 3] = camera.X_WC[:3, :3] @ [0.0, 0.0, 0.5] + camera.X_WC[:3, 3]
+    camera_O = np.linalg.solve(X_WO, np.append(camera.X_WC[:3, 3], 1.0))[:3]
+    samples, front = model.contour(camera_O)
+
+    def project(points_O):
+        return camera.project(points_O @ X_WO[:3, :3].T + X_WO[:3, 3])[0]
+
+    keep = model.outline(samples, front, project(model.points[samples]), project,
+                         (RIG.height, RIG.width))
+    radius = np.hypot(*model.points[samples, :2].T)
+    assert not keep[radius < 0.02].any()                  # neck (r = 13 mm) samples out
+    assert keep[radius > 0.034].mean() > 0.9              # the body's rim stays
+
+
+def test_signed_distance_is_zero_halfway_between_inside_and_outside_pixels():
+    mask = np.zeros((60, 80), dtype=bool)
+    mask[:, :30] = True                                   # columns 0..29 inside
+    field = SignedDistance(mask, margin=10)
+    value, gradient = field.sample(np.array([[29.5, 30.0], [27.0, 30.0], [33.0, 30.0],
+                                             [79.0, 30.0]]))
+    np.testing.assert_allclose(value, [0.0, -2.5, 3.5, 49.5], atol=1e-9)
+    np.testing.assert_allclose(gradient[:3], [[1.0, 0.0]] * 3, atol=1e-9)
+    assert field.bbox == (0, 0, 29, 59)
+    with pytest.raises(ValueError, match="mask is empty"):
+        SignedDistance(np.zeros((5, 5), dtype=bool))
+
+
+def test_random_poses_keep_the_object_whole_in_both_views():
+    model = SilhouetteModel(make_object("bottle"))
+    rng = np.random.default_rng(0)
+    for _ in range(20):
+        X_WO = random_pose_in_view(rng, model, RIG)
+        pixels, depths = RIG.project(model.vertices @ X_WO[:3, :3].T + X_WO[:3, 3])
+        assert np.all(depths > 0.3) and pixels.min() >= 10
+        assert np.all(pixels[..., 0] <= RIG.width - 11) and np.all(pixels[..., 1] <= RIG.height - 11)
+    moved = perturb(rng, X_WO)
+    angle, distance = make_object("bottle").symmetry.pose_error(moved, X_WO)
+    assert np.isclose(distance, 0.01, atol=0.0005) or angle > 0  # origin moved by 1 cm
+    np.testing.assert_allclose(np.linalg.norm(moved[:3, 3] - X_WO[:3, 3]), 0.01)
+    with pytest.raises(RuntimeError, match="keeps the object in both views"):
+        random_pose_in_view(rng, model, RIG, distance=(0.05, 0.06), attempts=20)
+
+
+def test_augmented_reality_draws_the_outline_and_writes_a_png(tmp_path):
+    obj = make_object("cylinder")
+    X_WO = np.eye(4)
+    X_WO[:3, 3] = [0.0, 0.15, 0.0]
+    image = np.full((RIG.height, RIG.width, 4), 200, dtype=np.uint8)
+    picture = augmented_reality(image, X_WO, obj, RIG.camera("left"), color=(0, 255, 0),
+                                path=tmp_path / "ar.png")
+    changed = np.any(picture != 200, axis=-1)
+    pixels, _ = RIG.project(SilhouetteModel(obj).vertices + X_WO[:3, 3])
+    u0, v0 = np.floor(pixels[0].min(axis=0)).astype(int) - 2
+    u1, v1 = np.ceil(pixels[0].max(axis=0)).astype(int) + 2
+    assert changed.sum() > 100 and not changed[:v0].any() and not changed[v1 + 1:].any()
+    assert not changed[:, :u0].any() and not changed[:, u1 + 1:].any()
+    assert (tmp_path / "ar.png").stat().st_size > 1000
+    with pytest.raises(ValueError, match="but the camera takes 640x480"):
+        augmented_reality(image[:10], X_WO, obj, RIG.camera("left"))

@@ -1,0 +1,87 @@
+"""CgaPoseEstimator alone, with fixed images on its input ports."""
+
+import numpy as np
+import pytest
+from pydrake.math import RigidTransform
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.sensors import ImageLabel16I, ImageRgba8U
+
+from drake_grasp.objects import make_object
+from drake_grasp.perception import StereoRigParams
+from drake_grasp.perception.render import StereoRenderer
+from drake_grasp.systems import CgaPoseEstimator
+
+RIG = StereoRigParams()
+OBJ = make_object("cylinder")
+
+
+@pytest.fixture(scope="module")
+def images():
+    X_WO = np.eye(4)
+    X_WO[:3, 3] = [0.01, 0.15, 0.02]
+    return X_WO, StereoRenderer(OBJ, RIG).render(X_WO)
+
+
+def fix_images(system, context, images, kind):
+    for side in ("left", "right"):
+        data = getattr(images, f"{kind}_{side}")
+        image = ImageLabel16I(RIG.width, RIG.height) if kind == "label" else \
+            ImageRgba8U(RIG.width, RIG.height)
+        image.mutable_data[:] = data[..., None] if kind == "label" else data
+        system.GetInputPort(f"{side}_{kind}_image").FixValue(context, image)
+
+
+@pytest.mark.parametrize("segmentation", ["label", "color"])
+def test_the_estimate_appears_on_the_outputs_and_is_tracked(images, segmentation):
+    X_WO, rendered = images
+    system = CgaPoseEstimator(OBJ, RIG, object_label=rendered.object_label,
+                              segmentation=segmentation)
+    context = system.CreateDefaultContext()
+    fix_images(system, context, rendered, segmentation)
+    assert system.GetOutputPort("found").Eval(context)[0] == 0.0    # nothing yet
+    system.ExecuteInitializationEvents(context)
+    first = system.GetOutputPort("estimate").Eval(context)
+    assert system.GetOutputPort("found").Eval(context)[0] == 1.0
+    assert system.GetOutputPort("confidence").Eval(context)[0] > 0.9
+    X = system.GetOutputPort("X_WO").Eval(context)
+    assert isinstance(X, RigidTransform)
+    rotation, translation = OBJ.symmetry.pose_error(X.GetAsMatrix4(), X_WO)
+    assert np.degrees(rotation) < 0.5 and translation < 0.002
+    # The next camera frame (15 Hz) starts from the last estimate: a few iterations.
+    simulator = Simulator(system, context)
+    simulator.AdvanceTo(1.5 / 15)
+    second = system.GetOutputPort("estimate").Eval(context)
+    assert second is not first
+    assert second.found and second.iterations < first.iterations / 3
+
+
+def test_a_moving_rig_pose_is_read_from_its_port(images):
+    X_WO, _ = images
+    X_WR = RIG.X_WR.copy()
+    X_WR[:3, 3] += [0.05, 0.02, 0.0]
+    rendered = StereoRenderer(OBJ, RIG).render(X_WO, X_WR, color=False)
+    system = CgaPoseEstimator(OBJ, RIG, object_label=rendered.object_label, moving_rig=True)
+    context = system.CreateDefaultContext()
+    fix_images(system, context, rendered, "label")
+    system.GetInputPort("X_WR").FixValue(context, RigidTransform(X_WR))
+    system.ExecuteInitializationEvents(context)
+    estimate = system.GetOutputPort("estimate").Eval(context)
+    assert estimate.found
+    assert OBJ.symmetry.pose_error(estimate.X_WO, X_WO)[1] < 0.002
+
+
+def test_occluder_labels_add_label_inputs_to_a_colour_estimator(images):
+    _, rendered = images
+    system = CgaPoseEstimator(OBJ, RIG, segmentation="color", occluder_labels=[7, 9])
+    names = {system.get_input_port(k).get_name() for k in range(system.num_input_ports())}
+    assert names == {"left_label_image", "right_label_image", "left_color_image",
+                     "right_color_image"}
+
+
+def test_bad_options_are_refused():
+    with pytest.raises(ValueError, match="needs the object's label"):
+        CgaPoseEstimator(OBJ, RIG)
+    with pytest.raises(ValueError, match="segmentation must be"):
+        CgaPoseEstimator(OBJ, RIG, object_label=1, segmentation="depth")
+    with pytest.raises(ValueError, match="rate must be > 0"):
+        CgaPoseEstimator(OBJ, RIG, object_label=1, rate=0.0)
