@@ -12,8 +12,11 @@ $(STAMP): pyproject.toml
 	$(BIN)/python -m pip install --quiet -e '.[test]'
 	touch $(STAMP)
 
+# The main job: one closed-loop grasp of the default scenario, recorded.
 demo: $(STAMP)
-	$(BIN)/python -m drake_grasp
+	$(BIN)/drake-grasp simulate --record out/grasp.html --plots out --json out/result.json
+	@echo "demo: open out/grasp.html in a browser (the replay); plots: out/epsilon.png," \
+	      "out/joints.png, out/pose_error.png; the result: out/result.json"
 
 test: $(STAMP)
 	$(BIN)/python -m pytest

@@ -16,8 +16,9 @@ optimisation; the ratio of optimisation to label rendering is the same-run yards
 Prints a table and writes benchmarks/results/pose.json. Run with `make bench`.
 Targets (issue 6): label masks max <= 0.2 deg and <= 1 mm; noisy colour masks max
 <= 0.4 deg and <= 2 mm; tracking <= 20 ms per stereo pair excluding rendering; cold
-start <= 200 ms. Estimates the estimator itself flags (found = False) are left out of
-the maxima and counted.
+start <= 200 ms. Views the estimator itself flags as degenerate (found = False with an
+"ambiguous view" or "degenerate view" reason) are left out of the maxima and counted;
+every other estimate counts, found or not.
 """
 
 import argparse
@@ -84,16 +85,19 @@ def run_object(kind, poses, rng, rig):
                                             ("noise-track", noise_masks, noise_s, start)):
             estimate, fit_s = timed(lambda: estimator.estimate(*masks, initial=initial))
             rotation, translation = obj.symmetry.pose_error(estimate.X_WO, X_WO)
+            degenerate = estimate.reason.startswith(("ambiguous view", "degenerate view"))
             out[mode].append((np.degrees(rotation), 1e3 * translation, estimate.found, seg_s,
-                              fit_s, n))
+                              fit_s, n, degenerate))
         print(f"  {kind} {n + 1}/{poses}", end="\r", flush=True)
     return out, render_label, render_color
 
 
 def summarize(rows):
+    """Error and time statistics of (rotation, translation, found, segmentation s, fit s,
+    pose index, degenerate) rows; degenerate views are left out of the error figures."""
     rows = np.array(rows, dtype=float)
-    found = rows[:, 2] > 0
-    kept = rows[found] if found.any() else rows[:0]
+    found, degenerate = rows[:, 2] > 0, rows[:, 6] > 0
+    kept = rows[~degenerate]
 
     def stats(column):
         values = kept[:, column]
@@ -106,7 +110,8 @@ def summarize(rows):
     return {
         "rotation_deg": stats(0), "translation_mm": stats(1),
         "worst_rotation_pose": worst,
-        "flagged": int(np.count_nonzero(~found)),
+        "degenerate": int(np.count_nonzero(degenerate)),
+        "not_found_otherwise": int(np.count_nonzero(~found & ~degenerate)),
         "within_paper": float(np.mean((rows[:, 0] <= PAPER[0]) & (rows[:, 1] <= PAPER[1]))),
         "within_5deg_5cm": float(np.mean((rows[:, 0] <= 5.0) & (rows[:, 1] <= 50.0))),
         "segmentation_ms": 1e3 * float(np.median(rows[:, 3])),
@@ -142,17 +147,19 @@ def main(argv=None):
     render_ms = {k: 1e3 * statistics.median(v) for k, v in renders.items()}
 
     print(f"\n{'object':<9}{'mode':<13}{'rot med/p95/max (deg)':<24}{'trans med/p95/max (mm)':<25}"
-          f"{'flag':>5}{'<=0.4/5':>9}{'<=5/50':>8}{'seg ms':>8}{'fit ms med/p95':>16}")
+          f"{'degen':>6}{'lost':>5}{'<=0.4/5':>9}{'<=5/50':>8}{'seg ms':>8}"
+          f"{'fit ms med/p95':>16}")
     for kind, modes in results.items():
         for mode, r in modes.items():
             rot, tra, fit = r["rotation_deg"], r["translation_mm"], r["optimisation_ms"]
             fmt = (lambda s: "-" if s["median"] is None else
                    f"{s['median']:.3f}/{s['p95']:.3f}/{s['max']:.3f}")
-            print(f"{kind:<9}{mode:<13}{fmt(rot):<24}{fmt(tra):<25}{r['flagged']:>5}"
+            print(f"{kind:<9}{mode:<13}{fmt(rot):<24}{fmt(tra):<25}{r['degenerate']:>6}"
+                  f"{r['not_found_otherwise']:>5}"
                   f"{100 * r['within_paper']:>8.0f}%{100 * r['within_5deg_5cm']:>7.0f}%"
                   f"{r['segmentation_ms']:>8.2f}{fit['median']:>8.1f}/{fit['p95']:<7.1f}")
-    print(f"\nrendering per stereo pair (median): label {2 * render_ms['label']:.1f} ms, "
-          f"label+colour+depth {render_ms['color']:.1f} ms")
+    print(f"\nrendering per stereo pair (median): label and depth {render_ms['label']:.1f} ms, "
+          f"label, colour and depth {render_ms['color']:.1f} ms")
 
     total = results["all"]
 
@@ -176,14 +183,28 @@ def main(argv=None):
         ("noisy colour masks, max translation", "<= 2 mm",
          f"{worst('color-noise', 'translation_mm'):.3f} mm",
          worst("color-noise", "translation_mm") <= 2.0),
+        ("label masks tracked, max rotation", "<= 0.2 deg",
+         f"{worst('label-track', 'rotation_deg'):.3f} deg",
+         worst("label-track", "rotation_deg") <= 0.2),
+        ("label masks tracked, max translation", "<= 1 mm",
+         f"{worst('label-track', 'translation_mm'):.3f} mm",
+         worst("label-track", "translation_mm") <= 1.0),
+        ("noisy colour tracked, max rotation", "<= 0.4 deg",
+         f"{worst('noise-track', 'rotation_deg'):.3f} deg",
+         worst("noise-track", "rotation_deg") <= 0.4),
+        ("noisy colour tracked, max translation", "<= 2 mm",
+         f"{worst('noise-track', 'translation_mm'):.3f} mm",
+         worst("noise-track", "translation_mm") <= 2.0),
         ("tracking per stereo pair (p95, no render)", "<= 20 ms",
          f"{max(track_ms('label-track'), track_ms('noise-track')):.1f} ms",
          max(track_ms("label-track"), track_ms("noise-track")) <= 20.0),
         ("cold start per stereo pair (p95, no render)", "<= 200 ms", f"{cold_ms:.1f} ms",
          cold_ms <= 200.0),
     ]
-    flagged = {mode: total[mode]["flagged"] for mode in MODES}
-    print(f"flagged (found = False, left out of the maxima): {flagged}")
+    flagged = {mode: total[mode]["degenerate"] for mode in MODES}
+    lost = {mode: total[mode]["not_found_otherwise"] for mode in MODES}
+    print(f"degenerate views (flagged by the estimator, left out of the maxima): {flagged}")
+    print(f"not found for other reasons (counted in the maxima): {lost}")
     print(f"\n{'target':<46}{'goal':<13}{'measured':<13}result")
     for what, goal, measured, ok in targets:
         print(f"{what:<46}{goal:<13}{measured:<13}{'met' if ok else 'MISSED'}")

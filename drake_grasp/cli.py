@@ -1,4 +1,5 @@
-"""`drake-grasp`: the command line. Subcommands: `plan` (the target table of an object)."""
+"""`drake-grasp`: the command line. Subcommands: `plan` (the target table of an object)
+and `simulate` (one closed-loop grasp)."""
 
 import argparse
 import sys
@@ -49,6 +50,44 @@ def plan(args):
     return 0
 
 
+def simulate(args):
+    """One closed-loop grasp: progress lines, a summary, and the files asked for."""
+    from .run import run_grasp, save_plots
+    from .scenario import SCENARIOS, load_scenario
+
+    path = args.scenario or (SCENARIOS / f"{args.object}.yaml" if args.object else
+                             SCENARIOS / "default.yaml")
+    scenario = load_scenario(path)
+    if args.seed is not None:
+        scenario.seed = args.seed
+    if args.segmentation:
+        scenario.segmentation = args.segmentation
+    meshcat = None
+    if args.meshcat:
+        from pydrake.geometry import StartMeshcat
+
+        meshcat = StartMeshcat()
+        print(f"simulate: open {meshcat.web_url()}", flush=True)
+    print(f"simulate: {path}: {scenario.make_object()!r}, {scenario.segmentation} masks, "
+          f"cameras at {scenario.camera_rate:g} Hz", flush=True)
+    result = run_grasp(scenario, meshcat=meshcat, record=args.record,
+                       progress=lambda line: print(line, flush=True))
+    print(f"simulate: {'HELD' if result.held else 'NOT HELD'}: style {result.style}, "
+          f"lifted {100 * result.lift_m:.1f} cm, slip {1000 * result.slip_m:.1f} mm, pose "
+          f"error at the grasp {result.pose_error_mm:.2f} mm / {result.pose_error_deg:.2f} "
+          f"deg, {result.sim_time_s:.1f} s simulated in {result.wall_time_s:.1f} s "
+          f"(real-time factor {result.real_time_factor:.2f})")
+    if args.json:
+        result.to_json(args.json)
+        print(f"simulate: wrote {args.json}")
+    if args.plots:
+        for plot in save_plots(result, args.plots):
+            print(f"simulate: wrote {plot}")
+    if args.record:
+        print(f"simulate: wrote {args.record} (open it in a browser to replay the grasp)")
+    return 0
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(prog="drake-grasp", description=__doc__.splitlines()[0])
     commands = parser.add_subparsers(dest="command", required=True)
@@ -58,7 +97,23 @@ def main(argv=None):
     planner.add_argument("--friction", type=float, default=0.5)
     planner.add_argument("--keep", type=int, default=2, help="targets per style")
     planner.add_argument("--no-cache", action="store_true", help="rebuild the table")
+    simulation = commands.add_parser("simulate", help="one closed-loop grasp (sec. 9)")
+    source = simulation.add_mutually_exclusive_group()
+    source.add_argument("--scenario", help="a scenario YAML file (scenarios/*.yaml)")
+    source.add_argument("--object", choices=GRASPABLE, help="the shipped scenario of a kind")
+    simulation.add_argument("--seed", type=int)
+    simulation.add_argument("--segmentation", choices=("label", "color"))
+    simulation.add_argument("--meshcat", action="store_true", help="serve Meshcat live")
+    simulation.add_argument("--record", help="write a Meshcat HTML recording here")
+    simulation.add_argument("--plots", help="write PNG plots into this folder")
+    simulation.add_argument("--json", help="write the result as JSON here")
     args = parser.parse_args(argv)
+    if args.command == "simulate":
+        try:
+            return simulate(args)
+        except (ValueError, RuntimeError) as error:
+            print(f"drake-grasp simulate: error: {error}", file=sys.stderr)
+            return 2
     if args.friction < 0:
         parser.error(f"--friction must be >= 0; got {args.friction}")
     if args.keep < 1:

@@ -29,9 +29,10 @@ exceeds ``PROBE_RMS_PX``, and falls back to a cold start if it is not found.
 Samples that land on pixels hidden by something in front of the object (an
 ``occluder`` mask) or near the image border are left out. The estimate's
 ``confidence`` is the fraction of outline samples within ``inlier_px`` of the mask's
-outline times a score of the overlap (IoU) between the projected model and the mask; an
-object not in view, too hidden, ambiguous or badly fitted gives ``found = False`` and a
-reason.
+outline times a score of the fraction of the mask's outline pixels that the model's
+outline leaves unexplained (1 up to 10%, 0 from 40%). An object not in view, too hidden, badly
+fitted, seen ambiguously, or from a view that pins its pose only loosely (the fit's
+predicted spread beyond ``MAX_SPREAD``) gives ``found = False`` and a reason.
 """
 
 from dataclasses import dataclass, replace
@@ -70,6 +71,12 @@ POLISH_ITERATIONS = 6
 RENEWAL = 3
 #: Weight of a consistency residual against a model sample's.
 CONSISTENCY_WEIGHT = 10.0
+#: A found estimate's RMS residual (px) must stay below this: fits to binary masks leave
+#: 0.22-0.26 px (measured over 120 label and colour cold starts), false minima more.
+MAX_RMS_PX = 0.33
+#: A found estimate's predicted spread (rad, m) must stay below these; a view that pins
+#: the pose more loosely is degenerate (a frustum seen along its axis).
+MAX_SPREAD = (np.radians(0.5), 0.004)
 #: Outline samples kept per camera in the coarse refinement of a hypothesis.
 COARSE_SAMPLES = 80
 
@@ -85,7 +92,7 @@ class PoseEstimate:
     M_WO : Motor
         The same pose as a CGA motor.
     confidence : float
-        In [0, 1]: inlier fraction times the overlap score (module docstring).
+        In [0, 1]: inlier fraction times the mismatch score (module docstring).
     residual_px : float
         RMS distance (px) of the visible outline samples to the mask outlines.
     iterations : int
@@ -98,9 +105,13 @@ class PoseEstimate:
         Fraction of the model's outline samples that fall inside both images.
     occluded_fraction : float
         Fraction of the in-image samples hidden by occluders.
-    overlap : float
-        The smaller of the two cameras' intersection-over-union of the projected model
-        with the mask (occluded pixels left out).
+    mismatch : float
+        The fraction of the masks' outline pixels the model's outline does not explain
+        (:meth:`PoseEstimator._mismatch`): a few per cent for a good fit.
+    rotation_sd, translation_sd : float
+        The predicted 1σ spread of the estimate (rad, m; largest over directions, about
+        the object's centre) from the fit's Gauss-Newton covariance with the 1/√12 px
+        of a binary outline per sample (samples share pixels, so it is a rough guide).
     """
 
     X_WO: np.ndarray
@@ -112,7 +123,9 @@ class PoseEstimate:
     reason: str = ""
     visible_fraction: float = 0.0
     occluded_fraction: float = 0.0
-    overlap: float = 0.0
+    mismatch: float = np.inf
+    rotation_sd: float = np.inf
+    translation_sd: float = np.inf
 
     def rigid_transform(self):
         """X_WO as a pydrake RigidTransform."""
@@ -171,8 +184,9 @@ class _Fit:
     visible: int
     off_image: int
     occluded: int
-    samples: tuple                    # per camera, the (samples, front) used, and the
-    #                                   consistency (pixel, sample) pairs: a ``frozen``
+    #: ([per camera (samples, front) used], [per camera consistency (pixel, sample id)
+    #: pairs or None]): what a ``frozen`` evaluation reuses.
+    samples: tuple
     interior: list = None             # per camera, edges the outline test rejected
 
 
@@ -219,10 +233,15 @@ class PoseEstimator:
                             ("max_occluded", max_occluded)):
             if not 0 <= value <= 1:
                 raise ValueError(f"{name} must lie in [0, 1]; got {value!r}")
-        if not (inlier_px > 0 and border_px >= 0 and occlusion_margin >= 0
-                and max_iterations >= 1 and min_pixels >= 1):
-            raise ValueError("inlier_px must be > 0, border_px and occlusion_margin >= 0, "
-                             "max_iterations and min_pixels >= 1")
+        if not inlier_px > 0:
+            raise ValueError(f"inlier_px must be > 0; got {inlier_px!r}")
+        if not border_px >= 0:
+            raise ValueError(f"border_px must be >= 0; got {border_px!r}")
+        for name, value, low in (("occlusion_margin", occlusion_margin, 0),
+                                 ("max_iterations", max_iterations, 1),
+                                 ("min_pixels", min_pixels, 1)):
+            if not (value >= low and int(value) == value):
+                raise ValueError(f"{name} must be an integer >= {low}; got {value!r}")
         self.obj = obj
         self.rig = rig
         self.model = SilhouetteModel(obj, resolution, spacing)
@@ -258,6 +277,9 @@ class PoseEstimator:
         PoseEstimate
         """
         X_WR = self.rig.X_WR if X_WR is None else _matrix(X_WR, "X_WR")
+        if not (isinstance(occluders, (tuple, list)) and len(occluders) == 2):
+            raise ValueError("occluders must be a (left, right) pair of masks or Nones; got "
+                             f"{type(occluders).__name__}")
         masks = [self._check_mask(m, side) for m, side in ((left_mask, "left"),
                                                            (right_mask, "right"))]
         hidden = [self._check_occluder(o, side) for o, side in zip(occluders, ("left", "right"))]
@@ -288,8 +310,9 @@ class PoseEstimator:
         starts, reason = self._hypotheses(masks)
         if not starts:
             return best or _not_found(reason)
+        coarse = None
         for thorough in (False, True):                   # a hard view: search harder
-            result, n = self._cold_start(starts, views, X_WR, thorough)
+            result, n, coarse = self._cold_start(starts, views, X_WR, thorough, coarse)
             iterations += n
             if best is None or (result.found, result.confidence) > (best.found,
                                                                      best.confidence):
@@ -298,25 +321,30 @@ class PoseEstimator:
                 break
         return replace(best, iterations=iterations)
 
-    def _cold_start(self, starts, views, X_WR, thorough):
+    def _cold_start(self, starts, views, X_WR, thorough, coarse=None):
         """The best pose from the starting motors, coarse to fine. Returns (PoseEstimate,
-        iterations).
+        iterations, coarse): ``coarse``, the first stage's (cost, motor) pairs, can be
+        passed back in to skip that stage.
 
         Every start: a few Gauss-Newton steps on few samples, without the outline test of
         non-convex models. The six best distinct poses (all of them if ``thorough``):
         more steps on more samples (checked steps if ``thorough``). The three best
-        distinct ones: to convergence on more samples again, with the outline test; a
-        runner-up that is another pose and fits about as well makes the view ambiguous
-        (a bottle seen end-on: top or bottom?). The best: in full, with the consistency
-        terms, then probed.
+        distinct ones: to convergence on more samples again, with the outline test. The
+        best two of those, distinct: in full, with the consistency terms (the first also
+        probed), and for an axial object without a turn-over symmetry the best turned
+        end over end (:meth:`_mirror`). The lowest cost wins; the other makes the view ambiguous if it is another
+        pose that also fits confidently, with a cost within ``AMBIGUITY`` of the winner's
+        (a bottle seen end-on: top or bottom?).
         """
         iterations = 0
-        scored = []
-        for M in starts:
-            M, n, fit = self._refine(M, views, 4, COARSE_SAMPLES // 2, outline=False,
-                                     checked=False)
-            iterations += n
-            scored.append((fit.cost, M))
+        scored = coarse
+        if scored is None:
+            scored = []
+            for M in starts:
+                M, n, fit = self._refine(M, views, 4, COARSE_SAMPLES // 2, outline=False,
+                                         checked=False)
+                iterations += n
+                scored.append((fit.cost, M))
         rescored = []
         for M in self._distinct(scored, len(starts) if thorough else 6, 20.0, 0.02):
             M, n, fit = self._refine(M, views, 6, COARSE_SAMPLES, outline=False,
@@ -329,18 +357,35 @@ class PoseEstimator:
                                      2 * COARSE_SAMPLES)
             iterations += n
             finals.append((fit.cost, M))
-        finals = self._distinct(finals, 2, 1.0, 0.002, with_cost=True)
-        M, n, fit = self._refine(finals[0][1], views, self.max_iterations, None,
-                                 consistency=True)
-        M, fit, probes = self._probe(M, fit, views)
-        iterations += n + probes
+        refined = []
+        for rank, M in enumerate(self._distinct(finals, 2, 1.0, 0.002)):
+            M, n, fit = self._refine(M, views, self.max_iterations, None, consistency=True)
+            iterations += n
+            if rank == 0:
+                M, fit, probes = self._probe(M, fit, views)
+                iterations += probes
+            refined.append((fit.cost, M, fit))
+        mirror = self._mirror(min(refined, key=lambda item: item[0])[1])
+        if mirror is not None:                  # the other end towards the cameras
+            M, n, fit = self._refine(mirror, views, self.max_iterations, None,
+                                     consistency=True)
+            iterations += n
+            refined.append((fit.cost, M, fit))
+        refined.sort(key=lambda item: item[0])
+        refined = [item for k, item in enumerate(refined)
+                   if not any(self._same_pose(item[1], other[1]) for other in refined[:k])]
+        cost, M, fit = refined[0]
         result = self._assess(M, fit, views, X_WR, iterations)
-        if result.found and len(finals) > 1 and finals[1][0] <= AMBIGUITY * finals[0][0]:
-            angle, distance = self.obj.symmetry.pose_error(to_matrix(finals[1][1]), to_matrix(M))
-            result = replace(result, found=False, reason=(
-                f"ambiguous view: a pose {np.degrees(angle):.0f} deg and {1e3 * distance:.0f} mm "
-                f"away fits as well (cost ratio {finals[1][0] / finals[0][0]:.2f})"))
-        return result, iterations
+        if result.found and len(refined) > 1 and refined[1][0] <= AMBIGUITY * cost \
+                and not self._same_pose(refined[1][1], M):
+            other = self._assess(refined[1][1], refined[1][2], views, X_WR, iterations)
+            if other.found:
+                angle, distance = self.obj.symmetry.pose_error(other.X_WO, result.X_WO)
+                result = replace(result, found=False, reason=(
+                    f"ambiguous view: a pose {np.degrees(angle):.0f} deg and "
+                    f"{1e3 * distance:.0f} mm away fits as well (cost ratio "
+                    f"{refined[1][0] / cost:.2f}, confidence {other.confidence:.2f})"))
+        return result, iterations, scored
 
     # ---- input checks ---------------------------------------------------------------
     def _check_mask(self, mask, side):
@@ -348,6 +393,12 @@ class PoseEstimator:
         if mask.shape != (self.rig.height, self.rig.width):
             raise ValueError(f"the {side} mask must be ({self.rig.height}, {self.rig.width}) "
                              f"like the rig's images; got {mask.shape}")
+        if mask.dtype != bool:
+            values = np.unique(mask)
+            if not np.all(np.isin(values, (0, 1))):
+                raise ValueError(f"the {side} mask must be boolean (or 0/1); it holds "
+                                 f"{values[:4].tolist()}...: a label image needs "
+                                 "segment_by_label first")
         return mask.astype(bool)
 
     def _check_occluder(self, occluder, side):
@@ -387,7 +438,6 @@ class PoseEstimator:
         """
         T = to_matrix(M)
         R, t = T[:3, :3], T[:3, 3]
-        f = self.rig.focal
         w, h = self.rig.width, self.rig.height
         residuals, errors, jacobians, used, found_pairs = [], [], [], [], []
         visible = off_image = occluded = 0
@@ -578,6 +628,23 @@ class PoseEstimator:
                 best = (candidate, candidate_fit)
         return best[0], best[1], spent
 
+    def _mirror(self, M):
+        """M turned end over end (a half turn about an axis across the object's axis,
+        through its centre), or None when the symmetry already has that turn: seen
+        along its axis, a bottle's outline is the same either way round."""
+        symmetry = self.obj.symmetry
+        if symmetry.kind != "axial" or any(R @ symmetry.axis @ symmetry.axis < -0.5
+                                           for R in symmetry.rotations):
+            return None
+        across = np.cross(symmetry.axis, [1.0, 0.0, 0.0])
+        if np.linalg.norm(across) < 0.1:
+            across = np.cross(symmetry.axis, [0.0, 1.0, 0.0])
+        across /= np.linalg.norm(across)
+        turn = np.eye(4)
+        turn[:3, :3] = _axis_angle(across, np.pi)
+        turn[:3, 3] = self.model.center - turn[:3, :3] @ self.model.center
+        return from_matrix(to_matrix(M) @ turn)
+
     def _distinct(self, scored, count, degrees, metres, with_cost=False):
         """The ``count`` lowest-cost of (cost, motor) pairs that are distinct poses."""
         kept = []
@@ -607,7 +674,7 @@ class PoseEstimator:
 
     def _assess(self, M, fit, views, X_WR, iterations):
         """The PoseEstimate of motor M (rig frame), whose full fit is ``fit``, with its
-        confidence and verdict."""
+        confidence, predicted spread and verdict."""
         X_WO = X_WR @ to_matrix(M)
         in_image = fit.visible + fit.occluded
         total = in_image + fit.off_image
@@ -615,8 +682,9 @@ class PoseEstimator:
         occluded_fraction = fit.occluded / in_image if in_image else 1.0
         rms = float(np.sqrt(np.mean(fit.residuals**2))) if fit.visible else np.inf
         inliers = float(np.mean(np.abs(fit.residuals) <= self.inlier_px)) if fit.visible else 0.0
-        overlap = min(self._overlap(M, view) for view in views)
-        confidence = inliers * float(np.clip((overlap - 0.5) / 0.45, 0.0, 1.0))
+        mismatch = self._mismatch(M, fit, views)
+        confidence = inliers * float(np.clip(1.0 - (mismatch - 0.1) / 0.3, 0.0, 1.0))
+        rotation_sd, translation_sd = self._spread(M, views)
         reason = ""
         if visible_fraction < self.min_visible:
             reason = (f"object partly out of view ({100 * visible_fraction:.0f}% of its outline "
@@ -624,35 +692,65 @@ class PoseEstimator:
         elif occluded_fraction > self.max_occluded:
             reason = (f"object too occluded ({100 * occluded_fraction:.0f}% of its outline "
                       f"hidden > {100 * self.max_occluded:.0f}%)")
-        elif confidence < self.min_confidence:
-            reason = (f"poor fit (confidence {confidence:.2f} < {self.min_confidence:.2f}; "
-                      f"RMS {rms:.2f} px, overlap {overlap:.2f})")
+        elif confidence < self.min_confidence or rms > MAX_RMS_PX:
+            reason = (f"poor fit (needs confidence >= {self.min_confidence:.2f} and RMS "
+                      f"<= {MAX_RMS_PX} px; has {confidence:.2f} and {rms:.2f} px, with "
+                      f"{100 * mismatch:.0f}% of the masks' outline unexplained)")
+        elif rotation_sd > MAX_SPREAD[0] or translation_sd > MAX_SPREAD[1]:
+            reason = (f"degenerate view: the outline pins the pose only to "
+                      f"±{np.degrees(rotation_sd):.2f} deg and ±{1e3 * translation_sd:.1f} mm")
         M_WO = normalize_motor(from_matrix(X_WR) * M)
         return PoseEstimate(X_WO, M_WO, confidence, rms, iterations, not reason, reason,
-                            visible_fraction, occluded_fraction, overlap)
+                            visible_fraction, occluded_fraction, mismatch, rotation_sd,
+                            translation_sd)
 
-    def _overlap(self, M, view):
-        """Intersection over union of the projected model with the mask (occluded
-        pixels left out), in a window around both."""
+    def _spread(self, M, views):
+        """The predicted 1σ spread (rad, m) of the pose, largest over directions: the
+        Gauss-Newton covariance of the model samples' residuals, each with the 1/√12 px
+        of a binary outline, about the object's centre, symmetries left out."""
+        J = self._evaluate(M, views, None).jacobian
+        if J is None or len(J) < 6:
+            return np.inf, np.inf
         T = to_matrix(M)
-        vertices_uv, _, z = self._project(self.model.raster_vertices @ T[:3, :3].T + T[:3, 3],
-                                          view.offset)
-        if np.any(z <= 1e-3):
-            return 0.0
-        h, w = view.mask.shape
-        low = np.clip(np.floor(vertices_uv.min(axis=0)).astype(int) - 2, 0, [w, h])
-        high = np.clip(np.ceil(vertices_uv.max(axis=0)).astype(int) + 3, 0, [w, h])
-        u0, v0, u1, v1 = view.distance.bbox
-        low = np.minimum(low, [u0, v0])
-        high = np.maximum(high, [u1 + 1, v1 + 1])
-        shape = (high[1] - low[1], high[0] - low[0])
-        model = self.model.rasterize(vertices_uv, shape, low)
-        mask = view.mask[low[1]:high[1], low[0]:high[0]]
-        if view.hidden is not None:
-            seen = ~view.hidden[low[1]:high[1], low[0]:high[0]]
-            model, mask = model & seen, mask & seen
-        union = np.count_nonzero(model | mask)
-        return np.count_nonzero(model & mask) / union if union else 0.0
+        centre = T[:3, :3] @ self.model.center + T[:3, 3]
+        about_centre = np.eye(6)                    # twist about the centre → about R's origin
+        about_centre[3:, :3] = _skew(centre)        # v = v_c + c × ω
+        J = J @ about_centre
+        H = J.T @ J
+        for twist in self._symmetry_twists(M):
+            twist = np.linalg.solve(about_centre, twist)
+            H = H + np.trace(H) * np.outer(twist, twist) / (twist @ twist)
+        try:
+            covariance = np.linalg.inv(H) / 12.0
+        except np.linalg.LinAlgError:
+            return np.inf, np.inf
+        return (float(np.sqrt(np.linalg.eigvalsh(covariance[:3, :3]).max())),
+                float(np.sqrt(np.linalg.eigvalsh(covariance[3:, 3:]).max())))
+
+    def _mismatch(self, M, fit, views):
+        """The fraction of the masks' outline pixels (not hidden, off the border) that
+        the model's outline at M does not explain: farther than CONSISTENCY_REACH px from
+        every model sample, or on the wrong side of the nearest one's tangent by more
+        than half a pixel. A few per cent for a good fit; ``fit`` is M's full fit."""
+        T = to_matrix(M)
+        R, t = T[:3, :3], T[:3, 3]
+        wrong = total = 0
+        for view, (samples, front) in zip(views, fit.samples[0]):
+            total += len(view.outline_pixels)
+            if len(samples) < 3:
+                wrong += len(view.outline_pixels)
+                continue
+
+            def project(points_O, offset=view.offset):
+                return self._project(points_O @ R.T + t, offset)[0]
+
+            uv = project(self.model.points[samples])
+            normals = self.model.image_normals(samples, front, project)
+            distance, nearest = cKDTree(uv).query(view.outline_pixels)
+            signed = np.sum(normals[nearest] * (view.outline_pixels - uv[nearest]), axis=1)
+            wrong += np.count_nonzero((distance >= CONSISTENCY_REACH)
+                                      | (view.outline_sides * signed > 0.5))
+        return wrong / max(total, 1)
 
     # ---- cold start -------------------------------------------------------------------
     def _hypotheses(self, masks):
@@ -747,6 +845,10 @@ def _axis_angle(axis, angle):
     return np.eye(3) + np.sin(angle) * K + (1 - np.cos(angle)) * K @ K
 
 
+def _skew(v):
+    return np.array([[0, -v[2], v[1]], [v[2], 0, -v[0]], [-v[1], v[0], 0]])
+
+
 def _cross(a, b):
     """Row-wise a × b for (N, 3) arrays (np.cross costs more at this size)."""
     return np.stack([a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1], a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2],
@@ -764,11 +866,15 @@ def _huber_weights(r):
 
 
 def _matrix(X, name):
-    """A 4x4 array from a RigidTransform or an array."""
+    """A 4x4 rigid transform array from a RigidTransform or an array."""
     if hasattr(X, "GetAsMatrix4"):
         return X.GetAsMatrix4()
     X = np.asarray(X, dtype=float)
     if X.shape != (4, 4):
         raise ValueError(f"{name} must be a 4x4 transform or a RigidTransform; got shape "
                          f"{X.shape}")
+    if not (np.all(np.isfinite(X)) and np.allclose(X[:3, :3] @ X[:3, :3].T, np.eye(3),
+                                                   atol=1e-6)
+            and np.allclose(X[3], [0, 0, 0, 1])):
+        raise ValueError(f"{name} must be a finite rigid transform; got {X.tolist()}")
     return X

@@ -18,9 +18,11 @@ def segment_by_label(label_image, label):
 
 
 def segment_by_color(color_image, color=DEFAULT_COLOR, hue_tolerance=10, min_saturation=70,
-                     min_value=60, close=3):
+                     min_value=60, close=3, min_area=None):
     """The object's mask from a colour image: an HSV threshold around ``color``'s hue,
-    a morphological close, and the largest connected component.
+    a morphological close, and the largest connected component (or, with
+    ``min_area``, every component of at least that many pixels: a finger across the
+    object cuts its mask in pieces).
 
     Parameters
     ----------
@@ -65,5 +67,7 @@ def segment_by_color(color_image, color=DEFAULT_COLOR, hue_tolerance=10, min_sat
     count, labels, stats, _ = cv2.connectedComponentsWithStats(mask, connectivity=8)
     if count <= 1:
         return np.zeros(mask.shape, dtype=bool)
-    largest = 1 + int(np.argmax(stats[1:, cv2.CC_STAT_AREA]))
-    return labels == largest
+    areas = stats[1:, cv2.CC_STAT_AREA]
+    if min_area is not None:
+        return np.isin(labels, 1 + np.flatnonzero(areas >= min_area))
+    return labels == 1 + int(np.argmax(areas))

@@ -13,6 +13,8 @@ from ..perception.segmentation import segment_by_color, segment_by_label
 
 #: The default camera rate (Hz).
 CAMERA_RATE = 15.0
+#: Smallest piece (px) of a colour mask kept when occluders may cut it.
+PIECE_AREA = 30
 
 
 class CgaPoseEstimator(LeafSystem):
@@ -30,7 +32,8 @@ class CgaPoseEstimator(LeafSystem):
     Output ports
     ------------
     X_WO : abstract RigidTransform
-        The last estimate of the object's pose in the world (identity before the first).
+        The object's pose in the world from the last estimate that was found (identity
+        before the first): an estimate that is not trusted never reaches this port.
     confidence : vector (1)
         Its confidence in [0, 1].
     found : vector (1)
@@ -38,9 +41,10 @@ class CgaPoseEstimator(LeafSystem):
     estimate : abstract PoseEstimate or None
         The whole last estimate (reason, residual, iterations), for logging.
 
-    The estimate is remade every 1/``rate`` s (and at initialisation) by a periodic
-    unrestricted update; the last one is the state, and the next fit starts there
-    when it was found (tracking), or from the masks otherwise.
+    The estimate is made at initialisation and then every 1/``rate`` s by a periodic
+    unrestricted update; the state holds the last estimate and the last one found, and
+    the next fit starts from the last one found (tracking; it falls back to a search of
+    the masks when that fails).
 
     Parameters
     ----------
@@ -92,19 +96,19 @@ class CgaPoseEstimator(LeafSystem):
                     f"{side}_color_image", AbstractValue.Make(ImageRgba8U()))
         self._rig_pose = (self.DeclareAbstractInputPort(
             "X_WR", AbstractValue.Make(RigidTransform())) if moving_rig else None)
-        self._state = self.DeclareAbstractState(AbstractValue.Make(None))
+        # State: (the last estimate, the last one found), None before the first.
+        self._state = self.DeclareAbstractState(AbstractValue.Make((None, None)))
         self.DeclareInitializationUnrestrictedUpdateEvent(self._update)
-        self.DeclarePeriodicUnrestrictedUpdateEvent(self.period, 0.0, self._update)
+        self.DeclarePeriodicUnrestrictedUpdateEvent(self.period, self.period, self._update)
+        ticket = {self.abstract_state_ticket(self._state)}
         self.DeclareAbstractOutputPort("X_WO", lambda: AbstractValue.Make(RigidTransform()),
-                                       self._output_pose,
-                                       prerequisites_of_calc={self.abstract_state_ticket(self._state)})
+                                       self._output_pose, prerequisites_of_calc=ticket)
         self.DeclareVectorOutputPort("confidence", 1, self._output_confidence,
-                                     prerequisites_of_calc={self.abstract_state_ticket(self._state)})
+                                     prerequisites_of_calc=ticket)
         self.DeclareVectorOutputPort("found", 1, self._output_found,
-                                     prerequisites_of_calc={self.abstract_state_ticket(self._state)})
+                                     prerequisites_of_calc=ticket)
         self.DeclareAbstractOutputPort("estimate", lambda: AbstractValue.Make(None),
-                                       self._output_estimate,
-                                       prerequisites_of_calc={self.abstract_state_ticket(self._state)})
+                                       self._output_estimate, prerequisites_of_calc=ticket)
 
     @property
     def estimator(self):
@@ -118,29 +122,30 @@ class CgaPoseEstimator(LeafSystem):
                       else None)
             if self._segmentation == "label":
                 masks.append(segment_by_label(labels, self._object_label))
-            else:
-                masks.append(segment_by_color(self._colors[side].Eval(context).data,
-                                              self._color))
+            else:        # an occluder may cut the object's mask in pieces: keep them
+                masks.append(segment_by_color(
+                    self._colors[side].Eval(context).data, self._color,
+                    min_area=PIECE_AREA if len(self._occluder_labels) else None))
             occluders.append(np.isin(labels, self._occluder_labels)
                              if len(self._occluder_labels) else None)
         return masks, occluders
 
     def _update(self, context, state):
-        previous = context.get_abstract_state(0).get_value()
+        _, found = context.get_abstract_state(self._state).get_value()
         masks, occluders = self.masks(context)
         X_WR = (self._rig_pose.Eval(context).GetAsMatrix4() if self._rig_pose is not None
                 else None)
-        initial = previous if previous is not None and previous.found else None
-        estimate = self._estimator.estimate(*masks, initial=initial, X_WR=X_WR,
+        estimate = self._estimator.estimate(*masks, initial=found, X_WR=X_WR,
                                             occluders=tuple(occluders))
-        state.get_mutable_abstract_state(0).set_value(estimate)
+        state.get_mutable_abstract_state(self._state).set_value(
+            (estimate, estimate if estimate.found else found))
 
     def _last(self, context):
-        return context.get_abstract_state(0).get_value()
+        return context.get_abstract_state(self._state).get_value()[0]
 
     def _output_pose(self, context, output):
-        estimate = self._last(context)
-        output.set_value(RigidTransform() if estimate is None else RigidTransform(estimate.X_WO))
+        found = context.get_abstract_state(self._state).get_value()[1]
+        output.set_value(RigidTransform() if found is None else RigidTransform(found.X_WO))
 
     def _output_confidence(self, context, output):
         estimate = self._last(context)

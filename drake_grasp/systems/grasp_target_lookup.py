@@ -50,10 +50,17 @@ class GraspTargetLookup(LeafSystem):
     than about ``replan_distance`` or turned more than about ``replan_angle`` since the
     last choice (their pose error, with those as the scales, exceeds 1), when the closest
     is taken afresh (fig. 17).
+
+    With the object's ``symmetry``, every target also stands for its copies under the
+    symmetries that keep the object standing as the targets were planned (O's z as near
+    ``up`` as the group allows): the estimator may return any of the equivalent poses
+    (a cylinder turned over, a box turned a quarter), and for a solid of revolution the
+    copies spun about its axis (every ``360/spins`` degrees) let the hand take the grasp
+    from the side it is on.
     """
 
     def __init__(self, table, period=0.01, hysteresis=0.25, replan_distance=0.02,
-                 replan_angle=np.radians(10.0)):
+                 replan_angle=np.radians(10.0), symmetry=None, up=(0.0, 0.0, 1.0), spins=36):
         super().__init__()
         targets = list(table.targets)
         if not targets:
@@ -68,13 +75,17 @@ class GraspTargetLookup(LeafSystem):
         self._q = np.array([t.q for t in targets])
         self._hysteresis = hysteresis
         self._replan = (replan_distance, replan_angle)
+        self._symmetry = symmetry
+        self._up = np.asarray(up, dtype=float) / np.linalg.norm(up)
+        self._spins = 2 * np.pi * np.arange(int(spins)) / int(spins)
         self.X_WO_input = self.DeclareAbstractInputPort(
             name="X_WO", model_value=AbstractValue.Make(RigidTransform()))
         self.X_WH_input = self.DeclareAbstractInputPort(
             name="X_WH", model_value=AbstractValue.Make(RigidTransform()))
         self.q_input = self.DeclareVectorInputPort(name="q", size=4)
-        # State: (chosen index, X_WO at that choice as a 4x4 matrix); -1 before a choice.
-        self._choice = self.DeclareAbstractState(AbstractValue.Make((-1, np.eye(4))))
+        # State: (chosen index, X_WO at that choice, the symmetry S of O it is taken
+        # through, both 4x4); index -1 before a choice.
+        self._choice = self.DeclareAbstractState(AbstractValue.Make((-1, np.eye(4), np.eye(4))))
         self.DeclareInitializationUnrestrictedUpdateEvent(self.UpdateChoice)
         self.DeclarePeriodicUnrestrictedUpdateEvent(period_sec=period, offset_sec=0.0,
                                                     update=self.UpdateChoice)
@@ -101,17 +112,43 @@ class GraspTargetLookup(LeafSystem):
         T_WH = self.X_WH_input.Eval(context).GetAsMatrix4()
         return T_WO, T_WH
 
+    def equivalents(self, T_WO):
+        """The symmetry transforms S (k, 4, 4) of O the targets are also taken through at
+        the object pose T_WO (the identity alone without a symmetry)."""
+        symmetry = self._symmetry
+        if symmetry is None or symmetry.kind == "none":
+            return np.eye(4)[None]
+        R = T_WO[:3, :3]
+        if symmetry.kind == "spherical":     # upright in the world, at every yaw
+            rotations = [R.T @ _turn(self._up, a) for a in self._spins]
+        else:
+            extras = symmetry.rotations
+            standing = np.array([(R @ g @ [0.0, 0.0, 1.0]) @ self._up for g in extras])
+            extras = extras[standing >= standing.max() - 1e-6]
+            if symmetry.kind == "axial":
+                rotations = [g @ _turn(symmetry.axis, a) for g in extras for a in self._spins]
+            else:
+                rotations = list(extras)
+        S = np.tile(np.eye(4), (len(rotations), 1, 1))
+        S[:, :3, :3] = rotations
+        S[:, :3, 3] = symmetry.center - np.array(rotations) @ symmetry.center
+        return S
+
     def UpdateChoice(self, context, state):
         T_WO, T_WH = self._poses(context)
-        index, T_WO_chosen = context.get_abstract_state(self._choice).get_value()
-        errors = pose_error(T_WO @ self._T_OH, T_WH)
-        best = int(np.argmin(errors))
+        index, T_WO_chosen, S_chosen = context.get_abstract_state(self._choice).get_value()
+        S = self.equivalents(T_WO)
+        # Every (symmetry, target) pair: errors (k, n).
+        errors = pose_error(T_WO @ S[:, None] @ self._T_OH[None], T_WH)
+        k, best = np.unravel_index(int(np.argmin(errors)), errors.shape)
         # Moved "substantially": the pose error with replan_distance and replan_angle as
         # the scales exceeds 1 (one of them is passed, or both nearly).
         moved = pose_error(T_WO, T_WO_chosen, *self._replan) > 1.0
-        if index < 0 or moved or errors[best] < errors[index] - self._hysteresis:
-            index, T_WO_chosen = best, T_WO
-        state.get_mutable_abstract_state(self._choice).set_value((index, T_WO_chosen))
+        current = (pose_error(T_WO @ S_chosen @ self._T_OH[index], T_WH) if index >= 0
+                   else np.inf)
+        if index < 0 or moved or errors[k, best] < current - self._hysteresis:
+            index, T_WO_chosen, S_chosen = int(best), T_WO, S[k]
+        state.get_mutable_abstract_state(self._choice).set_value((index, T_WO_chosen, S_chosen))
 
     def _index(self, context):
         index = context.get_abstract_state(self._choice).get_value()[0]
@@ -121,25 +158,36 @@ class GraspTargetLookup(LeafSystem):
                 "runs when a Simulator initializes (or call ExecuteForcedEvents(context))")
         return index
 
+    def _frame(self, context):
+        """X_WO · S of the choice: the object frame the chosen target is taken in."""
+        T_WO, _ = self._poses(context)
+        self._index(context)
+        return T_WO @ context.get_abstract_state(self._choice).get_value()[2]
+
     def CalcStyle(self, context, output):
         output.SetAtIndex(0, self._styles[self._index(context)])
 
     def CalcTarget(self, context, output):
-        T_WO, _ = self._poses(context)
-        output.set_value(RigidTransform(T_WO @ self._T_OH[self._index(context)]))
+        output.set_value(RigidTransform(self._frame(context) @ self._T_OH[self._index(context)]))
 
     def CalcPregrasp(self, context, output):
-        T_WO, _ = self._poses(context)
-        output.set_value(RigidTransform(T_WO @ self._T_OH_pregrasp[self._index(context)]))
+        output.set_value(RigidTransform(self._frame(context)
+                                        @ self._T_OH_pregrasp[self._index(context)]))
 
     def CalcQTarget(self, context, output):
         output.SetFromVector(self._q[self._index(context)])
 
     def CalcError(self, context, output):
-        T_WO, T_WH = self._poses(context)
-        target = T_WO @ self._T_OH[self._index(context)]
+        _, T_WH = self._poses(context)
+        target = self._frame(context) @ self._T_OH[self._index(context)]
         output.SetAtIndex(0, float(pose_error(target, T_WH)))
 
     def choice(self, context):
         """The chosen target's index in the table."""
         return self._index(context)
+
+
+def _turn(axis, angle):
+    """The rotation matrix of ``angle`` about unit ``axis``."""
+    K = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+    return np.eye(3) + np.sin(angle) * K + (1 - np.cos(angle)) * K @ K

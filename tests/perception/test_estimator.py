@@ -115,7 +115,60 @@ def test_a_finger_hiding_40_percent_of_the_outline_leaves_the_pose_accurate():
     assert rotation <= 1.0 and translation <= 3.0, (hidden, rotation, translation)
     # Without being told about the finger, the fit is not trusted rather than wrong.
     blind = estimator.estimate(*label_masks(images))
-    assert not blind.found or errors(obj, blind.X_WO, X_WO)[1] <= 3.0
+    assert not blind.found or max(errors(obj, blind.X_WO, X_WO)) <= 3.0
+
+
+def test_a_finger_across_the_object_cuts_its_colour_mask_but_not_the_pose():
+    """A bar across the middle leaves two pieces of colour mask: keeping the largest
+    alone drops half the object (never a confident wrong pose), keeping both gives it."""
+    obj = make_object("cylinder")
+    X_WO = np.eye(4)
+    X_WO[:3, :3] = Rotation.from_euler("xyz", [0.3, 0.2, 0.0]).as_matrix()
+    X_WO[:3, 3] = [0.0, 0.15, 0.0]
+    centre = X_WO[:3, :3] @ [0.0, 0.0, 0.06] + X_WO[:3, 3]
+    X_WB = np.eye(4)
+    X_WB[:3, :3] = RIG.X_WR[:3, :3] @ Rotation.from_rotvec([0, 0, np.pi / 2]).as_matrix()
+    X_WB[:3, 3] = RIG.X_WR[:3, 3] + 0.6 * (centre - RIG.X_WR[:3, 3])
+    renderer = StereoRenderer(obj, RIG, occluders=[((0.04, 0.2, 0.026), X_WB)])
+    images = renderer.render(X_WO)
+    occluders = tuple(np.isin(getattr(images, f"label_{side}"), renderer.occluder_labels)
+                      for side in ("left", "right"))
+    estimator = PoseEstimator(obj, RIG)
+    largest = estimator.estimate(segment_by_color(images.color_left),
+                                 segment_by_color(images.color_right), occluders=occluders)
+    assert not largest.found or max(errors(obj, largest.X_WO, X_WO)) <= 3.0
+    pieces = estimator.estimate(segment_by_color(images.color_left, min_area=30),
+                                segment_by_color(images.color_right, min_area=30),
+                                occluders=occluders)
+    assert pieces.found, pieces.reason
+    rotation, translation = errors(obj, pieces.X_WO, X_WO)
+    assert rotation <= 1.0 and translation <= 3.0
+
+
+@pytest.mark.parametrize("kind", ["bottle", "cup"])
+def test_solids_seen_end_on_are_never_a_confident_wrong_pose(kind):
+    """Along its axis a bottle's outline is the same either way round: the estimate is
+    right, or flagged (ambiguous, degenerate or a poor fit)."""
+    obj = make_object(kind)
+    renderer, estimator = StereoRenderer(obj, RIG), PoseEstimator(obj, RIG)
+    found = 0
+    for turned in (False, True):
+        for tilt in (0.0, 3.0, 8.0):
+            R_RO = Rotation.from_rotvec([np.radians(tilt), 0.0, 0.0]).as_matrix()
+            if not turned:
+                R_RO = R_RO @ np.diag([1.0, -1.0, -1.0])     # the top towards the cameras
+            T_RO = np.eye(4)
+            T_RO[:3, :3] = R_RO
+            T_RO[:3, 3] = [0.05, 0.0, 0.5] - R_RO @ estimator.model.center
+            X_WO = RIG.X_WR @ T_RO
+            estimate = estimator.estimate(*label_masks(renderer.render(X_WO, color=False)))
+            if estimate.found:
+                found += 1
+                rotation, translation = errors(obj, estimate.X_WO, X_WO)
+                assert rotation <= 1.0 and translation <= 3.0, (turned, tilt, rotation)
+            else:
+                assert estimate.reason
+    assert found >= 3
 
 
 def test_no_object_in_view_is_not_found():
@@ -133,26 +186,36 @@ def test_an_object_half_out_of_view_is_never_a_confident_wrong_pose():
     obj = make_object("cylinder")
     renderer, estimator = StereoRenderer(obj, RIG), PoseEstimator(obj, RIG)
     rng = np.random.default_rng(8)
-    flagged = 0
-    for shift in (0.20, 0.24, 0.27):
-        X_WO = RIG.X_WR.copy()                           # at the left image's edge
+    seen = []
+    for shift in (0.20, 0.24, 0.27, 0.30):                  # sliding out past the left edge
+        X_WO = RIG.X_WR.copy()
         X_WO[:3, 3] += 0.55 * RIG.X_WR[:3, 2] - shift * RIG.X_WR[:3, 0]
         X_WO[:3, :3] = Rotation.random(random_state=rng).as_matrix()
         masks = label_masks(renderer.render(X_WO, color=False))
-        assert masks[0][:, 0].any() or masks[1][:, 0].any()     # cut by the border
         estimate = estimator.estimate(*masks)
         if estimate.found:
             rotation, translation = errors(obj, estimate.X_WO, X_WO)
             assert rotation <= 2.0 and translation <= 5.0, (shift, rotation, translation)
         else:
-            flagged += 1
             assert estimate.reason
-    assert flagged >= 1
+        seen.append((estimate.found, estimate.visible_fraction, masks[1][:, 0].any()))
+    # Cut by the border (about 30% of the outline outside) and still right; then gone.
+    assert any(found and visible < 0.8 and cut for found, visible, cut in seen), seen
+    assert not seen[-1][0]
 
 
 def test_masks_that_do_not_match_the_rig_are_refused():
     estimator = PoseEstimator(make_object("cylinder"), RIG)
+    empty = np.zeros((480, 640), bool)
     with pytest.raises(ValueError, match=r"left mask must be \(480, 640\)"):
-        estimator.estimate(np.zeros((10, 10), bool), np.zeros((480, 640), bool))
+        estimator.estimate(np.zeros((10, 10), bool), empty)
+    with pytest.raises(ValueError, match="right mask must be boolean.*segment_by_label first"):
+        estimator.estimate(empty, np.full((480, 640), 7, np.int16))
+    with pytest.raises(ValueError, match="occluders must be a \\(left, right\\) pair"):
+        estimator.estimate(empty, empty, occluders=None)
+    with pytest.raises(ValueError, match="X_WR must be a finite rigid transform"):
+        estimator.estimate(empty, empty, X_WR=np.full((4, 4), np.nan))
+    with pytest.raises(ValueError, match="min_pixels must be an integer >= 1; got 0.5"):
+        PoseEstimator(make_object("cylinder"), RIG, min_pixels=0.5)
     with pytest.raises(ValueError, match="min_confidence"):
         PoseEstimator(make_object("cylinder"), RIG, min_confidence=2.0)

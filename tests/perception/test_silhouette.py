@@ -75,10 +75,10 @@ def test_random_poses_keep_the_object_whole_in_both_views():
         pixels, depths = RIG.project(model.vertices @ X_WO[:3, :3].T + X_WO[:3, 3])
         assert np.all(depths > 0.3) and pixels.min() >= 10
         assert np.all(pixels[..., 0] <= RIG.width - 11) and np.all(pixels[..., 1] <= RIG.height - 11)
-    moved = perturb(rng, X_WO)
-    angle, distance = make_object("bottle").symmetry.pose_error(moved, X_WO)
-    assert np.isclose(distance, 0.01, atol=0.0005) or angle > 0  # origin moved by 1 cm
+    moved = perturb(rng, X_WO)                          # exactly 1 cm and 5 degrees
     np.testing.assert_allclose(np.linalg.norm(moved[:3, 3] - X_WO[:3, 3]), 0.01)
+    relative = moved[:3, :3] @ X_WO[:3, :3].T
+    np.testing.assert_allclose(np.degrees(np.arccos((np.trace(relative) - 1) / 2)), 5.0)
     with pytest.raises(RuntimeError, match="keeps the object in both views"):
         random_pose_in_view(rng, model, RIG, distance=(0.05, 0.06), attempts=20)
 

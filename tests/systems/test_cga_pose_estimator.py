@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+from scipy.spatial.transform import Rotation
 from pydrake.math import RigidTransform
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.sensors import ImageLabel16I, ImageRgba8U
@@ -85,3 +86,45 @@ def test_bad_options_are_refused():
         CgaPoseEstimator(OBJ, RIG, object_label=1, segmentation="depth")
     with pytest.raises(ValueError, match="rate must be > 0"):
         CgaPoseEstimator(OBJ, RIG, object_label=1, rate=0.0)
+
+
+def test_a_colour_estimator_leaves_out_the_fingers_it_is_told_of():
+    """Colour masks, with the hand's labels as occluders: a bar across the cylinder cuts
+    its mask in two, and the pieces and the hidden pixels both reach the fit."""
+    X_WO = np.eye(4)
+    X_WO[:3, :3] = Rotation.from_euler("xyz", [0.3, 0.2, 0.0]).as_matrix()
+    X_WO[:3, 3] = [0.0, 0.15, 0.0]
+    centre = X_WO[:3, :3] @ [0.0, 0.0, 0.06] + X_WO[:3, 3]
+    X_WB = np.eye(4)
+    X_WB[:3, :3] = RIG.X_WR[:3, :3] @ Rotation.from_rotvec([0, 0, np.pi / 2]).as_matrix()
+    X_WB[:3, 3] = RIG.X_WR[:3, 3] + 0.6 * (centre - RIG.X_WR[:3, 3])
+    renderer = StereoRenderer(OBJ, RIG, occluders=[((0.04, 0.2, 0.026), X_WB)])
+    rendered = renderer.render(X_WO)
+    system = CgaPoseEstimator(OBJ, RIG, segmentation="color",
+                              occluder_labels=renderer.occluder_labels)
+    context = system.CreateDefaultContext()
+    fix_images(system, context, rendered, "color")
+    fix_images(system, context, rendered, "label")
+    system.ExecuteInitializationEvents(context)
+    estimate = system.GetOutputPort("estimate").Eval(context)
+    assert estimate.found and estimate.occluded_fraction > 0.1, estimate.reason
+    rotation, translation = OBJ.symmetry.pose_error(estimate.X_WO, X_WO)
+    assert np.degrees(rotation) < 1.0 and translation < 0.003
+
+
+def test_the_pose_output_keeps_the_last_found_estimate(images):
+    X_WO, rendered = images
+    system = CgaPoseEstimator(OBJ, RIG, object_label=rendered.object_label)
+    context = system.CreateDefaultContext()
+    fix_images(system, context, rendered, "label")
+    simulator = Simulator(system, context)
+    simulator.AdvanceTo(0.5 / 15)                         # initialised: found
+    found_pose = system.GetOutputPort("X_WO").Eval(context).GetAsMatrix4()
+    empty = ImageLabel16I(RIG.width, RIG.height)          # the object leaves the view
+    for side in ("left", "right"):
+        system.GetInputPort(f"{side}_label_image").FixValue(context, empty)
+    simulator.AdvanceTo(1.5 / 15)
+    assert system.GetOutputPort("found").Eval(context)[0] == 0.0
+    assert "no object" in system.GetOutputPort("estimate").Eval(context).reason
+    np.testing.assert_array_equal(system.GetOutputPort("X_WO").Eval(context).GetAsMatrix4(),
+                                  found_pose)
