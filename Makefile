@@ -21,11 +21,12 @@ demo: $(STAMP)
 test: $(STAMP)
 	$(BIN)/python -m pytest
 
-# Every benchmark runs; the target fails if any of them missed a target.
+# Every benchmark runs (about 1.5 hours; bench_grasp is most of it); the target fails if
+# any of them missed a target.
 bench: $(STAMP)
 	$(BIN)/python -m pip install --quiet -e '.[test,bench]'
 	status=0; \
-	for b in bench_cga bench_hand bench_grasp_planning bench_pose; do \
+	for b in bench_cga bench_hand bench_grasp_planning bench_pose bench_grasp; do \
 		$(BIN)/python benchmarks/$$b.py || status=1; \
 	done; \
 	exit $$status

@@ -42,13 +42,15 @@ TIME_STEP = 0.002
 PRISMATIC_GAINS = (4000.0, 200.0)
 REVOLUTE_GAINS = (60.0, 3.0)
 
+#: A grey-blue table: no orange in it, so colour segmentation does not take it for the
+#: object (a brown one did, and the object was never found).
 _TABLE_SDF = """<?xml version="1.0"?>
 <sdf version="1.9" xmlns:drake="http://drake.mit.edu">
 <model name="table">
   <link name="table">
     <visual name="top"><pose>0 0 -0.025 0 0 0</pose>
       <geometry><box><size>0.9 0.9 0.05</size></box></geometry>
-      <material><diffuse>0.55 0.45 0.35 1</diffuse></material></visual>
+      <material><diffuse>0.45 0.5 0.55 1</diffuse></material></visual>
     <collision name="top"><pose>0 0 -0.025 0 0 0</pose>
       <geometry><box><size>0.9 0.9 0.05</size></box></geometry>
       <drake:proximity_properties><drake:rigid_hydroelastic/>
@@ -247,6 +249,7 @@ def build_grasp_diagram(scenario, meshcat=None):
 
         from .systems.estimate_visualizer import EstimateVisualizer
 
+        meshcat.SetCameraPose([0.45, -0.25, 0.35], [0.0, 0.15, 0.08])
         visualizer = MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat)
         shown = builder.AddSystem(EstimateVisualizer(meshcat, obj))
         builder.Connect(estimator.GetOutputPort("X_WO"), shown.get_input_port(0))

@@ -61,7 +61,7 @@ class Scenario:
     close_time: float = 1.2
     lift_height: float = 0.10
     hold_time: float = 2.0
-    duration: float = 20.0
+    duration: float = 30.0
     segmentation: str = "label"
     seed: int = 0
     disturbances: list[Disturbance] = field(default_factory=list)

@@ -9,4 +9,4 @@ object:
   yaw: 0.0
 segmentation: label
 camera_rate: 15.0
-duration: 20.0
+duration: 30.0

@@ -20,12 +20,15 @@ def run_blocks():
 
 
 def test_readme_examples_run_and_their_comments_hold(tmp_path, monkeypatch):
+    monkeypatch.syspath_prepend(str(README.parent))
     monkeypatch.chdir(tmp_path)                  # the pose example writes ar.png
-    cga, hand, grasps, targets, pose = run_blocks()
+    (tmp_path / "scenarios").symlink_to(README.parent / "scenarios")
+    cga, hand, grasps, targets, pose, loop = run_blocks()
     assert cga[0] == "[1.  1.  0.5]"
     assert hand[0] == "True"
     assert hand[1] == "[ 501. 7162. 8594. 5730.]"
     assert grasps[0].endswith("(3, 3) True") and grasps[1] == "[]" and grasps[2] == "True"
     assert targets == ["True True"]
     assert pose == ["True True True", "True"]
+    assert loop == ["True 1 True"]
     assert (tmp_path / "ar.png").stat().st_size > 1000

@@ -19,7 +19,7 @@ Each tick (period dt), with ε the pose error from GraspTargetLookup:
 """
 
 import numpy as np
-from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.systems.framework import LeafSystem
 from scipy.optimize import lsq_linear
 
 from ..hand import BarrettKinematics, BarrettParams

@@ -13,6 +13,7 @@ sent to the fingers is 0 (eq. 59 then closes them on the target angles, squeezed
 """
 
 import numpy as np
+from pydrake.common.eigen_geometry import AngleAxis
 from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 from pydrake.systems.framework import LeafSystem
@@ -33,8 +34,6 @@ def _screw_step(X_from, X_to, max_distance, max_angle):
     fraction = min(1.0, max_distance / max(distance, 1e-12), max_angle / max(angle, 1e-12))
     out = np.eye(4)
     out[:3, 3] = X_from[:3, 3] + fraction * (X_to[:3, 3] - X_from[:3, 3])
-    from pydrake.common.eigen_geometry import AngleAxis
-
     out[:3, :3] = R_from @ RotationMatrix(AngleAxis(fraction * angle, angle_axis.axis())).matrix()
     return out, distance <= REACHED[0] and angle <= REACHED[1]
 

@@ -4,7 +4,7 @@ it is now (sec. 9: "the style of grasping is automatically chosen")."""
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform
-from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.systems.framework import LeafSystem
 
 from ..cga import to_matrix
 
