@@ -115,7 +115,7 @@ def main(argv=None):
     for what, goal, measured, ok in targets:
         print(f"{what:<46}{goal:<10}{measured:<10}{'met' if ok else 'MISSED'}")
     return write_report(args.output, "grasp", targets, trials=args.trials, seed=args.seed,
-                        summary=summary, rows=rows)
+                        duration_s=Scenario().duration, summary=summary, rows=rows)
 
 
 if __name__ == "__main__":

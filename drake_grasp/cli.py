@@ -58,8 +58,8 @@ def simulate(args):
     path = args.scenario or (SCENARIOS / f"{args.object}.yaml" if args.object else
                              SCENARIOS / "default.yaml")
     scenario = load_scenario(path)
-    if args.seed is not None:
-        scenario.seed = args.seed
+    if args.seed is not None:                       # a random place on the table
+        scenario = scenario.placed_at_random(args.seed)
     if args.segmentation:
         scenario.segmentation = args.segmentation
     meshcat = None
@@ -72,11 +72,13 @@ def simulate(args):
           f"cameras at {scenario.camera_rate:g} Hz", flush=True)
     result = run_grasp(scenario, meshcat=meshcat, record=args.record,
                        progress=lambda line: print(line, flush=True))
+    error = ("no grasp reached" if np.isnan(result.pose_error_mm) else
+             f"{result.pose_error_mm:.2f} mm / {result.pose_error_deg:.2f} deg")
     print(f"simulate: {'HELD' if result.held else 'NOT HELD'}: style {result.style}, "
           f"lifted {100 * result.lift_m:.1f} cm, slip {1000 * result.slip_m:.1f} mm, pose "
-          f"error at the grasp {result.pose_error_mm:.2f} mm / {result.pose_error_deg:.2f} "
-          f"deg, {result.sim_time_s:.1f} s simulated in {result.wall_time_s:.1f} s "
-          f"(real-time factor {result.real_time_factor:.2f})")
+          f"error at the grasp {error}, {result.sim_time_s:.1f} s simulated in "
+          f"{result.wall_time_s:.1f} s (real-time factor {result.real_time_factor:.2f}), "
+          f"last phase {result.phase}")
     if args.json:
         result.to_json(args.json)
         print(f"simulate: wrote {args.json}")
@@ -101,7 +103,8 @@ def main(argv=None):
     source = simulation.add_mutually_exclusive_group()
     source.add_argument("--scenario", help="a scenario YAML file (scenarios/*.yaml)")
     source.add_argument("--object", choices=GRASPABLE, help="the shipped scenario of a kind")
-    simulation.add_argument("--seed", type=int)
+    simulation.add_argument("--seed", type=int,
+                            help="put the object at a random place in view, from this seed")
     simulation.add_argument("--segmentation", choices=("label", "color"))
     simulation.add_argument("--meshcat", action="store_true", help="serve Meshcat live")
     simulation.add_argument("--record", help="write a Meshcat HTML recording here")
@@ -111,7 +114,7 @@ def main(argv=None):
     if args.command == "simulate":
         try:
             return simulate(args)
-        except (ValueError, RuntimeError) as error:
+        except (ValueError, RuntimeError, OSError) as error:
             print(f"drake-grasp simulate: error: {error}", file=sys.stderr)
             return 2
     if args.friction < 0:

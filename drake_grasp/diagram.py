@@ -81,6 +81,7 @@ class GraspDiagram:
     sensors: tuple
     loggers: dict
     visualizer: object = None
+    model_center: np.ndarray = None   # the centre of the object's bounding box, in O
 
 
 class _BodyPose(LeafSystem):
@@ -258,7 +259,7 @@ def build_grasp_diagram(scenario, meshcat=None):
     diagram.set_name("drake_grasp")
     return GraspDiagram(diagram, plant, scene_graph, obj, object_body, hand, palm, rig,
                         estimator, lookup, sequencer, fingers, (left, right), loggers,
-                        visualizer)
+                        visualizer, estimator.estimator.model.center)
 
 
 def set_initial_state(grasp, context, scenario):

@@ -1,8 +1,8 @@
 """Run one closed-loop grasp (sec. 9) and judge it: ``run_grasp(scenario)`` → GraspResult.
 
-The object counts as held when, at the end of the hold, it has been lifted at least
-``HELD_LIFT`` above where it stood and it moved less than ``HELD_SLIP`` relative to the
-palm during the hold.
+The object counts as held when the hold phase has completed, the object's origin stands
+at least ``HELD_LIFT`` above where it stood, and its centre (of its bounding box) moved
+less than ``HELD_SLIP`` relative to the palm at every sample (0.1 s) of the hold.
 """
 
 import json
@@ -117,10 +117,14 @@ def run_grasp(scenario, meshcat=None, record=None, progress=print, step=0.1):
         if estimate is not None and estimate.found:
             angle, distance = grasp.obj.symmetry.pose_error(estimate.X_WO, X_WO)
             errors_over_time.append((t, 1e3 * distance, np.degrees(angle)))
-            if phase == "close" and np.isnan(pose_error[0]):      # at the grasp
-                pose_error = (1e3 * distance, np.degrees(angle))
-        if phase == "hold" and hold_start is None:
-            hold_start = np.linalg.solve(X_WP, X_WO)
+        if phase == "close" and np.isnan(pose_error[0]) and errors_over_time:
+            pose_error = errors_over_time[-1][1:]    # the last estimate found before it
+        if phase in ("hold", "done"):      # the object's centre in the palm frame
+            in_palm = np.linalg.solve(X_WP, X_WO)
+            centre = in_palm[:3, :3] @ grasp.model_center + in_palm[:3, 3]
+            if hold_start is None:
+                hold_start, slip = centre, 0.0
+            slip = max(slip, float(np.linalg.norm(centre - hold_start)))
         if progress is not None and t >= next_report - 1e-9:
             epsilon = grasp.lookup.GetOutputPort("error").Eval(lookup_context)[0]
             progress(f"  t = {t:4.1f} s  {phase:<8} ε = {epsilon:5.2f}  object z = "
@@ -131,8 +135,8 @@ def run_grasp(scenario, meshcat=None, record=None, progress=print, step=0.1):
             break
     wall = time.perf_counter() - start
     lift = X_WO[2, 3] - z_start
-    slip = (np.linalg.norm(np.linalg.solve(X_WP, X_WO)[:3, 3] - hold_start[:3, 3])
-            if hold_start is not None else np.inf)
+    if hold_start is None:
+        slip = np.inf
     held = bool(phase == "done" and lift >= HELD_LIFT and slip < HELD_SLIP)
     logs = {name: np.vstack([logger.FindLog(context).sample_times(),
                              logger.FindLog(context).data()]).T

@@ -63,8 +63,19 @@ class Scenario:
     hold_time: float = 2.0
     duration: float = 30.0
     segmentation: str = "label"
+    #: The seed of the last ``placed_at_random`` (for the record; the run is deterministic).
     seed: int = 0
     disturbances: list[Disturbance] = field(default_factory=list)
+
+    def placed_at_random(self, seed):
+        """This scenario with the object at a random place in the rig's view (x within
+        ±6 cm, y 10-20 cm) and a random yaw, drawn from ``seed``."""
+        from dataclasses import replace
+
+        rng = np.random.default_rng(seed)
+        position = [float(rng.uniform(-0.06, 0.06)), float(rng.uniform(0.10, 0.20))]
+        spec = replace(self.object, position=position, yaw=float(rng.uniform(-np.pi, np.pi)))
+        return replace(self, object=spec, seed=int(seed))
 
     def make_object(self):
         """The scenario's ParametricSurface."""
@@ -94,8 +105,25 @@ class Scenario:
         if not (self.object.mass > 0 and self.object.friction > 0):
             raise ValueError(f"object mass and friction must be > 0; got "
                              f"{self.object.mass!r}, {self.object.friction!r}")
-        if len(self.object.position) != 2 or len(self.hand_position) != 3:
-            raise ValueError("object.position is (x, y) and hand_position (x, y, z)")
+        for name, value, size in (("object.position", self.object.position, 2),
+                                  ("hand_position", self.hand_position, 3),
+                                  ("hand_rpy", self.hand_rpy, 3), ("rig_eye", self.rig_eye, 3),
+                                  ("rig_target", self.rig_target, 3),
+                                  ("image_size", self.image_size, 2)):
+            if len(value) != size or not np.all(np.isfinite(value)):
+                raise ValueError(f"{name} must be {size} finite numbers; got {value!r}")
+        for disturbance in self.disturbances:
+            if len(disturbance.offset) != 3 or not disturbance.time >= 0:
+                raise ValueError(f"a disturbance needs a time >= 0 and an offset (dx, dy, "
+                                 f"dyaw); got {disturbance}")
+        if not self.lift_height > 0 or self.squeeze < 0:
+            raise ValueError(f"lift_height must be > 0 and squeeze >= 0; got "
+                             f"{self.lift_height!r}, {self.squeeze!r}")
+        if not self.hand_position[2] > 0:
+            raise ValueError(f"hand_position must start above the table (z > 0); got "
+                             f"{self.hand_position!r}")
+        if np.linalg.norm(np.subtract(self.rig_target, self.rig_eye)) < 1e-3:
+            raise ValueError("rig_eye and rig_target must differ")
         self.make_object()
         return self
 

@@ -28,6 +28,15 @@ def test_scenarios_load_and_bad_ones_are_refused_with_the_bad_value():
         load_scenario(text="camera_rate: 0")
     with pytest.raises(ValueError, match="no scenario file"):
         load_scenario("no/such/file.yaml")
+    with pytest.raises(ValueError, match=r"hand_rpy must be 3 finite numbers; got \[1.0, 2.0\]"):
+        load_scenario(text="hand_rpy: [1, 2]")
+    with pytest.raises(ValueError, match="a disturbance needs"):
+        load_scenario(text="disturbances: [{time: 1.0, offset: [0.1]}]")
+    with pytest.raises(ValueError, match="rig_eye and rig_target must differ"):
+        load_scenario(text="rig_eye: [0, 0, 1]\nrig_target: [0, 0, 1]")
+    placed = load_scenario().placed_at_random(3)
+    assert placed.seed == 3 and placed.object.position != load_scenario().object.position
+    assert placed.object.position == load_scenario().placed_at_random(3).object.position
 
 
 def test_the_sequencer_walks_through_the_phases_within_its_speed_limits():
@@ -76,6 +85,7 @@ def test_a_stale_estimate_misses_the_object_and_is_reported_as_a_failure():
     scenario = load_scenario(text="camera_rate: 0.05\nduration: 20.0\n"
                                   "disturbances: [{time: 1.0, offset: [0.06, 0.0, 0.0]}]")
     result = run_grasp(scenario, progress=None)
+    assert result.phase == "done" and result.pose_error_mm > 30.0, result   # it did grasp
     assert not result.held and result.lift_m < HELD_LIFT, result
 
 
@@ -84,6 +94,8 @@ def test_the_object_moved_during_the_approach_is_tracked_and_still_held():
     scenario = load_scenario(text="disturbances: [{time: 1.5, offset: [0.03, 0.02, 0.5]}]")
     result = run_grasp(scenario, progress=None)
     assert result.held, result
+    # The estimate at the grasp is of where the object went, not where it stood.
+    assert result.pose_error_mm < 3.0, result
 
 
 def test_simulate_reports_bad_scenarios_in_one_line(tmp_path):

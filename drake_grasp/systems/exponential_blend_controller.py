@@ -6,8 +6,11 @@ Each tick (period dt), with ε the pose error from GraspTargetLookup:
 1. α_d = α_t e^(−ε²) + (1 − e^(−ε²)) α_a (eq. 59): far from the target (ε large) the
    fingers hold still; at it (ε → 0) they go to the target angles α_t. α_t is the grasp
    target's angles plus ``squeeze`` on the three inner joints, so that the fingers press
-   on the object with a bounded force (the PD gain times the squeeze) instead of
-   touching it with none. α_a is the hand's actual configuration when the approach
+   on the object with a bounded force instead of touching it with none: the PD's torque
+   is the gain times what is left of the squeeze, up to the joint's effort limit (with
+   the BH8 model's 20 N m/rad and 1 N m, the limit, from 0.05 rad of squeeze on). The
+   squeezed angles are clipped to the joint limits, which weakens the grip of a target
+   within ``squeeze`` of its upper limit. α_a is the hand's actual configuration when the approach
    starts (latched at initialisation): blending towards the angles of every tick would
    make eq. 59 a filter that closes the fingers fully at any ε > 0, only more slowly
    (measured: fully closed 8 cm before the target).

@@ -142,9 +142,16 @@ class GraspSequencer(LeafSystem):
 def wrist_positions(X_WP, previous=None):
     """The wrist joints (x, y, z, yaw, pitch, roll) that put the palm at X_WP (4x4): the
     palm is welded to the last wrist body, whose rotation is Rz(yaw) Ry(pitch) Rx(roll).
-    The angles are unwrapped to the nearest of ``previous`` (no 2π jumps)."""
+    Of the two angle triples of a rotation, (y, p, r) and (y + π, π − p, r + π), each
+    unwrapped to within π of ``previous``, the one nearer ``previous`` is taken (no 2π
+    jumps, no flips between the two). Near pitch ±π/2 (gimbal lock) yaw and roll still
+    trade large amounts; the grasps here stay away from it."""
     rpy = RollPitchYaw(RotationMatrix(X_WP[:3, :3]))
-    q = np.r_[X_WP[:3, 3], rpy.yaw_angle(), rpy.pitch_angle(), rpy.roll_angle()]
-    if previous is not None:
-        q[3:] = previous[3:] + (q[3:] - previous[3:] + np.pi) % (2 * np.pi) - np.pi
-    return q
+    first = np.array([rpy.yaw_angle(), rpy.pitch_angle(), rpy.roll_angle()])
+    if previous is None:
+        return np.r_[X_WP[:3, 3], first]
+    second = np.array([first[0] + np.pi, np.pi - first[1], first[2] + np.pi])
+    candidates = [previous[3:] + (angles - previous[3:] + np.pi) % (2 * np.pi) - np.pi
+                  for angles in (first, second)]
+    best = min(candidates, key=lambda angles: np.abs(angles - previous[3:]).max())
+    return np.r_[X_WP[:3, 3], best]
