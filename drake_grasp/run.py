@@ -23,7 +23,12 @@ HELD_SLIP = 0.01
 
 @dataclass
 class GraspResult:
-    """The outcome of one grasp; ``to_json`` writes the fields below and the logs."""
+    """The outcome of one grasp; ``to_json`` writes the fields below and the logs.
+
+    ``logs`` holds time series as arrays with time first: ``error`` (ε), ``q_actual``,
+    ``q_blend`` (α_d), ``q_target``, ``phase``, ``found`` (every 10 ms); ``pose_error``
+    (mm, deg), ``object_position`` (true xyz, then estimated xyz), ``contact_force``
+    (N on the object) every 0.1 s. ``contact_force_n`` is the force at the end."""
 
     held: bool
     style: int
@@ -103,7 +108,7 @@ def run_grasp(scenario, meshcat=None, record=None, progress=print, step=0.1):
     disturbances = sorted(scenario.disturbances, key=lambda d: d.time)
     pose_error = (np.nan, np.nan)
     hold_start = None
-    errors_over_time = []
+    errors_over_time, poses_over_time, forces_over_time = [], [], []
     t, next_report = 0.0, 0.0
     while t < scenario.duration - 1e-9:
         t = min(t + step, scenario.duration)
@@ -117,6 +122,9 @@ def run_grasp(scenario, meshcat=None, record=None, progress=print, step=0.1):
         if estimate is not None and estimate.found:
             angle, distance = grasp.obj.symmetry.pose_error(estimate.X_WO, X_WO)
             errors_over_time.append((t, 1e3 * distance, np.degrees(angle)))
+        poses_over_time.append(np.r_[t, X_WO[:3, 3], np.full(3, np.nan) if estimate is None
+                                     or not estimate.found else estimate.X_WO[:3, 3]])
+        forces_over_time.append((t, _object_contact_force(grasp, context)))
         if phase == "close" and np.isnan(pose_error[0]) and errors_over_time:
             pose_error = errors_over_time[-1][1:]    # the last estimate found before it
         if phase in ("hold", "done"):      # the object's centre in the palm frame
@@ -142,6 +150,8 @@ def run_grasp(scenario, meshcat=None, record=None, progress=print, step=0.1):
                              logger.FindLog(context).data()]).T
             for name, logger in grasp.loggers.items()}
     logs["pose_error"] = np.array(errors_over_time).reshape(-1, 3)
+    logs["object_position"] = np.array(poses_over_time).reshape(-1, 7)   # t, true, estimate
+    logs["contact_force"] = np.array(forces_over_time).reshape(-1, 2)
     if grasp.visualizer is not None and record:
         grasp.visualizer.StopRecording()
         grasp.visualizer.PublishRecording()
