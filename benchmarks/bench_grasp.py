@@ -25,14 +25,6 @@ from report import write_report
 RESULTS = Path(__file__).parent / "results" / "grasp.json"
 
 
-def trial_scenario(kind, rng, segmentation):
-    """A scenario with the object at a random place in view and a random yaw."""
-    position = [float(rng.uniform(-0.06, 0.06)), float(rng.uniform(0.10, 0.20))]
-    return Scenario(object=ObjectSpec(kind=kind, position=position,
-                                      yaw=float(rng.uniform(-np.pi, np.pi))),
-                    segmentation=segmentation)
-
-
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--trials", type=int, default=10)
@@ -49,7 +41,8 @@ def main(argv=None):
         rng = np.random.default_rng(args.seed)
         for kind in args.objects:
             for n in range(args.trials):
-                scenario = trial_scenario(kind, rng, segmentation)
+                scenario = Scenario(object=ObjectSpec(kind=kind),
+                                    segmentation=segmentation).placed_at_random(rng)
                 try:
                     result = run_grasp(scenario, progress=None)
                     row = {"held": result.held, "style": result.style,

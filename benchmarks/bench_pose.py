@@ -172,29 +172,18 @@ def main(argv=None):
 
     cold_ms = max(total[m]["optimisation_ms"]["p95"] + total[m]["segmentation_ms"]
                   for m in ("label", "color", "color-noise"))
-    targets = [
-        ("label masks, max rotation error", "<= 0.2 deg", f"{worst('label', 'rotation_deg'):.3f} deg",
-         worst("label", "rotation_deg") <= 0.2),
-        ("label masks, max translation error", "<= 1 mm",
-         f"{worst('label', 'translation_mm'):.3f} mm", worst("label", "translation_mm") <= 1.0),
-        ("noisy colour masks, max rotation", "<= 0.4 deg",
-         f"{worst('color-noise', 'rotation_deg'):.3f} deg",
-         worst("color-noise", "rotation_deg") <= 0.4),
-        ("noisy colour masks, max translation", "<= 2 mm",
-         f"{worst('color-noise', 'translation_mm'):.3f} mm",
-         worst("color-noise", "translation_mm") <= 2.0),
-        ("label masks tracked, max rotation", "<= 0.2 deg",
-         f"{worst('label-track', 'rotation_deg'):.3f} deg",
-         worst("label-track", "rotation_deg") <= 0.2),
-        ("label masks tracked, max translation", "<= 1 mm",
-         f"{worst('label-track', 'translation_mm'):.3f} mm",
-         worst("label-track", "translation_mm") <= 1.0),
-        ("noisy colour tracked, max rotation", "<= 0.4 deg",
-         f"{worst('noise-track', 'rotation_deg'):.3f} deg",
-         worst("noise-track", "rotation_deg") <= 0.4),
-        ("noisy colour tracked, max translation", "<= 2 mm",
-         f"{worst('noise-track', 'translation_mm'):.3f} mm",
-         worst("noise-track", "translation_mm") <= 2.0),
+    accuracy = (("label masks", "label", 0.2, 1.0),
+                ("noisy colour masks", "color-noise", 0.4, 2.0),
+                ("label masks tracked", "label-track", 0.2, 1.0),
+                ("noisy colour tracked", "noise-track", 0.4, 2.0))
+    targets = []
+    for what, mode, degrees, millimetres in accuracy:
+        rotation, translation = worst(mode, "rotation_deg"), worst(mode, "translation_mm")
+        targets += [(f"{what}, max rotation", f"<= {degrees} deg", f"{rotation:.3f} deg",
+                     rotation <= degrees),
+                    (f"{what}, max translation", f"<= {millimetres:g} mm",
+                     f"{translation:.3f} mm", translation <= millimetres)]
+    targets += [
         ("tracking per stereo pair (p95, no render)", "<= 20 ms",
          f"{max(track_ms('label-track'), track_ms('noise-track')):.1f} ms",
          max(track_ms("label-track"), track_ms("noise-track")) <= 20.0),

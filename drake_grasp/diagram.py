@@ -32,6 +32,7 @@ from .hand import add_barrett_hand
 from .hand.model import ACTUATED_JOINTS
 from .objects import object_sdf
 from .perception import StereoRigParams
+from .perception.rig import look_at
 from .perception.render import add_stereo_rig
 from .systems import CgaPoseEstimator, ExponentialBlendController, GraspTargetLookup
 from .systems.grasp_sequencer import GraspSequencer, wrist_positions
@@ -116,20 +117,6 @@ def _wrist(plant):
     return instance, parent
 
 
-def _rig_pose(eye, target):
-    """X_WR of a rig at ``eye`` looking at ``target`` with the image's x horizontal."""
-    eye, target = np.asarray(eye, dtype=float), np.asarray(target, dtype=float)
-    z = (target - eye) / np.linalg.norm(target - eye)
-    x = np.cross(z, [0.0, 0.0, 1.0])
-    if np.linalg.norm(x) < 1e-6:
-        raise ValueError("the rig must not look straight up or down")
-    x /= np.linalg.norm(x)
-    T = np.eye(4)
-    T[:3, :3] = np.stack([x, np.cross(z, x), z], axis=1)
-    T[:3, 3] = eye
-    return T
-
-
 def object_start_pose(obj, position, yaw):
     """X_WO of the object standing on the table (z = 0 is its top) at (x, y), turned by yaw."""
     vertices, _ = obj.mesh(24)
@@ -154,7 +141,7 @@ def build_grasp_diagram(scenario, meshcat=None):
         raise ValueError(f"no feasible grasp of the {obj.name}: {table_of_targets.reasons}")
     width, height = scenario.image_size
     rig = StereoRigParams(width=int(width), height=int(height),
-                          X_WR=_rig_pose(scenario.rig_eye, scenario.rig_target))
+                          X_WR=look_at(scenario.rig_eye, scenario.rig_target))
     X_WO = object_start_pose(obj, scenario.object.position, scenario.object.yaw)
     vertices, _ = obj.mesh(24)
     pixels, depths = rig.project(vertices @ X_WO[:3, :3].T + X_WO[:3, 3])

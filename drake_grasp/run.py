@@ -175,16 +175,20 @@ def save_plots(result, folder):
     folder.mkdir(parents=True, exist_ok=True)
     logs = result.logs
     paths = []
+
+    def save(figure, name):
+        paths.append(folder / name)
+        figure.tight_layout()
+        figure.savefig(paths[-1], dpi=110)
+        plt.close(figure)
+
     figure, axes = plt.subplots(figsize=(7, 3))
     axes.plot(logs["error"][:, 0], logs["error"][:, 1], label="ε")
     axes.plot(logs["error"][:, 0], np.exp(-logs["error"][:, 1] ** 2), label="e^(−ε²)")
     axes.set_xlabel("time (s)")
     axes.legend()
     axes.set_title("pose error of the hand to the target (eq. 59)")
-    paths.append(folder / "epsilon.png")
-    figure.tight_layout()
-    figure.savefig(paths[-1], dpi=110)
-    plt.close(figure)
+    save(figure, "epsilon.png")
     figure, grid = plt.subplots(2, 2, figsize=(9, 5), sharex=True)
     for k, (axes, name) in enumerate(zip(grid.ravel(), ("spread", "inner 1", "inner 2",
                                                           "inner 3"))):
@@ -197,10 +201,7 @@ def save_plots(result, folder):
     grid[0, 0].legend(fontsize=8)
     for axes in grid[1]:
         axes.set_xlabel("time (s)")
-    paths.append(folder / "joints.png")
-    figure.tight_layout()
-    figure.savefig(paths[-1], dpi=110)
-    plt.close(figure)
+    save(figure, "joints.png")
     figure, axes = plt.subplots(figsize=(7, 3))
     error = logs["pose_error"]
     axes.plot(error[:, 0], error[:, 1], label="position (mm)")
@@ -208,10 +209,7 @@ def save_plots(result, folder):
     axes.set_xlabel("time (s)")
     axes.legend()
     axes.set_title("pose estimation error (estimate against the true pose)")
-    paths.append(folder / "pose_error.png")
-    figure.tight_layout()
-    figure.savefig(paths[-1], dpi=110)
-    plt.close(figure)
+    save(figure, "pose_error.png")
     return paths
 
 

@@ -69,13 +69,15 @@ class Scenario:
 
     def placed_at_random(self, seed):
         """This scenario with the object at a random place in the rig's view (x within
-        ±6 cm, y 10-20 cm) and a random yaw, drawn from ``seed``."""
+        ±6 cm, y 10-20 cm) and a random yaw, drawn from ``seed`` (an int, or a
+        numpy Generator to draw from in turn)."""
         from dataclasses import replace
 
-        rng = np.random.default_rng(seed)
+        rng = np.random.default_rng(seed)      # a Generator passes through unchanged
         position = [float(rng.uniform(-0.06, 0.06)), float(rng.uniform(0.10, 0.20))]
         spec = replace(self.object, position=position, yaw=float(rng.uniform(-np.pi, np.pi)))
-        return replace(self, object=spec, seed=int(seed))
+        return replace(self, object=spec,
+                       seed=seed if isinstance(seed, (int, np.integer)) else self.seed)
 
     def make_object(self):
         """The scenario's ParametricSurface."""

@@ -15,17 +15,23 @@ import numpy as np
 RENDER_OFFSET = -0.5
 
 
-def _default_pose():
-    """X_WR looking down at a table point 0.6 m ahead, from 0.45 m up (4x4)."""
-    eye, target = np.array([0.0, -0.45, 0.45]), np.array([0.0, 0.15, 0.05])
+def look_at(eye, target):
+    """X_WR (4x4) of a rig at ``eye`` looking at ``target``, the image's x horizontal."""
+    eye, target = np.asarray(eye, dtype=float), np.asarray(target, dtype=float)
     z = (target - eye) / np.linalg.norm(target - eye)
     x = np.cross(z, [0.0, 0.0, 1.0])
+    if np.linalg.norm(x) < 1e-6:
+        raise ValueError("the rig must not look straight up or down")
     x /= np.linalg.norm(x)
-    y = np.cross(z, x)
     T = np.eye(4)
-    T[:3, :3] = np.stack([x, y, z], axis=1)
+    T[:3, :3] = np.stack([x, np.cross(z, x), z], axis=1)
     T[:3, 3] = eye
     return T
+
+
+def _default_pose():
+    """X_WR looking down at a table point 0.6 m ahead, from 0.45 m up (4x4)."""
+    return look_at([0.0, -0.45, 0.45], [0.0, 0.15, 0.05])
 
 
 @dataclass(frozen=True)

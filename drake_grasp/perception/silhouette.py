@@ -115,6 +115,15 @@ class SilhouetteModel:
             return None
         return [np.concatenate([a, b]) for a, b in zip(knots[:-1], knots[1:])]
 
+    def _silhouette_edges(self, camera_O):
+        """Per edge, whether it is on the contour generator seen from ``camera_O`` (3,)
+        in O, and per edge whether each of its two faces looks at the camera."""
+        facing = self.face_normals @ np.asarray(camera_O, dtype=float) > self.face_offsets
+        faces_facing = facing[self.edge_faces]
+        silhouette = faces_facing[:, 0] != faces_facing[:, 1]
+        silhouette |= self.edge_faces[:, 0] == self.edge_faces[:, 1]
+        return silhouette, faces_facing
+
     def contour(self, camera_O):
         """The contour samples seen from ``camera_O``, the camera centre (3,) in O.
 
@@ -124,10 +133,7 @@ class SilhouetteModel:
             Indices into :attr:`points`, and for each the vertex, off its edge, of the
             edge's face that looks at the camera (it projects inside the outline).
         """
-        facing = self.face_normals @ np.asarray(camera_O, dtype=float) > self.face_offsets
-        faces_facing = facing[self.edge_faces]
-        silhouette = faces_facing[:, 0] != faces_facing[:, 1]
-        silhouette |= self.edge_faces[:, 0] == self.edge_faces[:, 1]
+        silhouette, faces_facing = self._silhouette_edges(camera_O)
         samples = np.flatnonzero(silhouette[self.sample_edges])
         edges = self.sample_edges[samples]
         front = self.edge_thirds[edges, np.where(faces_facing[edges, 0], 0, 1)]
@@ -149,10 +155,7 @@ class SilhouetteModel:
     def contour_edges(self, camera_O):
         """Indices into :attr:`edge_vertices` of the contour generator seen from
         ``camera_O`` (3,) in O."""
-        facing = self.face_normals @ np.asarray(camera_O, dtype=float) > self.face_offsets
-        faces_facing = facing[self.edge_faces]
-        return np.flatnonzero((faces_facing[:, 0] != faces_facing[:, 1])
-                              | (self.edge_faces[:, 0] == self.edge_faces[:, 1]))
+        return np.flatnonzero(self._silhouette_edges(camera_O)[0])
 
     def rasterize(self, vertices_uv, shape, origin=(0, 0)):
         """The projected solid as a boolean image.

@@ -11,6 +11,8 @@ from drake_grasp.perception.estimator import PoseEstimator
 from drake_grasp.perception.poses import perturb, random_pose_in_view
 from drake_grasp.perception.render import StereoRenderer
 
+from .scenes import cylinder_behind_a_bar
+
 RIG = StereoRigParams()
 
 
@@ -91,23 +93,12 @@ def hidden_outline_fraction(unoccluded, occluded, occluder_labels):
 
 
 def test_a_finger_hiding_40_percent_of_the_outline_leaves_the_pose_accurate():
-    obj = make_object("cylinder")
-    X_WO = np.eye(4)
-    X_WO[:3, :3] = Rotation.from_euler("xyz", [0.3, 0.2, 0.0]).as_matrix()
-    X_WO[:3, 3] = [0.0, 0.15, 0.0]
-    centre = X_WO[:3, :3] @ [0.0, 0.0, 0.06] + X_WO[:3, 3]
-    X_WB = np.eye(4)                  # a finger-like bar between the rig and the object
-    X_WB[:3, :3] = RIG.X_WR[:3, :3]
-    X_WB[:3, 3] = (RIG.X_WR[:3, 3] + 0.6 * (centre - RIG.X_WR[:3, 3])
-                   + RIG.X_WR[:3, :3] @ [0.015, 0.0, 0.0])
-    # 26 mm wide, about a Barrett finger link's width.
-    renderer = StereoRenderer(obj, RIG, occluders=[((0.026, 0.2, 0.026), X_WB)])
-    images = renderer.render(X_WO)
+    # A bar 26 mm wide, about a Barrett finger link's width.
+    obj, X_WO, renderer, images, occluders = cylinder_behind_a_bar(
+        RIG, (0.026, 0.2, 0.026), sideways=0.015)
     hidden = hidden_outline_fraction(StereoRenderer(obj, RIG).render(X_WO), images,
                                      renderer.occluder_labels)
     assert hidden >= 0.40, hidden
-    occluders = tuple(np.isin(getattr(images, f"label_{side}"), renderer.occluder_labels)
-                      for side in ("left", "right"))
     estimator = PoseEstimator(obj, RIG)
     estimate = estimator.estimate(*label_masks(images), occluders=occluders)
     assert estimate.found, estimate.reason
@@ -121,18 +112,8 @@ def test_a_finger_hiding_40_percent_of_the_outline_leaves_the_pose_accurate():
 def test_a_finger_across_the_object_cuts_its_colour_mask_but_not_the_pose():
     """A bar across the middle leaves two pieces of colour mask: keeping the largest
     alone drops half the object (never a confident wrong pose), keeping both gives it."""
-    obj = make_object("cylinder")
-    X_WO = np.eye(4)
-    X_WO[:3, :3] = Rotation.from_euler("xyz", [0.3, 0.2, 0.0]).as_matrix()
-    X_WO[:3, 3] = [0.0, 0.15, 0.0]
-    centre = X_WO[:3, :3] @ [0.0, 0.0, 0.06] + X_WO[:3, 3]
-    X_WB = np.eye(4)
-    X_WB[:3, :3] = RIG.X_WR[:3, :3] @ Rotation.from_rotvec([0, 0, np.pi / 2]).as_matrix()
-    X_WB[:3, 3] = RIG.X_WR[:3, 3] + 0.6 * (centre - RIG.X_WR[:3, 3])
-    renderer = StereoRenderer(obj, RIG, occluders=[((0.04, 0.2, 0.026), X_WB)])
-    images = renderer.render(X_WO)
-    occluders = tuple(np.isin(getattr(images, f"label_{side}"), renderer.occluder_labels)
-                      for side in ("left", "right"))
+    obj, X_WO, _, images, occluders = cylinder_behind_a_bar(RIG, (0.04, 0.2, 0.026),
+                                                            across=True)
     estimator = PoseEstimator(obj, RIG)
     largest = estimator.estimate(segment_by_color(images.color_left),
                                  segment_by_color(images.color_right), occluders=occluders)

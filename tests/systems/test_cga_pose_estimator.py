@@ -2,7 +2,6 @@
 
 import numpy as np
 import pytest
-from scipy.spatial.transform import Rotation
 from pydrake.math import RigidTransform
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.sensors import ImageLabel16I, ImageRgba8U
@@ -11,6 +10,8 @@ from drake_grasp.objects import make_object
 from drake_grasp.perception import StereoRigParams
 from drake_grasp.perception.render import StereoRenderer
 from drake_grasp.systems import CgaPoseEstimator
+
+from ..perception.scenes import cylinder_behind_a_bar
 
 RIG = StereoRigParams()
 OBJ = make_object("cylinder")
@@ -91,15 +92,8 @@ def test_bad_options_are_refused():
 def test_a_colour_estimator_leaves_out_the_fingers_it_is_told_of():
     """Colour masks, with the hand's labels as occluders: a bar across the cylinder cuts
     its mask in two, and the pieces and the hidden pixels both reach the fit."""
-    X_WO = np.eye(4)
-    X_WO[:3, :3] = Rotation.from_euler("xyz", [0.3, 0.2, 0.0]).as_matrix()
-    X_WO[:3, 3] = [0.0, 0.15, 0.0]
-    centre = X_WO[:3, :3] @ [0.0, 0.0, 0.06] + X_WO[:3, 3]
-    X_WB = np.eye(4)
-    X_WB[:3, :3] = RIG.X_WR[:3, :3] @ Rotation.from_rotvec([0, 0, np.pi / 2]).as_matrix()
-    X_WB[:3, 3] = RIG.X_WR[:3, 3] + 0.6 * (centre - RIG.X_WR[:3, 3])
-    renderer = StereoRenderer(OBJ, RIG, occluders=[((0.04, 0.2, 0.026), X_WB)])
-    rendered = renderer.render(X_WO)
+    _, X_WO, renderer, rendered, _ = cylinder_behind_a_bar(RIG, (0.04, 0.2, 0.026),
+                                                           across=True)
     system = CgaPoseEstimator(OBJ, RIG, segmentation="color",
                               occluder_labels=renderer.occluder_labels)
     context = system.CreateDefaultContext()
