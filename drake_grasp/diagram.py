@@ -3,7 +3,7 @@
     MultibodyPlant (table, free object, Barrett hand on a 6-dof wrist) ── SceneGraph
       │ stereo rig (two RgbdSensors) ──► CgaPoseEstimator ──► GraspTargetLookup
       │                                                         │ X_WH_pregrasp, X_WH_target,
-      │                                                         │ q_target (α_t), error (ε)
+      │                                                         │ q_target (α_t), q_pregrasp (α_a), error (ε)
       │                      GraspSequencer (wrist: approach, reach, close, lift, hold)
       │                              │ wrist desired state, grip error
       │                      ExponentialBlendController (fingers, eq. 59 + eq. 40)
@@ -210,6 +210,7 @@ def build_grasp_diagram(scenario, meshcat=None):
     fingers = builder.AddSystem(ExponentialBlendController(
         period=scenario.control_period, squeeze=scenario.squeeze))
     builder.Connect(lookup.GetOutputPort("q_target"), fingers.GetInputPort("q_target"))
+    builder.Connect(lookup.GetOutputPort("q_pregrasp"), fingers.GetInputPort("q_preshape"))
     builder.Connect(configuration.get_output_port(), fingers.GetInputPort("q_actual"))
     builder.Connect(sequencer.GetOutputPort("grip_error"), fingers.GetInputPort("error"))
     # (q, q̇) in ACTUATED_JOINTS order → the hand's desired-state port, in actuator order.

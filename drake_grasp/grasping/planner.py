@@ -6,7 +6,7 @@ from ..hand import BarrettParams
 from ..objects.mesh import is_closed, mass_properties
 from .candidates import GraspPlan, ObjectModel
 from .reach import MARGIN, hand_reach
-from .styles import KEEP, style1, style2, style3
+from .styles import KEEP, style1, style2, style3, tip_above_support
 
 #: Surface samples (s × t) that the searches start from.
 SAMPLES = (32, 64)
@@ -44,7 +44,14 @@ def object_model(obj, samples=SAMPLES):
     return ObjectModel(obj, params, points, normals, center, torque_scale, principal, extent)
 
 
-def plan_grasps(obj, styles=(1, 2, 3), hand=BarrettParams(), friction=0.5):
+def support_plane(obj, up=(0.0, 0.0, 1.0)):
+    """(up, height): the plane through the lowest point of ``obj`` along the unit ``up``
+    (the table it stands on)."""
+    up = np.asarray(up, dtype=float) / np.linalg.norm(up)
+    return up, float((obj.points(*obj.sample(24, 48)).reshape(-1, 3) @ up).min())
+
+
+def plan_grasps(obj, styles=(1, 2, 3), hand=BarrettParams(), friction=0.5, support=None):
     """Grasps of ``obj`` in each requested style, best first.
 
     Parameters
@@ -55,6 +62,10 @@ def plan_grasps(obj, styles=(1, 2, 3), hand=BarrettParams(), friction=0.5):
         The hand whose apertures bound the contacts.
     friction : float
         Coulomb coefficient of the quality metric (0 gives frictionless contacts).
+    support : (up, height), optional
+        A plane the object stands on (see :func:`support_plane`). Grasps with a contact
+        that the hand's rounded fingertip (radius D3) could only touch from below it are
+        left out, and style-1 rings are placed above it.
 
     Returns
     -------
@@ -83,12 +94,21 @@ def plan_grasps(obj, styles=(1, 2, 3), hand=BarrettParams(), friction=0.5):
                   f"{1000 * narrowest:.0f} mm exceeds the hand's opening "
                   f"{1000 * (reach.max_aperture - MARGIN):.0f} mm")
         return GraspPlan([], {style: reason for style in styles}, obj.name)
+    tip_support = None
+    if support is not None:
+        up, height = support
+        tip_support = (np.asarray(up, dtype=float) / np.linalg.norm(up), float(height), hand.D3)
     candidates = []
-    searches = {1: lambda: style1(model, friction, reach),
+    searches = {1: lambda: style1(model, friction, reach, tip_support),
                 2: lambda: style2(model, friction, reach, 2 * hand.Aw),
                 3: lambda: style3(model, friction, reach)}
     for style in styles:
         found, reason = searches[style]()
+        if tip_support is not None and found:
+            found = [c for c in found if tip_above_support(c.contacts, c.normals, tip_support).all()]
+            if not found:
+                reason = ("every grasp found of this style has a contact that a fingertip "
+                          "could only touch from below the support")
         if not found:
             reasons[style] = reason
         ranked = sorted(found, key=lambda c: (not c.quality.force_closure, -c.quality.epsilon))

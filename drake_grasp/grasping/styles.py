@@ -25,6 +25,12 @@ PAIR_SPACING, HALF_SPACING = 0.050, 0.025
 PALM_SPACING = 0.025
 #: How many contact sets each search refines, and keeps at most.
 REFINE, KEEP = 16, 6
+#: Rings (beyond the paper, see ``rings``): the share of the friction cone the contacts
+#: may use to carry the net force along the axis, the profile samples searched for steep
+#: sides, and the levels scored on each side.
+RING_FRICTION_SHARE = 0.5
+RING_PROFILE_SAMPLES = 400
+RING_LEVELS = 5
 
 
 def _evaluate(model, params):
@@ -215,11 +221,26 @@ def reflect_normal(n3, n1):
     return 2.0 * np.sum(n1 * n3, axis=-1)[..., None] * n3 - n1
 
 
-def style1(model, friction, reach):
-    """Style 1 (sec. 7.1): equal forces through the centre of mass, else eq. (47).
+def style1(model, friction, reach, support=None):
+    """Style 1 (sec. 7.1): equal forces through the centre of mass, else eq. (47); on a
+    solid of revolution also the frictional rings of :func:`rings` (beyond the paper).
 
     Returns (candidates, reason): the reason says why there are none.
     """
+    found, reason = _style1_frictionless(model, friction, reach)
+    ring_grasps = rings(model, friction, reach, support)
+    found += [ring for ring in ring_grasps
+              if not any(_equivalent(model, ring.contacts, other.contacts) for other in found)]
+    if found:
+        return found, ""
+    if model.surface.symmetry.kind == "axial":
+        reason += ("; no side of the solid of revolution is steep enough for friction to "
+                   "hold a ring of three contacts")
+    return [], reason
+
+
+def _style1_frictionless(model, friction, reach):
+    """The paper's style 1: equal forces through the centre of mass, else eq. (47)."""
     size = model.surface.size
     arm = model.surface.moment_arm(model.params[:, 0], model.params[:, 1], model.center)
     critical = np.flatnonzero(arm < 0.05 * model.torque_scale)         # near eq. (46)
@@ -263,6 +284,78 @@ def style1(model, friction, reach):
         return found, ""
     return [], ("no three contacts balance with equal forces (eqs. 43-44) or with two equal "
                 "forces symmetric about the third (eq. 47) within the hand's reach")
+
+
+def rings(model, friction, reach, support=None):
+    """Frictional rings (an extension of style 1 beyond the paper): three equal forces
+    120° apart about the axis a of a solid of revolution, in one cross-section.
+
+    Across the axis their normal forces and moments cancel; along it they sum to
+    3 f (N·a), which friction carries where the side is steep enough:
+    |N·a| / sqrt(1 - (N·a)²) ≤ RING_FRICTION_SHARE μ. A taper (the cup) has no
+    frictionless style-1 grasp on its side (every side normal points down), and a thin
+    disk's frictionless rings sit too low for a fingertip above the table: a ring is
+    their grasp.
+
+    Each steep run of the profile (in s) is a side; with ``support`` = (up, height, tip
+    radius) only the part where a rounded tip of that radius touching the side stays
+    above the support plane counts. RING_LEVELS levels spread over each side are scored
+    by their epsilon quality; of those within 1% of the best, the most central is kept
+    (it leaves the tips room from the side's ends). The contacts' (s, t) are found by
+    projection, so any parametrisation of the solid will do.
+    """
+    symmetry = model.surface.symmetry
+    if symmetry.kind != "axial" or friction <= 0:
+        return []
+    axis, origin = symmetry.axis, symmetry.center
+    s = np.linspace(0.0, 1.0, RING_PROFILE_SAMPLES)
+    t0 = np.zeros_like(s)
+    points, normals = model.surface.points(s, t0), model.surface.normals(s, t0)
+    along = normals @ axis
+    steep = np.abs(along) <= np.sin(np.arctan(RING_FRICTION_SHARE * friction))
+    radius = np.linalg.norm(np.cross(points - origin, axis), axis=-1)
+    steep &= radius > 0.05 * model.surface.size
+    if support is not None:
+        steep &= tip_above_support(points, normals, support)
+    # Contiguous runs of steep samples: the sides.
+    edges = np.flatnonzero(np.diff(np.concatenate([[0], steep.astype(int), [0]])))
+    found = []
+    for first, end in zip(edges[::2], edges[1::2]):
+        if end - first < 2:
+            continue
+        levels = first + (np.arange(RING_LEVELS) + 0.5) / RING_LEVELS * (end - 1 - first)
+        levels = np.round(levels).astype(int)
+        candidates = []
+        for level in levels:
+            targets = np.stack([_rotate(points[level] - origin, axis, angle) + origin
+                                for angle in (0.0, 2 * np.pi / 3, -2 * np.pi / 3)])
+            target_normals = np.stack([_rotate(normals[level], axis, angle)
+                                       for angle in (0.0, 2 * np.pi / 3, -2 * np.pi / 3)])
+            start = _nearest_sample(model, targets, target_normals)[None]
+            start[0, 0] = (s[level], 0.0)
+            params, cost = _refine(model, start, lambda p, n, rows, goal=targets:
+                                   ((p - goal) / model.surface.size).reshape(len(p), -1))
+            if cost[0] > TOLERANCE:
+                continue
+            contacts, _ = _evaluate(model, params[0])
+            if reach is not None and reach.problems(contacts):
+                continue
+            candidates.append(_candidate(model, 1, params[0], np.full(3, 1.0 / 3), friction))
+        if not candidates:
+            continue
+        scores = np.array([c.quality.epsilon for c in candidates])
+        near_best = np.flatnonzero(scores >= 0.99 * scores.max())
+        found.append(candidates[near_best[np.argmin(np.abs(near_best - (len(candidates) - 1) / 2))]])
+    return [ring for i, ring in enumerate(found)
+            if not any(_equivalent(model, ring.contacts, other.contacts) for other in found[:i])]
+
+
+def tip_above_support(points, normals, support):
+    """Whether a rounded fingertip of radius r touching points (..., 3) of outward normals
+    (..., 3) stays above the support plane, support = (up, height, r): its centre P + r N
+    at least r above the plane (the tip's rounded end can face any way down)."""
+    up, height, r = support
+    return (points + r * normals) @ up - r >= height
 
 
 # ---- style 3 ---------------------------------------------------------------------------

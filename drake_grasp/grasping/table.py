@@ -10,11 +10,11 @@ from pathlib import Path
 
 from ..hand import BarrettKinematics, BarrettParams
 from ..objects import cache_directory
-from .planner import object_model, plan_grasps
+from .planner import object_model, plan_grasps, support_plane
 from .target import solve_target
 
 #: Bump when targets are computed differently, so old cache entries are not reused.
-TABLE_VERSION = 10
+TABLE_VERSION = 11
 
 
 @dataclass(frozen=True)
@@ -85,7 +85,8 @@ def build_target_table(obj, styles=(1, 2, 3), hand=BarrettParams(), friction=0.5
         except (pickle.UnpicklingError, EOFError, AttributeError, TypeError):
             path.unlink()                       # unreadable: build it again
     start = time.perf_counter()
-    plan = plan_grasps(obj, styles=styles, hand=hand, friction=friction)
+    plan = plan_grasps(obj, styles=styles, hand=hand, friction=friction,
+                       support=support_plane(obj))
     kinematics = BarrettKinematics(hand)
     mesh = obj.mesh(32) if obj.closed else None
     model = object_model(obj)

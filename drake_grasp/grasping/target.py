@@ -27,7 +27,7 @@ from ..cga.multivector import Multivector
 from ..hand import BarrettKinematics
 from ..hand.params import SPREAD_SIGNS
 from ..objects.mesh import distance_to_mesh, winding_numbers
-from .planner import object_model
+from .planner import object_model, support_plane
 
 #: Largest fingertip-to-contact distance (m) of a feasible target.
 RESIDUAL_LIMIT = 1e-3
@@ -41,6 +41,9 @@ PAD_ALIGNMENT_LIMIT = np.radians(90.0)
 PLANE_LIMIT = 0.05
 #: Default distance (m) of the pre-grasp pose behind the target, along the palm normal.
 PREGRASP_DISTANCE = 0.08
+#: How far (m) the pre-shaped fingers hold each rounded tip off its contact, along the
+#: contact normal, with the palm at the target pose (see :func:`preshape`).
+PRESHAPE_CLEARANCE = 0.02
 #: Weight (per radian, relative to the object's size) of the pads' alignment with the
 #: contact normals in the first refinement stage.
 NORMAL_WEIGHT = 0.01
@@ -64,7 +67,8 @@ class GraspTarget:
     M_OH_pregrasp : Motor
         The pre-grasp pose: backed off along the palm normal.
     q_pregrasp : (4,) array
-        The pre-grasp configuration: the target's spread, fingers open.
+        The pre-grasp configuration (:func:`preshape`): the target's spread, each
+        finger opened until its rounded tip stands PRESHAPE_CLEARANCE off its contact.
     residuals : (3,) array
         Distance (m) of each fingertip to its contact.
     closed_form_residuals : (3,) array
@@ -272,6 +276,26 @@ def refine(kinematics, contacts, normals, M0, q0, size, step=1e-7):
     return _pose_update(x[:6]) * M0, x[6:]
 
 
+def preshape(kinematics, M_OH, q, contacts, normals, clearance=PRESHAPE_CLEARANCE):
+    """The pre-grasp configuration: the target's spread, each finger opened (its inner
+    joint lowered from the target's) as little as puts its rounded tip ``clearance`` off
+    its contact along the contact normal, the palm at the target pose; fully open where
+    no opening does. A hand so shaped descends with its tips outside the object's side,
+    and the fingers of eq. 59 close from here: a thin object (the disk) is taken by its
+    rim, not swept from above."""
+    p = kinematics.params
+    q_open = np.array(q, dtype=float)
+    for k in range(3):
+        angles = np.linspace(p.lower_limits[1 + k], q[1 + k], 91)
+        configurations = np.tile(q, (len(angles), 1))
+        configurations[:, 1 + k] = angles
+        centres = transform_points(M_OH, kinematics.tip_centres(configurations)[:, k])
+        gap = (centres - contacts[k]) @ normals[k] - p.D3
+        clear = np.flatnonzero(gap >= clearance)
+        q_open[1 + k] = angles[clear[-1]] if len(clear) else angles[0]
+    return q_open
+
+
 # ---- penetration ------------------------------------------------------------------------
 
 def _box_surface(extents, frame, count=(5, 3, 3)):
@@ -472,10 +496,7 @@ def solve_target(obj, grasp, hand=None, pregrasp_distance=PREGRASP_DISTANCE,
     if not (np.isfinite(pregrasp_distance) and pregrasp_distance >= 0):
         raise ValueError(f"pregrasp_distance must be finite and >= 0; got {pregrasp_distance!r}")
     up = np.asarray(up, dtype=float) / np.linalg.norm(up)
-    support = None
-    if on_table:
-        lowest = float((obj.points(*obj.sample(24, 48)).reshape(-1, 3) @ up).min())
-        support = (up, lowest)
+    support = support_plane(obj, up) if on_table else None
     if mesh is None and obj.closed:
         mesh = obj.mesh(32)
     if grasp.palm is not None:
@@ -536,7 +557,7 @@ def solve_target(obj, grasp, hand=None, pregrasp_distance=PREGRASP_DISTANCE,
                        f"{off_plane:.2f}, limit {PLANE_LIMIT})")
     palm_normal = to_matrix(M)[:3, 2]
     M_pregrasp = translator(-pregrasp_distance * palm_normal) * M
-    q_pregrasp = np.array([q[0], 0.0, 0.0, 0.0])
+    q_pregrasp = preshape(kinematics, M, q, grasp.contacts[order], grasp.normals[order])
     ordered = replace(grasp, params=grasp.params[order], contacts=grasp.contacts[order],
                       normals=grasp.normals[order], forces=grasp.forces[order])
     return GraspTarget(ordered, M, q, M_pregrasp, q_pregrasp, residuals, closed_residuals,
@@ -577,11 +598,12 @@ def _palm_target(obj, kinematics, grasp, mesh, support, pregrasp_distance, frict
     if misalignment.max() > PAD_ALIGNMENT_LIMIT:
         reasons.append(f"a pad meets the object at {np.degrees(misalignment.max()):.0f}°")
     M_pregrasp = translator(pregrasp_distance * (-palm_normal)) * M
-    return GraspTarget(landed_grasp, M, q, M_pregrasp, np.zeros(4), residuals,
+    q_pregrasp = preshape(kinematics, M, q, landed_grasp.contacts, landed_grasp.normals)
+    return GraspTarget(landed_grasp, M, q, M_pregrasp, q_pregrasp, residuals,
                        np.linalg.norm(closed_tips - centres, axis=-1),
                        misalignment, depth, palm_gap, not reasons, "; ".join(reasons))
 
 
 __all__ = ["GraspTarget", "solve_target", "closed_form", "refine", "finger_reach",
-           "penetration", "hand_surface_points", "RESIDUAL_LIMIT", "PENETRATION_LIMIT",
-           "PREGRASP_DISTANCE"]
+           "penetration", "hand_surface_points", "preshape", "RESIDUAL_LIMIT",
+           "PENETRATION_LIMIT", "PREGRASP_DISTANCE", "PRESHAPE_CLEARANCE"]

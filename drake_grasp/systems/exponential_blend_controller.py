@@ -4,16 +4,22 @@ differential kinematics (eq. 40).
 Each tick (period dt), with ε the pose error from GraspTargetLookup:
 
 1. α_d = α_t e^(−ε²) + (1 − e^(−ε²)) α_a (eq. 59): far from the target (ε large) the
-   fingers hold still; at it (ε → 0) they go to the target angles α_t. α_t is the grasp
-   target's angles plus ``squeeze`` on the three inner joints, so that the fingers press
-   on the object with a bounded force instead of touching it with none: the PD's torque
+   fingers hold the pre-shape α_a; at it (ε → 0) they go to the target angles α_t. Once
+   the grasp is latched (the sequencer sends ε = 0 exactly from its ``close`` phase on)
+   α_t is the target's angles plus ``squeeze`` on the three inner joints, so that the
+   fingers press on the object with a bounded force instead of touching it with none.
+   Blended in earlier, the squeeze took the tips past their contacts' radius 20 mm above
+   a 10 mm disk, onto its top face. The PD's torque
    is the gain times what is left of the squeeze, up to the joint's effort limit (with
    the BH8 model's 20 N m/rad and 1 N m, the limit, from 0.05 rad of squeeze on). The
    squeezed angles are clipped to the joint limits, which weakens the grip of a target
-   within ``squeeze`` of its upper limit. α_a is the hand's actual configuration when the approach
-   starts (latched at initialisation): blending towards the angles of every tick would
-   make eq. 59 a filter that closes the fingers fully at any ε > 0, only more slowly
-   (measured: fully closed 8 cm before the target).
+   within ``squeeze`` of its upper limit. α_a is the chosen target's pre-shape (its
+   ``q_pregrasp``: the target's spread, each finger open until its tip stands 20 mm off
+   its contact), the configuration the hand takes while far from the target. Blending
+   towards the actual angles of every tick instead would make eq. 59 a filter that
+   closes the fingers fully at any ε > 0, only more slowly (measured: fully closed 8 cm
+   before the target); blending from fully open fingers closes them 95% 11 mm above the
+   target, and they swept over the top of a 10 mm disk instead of taking its rim.
 2. The fingertip error e = x(α_d) − x(q_c) of the CGA forward kinematics, from the
    commanded configuration q_c, is turned into a joint step δ by one short-horizon
    least-squares problem: min ‖J(q_c) δ − e‖² + μ‖δ‖² with q_c + δ within the joint
@@ -43,9 +49,11 @@ class ExponentialBlendController(LeafSystem):
     -----------
     q_target : vector (4)
         α_t, the chosen target's configuration (GraspTargetLookup's ``q_target``).
+    q_preshape : vector (4)
+        α_a, the chosen target's pre-shape (GraspTargetLookup's ``q_pregrasp``).
     q_actual : vector (4)
         The hand's measured configuration (spread, inner_1, inner_2, inner_3), read
-        at initialisation for α_a and the first command.
+        at initialisation for the first command.
     error : vector (1)
         ε (GraspTargetLookup's ``error``).
 
@@ -56,8 +64,8 @@ class ExponentialBlendController(LeafSystem):
     q_blend : vector (4)
         α_d of eq. (59), for logging.
 
-    The command q_c is discrete state, updated every ``period`` s; it and α_a are
-    initialised to the measured configuration by an initialisation event.
+    The command q_c is discrete state, updated every ``period`` s and initialised to
+    the measured configuration by an initialisation event.
 
     Parameters
     ----------
@@ -87,23 +95,25 @@ class ExponentialBlendController(LeafSystem):
         self._squeeze = np.array([0.0, squeeze, squeeze, squeeze])
         self._max_step = max_speed * self.period
         self.q_target_input = self.DeclareVectorInputPort("q_target", 4)
+        self.q_preshape_input = self.DeclareVectorInputPort("q_preshape", 4)
         self.q_actual_input = self.DeclareVectorInputPort("q_actual", 4)
         self.error_input = self.DeclareVectorInputPort("error", 1)
-        # State: the command q_c (4) and its last rate (4); α_a of eq. 59 (4).
+        # State: the command q_c (4) and its last rate (4).
         self._state = self.DeclareDiscreteState(8)
-        self._start = self.DeclareDiscreteState(4)
         self.DeclareInitializationDiscreteUpdateEvent(self._initialize)
         self.DeclarePeriodicDiscreteUpdateEvent(self.period, 0.0, self._update)
         self.DeclareStateOutputPort("q_desired", self._state)
         self.DeclareVectorOutputPort("q_blend", 4, self._output_blend)
 
-    def blend(self, q_target, q_actual, error):
-        """α_d of eq. (59) for the squeezed target, within the joint limits
-        (``q_actual`` is α_a)."""
-        weight = np.exp(-float(error) ** 2)
-        target = np.clip(np.asarray(q_target, dtype=float) + self._squeeze, self._lower,
+    def blend(self, q_target, q_preshape, error):
+        """α_d of eq. (59), within the joint limits (``q_preshape`` is α_a); the target
+        squeezed when ``error`` is 0 (the grasp latched)."""
+        error = float(error)
+        weight = np.exp(-error ** 2)
+        squeeze = self._squeeze if error == 0.0 else 0.0
+        target = np.clip(np.asarray(q_target, dtype=float) + squeeze, self._lower,
                          self._upper)
-        return weight * target + (1.0 - weight) * np.asarray(q_actual, dtype=float)
+        return weight * target + (1.0 - weight) * np.asarray(q_preshape, dtype=float)
 
     def step(self, q_command, q_blend):
         """The joint step δ from q_command towards the fingertips of q_blend (bounded
@@ -121,18 +131,17 @@ class ExponentialBlendController(LeafSystem):
     def _initialize(self, context, state):
         q = np.clip(self.q_actual_input.Eval(context), self._lower, self._upper)
         state.get_mutable_vector(self._state).SetFromVector(np.r_[q, np.zeros(4)])
-        state.get_mutable_vector(self._start).SetFromVector(q)
 
     def _update(self, context, state):
         q_command = context.get_discrete_state(self._state).value()[:4]
-        q_blend = self.blend(self.q_target_input.Eval(context),
-                             context.get_discrete_state(self._start).value(),
-                             self.error_input.Eval(context)[0])
+        q_blend = self._output_blend_value(context)
         delta = self.step(q_command, q_blend)
         state.get_mutable_vector(self._state).SetFromVector(
             np.r_[np.clip(q_command + delta, self._lower, self._upper), delta / self.period])
 
+    def _output_blend_value(self, context):
+        return self.blend(self.q_target_input.Eval(context), self.q_preshape_input.Eval(context),
+                          self.error_input.Eval(context)[0])
+
     def _output_blend(self, context, output):
-        output.SetFromVector(self.blend(self.q_target_input.Eval(context),
-                                        context.get_discrete_state(self._start).value(),
-                                        self.error_input.Eval(context)[0]))
+        output.SetFromVector(self._output_blend_value(context))

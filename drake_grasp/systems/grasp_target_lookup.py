@@ -41,6 +41,8 @@ class GraspTargetLookup(LeafSystem):
         X_WO · X_OH and X_WO · X_OH_pregrasp of the chosen target.
     q_target : vector (4)
         Its configuration α_t (eq. 59).
+    q_pregrasp : vector (4)
+        Its pre-shape, α_a of eq. 59 (the target's spread, the fingers open).
     error : vector (1)
         ε between X_WH and X_WH_target (see :func:`pose_error`).
 
@@ -73,6 +75,7 @@ class GraspTargetLookup(LeafSystem):
         self._T_OH = np.array([t.T_OH for t in targets])
         self._T_OH_pregrasp = np.array([to_matrix(t.M_OH_pregrasp) for t in targets])
         self._q = np.array([t.q for t in targets])
+        self._q_pregrasp = np.array([t.q_pregrasp for t in targets])
         self._hysteresis = hysteresis
         self._replan = (replan_distance, replan_angle)
         self._symmetry = symmetry
@@ -103,6 +106,8 @@ class GraspTargetLookup(LeafSystem):
             calc=self.CalcPregrasp, prerequisites_of_calc=state | object_pose)
         self.q_target_output = self.DeclareVectorOutputPort(
             name="q_target", size=4, calc=self.CalcQTarget, prerequisites_of_calc=state)
+        self.q_pregrasp_output = self.DeclareVectorOutputPort(
+            name="q_pregrasp", size=4, calc=self.CalcQPregrasp, prerequisites_of_calc=state)
         self.error_output = self.DeclareVectorOutputPort(
             name="error", size=1, calc=self.CalcError,
             prerequisites_of_calc=state | object_pose | hand_pose)
@@ -176,6 +181,9 @@ class GraspTargetLookup(LeafSystem):
 
     def CalcQTarget(self, context, output):
         output.SetFromVector(self._q[self._index(context)])
+
+    def CalcQPregrasp(self, context, output):
+        output.SetFromVector(self._q_pregrasp[self._index(context)])
 
     def CalcError(self, context, output):
         _, T_WH = self._poses(context)

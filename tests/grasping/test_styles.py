@@ -7,7 +7,9 @@ from drake_grasp.cga import Multivector
 from drake_grasp.grasping import (grasp_quality, hand_reach, object_model, plan_grasps,
                                   refine_style1)
 from drake_grasp.grasping.quality import contact_wrenches
-from drake_grasp.grasping.styles import HALF_SPACING, PAIR_SPACING, reflect_normal
+from drake_grasp.grasping.planner import support_plane
+from drake_grasp.grasping.styles import (HALF_SPACING, PAIR_SPACING, RING_FRICTION_SHARE,
+                                     reflect_normal, rings)
 from drake_grasp.hand import BarrettParams
 from drake_grasp.objects import make_object
 
@@ -181,6 +183,50 @@ def test_reflection_of_eq_47_is_the_geometric_product():
     product = (vector(n3) * vector(n1) * vector(n3).inverse()).values
     np.testing.assert_allclose(product[1:4], reflect_normal(n3, n1), atol=1e-15)
     assert np.abs(np.delete(product, [1, 2, 3])).max() < 1e-15
+
+
+def test_a_tapered_cup_is_held_by_a_frictional_ring():
+    """The cup's side normals all point down: no frictionless style-1 grasp on its side.
+    A ring (three equal forces 120° apart in one cross-section) balances across the
+    axis, and friction carries the rest within half its cone."""
+    obj = make_object("cup")
+    model = object_model(obj)
+    friction = 0.5
+    rings_ = rings(model, friction, hand_reach(BarrettParams()))
+    assert len(rings_) == 1
+    ring = rings_[0]
+    assert np.ptp(ring.contacts[:, 2]) < 1e-6 * obj.size               # one cross-section
+    angles = np.degrees(np.arctan2(ring.contacts[:, 1], ring.contacts[:, 0]))
+    gaps = np.sort((angles - angles[0]) % 360.0)
+    np.testing.assert_allclose(gaps, [0.0, 120.0, 240.0], atol=1e-3)
+    across = ring.normals.sum(0)[:2]
+    assert np.linalg.norm(across) < 1e-6                                 # balanced across
+    along = ring.normals[:, 2]
+    tangent = np.abs(along) / np.sqrt(1 - along**2)
+    assert np.all(tangent <= RING_FRICTION_SHARE * friction)
+    np.testing.assert_allclose(ring.net_force, np.abs(along.mean()), rtol=1e-6)
+    assert ring.quality.force_closure
+    assert rings(model, 0.0, None) == []                  # without friction, no ring
+
+
+def test_a_thin_disk_is_ringed_above_the_table():
+    """The disk's frictionless rings sit at mid-rim, where a 9.5 mm fingertip would reach
+    below the table; with the table as the support the ring rises to the rim's top."""
+    obj = make_object("disk")
+    hand = BarrettParams()
+    free = plan_grasps(obj, styles=(1,))
+    up, height = support_plane(obj)
+    assert height == 0.0
+    assert any(g.contacts[:, 2].min() < hand.D3 for g in free)
+    standing = plan_grasps(obj, styles=(1,), support=(up, height))
+    assert standing
+    for grasp in standing:
+        centres = grasp.contacts + hand.D3 * grasp.normals
+        assert centres[:, 2].min() - hand.D3 >= height                     # tips above it
+        assert grasp.contacts[:, 2].max() <= obj.dimensions["thickness"]
+        assert grasp.quality.force_closure
+    # Style 3's grasps of the disk pinch its faces, one of them on the table: none left.
+    assert 3 in plan_grasps(obj, styles=(3,), support=(up, height)).reasons
 
 
 def test_plans_say_why_a_style_has_no_grasp():

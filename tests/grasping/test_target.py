@@ -37,16 +37,25 @@ def test_targets_put_fingertips_on_contacts_within_limits(tables, kind):
         expected = target.grasp.contacts + params.D3 * target.grasp.normals
         assert np.linalg.norm(centres_O - expected, axis=-1).max() <= 1e-3
         assert target.penetration <= 1e-3
-        # The pre-grasp pose is behind the target along the palm normal, fingers open.
+        # The pre-grasp pose is behind the target along the palm normal; the pre-shape
+        # keeps the target's spread and opens each finger until its rounded tip stands
+        # 20 mm (within one grid step) off its contact, by the dense chain again.
         back = to_matrix(target.M_OH_pregrasp)[:3, 3] - T[:3, 3]
         np.testing.assert_allclose(back, -0.08 * T[:3, 2], atol=1e-9)
-        np.testing.assert_array_equal(target.q_pregrasp[1:], 0.0)
+        assert target.q_pregrasp[0] == target.q[0]
+        assert np.all(target.q_pregrasp[1:] <= target.q[1:])
+        open_W = KINEMATICS.forward(target.q_pregrasp).joint_points[:, 2]
+        open_O = open_W @ T[:3, :3].T + T[:3, 3]
+        gaps = np.sum((open_O - target.grasp.contacts) * target.grasp.normals, -1) - params.D3
+        fully_open = target.q_pregrasp[1:] == params.lower_limits[1:]
+        assert np.all((gaps >= 0.02 - 1e-9) | fully_open), gaps
+        assert np.all((gaps <= 0.03) | fully_open), gaps
 
 
 def test_targets_exist_or_say_why(tables):
-    """Measured: targets for the cylinder, box and bottle; the sphere, disk and cup have
-    none (docs/results.md). Every style without one says why."""
-    for kind in ("cylinder", "box", "bottle"):
+    """Measured: every library object has a target (the disk and the cup by a ring,
+    docs/results.md). Every style without one says why."""
+    for kind in GRASPABLE:
         assert tables[kind].targets, tables[kind].reasons
     for kind in GRASPABLE:
         styles = {t.grasp.style for t in tables[kind].targets}

@@ -9,7 +9,7 @@ from pydrake.systems.framework import DiagramBuilder
 
 from drake_grasp.grasping import build_target_table
 from drake_grasp.hand import add_barrett_hand, set_hand_positions
-from drake_grasp.objects import make_object, object_sdf
+from drake_grasp.objects import GRASPABLE, make_object, object_sdf
 
 
 def closest_hand_geometry(obj, target):
@@ -42,7 +42,7 @@ def closest_hand_geometry(obj, target):
     return closest
 
 
-@pytest.mark.parametrize("kind", ["cylinder", "box", "sphere", "bottle"])
+@pytest.mark.parametrize("kind", GRASPABLE)
 def test_targets_touch_with_the_tips_and_nothing_else(kind):
     obj = make_object(kind)
     table = build_target_table(obj)

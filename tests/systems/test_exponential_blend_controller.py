@@ -10,13 +10,16 @@ from drake_grasp.systems.exponential_blend_controller import MAX_SPEED, Exponent
 PARAMS = BarrettParams()
 
 
-def run(q_target, q_actual, error, duration, **options):
-    """Simulate the controller alone with fixed inputs; the command at every tick."""
+def run(q_target, q_actual, error, duration, q_preshape=None, **options):
+    """Simulate the controller alone with fixed inputs (the pre-shape α_a defaults to the
+    actual configuration); the command at every tick."""
     controller = ExponentialBlendController(**options)
     context = controller.CreateDefaultContext()
-    controller.get_input_port(0).FixValue(context, q_target)
-    controller.get_input_port(1).FixValue(context, q_actual)
-    controller.get_input_port(2).FixValue(context, [error])
+    controller.GetInputPort("q_target").FixValue(context, q_target)
+    controller.GetInputPort("q_preshape").FixValue(
+        context, q_actual if q_preshape is None else q_preshape)
+    controller.GetInputPort("q_actual").FixValue(context, q_actual)
+    controller.GetInputPort("error").FixValue(context, [error])
     simulator = Simulator(controller, context)
     simulator.Initialize()
     commands = [context.get_discrete_state(0).value().copy()]
@@ -37,8 +40,26 @@ def test_far_from_the_target_the_fingers_hold_their_configuration():
     q_target, q_actual = np.array([0.3, 1.2, 1.1, 1.0]), np.array([0.1, 0.4, 0.5, 0.6])
     controller, context, commands = run(q_target, q_actual, 3.0, 0.5)
     assert np.abs(commands[:, :4] - q_actual).max() < 1e-3      # e^(-9) of the way
+    # Not yet latched (ε > 0): towards the target unsqueezed.
     np.testing.assert_allclose(controller.get_output_port(1).Eval(context), q_actual +
-                               np.exp(-9.0) * (q_target + [0, 0.12, 0.12, 0.12] - q_actual))
+                               np.exp(-9.0) * (q_target - q_actual))
+
+
+def test_the_squeeze_waits_for_the_latched_grasp():
+    controller = ExponentialBlendController(squeeze=0.1)
+    q_target, q_preshape = np.array([0.3, 1.2, 1.1, 1.0]), np.array([0.3, 0.4, 0.5, 0.6])
+    near = controller.blend(q_target, q_preshape, 0.04)         # 2 mm from the target
+    assert np.all(near <= q_target + 1e-12)                    # never past the contacts
+    np.testing.assert_allclose(controller.blend(q_target, q_preshape, 0.0),
+                               q_target + [0, 0.1, 0.1, 0.1])
+
+
+def test_far_from_the_target_the_fingers_take_the_preshape():
+    q_target, q_actual = np.array([0.3, 1.2, 1.1, 1.0]), np.zeros(4)
+    q_preshape = np.array([0.3, 0.7, 0.6, 0.5])
+    _, _, commands = run(q_target, q_actual, 3.0, 1.5, q_preshape=q_preshape)
+    assert np.abs(commands[-1, :4] - q_preshape).max() < 1e-3    # e^(-9) of the way
+    np.testing.assert_allclose(commands[1, :4], MAX_SPEED * 0.01, rtol=1e-6)  # speed-limited
 
 
 def test_the_blend_of_eq_59_at_an_intermediate_error():
