@@ -90,6 +90,27 @@ def simulate(args):
     return 0
 
 
+def diagram(args):
+    """The closed loop's diagram as a picture, and as Graphviz text beside it."""
+    from pathlib import Path
+
+    from .diagram import build_grasp_diagram
+    from .diagram_figure import draw_diagram
+    from .scenario import SCENARIOS, load_scenario
+
+    output = Path(args.output)
+    if output.suffix.lower() not in (".svg", ".png"):
+        raise ValueError(f"--output must end in .svg or .png; got {args.output!r}")
+    path = args.scenario or SCENARIOS / "default.yaml"
+    grasp = build_grasp_diagram(load_scenario(path))
+    draw_diagram(grasp.diagram, output, title=f"build_grasp_diagram ({Path(path).name})")
+    print(f"diagram: wrote {output}")
+    dot = output.with_suffix(".dot")
+    dot.write_text(grasp.diagram.GetGraphvizString())
+    print(f"diagram: wrote {dot} (Diagram.GetGraphvizString(); `dot -Tsvg` renders it)")
+    return 0
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(prog="drake-grasp", description=__doc__.splitlines()[0])
     commands = parser.add_subparsers(dest="command", required=True)
@@ -110,12 +131,15 @@ def main(argv=None):
     simulation.add_argument("--record", help="write a Meshcat HTML recording here")
     simulation.add_argument("--plots", help="write PNG plots into this folder")
     simulation.add_argument("--json", help="write the result as JSON here")
+    drawing = commands.add_parser("diagram", help="draw the closed loop's Drake diagram")
+    drawing.add_argument("--scenario", help="a scenario YAML file (default: the default one)")
+    drawing.add_argument("--output", default="docs/diagram.svg", help="an .svg or .png path")
     args = parser.parse_args(argv)
-    if args.command == "simulate":
+    if args.command in ("simulate", "diagram"):
         try:
-            return simulate(args)
+            return {"simulate": simulate, "diagram": diagram}[args.command](args)
         except (ValueError, RuntimeError, OSError) as error:
-            print(f"drake-grasp simulate: error: {error}", file=sys.stderr)
+            print(f"drake-grasp {args.command}: error: {error}", file=sys.stderr)
             return 2
     if args.friction < 0:
         parser.error(f"--friction must be >= 0; got {args.friction}")

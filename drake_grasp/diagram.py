@@ -3,9 +3,10 @@
     MultibodyPlant (table, free object, Barrett hand on a 6-dof wrist) ── SceneGraph
       │ stereo rig (two RgbdSensors) ──► CgaPoseEstimator ──► GraspTargetLookup
       │                                                         │ X_WH_pregrasp, X_WH_target,
-      │                                                         │ q_target (α_t), q_pregrasp (α_a), error (ε)
+      │                                                         │ q_target (α_t), error (ε),
+      │                                                         │ q_pregrasp (α_a)
       │                      GraspSequencer (wrist: approach, reach, close, lift, hold)
-      │                              │ wrist desired state, grip error
+      │                              │ wrist desired state, grip error, latched
       │                      ExponentialBlendController (fingers, eq. 59 + eq. 40)
       └──────────────◄───────────────┘ desired-state ports (PD actuators)
 
@@ -13,6 +14,8 @@ The wrist stands in for the arm the paper's hand was mounted on: three prismatic
 revolute joints (x, y, z, then yaw, pitch, roll), PD-actuated, with gravity off for the
 wrist and the hand (an arm's controller would compensate their weight); the object has
 gravity. Everything downstream of the cameras uses the estimate, never the true pose.
+Every system and connection is named; ``drake-grasp diagram`` draws them
+(docs/diagram.svg) and writes ``GetGraphvizString()`` beside it (docs/diagram.dot).
 """
 
 from dataclasses import dataclass
@@ -27,7 +30,7 @@ from pydrake.multibody.tree import (PdControllerGains, PrismaticJoint, RevoluteJ
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import LogVectorOutput, MatrixGain
 
-from .grasping import build_target_table
+from .grasping import build_target_table, support_plane
 from .hand import add_barrett_hand
 from .hand.model import ACTUATED_JOINTS
 from .objects import object_sdf
@@ -119,10 +122,10 @@ def _wrist(plant):
 
 def object_start_pose(obj, position, yaw):
     """X_WO of the object standing on the table (z = 0 is its top) at (x, y), turned by yaw."""
-    vertices, _ = obj.mesh(24)
+    _, height = support_plane(obj)
     T = np.eye(4)
     T[:3, :3] = RotationMatrix.MakeZRotation(yaw).matrix()
-    T[:3, 3] = [position[0], position[1], -vertices[:, 2].min()]
+    T[:3, 3] = [position[0], position[1], -height]
     return T
 
 
@@ -171,7 +174,7 @@ def build_grasp_diagram(scenario, meshcat=None):
     left, right = add_stereo_rig(builder, scene_graph, rig)
     hand_labels = [int(index) for index in plant.GetBodyIndices(hand)]
     hand_labels += [int(index) for index in plant.GetBodyIndices(wrist)]
-    estimator = builder.AddSystem(CgaPoseEstimator(
+    estimator = builder.AddNamedSystem("pose_estimator", CgaPoseEstimator(
         obj, rig, object_label=int(object_body.index()), segmentation=scenario.segmentation,
         occluder_labels=hand_labels, rate=scenario.camera_rate))
     for side, sensor in (("left", left), ("right", right)):
@@ -181,7 +184,7 @@ def build_grasp_diagram(scenario, meshcat=None):
             builder.Connect(sensor.color_image_output_port(),
                             estimator.GetInputPort(f"{side}_color_image"))
 
-    palm_pose = builder.AddSystem(_BodyPose(palm))
+    palm_pose = builder.AddNamedSystem("palm_pose", _BodyPose(palm))
     builder.Connect(plant.get_body_poses_output_port(), palm_pose.get_input_port(0))
     # q (4) of the hand from its state: the actuated joints' positions.
     hand_state = plant.get_state_output_port(hand)
@@ -190,36 +193,38 @@ def build_grasp_diagram(scenario, meshcat=None):
         marker = np.zeros(plant.num_positions())
         marker[plant.GetJointByName(name, hand).position_start()] = 1.0
         select[k, :plant.num_positions(hand)] = plant.GetPositionsFromArray(hand, marker)
-    configuration = builder.AddSystem(MatrixGain(select))
+    configuration = builder.AddNamedSystem("hand_configuration", MatrixGain(select))
     builder.Connect(hand_state, configuration.get_input_port())
 
-    lookup = builder.AddSystem(GraspTargetLookup(table_of_targets, symmetry=obj.symmetry))
+    lookup = builder.AddNamedSystem("target_lookup", GraspTargetLookup(
+        table_of_targets, symmetry=obj.symmetry))
     builder.Connect(estimator.GetOutputPort("X_WO"), lookup.GetInputPort("X_WO"))
     builder.Connect(palm_pose.get_output_port(), lookup.GetInputPort("X_WH"))
     builder.Connect(configuration.get_output_port(), lookup.GetInputPort("q"))
 
     X_WP_start = RigidTransform(RollPitchYaw(scenario.hand_rpy),
                                 np.asarray(scenario.hand_position)).GetAsMatrix4()
-    sequencer = builder.AddSystem(GraspSequencer(scenario, X_WP_start))
+    sequencer = builder.AddNamedSystem("sequencer", GraspSequencer(scenario, X_WP_start))
     for name in ("X_WH_pregrasp", "X_WH_target", "error"):
         builder.Connect(lookup.GetOutputPort(name), sequencer.GetInputPort(name))
     builder.Connect(estimator.GetOutputPort("found"), sequencer.GetInputPort("found"))
     builder.Connect(sequencer.GetOutputPort("wrist_desired_state"),
                     plant.get_desired_state_input_port(wrist))
 
-    fingers = builder.AddSystem(ExponentialBlendController(
+    fingers = builder.AddNamedSystem("finger_controller", ExponentialBlendController(
         period=scenario.control_period, squeeze=scenario.squeeze))
     builder.Connect(lookup.GetOutputPort("q_target"), fingers.GetInputPort("q_target"))
     builder.Connect(lookup.GetOutputPort("q_pregrasp"), fingers.GetInputPort("q_preshape"))
     builder.Connect(configuration.get_output_port(), fingers.GetInputPort("q_actual"))
     builder.Connect(sequencer.GetOutputPort("grip_error"), fingers.GetInputPort("error"))
+    builder.Connect(sequencer.GetOutputPort("latched"), fingers.GetInputPort("latched"))
     # (q, q̇) in ACTUATED_JOINTS order → the hand's desired-state port, in actuator order.
     order = [ACTUATED_JOINTS.index(plant.get_joint_actuator(index).joint().name())
              for index in plant.GetJointActuatorIndices(hand)]
     permutation = np.zeros((8, 8))
     for row, column in enumerate(order + [4 + k for k in order]):
         permutation[row, column] = 1.0
-    to_actuators = builder.AddSystem(MatrixGain(permutation))
+    to_actuators = builder.AddNamedSystem("to_hand_actuators", MatrixGain(permutation))
     builder.Connect(fingers.GetOutputPort("q_desired"), to_actuators.get_input_port())
     builder.Connect(to_actuators.get_output_port(), plant.get_desired_state_input_port(hand))
 
@@ -232,6 +237,8 @@ def build_grasp_diagram(scenario, meshcat=None):
         "phase": LogVectorOutput(sequencer.GetOutputPort("phase"), builder, period),
         "found": LogVectorOutput(estimator.GetOutputPort("found"), builder, period),
     }
+    for name, logger in loggers.items():
+        logger.set_name(f"log_{name}")
     visualizer = None
     if meshcat is not None:
         from pydrake.geometry import MeshcatVisualizer
@@ -240,7 +247,7 @@ def build_grasp_diagram(scenario, meshcat=None):
 
         meshcat.SetCameraPose([0.45, -0.25, 0.35], [0.0, 0.15, 0.08])
         visualizer = MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat)
-        shown = builder.AddSystem(EstimateVisualizer(meshcat, obj))
+        shown = builder.AddNamedSystem("estimate_visualizer", EstimateVisualizer(meshcat, obj))
         builder.Connect(estimator.GetOutputPort("X_WO"), shown.get_input_port(0))
         builder.Connect(estimator.GetOutputPort("found"), shown.get_input_port(1))
     diagram = builder.Build()

@@ -56,8 +56,13 @@ def test_the_sequencer_walks_through_the_phases_within_its_speed_limits():
         simulator.AdvanceTo(t)
         phases.append(sequencer.phase(context))
         rates.append(sequencer.GetOutputPort("wrist_desired_state").Eval(context)[6:])
-        if sequencer.phase(context) in ("close", "lift"):
+        latched = sequencer.GetOutputPort("latched").Eval(context)[0]
+        if sequencer.phase(context) in ("close", "lift", "hold", "done"):
             assert sequencer.GetOutputPort("grip_error").Eval(context)[0] == 0.0
+            assert latched == 1.0
+        else:
+            assert sequencer.GetOutputPort("grip_error").Eval(context)[0] == 0.7
+            assert latched == 0.0
     # "wait" ends at the first tick: the object is found from the start.
     assert [p for k, p in enumerate(phases) if k == 0 or p != phases[k - 1]] == list(PHASES[1:])
     rates = np.abs(np.array(rates))
@@ -89,7 +94,9 @@ def test_a_stale_estimate_misses_the_object_and_is_reported_as_a_failure():
     scenario = load_scenario(text="camera_rate: 0.05\nduration: 20.0\n"
                                   "disturbances: [{time: 1.0, offset: [0.06, 0.0, 0.0]}]")
     result = run_grasp(scenario, progress=None)
-    assert result.phase == "done" and result.pose_error_mm > 30.0, result   # it did grasp
+    # It did grasp, on a stale estimate: 29 mm off when measured (the fingers closing on
+    # the object's old place push it part of the way back), against < 2 mm when tracked.
+    assert result.phase == "done" and result.pose_error_mm > 20.0, result
     assert not result.held and result.lift_m < HELD_LIFT, result
 
 

@@ -44,11 +44,22 @@ def object_model(obj, samples=SAMPLES):
     return ObjectModel(obj, params, points, normals, center, torque_scale, principal, extent)
 
 
+def unit_up(up):
+    """``up`` as a unit 3-vector; a ValueError for a zero, non-finite or misshapen one."""
+    vector = np.asarray(up, dtype=float)
+    norm = np.linalg.norm(vector) if vector.shape == (3,) else 0.0
+    if not (np.all(np.isfinite(vector)) and norm > 0):
+        raise ValueError(f"up must be a finite, non-zero 3-vector; got {up!r}")
+    return vector / norm
+
+
 def support_plane(obj, up=(0.0, 0.0, 1.0)):
     """(up, height): the plane through the lowest point of ``obj`` along the unit ``up``
-    (the table it stands on)."""
-    up = np.asarray(up, dtype=float) / np.linalg.norm(up)
-    return up, float((obj.points(*obj.sample(24, 48)).reshape(-1, 3) @ up).min())
+    (the table it stands on), over the vertices of ``obj.mesh(24)`` (they include a
+    sphere's poles, which the sample grid misses by 0.1 mm)."""
+    up = unit_up(up)
+    vertices, _ = obj.mesh(24)
+    return up, float((vertices @ up).min())
 
 
 def plan_grasps(obj, styles=(1, 2, 3), hand=BarrettParams(), friction=0.5, support=None):
@@ -97,7 +108,9 @@ def plan_grasps(obj, styles=(1, 2, 3), hand=BarrettParams(), friction=0.5, suppo
     tip_support = None
     if support is not None:
         up, height = support
-        tip_support = (np.asarray(up, dtype=float) / np.linalg.norm(up), float(height), hand.D3)
+        if not np.isfinite(height):
+            raise ValueError(f"the support's height must be finite; got {height!r}")
+        tip_support = (unit_up(up), float(height), hand.D3)
     candidates = []
     searches = {1: lambda: style1(model, friction, reach, tip_support),
                 2: lambda: style2(model, friction, reach, 2 * hand.Aw),
@@ -105,7 +118,8 @@ def plan_grasps(obj, styles=(1, 2, 3), hand=BarrettParams(), friction=0.5, suppo
     for style in styles:
         found, reason = searches[style]()
         if tip_support is not None and found:
-            found = [c for c in found if tip_above_support(c.contacts, c.normals, tip_support).all()]
+            found = [c for c in found
+                     if tip_above_support(c.contacts, c.normals, tip_support).all()]
             if not found:
                 reason = ("every grasp found of this style has a contact that a fingertip "
                           "could only touch from below the support")

@@ -228,14 +228,18 @@ def style1(model, friction, reach, support=None):
     Returns (candidates, reason): the reason says why there are none.
     """
     found, reason = _style1_frictionless(model, friction, reach)
-    ring_grasps = rings(model, friction, reach, support)
+    if support is not None:
+        found = [c for c in found if tip_above_support(c.contacts, c.normals, support).all()]
+        if not found and not reason:
+            reason = ("every frictionless grasp has a contact that a fingertip could only "
+                      "touch from below the support")
+    ring_grasps, ring_reason = rings(model, friction, reach, support)
     found += [ring for ring in ring_grasps
               if not any(_equivalent(model, ring.contacts, other.contacts) for other in found)]
     if found:
         return found, ""
     if model.surface.symmetry.kind == "axial":
-        reason += ("; no side of the solid of revolution is steep enough for friction to "
-                   "hold a ring of three contacts")
+        reason += f"; rings: {ring_reason}"
     return [], reason
 
 
@@ -297,57 +301,71 @@ def rings(model, friction, reach, support=None):
     disk's frictionless rings sit too low for a fingertip above the table: a ring is
     their grasp.
 
-    Each steep run of the profile (in s) is a side; with ``support`` = (up, height, tip
-    radius) only the part where a rounded tip of that radius touching the side stays
-    above the support plane counts. RING_LEVELS levels spread over each side are scored
-    by their epsilon quality; of those within 1% of the best, the most central is kept
-    (it leaves the tips room from the side's ends). The contacts' (s, t) are found by
-    projection, so any parametrisation of the solid will do.
+    The profile is the meridian t = 0 of the surface (s along it, as
+    ``surface_of_revolution`` builds it); each steep run of it is a side. With
+    ``support`` = (up, height, tip radius) and the axis along ``up``, only the part of a
+    side where a rounded tip of that radius touching it stays above the support plane
+    counts; every ring kept has all three contacts so. RING_LEVELS distinct levels spread
+    over each side are scored by their epsilon quality; of those within 1% of the best,
+    the one nearest the side's middle is kept (it leaves the tips room from the side's
+    ends). The other two contacts' (s, t) are found by projection.
+
+    Returns (rings, reason): the reason says why there are none.
     """
     symmetry = model.surface.symmetry
-    if symmetry.kind != "axial" or friction <= 0:
-        return []
+    if symmetry.kind != "axial":
+        return [], "the object is not a solid of revolution"
+    if friction <= 0:
+        return [], "without friction no ring holds"
     axis, origin = symmetry.axis, symmetry.center
     s = np.linspace(0.0, 1.0, RING_PROFILE_SAMPLES)
     t0 = np.zeros_like(s)
     points, normals = model.surface.points(s, t0), model.surface.normals(s, t0)
-    along = normals @ axis
-    steep = np.abs(along) <= np.sin(np.arctan(RING_FRICTION_SHARE * friction))
+    steep = np.abs(normals @ axis) <= np.sin(np.arctan(RING_FRICTION_SHARE * friction))
     radius = np.linalg.norm(np.cross(points - origin, axis), axis=-1)
     steep &= radius > 0.05 * model.surface.size
-    if support is not None:
+    if not steep.any():
+        return [], "no side of the solid is steep enough for friction to hold a ring"
+    if support is not None and abs(abs(axis @ support[0]) - 1.0) < 1e-9:
         steep &= tip_above_support(points, normals, support)
     # Contiguous runs of steep samples: the sides.
     edges = np.flatnonzero(np.diff(np.concatenate([[0], steep.astype(int), [0]])))
+    turns = (0.0, 2 * np.pi / 3, -2 * np.pi / 3)
     found = []
     for first, end in zip(edges[::2], edges[1::2]):
-        if end - first < 2:
-            continue
-        levels = first + (np.arange(RING_LEVELS) + 0.5) / RING_LEVELS * (end - 1 - first)
-        levels = np.round(levels).astype(int)
-        candidates = []
+        levels = np.unique(np.round(
+            first + (np.arange(RING_LEVELS) + 0.5) / RING_LEVELS * (end - 1 - first)).astype(int))
+        scored = []                                   # (level, candidate)
         for level in levels:
-            targets = np.stack([_rotate(points[level] - origin, axis, angle) + origin
-                                for angle in (0.0, 2 * np.pi / 3, -2 * np.pi / 3)])
-            target_normals = np.stack([_rotate(normals[level], axis, angle)
-                                       for angle in (0.0, 2 * np.pi / 3, -2 * np.pi / 3)])
+            targets = np.stack([_rotate(points[level] - origin, axis, a) + origin for a in turns])
+            target_normals = np.stack([_rotate(normals[level], axis, a) for a in turns])
             start = _nearest_sample(model, targets, target_normals)[None]
             start[0, 0] = (s[level], 0.0)
             params, cost = _refine(model, start, lambda p, n, rows, goal=targets:
                                    ((p - goal) / model.surface.size).reshape(len(p), -1))
             if cost[0] > TOLERANCE:
                 continue
-            contacts, _ = _evaluate(model, params[0])
+            contacts, contact_normals = _evaluate(model, params[0])
             if reach is not None and reach.problems(contacts):
                 continue
-            candidates.append(_candidate(model, 1, params[0], np.full(3, 1.0 / 3), friction))
-        if not candidates:
+            if support is not None and not tip_above_support(contacts, contact_normals,
+                                                             support).all():
+                continue
+            scored.append((level, _candidate(model, 1, params[0], np.full(3, 1.0 / 3),
+                                             friction)))
+        if not scored:
             continue
-        scores = np.array([c.quality.epsilon for c in candidates])
-        near_best = np.flatnonzero(scores >= 0.99 * scores.max())
-        found.append(candidates[near_best[np.argmin(np.abs(near_best - (len(candidates) - 1) / 2))]])
-    return [ring for i, ring in enumerate(found)
-            if not any(_equivalent(model, ring.contacts, other.contacts) for other in found[:i])]
+        best = max(candidate.quality.epsilon for _, candidate in scored)
+        middle = 0.5 * (first + end - 1)
+        near_best = [(abs(level - middle), k) for k, (level, candidate) in enumerate(scored)
+                     if candidate.quality.epsilon >= 0.99 * best]
+        found.append(scored[min(near_best)[1]][1])
+    found = [ring for i, ring in enumerate(found)
+             if not any(_equivalent(model, ring.contacts, other.contacts) for other in found[:i])]
+    if found:
+        return found, ""
+    return [], ("no ring on a steep side is within the hand's reach"
+                + (" and above the support" if support is not None else ""))
 
 
 def tip_above_support(points, normals, support):

@@ -14,7 +14,7 @@ from .planner import object_model, plan_grasps, support_plane
 from .target import solve_target
 
 #: Bump when targets are computed differently, so old cache entries are not reused.
-TABLE_VERSION = 11
+TABLE_VERSION = 12
 
 
 @dataclass(frozen=True)

@@ -27,7 +27,7 @@ from ..cga.multivector import Multivector
 from ..hand import BarrettKinematics
 from ..hand.params import SPREAD_SIGNS
 from ..objects.mesh import distance_to_mesh, winding_numbers
-from .planner import object_model, support_plane
+from .planner import object_model, support_plane, unit_up
 
 #: Largest fingertip-to-contact distance (m) of a feasible target.
 RESIDUAL_LIMIT = 1e-3
@@ -65,7 +65,8 @@ class GraspTarget:
     q : (4,) array
         The target configuration (spread, inner_1, inner_2, inner_3), radians.
     M_OH_pregrasp : Motor
-        The pre-grasp pose: backed off along the palm normal.
+        The pre-grasp pose: backed off from the target along :func:`approach_direction`
+        (styles 1 and 3) or the palm normal (style 2).
     q_pregrasp : (4,) array
         The pre-grasp configuration (:func:`preshape`): the target's spread, each
         finger opened until its rounded tip stands PRESHAPE_CLEARANCE off its contact.
@@ -276,6 +277,20 @@ def refine(kinematics, contacts, normals, M0, q0, size, step=1e-7):
     return _pose_update(x[:6]) * M0, x[6:]
 
 
+def approach_direction(M_OH, normals, up):
+    """The unit direction the hand backs off along from the target to its pre-grasp: of
+    the palm's back (−z_W) and ``up``, the one along which the contacts' normals gain
+    most (the larger min_k d·N_k; the palm's back on a tie). Backing off along it, no
+    rounded tip moves towards its contact's tangent plane, or the least one does: a ring
+    on the side of a standing object is approached from above, along the side (its palm
+    is tilted 9-13° and F3's tip came in through the side by up to 1.9 mm), a sphere's
+    tilted ring along the palm's normal."""
+    back = -to_matrix(M_OH)[:3, 2]
+    if (normals @ up).min() > (normals @ back).min() + 1e-9:
+        return np.array(up, dtype=float)
+    return back
+
+
 def preshape(kinematics, M_OH, q, contacts, normals, clearance=PRESHAPE_CLEARANCE):
     """The pre-grasp configuration: the target's spread, each finger opened (its inner
     joint lowered from the target's) as little as puts its rounded tip ``clearance`` off
@@ -469,7 +484,7 @@ def solve_target(obj, grasp, hand=None, pregrasp_distance=PREGRASP_DISTANCE,
     hand : BarrettKinematics, optional
         Defaults to ``BarrettKinematics()``.
     pregrasp_distance : float
-        How far (m) the pre-grasp pose backs off along the palm normal.
+        How far (m) the pre-grasp pose backs off (see :func:`approach_direction`).
     up : (3,) array
         The object frame's "up": the palm prefers the side of the contacts along it.
     on_table : bool
@@ -495,7 +510,7 @@ def solve_target(obj, grasp, hand=None, pregrasp_distance=PREGRASP_DISTANCE,
     kinematics = hand or BarrettKinematics()
     if not (np.isfinite(pregrasp_distance) and pregrasp_distance >= 0):
         raise ValueError(f"pregrasp_distance must be finite and >= 0; got {pregrasp_distance!r}")
-    up = np.asarray(up, dtype=float) / np.linalg.norm(up)
+    up = unit_up(up)
     support = support_plane(obj, up) if on_table else None
     if mesh is None and obj.closed:
         mesh = obj.mesh(32)
@@ -555,8 +570,8 @@ def solve_target(obj, grasp, hand=None, pregrasp_distance=PREGRASP_DISTANCE,
     if off_plane > PLANE_LIMIT:
         reasons.append(f"a contact normal leaves its finger's closing plane (|N·a| = "
                        f"{off_plane:.2f}, limit {PLANE_LIMIT})")
-    palm_normal = to_matrix(M)[:3, 2]
-    M_pregrasp = translator(-pregrasp_distance * palm_normal) * M
+    back = approach_direction(M, grasp.normals, up)
+    M_pregrasp = translator(pregrasp_distance * back) * M
     q_pregrasp = preshape(kinematics, M, q, grasp.contacts[order], grasp.normals[order])
     ordered = replace(grasp, params=grasp.params[order], contacts=grasp.contacts[order],
                       normals=grasp.normals[order], forces=grasp.forces[order])
@@ -605,5 +620,5 @@ def _palm_target(obj, kinematics, grasp, mesh, support, pregrasp_distance, frict
 
 
 __all__ = ["GraspTarget", "solve_target", "closed_form", "refine", "finger_reach",
-           "penetration", "hand_surface_points", "preshape", "RESIDUAL_LIMIT",
+           "penetration", "hand_surface_points", "preshape", "approach_direction", "RESIDUAL_LIMIT",
            "PENETRATION_LIMIT", "PREGRASP_DISTANCE", "PRESHAPE_CLEARANCE"]

@@ -1,21 +1,23 @@
 """ExponentialBlendController: the control law of eq. (59), closed through the hand's CGA
 differential kinematics (eq. 40).
 
-Each tick (period dt), with ε the pose error from GraspTargetLookup:
+Each tick (period dt), with ε the pose error (GraspTargetLookup's, passed on by
+GraspSequencer until the grasp is latched, then 0):
 
 1. α_d = α_t e^(−ε²) + (1 − e^(−ε²)) α_a (eq. 59): far from the target (ε large) the
    fingers hold the pre-shape α_a; at it (ε → 0) they go to the target angles α_t. Once
-   the grasp is latched (the sequencer sends ε = 0 exactly from its ``close`` phase on)
+   the grasp is latched (the sequencer's ``latched`` input, from its ``close`` phase on)
    α_t is the target's angles plus ``squeeze`` on the three inner joints, so that the
-   fingers press on the object with a bounded force instead of touching it with none.
-   Blended in earlier, the squeeze took the tips past their contacts' radius 20 mm above
-   a 10 mm disk, onto its top face. The PD's torque
+   fingers press on the object with a bounded force instead of touching it with none
+   (blended in earlier, the squeeze took the tips past their contacts' radius 20 mm
+   above a 10 mm disk, onto its top face). The PD's torque
    is the gain times what is left of the squeeze, up to the joint's effort limit (with
    the BH8 model's 20 N m/rad and 1 N m, the limit, from 0.05 rad of squeeze on). The
    squeezed angles are clipped to the joint limits, which weakens the grip of a target
    within ``squeeze`` of its upper limit. α_a is the chosen target's pre-shape (its
-   ``q_pregrasp``: the target's spread, each finger open until its tip stands 20 mm off
-   its contact), the configuration the hand takes while far from the target. Blending
+   ``q_pregrasp``: the target's spread, each finger open until its tip stands
+   ``PRESHAPE_CLEARANCE`` off its contact), the configuration the hand takes while far
+   from the target. Blending
    towards the actual angles of every tick instead would make eq. 59 a filter that
    closes the fingers fully at any ε > 0, only more slowly (measured: fully closed 8 cm
    before the target); blending from fully open fingers closes them 95% 11 mm above the
@@ -55,7 +57,11 @@ class ExponentialBlendController(LeafSystem):
         The hand's measured configuration (spread, inner_1, inner_2, inner_3), read
         at initialisation for the first command.
     error : vector (1)
-        ε (GraspTargetLookup's ``error``).
+        ε of eq. 59: GraspSequencer's ``grip_error`` (the lookup's ε until the grasp is
+        latched, then 0).
+    latched : vector (1)
+        GraspSequencer's ``latched``: > 0.5 once the grasp is latched, when the target
+        angles are squeezed.
 
     Output ports
     ------------
@@ -98,6 +104,7 @@ class ExponentialBlendController(LeafSystem):
         self.q_preshape_input = self.DeclareVectorInputPort("q_preshape", 4)
         self.q_actual_input = self.DeclareVectorInputPort("q_actual", 4)
         self.error_input = self.DeclareVectorInputPort("error", 1)
+        self.latched_input = self.DeclareVectorInputPort("latched", 1)
         # State: the command q_c (4) and its last rate (4).
         self._state = self.DeclareDiscreteState(8)
         self.DeclareInitializationDiscreteUpdateEvent(self._initialize)
@@ -105,12 +112,11 @@ class ExponentialBlendController(LeafSystem):
         self.DeclareStateOutputPort("q_desired", self._state)
         self.DeclareVectorOutputPort("q_blend", 4, self._output_blend)
 
-    def blend(self, q_target, q_preshape, error):
+    def blend(self, q_target, q_preshape, error, latched=False):
         """α_d of eq. (59), within the joint limits (``q_preshape`` is α_a); the target
-        squeezed when ``error`` is 0 (the grasp latched)."""
-        error = float(error)
-        weight = np.exp(-error ** 2)
-        squeeze = self._squeeze if error == 0.0 else 0.0
+        squeezed when ``latched``."""
+        weight = np.exp(-float(error) ** 2)
+        squeeze = self._squeeze if latched else 0.0
         target = np.clip(np.asarray(q_target, dtype=float) + squeeze, self._lower,
                          self._upper)
         return weight * target + (1.0 - weight) * np.asarray(q_preshape, dtype=float)
@@ -141,7 +147,8 @@ class ExponentialBlendController(LeafSystem):
 
     def _output_blend_value(self, context):
         return self.blend(self.q_target_input.Eval(context), self.q_preshape_input.Eval(context),
-                          self.error_input.Eval(context)[0])
+                          self.error_input.Eval(context)[0],
+                          self.latched_input.Eval(context)[0] > 0.5)
 
     def _output_blend(self, context, output):
         output.SetFromVector(self._output_blend_value(context))

@@ -56,6 +56,8 @@ class GraspSequencer(LeafSystem):
         (x, y, z, yaw, pitch, roll) of the wrist and their rates.
     grip_error : vector (1)
         ε before ``close``, 0 from then on (the fingers' input).
+    latched : vector (1)
+        1 from ``close`` on (the grasp latched: the fingers squeeze), else 0.
     phase : vector (1)
         The index of the phase in :data:`PHASES`.
 
@@ -84,6 +86,8 @@ class GraspSequencer(LeafSystem):
         self.DeclareVectorOutputPort("wrist_desired_state", 12, self._output_wrist,
                                      prerequisites_of_calc=ticket)
         self.DeclareVectorOutputPort("grip_error", 1, self._output_grip)
+        self.DeclareVectorOutputPort("latched", 1, self._output_latched,
+                                     prerequisites_of_calc=ticket)
         self.DeclareVectorOutputPort("phase", 1, self._output_phase,
                                      prerequisites_of_calc=ticket)
 
@@ -130,6 +134,10 @@ class GraspSequencer(LeafSystem):
         s = context.get_abstract_state(self._state).get_value()
         before = s["phase"] < PHASES.index("close")
         output.SetFromVector([self.get_input_port(2).Eval(context)[0] if before else 0.0])
+
+    def _output_latched(self, context, output):
+        s = context.get_abstract_state(self._state).get_value()
+        output.SetFromVector([float(s["phase"] >= PHASES.index("close"))])
 
     def _output_phase(self, context, output):
         output.SetFromVector([float(context.get_abstract_state(self._state).get_value()["phase"])])

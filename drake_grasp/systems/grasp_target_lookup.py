@@ -42,7 +42,8 @@ class GraspTargetLookup(LeafSystem):
     q_target : vector (4)
         Its configuration α_t (eq. 59).
     q_pregrasp : vector (4)
-        Its pre-shape, α_a of eq. 59 (the target's spread, the fingers open).
+        Its pre-shape, α_a of eq. 59 (the target's spread, each finger opened until its
+        tip stands ``PRESHAPE_CLEARANCE`` off its contact).
     error : vector (1)
         ε between X_WH and X_WH_target (see :func:`pose_error`).
 

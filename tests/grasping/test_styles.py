@@ -192,8 +192,8 @@ def test_a_tapered_cup_is_held_by_a_frictional_ring():
     obj = make_object("cup")
     model = object_model(obj)
     friction = 0.5
-    rings_ = rings(model, friction, hand_reach(BarrettParams()))
-    assert len(rings_) == 1
+    rings_, reason = rings(model, friction, hand_reach(BarrettParams()))
+    assert len(rings_) == 1 and reason == ""
     ring = rings_[0]
     assert np.ptp(ring.contacts[:, 2]) < 1e-6 * obj.size               # one cross-section
     angles = np.degrees(np.arctan2(ring.contacts[:, 1], ring.contacts[:, 0]))
@@ -206,7 +206,9 @@ def test_a_tapered_cup_is_held_by_a_frictional_ring():
     assert np.all(tangent <= RING_FRICTION_SHARE * friction)
     np.testing.assert_allclose(ring.net_force, np.abs(along.mean()), rtol=1e-6)
     assert ring.quality.force_closure
-    assert rings(model, 0.0, None) == []                  # without friction, no ring
+    assert rings(model, 0.0, None) == ([], "without friction no ring holds")
+    box = object_model(make_object("box"))
+    assert rings(box, friction, None) == ([], "the object is not a solid of revolution")
 
 
 def test_a_thin_disk_is_ringed_above_the_table():
@@ -216,17 +218,27 @@ def test_a_thin_disk_is_ringed_above_the_table():
     hand = BarrettParams()
     free = plan_grasps(obj, styles=(1,))
     up, height = support_plane(obj)
-    assert height == 0.0
+    assert height == pytest.approx(0.0, abs=1e-12)
     assert any(g.contacts[:, 2].min() < hand.D3 for g in free)
     standing = plan_grasps(obj, styles=(1,), support=(up, height))
     assert standing
     for grasp in standing:
         centres = grasp.contacts + hand.D3 * grasp.normals
         assert centres[:, 2].min() - hand.D3 >= height                     # tips above it
-        assert grasp.contacts[:, 2].max() <= obj.dimensions["thickness"]
+        assert grasp.contacts[:, 2].min() >= hand.D3        # risen from mid-rim (5 mm)
         assert grasp.quality.force_closure
     # Style 3's grasps of the disk pinch its faces, one of them on the table: none left.
     assert 3 in plan_grasps(obj, styles=(3,), support=(up, height)).reasons
+
+
+def test_a_support_must_be_a_plane():
+    obj = make_object("disk")
+    with pytest.raises(ValueError, match="up must be a finite, non-zero 3-vector"):
+        plan_grasps(obj, styles=(1,), support=((0, 0, 0), 0.0))
+    with pytest.raises(ValueError, match="height must be finite"):
+        plan_grasps(obj, styles=(1,), support=((0, 0, 1), float("nan")))
+    with pytest.raises(ValueError, match="up must be"):
+        support_plane(obj, up=(0, 0, np.inf))
 
 
 def test_plans_say_why_a_style_has_no_grasp():

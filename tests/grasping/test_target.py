@@ -6,9 +6,11 @@ import sys
 import numpy as np
 import pytest
 
-from drake_grasp.cga import to_matrix
+from drake_grasp.cga import to_matrix, translator
 from drake_grasp.grasping import (build_target_table, object_model, plan_grasps,
-                                  refine_style1, solve_target)
+                                  refine_style1, solve_target, support_plane)
+from drake_grasp.grasping.target import PENETRATION_LIMIT, PREGRASP_DISTANCE, penetration
+from drake_grasp.systems.grasp_target_lookup import POSITION_SCALE
 from drake_grasp.hand import BarrettKinematics, BarrettParams
 from drake_grasp.objects import GRASPABLE, make_object
 
@@ -37,11 +39,18 @@ def test_targets_put_fingertips_on_contacts_within_limits(tables, kind):
         expected = target.grasp.contacts + params.D3 * target.grasp.normals
         assert np.linalg.norm(centres_O - expected, axis=-1).max() <= 1e-3
         assert target.penetration <= 1e-3
-        # The pre-grasp pose is behind the target along the palm normal; the pre-shape
+        # The pre-grasp pose is 8 cm back from the target, unturned, along the palm's back
+        # or straight up, whichever the contact normals gain more along; the pre-shape
         # keeps the target's spread and opens each finger until its rounded tip stands
         # 20 mm (within one grid step) off its contact, by the dense chain again.
-        back = to_matrix(target.M_OH_pregrasp)[:3, 3] - T[:3, 3]
-        np.testing.assert_allclose(back, -0.08 * T[:3, 2], atol=1e-9)
+        T_pregrasp = to_matrix(target.M_OH_pregrasp)
+        np.testing.assert_allclose(T_pregrasp[:3, :3], T[:3, :3], atol=1e-9)
+        back = (T_pregrasp[:3, 3] - T[:3, 3]) / 0.08
+        np.testing.assert_allclose(np.linalg.norm(back), 1.0, atol=1e-9)
+        gains = {"palm": (target.grasp.normals @ -T[:3, 2]).min(),
+                 "up": (target.grasp.normals @ [0, 0, 1.0]).min()}
+        assert (back @ target.grasp.normals.T).min() >= max(gains.values()) - 1e-9, gains
+        assert (np.allclose(back, -T[:3, 2], atol=1e-9) or np.allclose(back, [0, 0, 1], atol=1e-9))
         assert target.q_pregrasp[0] == target.q[0]
         assert np.all(target.q_pregrasp[1:] <= target.q[1:])
         open_W = KINEMATICS.forward(target.q_pregrasp).joint_points[:, 2]
@@ -50,6 +59,28 @@ def test_targets_put_fingertips_on_contacts_within_limits(tables, kind):
         fully_open = target.q_pregrasp[1:] == params.lower_limits[1:]
         assert np.all((gaps >= 0.02 - 1e-9) | fully_open), gaps
         assert np.all((gaps <= 0.03) | fully_open), gaps
+
+
+@pytest.mark.parametrize("kind", GRASPABLE)
+def test_the_preshaped_hand_descends_clear_of_the_object_and_its_table(tables, kind):
+    """The reach of the closed loop, kinematically: the palm on the straight line from the
+    pre-grasp (8 cm back) to the target, the fingers at eq. 59's blend of the pre-shape
+    and the target angles for the pose error h / 5 cm of a palm h from the target. The
+    hand never reaches into the object or below its table by more than PENETRATION_LIMIT
+    (backed off along the palm normal instead, the ring grasps of the cylinder and the
+    cup brushed 1.5-1.9 mm into their sides)."""
+    obj = make_object(kind)
+    mesh = obj.mesh(32)
+    support = support_plane(obj)
+    for target in tables[kind].targets:
+        back = to_matrix(target.M_OH_pregrasp)[:3, 3] - target.T_OH[:3, 3]
+        back /= np.linalg.norm(back)
+        for h in np.linspace(0.0, PREGRASP_DISTANCE, 17):
+            weight = np.exp(-(h / POSITION_SCALE) ** 2)
+            q = weight * target.q + (1 - weight) * target.q_pregrasp
+            M = translator(h * back) * target.M_OH
+            depth = penetration(obj, KINEMATICS, M, q, mesh=mesh, support=support)
+            assert depth <= PENETRATION_LIMIT, (kind, target.grasp.style, h, depth)
 
 
 def test_targets_exist_or_say_why(tables):

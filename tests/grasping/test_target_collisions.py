@@ -7,7 +7,7 @@ from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
 from pydrake.systems.framework import DiagramBuilder
 
-from drake_grasp.grasping import build_target_table
+from drake_grasp.grasping import build_target_table, support_plane
 from drake_grasp.hand import add_barrett_hand, set_hand_positions
 from drake_grasp.objects import GRASPABLE, make_object, object_sdf
 
@@ -22,7 +22,7 @@ def closest_hand_geometry(obj, target):
     from pydrake.geometry import Box, ProximityProperties
     from pydrake.math import RigidTransform
 
-    lowest = obj.points(*obj.sample(24, 48))[..., 2].min()
+    _, lowest = support_plane(obj)
     plant.RegisterCollisionGeometry(plant.world_body(), RigidTransform([0, 0, lowest - 0.05]),
                                     Box(2, 2, 0.1), "table", ProximityProperties())
     hand = add_barrett_hand(plant, plant.world_frame(), target.X_OH)

@@ -10,7 +10,7 @@ from drake_grasp.systems.exponential_blend_controller import MAX_SPEED, Exponent
 PARAMS = BarrettParams()
 
 
-def run(q_target, q_actual, error, duration, q_preshape=None, **options):
+def run(q_target, q_actual, error, duration, q_preshape=None, latched=False, **options):
     """Simulate the controller alone with fixed inputs (the pre-shape α_a defaults to the
     actual configuration); the command at every tick."""
     controller = ExponentialBlendController(**options)
@@ -20,6 +20,7 @@ def run(q_target, q_actual, error, duration, q_preshape=None, **options):
         context, q_actual if q_preshape is None else q_preshape)
     controller.GetInputPort("q_actual").FixValue(context, q_actual)
     controller.GetInputPort("error").FixValue(context, [error])
+    controller.GetInputPort("latched").FixValue(context, [float(latched)])
     simulator = Simulator(controller, context)
     simulator.Initialize()
     commands = [context.get_discrete_state(0).value().copy()]
@@ -31,7 +32,7 @@ def run(q_target, q_actual, error, duration, q_preshape=None, **options):
 
 def test_at_the_target_pose_the_fingers_go_to_the_squeezed_target_angles():
     q_target, q_actual = np.array([0.3, 1.2, 1.1, 1.0]), np.array([0.0, 0.2, 0.2, 0.2])
-    _, _, commands = run(q_target, q_actual, 0.0, 2.0, squeeze=0.1)
+    _, _, commands = run(q_target, q_actual, 0.0, 2.0, latched=True, squeeze=0.1)
     np.testing.assert_allclose(commands[-1, :4], q_target + [0, 0.1, 0.1, 0.1], atol=1e-6)
     np.testing.assert_allclose(commands[-1, 4:], 0.0, atol=1e-6)
 
@@ -50,7 +51,8 @@ def test_the_squeeze_waits_for_the_latched_grasp():
     q_target, q_preshape = np.array([0.3, 1.2, 1.1, 1.0]), np.array([0.3, 0.4, 0.5, 0.6])
     near = controller.blend(q_target, q_preshape, 0.04)         # 2 mm from the target
     assert np.all(near <= q_target + 1e-12)                    # never past the contacts
-    np.testing.assert_allclose(controller.blend(q_target, q_preshape, 0.0),
+    np.testing.assert_allclose(controller.blend(q_target, q_preshape, 0.0), q_target)
+    np.testing.assert_allclose(controller.blend(q_target, q_preshape, 0.0, latched=True),
                                q_target + [0, 0.1, 0.1, 0.1])
 
 

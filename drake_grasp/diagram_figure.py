@@ -1,0 +1,152 @@
+"""A picture of a Drake diagram without Graphviz (this machine has no ``dot``).
+
+``draw_diagram`` reads the diagram's own connection map, the same connections
+``Diagram.GetGraphvizString()`` lists, and draws its systems in columns by data flow from a
+root system (the plant): every system stands one column right of the furthest system that
+feeds it. Connections into an earlier column (the feedback to the plant) run below the
+boxes. Each arrow is labelled with its ports, ``output → input`` (one name when both are
+the same).
+"""
+
+from pathlib import Path
+
+
+def connections(diagram, hidden_types=("VectorLogSink",)):
+    """The diagram's connections as (source, output port, destination, input port)
+    names, sorted, leaving out systems whose type is in ``hidden_types``; and how many
+    systems were left out."""
+    hidden = {id(s) for s in diagram.GetSystems() if type(s).__name__ in hidden_types}
+    edges = []
+    for (destination, input_index), (source, output_index) in diagram.connection_map().items():
+        if id(destination) in hidden or id(source) in hidden:
+            continue
+        edges.append((source.get_name(), source.get_output_port(output_index).get_name(),
+                      destination.get_name(), destination.get_input_port(input_index).get_name()))
+    return sorted(edges), len(hidden)
+
+
+def columns(names, edges, root):
+    """Each system's column: a depth-first walk from ``root`` marks the feedback
+    connections (into a system still on the walk's path); over the others, a system's
+    column is one more than its furthest source's. Returns (columns dict, feedback set of
+    edge indices)."""
+    successors = {name: [] for name in names}
+    for index, (source, _, destination, _) in enumerate(edges):
+        successors[source].append((destination, index))
+    feedback, state = set(), {}
+
+    def walk(name):
+        state[name] = "open"
+        for destination, index in successors[name]:
+            if state.get(destination) == "open":
+                feedback.add(index)
+            elif destination not in state:
+                walk(destination)
+        state[name] = "done"
+
+    for name in [root] + sorted(names):
+        if name not in state:
+            walk(name)
+    column = {name: 0 for name in names}
+    for _ in names:                         # longest path: at most len(names) sweeps
+        for index, (source, _, destination, _) in enumerate(edges):
+            if index not in feedback:
+                column[destination] = max(column[destination], column[source] + 1)
+    return column, feedback
+
+
+def draw_diagram(diagram, path, root="plant", title=None, hidden_types=("VectorLogSink",)):
+    """Write a picture (SVG or PNG, by ``path``'s suffix) of ``diagram``'s systems and
+    named connections; ``hidden_types`` (the loggers, by default) are left out and
+    counted in the caption. Returns the path."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.patches import FancyBboxPatch
+
+    edges, hidden = connections(diagram, hidden_types)
+    names = sorted({e[0] for e in edges} | {e[2] for e in edges})
+    if root not in names:
+        raise ValueError(f"the diagram has no connected system named {root!r}; "
+                         f"its systems: {names}")
+    column, feedback = columns(names, edges, root)
+    types = {s.get_name(): type(s).__name__ for s in diagram.GetSystems()}
+    # Rows within a column, in the order of the sources' rows (fewer crossings).
+    row = {}
+    for c in range(max(column.values()) + 1):
+        members = [n for n in names if column[n] == c]
+        def order(name):
+            rows = [row[e[0]] for i, e in enumerate(edges)
+                    if e[2] == name and i not in feedback and e[0] in row]
+            return (sum(rows) / len(rows) if rows else 0.0, name)
+        for k, name in enumerate(sorted(members, key=order)):
+            row[name] = k
+    width, height, dx, dy = 2.8, 0.9, 4.8, 1.6
+    centre = {n: (column[n] * dx, -row[n] * dy) for n in names}
+    depth = max(row.values())
+    figure, axes = plt.subplots(figsize=(2.0 + 3.0 * (max(column.values()) + 1),
+                                         4.0 + 1.25 * (depth + 1)))
+    for name, (x, y) in centre.items():
+        axes.add_patch(FancyBboxPatch((x - width / 2, y - height / 2), width, height,
+                                      boxstyle="round,pad=0.05", facecolor="#e8eef6",
+                                      edgecolor="#34495e", linewidth=1.2))
+        axes.text(x, y + 0.12, name, ha="center", va="center", fontsize=9, weight="bold")
+        axes.text(x, y - 0.2, types.get(name, ""), ha="center", va="center", fontsize=7,
+                  color="#555555")
+    bottom = -depth * dy - height / 2
+    # One arrow per pair of systems, labelled with every connection between them.
+    groups = {}
+    for index, (source, output, destination, input_name) in enumerate(edges):
+        label = output if output == input_name else f"{output} → {input_name}"
+        groups.setdefault((source, destination, index in feedback), []).append(label)
+    lanes = {"over": 0, "under": 0}
+    for (source, destination, back), labels in sorted(groups.items()):
+        text = "\n".join(labels)
+        (x0, y0), (x1, y1) = centre[source], centre[destination]
+        span = column[destination] - column[source]
+        if back or span > 1:
+            # Around the boxes: feedback below them (red), long jumps above them.
+            side = "under" if back else "over"
+            lane = lanes[side]
+            lanes[side] += 1
+            if back:
+                level = bottom - 0.35 - 0.3 * lane
+                y_start, y_end = y0 - height / 2, y1 - height / 2
+                colour, x_end = "#c0392b", x1 + 0.3
+            else:
+                level = height / 2 + 0.35 + 0.3 * lane
+                y_start, y_end = y0 + height / 2, y1 + height / 2
+                colour, x_end = "#2c3e50", x1 - 0.9 + 0.2 * (lane % 4)
+            x_start = x0 + (0.3 + 0.2 * (lane % 3) if not back else 0.0)
+            axes.plot([x_start, x_start, x_end], [y_start, level, level], color=colour,
+                      linewidth=1.0)
+            axes.annotate("", xy=(x_end, y_end), xytext=(x_end, level),
+                          arrowprops=dict(arrowstyle="-|>", color=colour, linewidth=1.0,
+                                          shrinkA=0, shrinkB=0))
+            axes.text(0.5 * (x_start + x_end), level + 0.04, text.replace("\n", ", "),
+                      ha="center", va="bottom", fontsize=6.5, color=colour)
+            continue
+        start, end = (x0 + width / 2, y0), (x1 - width / 2, y1)
+        axes.annotate("", xy=end, xytext=start,
+                      arrowprops=dict(arrowstyle="-|>", color="#2c3e50", linewidth=0.9,
+                                      shrinkA=0, shrinkB=2))
+        axes.text(0.5 * (start[0] + end[0]), 0.5 * (start[1] + end[1]) + 0.05, text,
+                  ha="center", va="bottom", fontsize=6, color="#2c3e50", linespacing=1.1)
+    top = height / 2 + 0.35 + 0.3 * lanes["over"]
+    bottom -= 0.3 * lanes["under"]
+    caption = f"red: feedback into {root}'s column or before"
+    if hidden:
+        caption += f"; {hidden} loggers ({', '.join(hidden_types)}) not shown"
+    axes.text(-width / 2, bottom - 0.45, caption, fontsize=7, color="#555555", va="top")
+    if title:
+        axes.set_title(title, fontsize=11)
+    axes.set_xlim(-width / 2 - 0.3, max(column.values()) * dx + width / 2 + 0.3)
+    axes.set_ylim(bottom - 0.8, top + 0.2)
+    axes.set_aspect("equal")
+    axes.axis("off")
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    figure.savefig(path, bbox_inches="tight")
+    plt.close(figure)
+    return path

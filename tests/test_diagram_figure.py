@@ -1,0 +1,59 @@
+"""The picture of a diagram: its layout rules, and the closed loop's named connections."""
+
+import subprocess
+import sys
+
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import Adder, Integrator
+
+from drake_grasp.diagram import build_grasp_diagram
+from drake_grasp.diagram_figure import columns, connections, draw_diagram
+from drake_grasp.scenario import SCENARIOS, load_scenario
+
+
+def test_columns_follow_the_longest_path_and_mark_feedback():
+    names = ["plant", "a", "b", "c"]
+    edges = [("plant", "y", "a", "u"), ("a", "y", "b", "u"), ("plant", "y", "b", "v"),
+             ("b", "y", "c", "u"), ("c", "y", "plant", "u")]
+    column, feedback = columns(names, edges, "plant")
+    assert column == {"plant": 0, "a": 1, "b": 2, "c": 3}
+    assert feedback == {4}                                   # c → plant closes the loop
+
+
+def test_a_small_loop_is_drawn(tmp_path):
+    builder = DiagramBuilder()
+    adder = builder.AddNamedSystem("adder", Adder(2, 1))
+    integrator = builder.AddNamedSystem("integrator", Integrator(1))
+    builder.Connect(adder.get_output_port(), integrator.get_input_port())
+    builder.Connect(integrator.get_output_port(), adder.get_input_port(0))
+    builder.ExportInput(adder.get_input_port(1))
+    diagram = builder.Build()
+    edges, hidden = connections(diagram)
+    assert edges == [("adder", "sum", "integrator", "u0"), ("integrator", "y0", "adder", "u0")]
+    assert hidden == 0
+    path = draw_diagram(diagram, tmp_path / "loop.svg", root="adder")
+    assert path.read_text().startswith("<?xml")
+
+
+def test_every_system_and_connection_of_the_closed_loop_is_named():
+    grasp = build_grasp_diagram(load_scenario(SCENARIOS / "default.yaml"))
+    names = [system.get_name() for system in grasp.diagram.GetSystems()]
+    assert all("@" not in name for name in names), names   # no default "Type@address"
+    assert len(set(names)) == len(names)
+    edges, hidden = connections(grasp.diagram)
+    assert hidden == len(grasp.loggers)
+    wanted = {("pose_estimator", "X_WO", "target_lookup", "X_WO"),
+              ("target_lookup", "q_target", "finger_controller", "q_target"),
+              ("target_lookup", "q_pregrasp", "finger_controller", "q_preshape"),
+              ("sequencer", "grip_error", "finger_controller", "error"),
+              ("sequencer", "wrist_desired_state", "plant", "wrist_desired_state")}
+    assert wanted <= set(edges)
+
+
+def test_the_diagram_command_refuses_a_bad_suffix(tmp_path):
+    result = subprocess.run([sys.executable, "-m", "drake_grasp.cli", "diagram", "--output",
+                             str(tmp_path / "d.pdf")], capture_output=True, text=True,
+                            timeout=300)
+    assert result.returncode == 2
+    assert result.stderr.strip() == (f"drake-grasp diagram: error: --output must end in .svg "
+                                     f"or .png; got '{tmp_path / 'd.pdf'}'")
