@@ -164,7 +164,7 @@ def run_grasp(scenario, meshcat=None, record=None, progress=print, step=0.1):
 
 
 def save_plots(result, folder):
-    """PNGs of ε, the joint angles (α_a, α_d, α_t) and the pose error over time; returns
+    """PNGs of ε, the joint angles (actual, α_d, α_t) and the pose error over time; returns
     their paths."""
     import matplotlib
 
@@ -194,7 +194,7 @@ def save_plots(result, folder):
                                                           "inner 3"))):
         for key, style in (("q_actual", "-"), ("q_blend", "--"), ("q_target", ":")):
             axes.plot(logs[key][:, 0], np.degrees(logs[key][:, 1 + k]), style,
-                      label={"q_actual": "α_a (actual)", "q_blend": "α_d (eq. 59)",
+                      label={"q_actual": "actual", "q_blend": "α_d (eq. 59)",
                              "q_target": "α_t (target)"}[key])
         axes.set_title(name)
         axes.set_ylabel("deg")
