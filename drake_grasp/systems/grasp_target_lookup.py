@@ -150,8 +150,8 @@ class GraspTargetLookup(LeafSystem):
         # Moved "substantially": the pose error with replan_distance and replan_angle as
         # the scales exceeds 1 (one of them is passed, or both nearly).
         moved = pose_error(T_WO, T_WO_chosen, *self._replan) > 1.0
-        current = (pose_error(T_WO @ self._copy(T_WO, S, index, T_WO_chosen, S_chosen)
-                              @ self._T_OH[index], T_WH) if index >= 0 else np.inf)
+        current = (pose_error(T_WO @ S_chosen @ self._T_OH[index], T_WH) if index >= 0
+                   else np.inf)
         if index < 0 or moved or errors[k, best] < current - self._hysteresis:
             index, T_WO_chosen, S_chosen = int(best), T_WO, S[k]
         state.get_mutable_abstract_state(self._choice).set_value((index, T_WO_chosen, S_chosen))
@@ -164,20 +164,11 @@ class GraspTargetLookup(LeafSystem):
                 "runs when a Simulator initializes (or call ExecuteForcedEvents(context))")
         return index
 
-    def _copy(self, T_WO, S, index, T_WO_chosen, S_chosen):
-        """Of the symmetry transforms S (k, 4, 4) at the object pose T_WO, the one that
-        puts target ``index`` nearest where the choice put it (T_WO_chosen · S_chosen):
-        when the estimator switches to an equivalent pose between two choices (a cylinder
-        turned over), the target stays where it was instead of jumping for a tick."""
-        chosen = T_WO_chosen @ S_chosen @ self._T_OH[index]
-        return S[int(np.argmin(pose_error(T_WO @ S @ self._T_OH[index], chosen)))]
-
     def _frame(self, context):
         """X_WO · S of the choice: the object frame the chosen target is taken in."""
         T_WO, _ = self._poses(context)
-        index = self._index(context)
-        _, T_WO_chosen, S_chosen = context.get_abstract_state(self._choice).get_value()
-        return T_WO @ self._copy(T_WO, self.equivalents(T_WO), index, T_WO_chosen, S_chosen)
+        self._index(context)
+        return T_WO @ context.get_abstract_state(self._choice).get_value()[2]
 
     def CalcStyle(self, context, output):
         output.SetAtIndex(0, self._styles[self._index(context)])

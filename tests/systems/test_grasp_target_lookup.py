@@ -118,23 +118,6 @@ def test_a_moved_object_is_planned_afresh(table, replan_distance, switches):
     assert system.choice(context) == (1 if switches else 0)
 
 
-def test_an_equivalent_estimate_leaves_the_target_in_place(table):
-    """Between two choices the estimate turns to an equivalent pose (the box turned half
-    about its vertical axis): the target stays where it was in the world."""
-    obj = make_object("box")
-    system = GraspTargetLookup(table, symmetry=obj.symmetry)
-    context = system.CreateDefaultContext()
-    X_WO = pose([0.4, 0.1, 0.06], (0, 0, 30))
-    X_WH = RigidTransform(X_WO.GetAsMatrix4() @ table.targets[0].T_OH)
-    before = evaluate(system, context, X_WO, X_WH)["X_WH_target"].GetAsMatrix4()
-    half_turn = pose([0, 0, 0], (0, 0, 180)).GetAsMatrix4()
-    assert any(np.allclose(half_turn[:3, :3], R) for R in obj.symmetry.rotations)
-    system.GetInputPort("X_WO").FixValue(context, RigidTransform(X_WO.GetAsMatrix4() @ half_turn))
-    after = system.GetOutputPort("X_WH_target").Eval(context).GetAsMatrix4()  # no update
-    np.testing.assert_allclose(after, before, atol=1e-12)
-    assert system.GetOutputPort("error").Eval(context)[0] == pytest.approx(0.0, abs=1e-6)
-
-
 def test_outputs_before_a_choice_raise(table):
     system = GraspTargetLookup(table)
     context = system.CreateDefaultContext()
