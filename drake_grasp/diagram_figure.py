@@ -59,10 +59,7 @@ def draw_diagram(diagram, path, root="plant", title=None, hidden_types=("VectorL
     """Write a picture (SVG or PNG, by ``path``'s suffix) of ``diagram``'s systems and
     named connections; ``hidden_types`` (the loggers, by default) are left out and
     counted in the caption. Returns the path."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure        # no pyplot: the caller's backend is kept
     from matplotlib.patches import FancyBboxPatch
 
     edges, hidden = connections(diagram, hidden_types)
@@ -85,8 +82,8 @@ def draw_diagram(diagram, path, root="plant", title=None, hidden_types=("VectorL
     width, height, dx, dy = 2.8, 0.9, 4.8, 1.6
     centre = {n: (column[n] * dx, -row[n] * dy) for n in names}
     depth = max(row.values())
-    figure, axes = plt.subplots(figsize=(2.0 + 3.0 * (max(column.values()) + 1),
-                                         4.0 + 1.25 * (depth + 1)))
+    figure = Figure(figsize=(2.0 + 3.0 * (max(column.values()) + 1), 4.0 + 1.25 * (depth + 1)))
+    axes = figure.subplots()
     for name, (x, y) in centre.items():
         axes.add_patch(FancyBboxPatch((x - width / 2, y - height / 2), width, height,
                                       boxstyle="round,pad=0.05", facecolor="#e8eef6",
@@ -113,18 +110,24 @@ def draw_diagram(diagram, path, root="plant", title=None, hidden_types=("VectorL
             if back:
                 level = bottom - 0.35 - 0.3 * lane
                 y_start, y_end = y0 - height / 2, y1 - height / 2
-                colour, x_end = "#c0392b", x1 + 0.3
+                colour, x_end = "#c0392b", x1 + 0.3 + 0.2 * (lane % 4)
+                xs, ys = [x0, x0, x_end], [y_start, level, level]
             else:
                 level = height / 2 + 0.35 + 0.3 * lane
-                y_start, y_end = y0 + height / 2, y1 + height / 2
+                y_end = y1 + height / 2
                 colour, x_end = "#2c3e50", x1 - 0.9 + 0.2 * (lane % 4)
-            x_start = x0 + (0.3 + 0.2 * (lane % 3) if not back else 0.0)
-            axes.plot([x_start, x_start, x_end], [y_start, level, level], color=colour,
-                      linewidth=1.0)
+                if row[source] == 0:          # straight up from the box's top
+                    x_start = x0 + 0.3 + 0.2 * (lane % 3)
+                    xs, ys = [x_start, x_start, x_end], [y0 + height / 2, level, level]
+                else:                         # out of its right side, up between columns
+                    x_start = x0 + width / 2 + 0.25 + 0.15 * (lane % 3)
+                    xs = [x0 + width / 2, x_start, x_start, x_end]
+                    ys = [y0, y0, level, level]
+            axes.plot(xs, ys, color=colour, linewidth=1.0)
             axes.annotate("", xy=(x_end, y_end), xytext=(x_end, level),
                           arrowprops=dict(arrowstyle="-|>", color=colour, linewidth=1.0,
                                           shrinkA=0, shrinkB=0))
-            axes.text(0.5 * (x_start + x_end), level + 0.04, text.replace("\n", ", "),
+            axes.text(0.5 * (xs[-2] + x_end), level + 0.04, text.replace("\n", ", "),
                       ha="center", va="bottom", fontsize=6.5, color=colour)
             continue
         start, end = (x0 + width / 2, y0), (x1 - width / 2, y1)
@@ -148,5 +151,4 @@ def draw_diagram(diagram, path, root="plant", title=None, hidden_types=("VectorL
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     figure.savefig(path, bbox_inches="tight")
-    plt.close(figure)
     return path

@@ -46,6 +46,7 @@ def test_every_system_and_connection_of_the_closed_loop_is_named():
               ("target_lookup", "q_target", "finger_controller", "q_target"),
               ("target_lookup", "q_pregrasp", "finger_controller", "q_preshape"),
               ("sequencer", "grip_error", "finger_controller", "error"),
+              ("sequencer", "latched", "finger_controller", "latched"),
               ("sequencer", "wrist_desired_state", "plant", "wrist_desired_state")}
     assert wanted <= set(edges)
 

@@ -39,7 +39,8 @@ PAD_ALIGNMENT_LIMIT = np.radians(90.0)
 #: Largest |N · a_k|: how far a contact normal may leave its finger's closing plane
 #: (0.05 is 2.9°) before the rounded tip's end, not its side, would meet it.
 PLANE_LIMIT = 0.05
-#: Default distance (m) of the pre-grasp pose behind the target, along the palm normal.
+#: Default distance (m) of the pre-grasp pose behind the target, along
+#: :func:`approach_direction` (styles 1 and 3) or the palm's back (style 2).
 PREGRASP_DISTANCE = 0.08
 #: How far (m) the pre-shaped fingers hold each rounded tip off its contact, along the
 #: contact normal, with the palm at the target pose (see :func:`preshape`).
@@ -279,15 +280,17 @@ def refine(kinematics, contacts, normals, M0, q0, size, step=1e-7):
 
 def approach_direction(M_OH, normals, up):
     """The unit direction the hand backs off along from the target to its pre-grasp: of
-    the palm's back (−z_W) and ``up``, the one along which the contacts' normals gain
+    the palm's back (−z_W) and ``up`` (in the object frame O: a tipped object would be
+    approached along its own axis), the one along which the contacts' normals gain
     most (the larger min_k d·N_k; the palm's back on a tie). Backing off along it, no
     rounded tip moves towards its contact's tangent plane, or the least one does: a ring
     on the side of a standing object is approached from above, along the side (its palm
     is tilted 9-13° and F3's tip came in through the side by up to 1.9 mm), a sphere's
     tilted ring along the palm's normal."""
+    up = unit_up(up)
     back = -to_matrix(M_OH)[:3, 2]
     if (normals @ up).min() > (normals @ back).min() + 1e-9:
-        return np.array(up, dtype=float)
+        return up
     return back
 
 

@@ -8,8 +8,9 @@ most the phase's speed (m/s) and ``turn_speed`` (rad/s) along the straight screw
 them, and the wrist's desired joint positions are those of the commanded pose (rates:
 their change over the period). The goals follow GraspTargetLookup's outputs, so a new
 estimate, or a new choice of target, changes the path. From ``close`` on the grasp is
-latched: the goal is the target at the moment the hand reached it, and the grip error
-sent to the fingers is 0 (eq. 59 then closes them on the target angles, squeezed).
+latched: the goal is the target at the moment the hand reached it, the grip error sent
+to the fingers is 0 (eq. 59 then closes them on the target angles) and the ``latched``
+output is 1 (which makes the fingers squeeze).
 """
 
 import numpy as np

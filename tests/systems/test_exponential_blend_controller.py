@@ -37,7 +37,7 @@ def test_at_the_target_pose_the_fingers_go_to_the_squeezed_target_angles():
     np.testing.assert_allclose(commands[-1, 4:], 0.0, atol=1e-6)
 
 
-def test_far_from_the_target_the_fingers_hold_their_configuration():
+def test_far_from_the_target_the_fingers_hold_a_preshape_they_already_have():
     q_target, q_actual = np.array([0.3, 1.2, 1.1, 1.0]), np.array([0.1, 0.4, 0.5, 0.6])
     controller, context, commands = run(q_target, q_actual, 3.0, 0.5)
     assert np.abs(commands[:, :4] - q_actual).max() < 1e-3      # e^(-9) of the way
