@@ -8,6 +8,7 @@ import pytest
 from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.systems.analysis import Simulator
 
+from drake_grasp.grasping import build_target_table
 from drake_grasp.run import HELD_LIFT, run_grasp
 from drake_grasp.scenario import SCENARIOS, Scenario, load_scenario
 from drake_grasp.systems.grasp_sequencer import PHASES, GraspSequencer
@@ -107,6 +108,17 @@ def test_the_object_moved_during_the_approach_is_tracked_and_still_held():
     assert result.held, result
     # The estimate at the grasp is of where the object went, not where it stood.
     assert result.pose_error_mm < 3.0, result
+
+
+def test_a_users_own_solid_of_revolution_is_held():
+    """scenarios/vase.yaml: a profile, not a library kind; its sides all slope, so the
+    grasp is a frictional ring (style 1)."""
+    scenario = load_scenario(SCENARIOS / "vase.yaml")
+    (target,) = build_target_table(scenario.make_object()).targets
+    assert target.grasp.net_force > 0.1          # friction carries 12% of the normal force
+    assert np.ptp(target.grasp.contacts[:, 2]) < 1e-9                   # one cross-section
+    result = run_grasp(scenario, progress=None)
+    assert result.held and result.style == 1, result
 
 
 def test_simulate_reports_bad_scenarios_in_one_line(tmp_path):
