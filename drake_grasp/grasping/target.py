@@ -623,5 +623,5 @@ def _palm_target(obj, kinematics, grasp, mesh, support, pregrasp_distance, frict
 
 
 __all__ = ["GraspTarget", "solve_target", "closed_form", "refine", "finger_reach",
-           "penetration", "hand_surface_points", "preshape", "approach_direction", "RESIDUAL_LIMIT",
-           "PENETRATION_LIMIT", "PREGRASP_DISTANCE", "PRESHAPE_CLEARANCE"]
+           "penetration", "hand_surface_points", "preshape", "approach_direction",
+           "RESIDUAL_LIMIT", "PENETRATION_LIMIT", "PREGRASP_DISTANCE", "PRESHAPE_CLEARANCE"]

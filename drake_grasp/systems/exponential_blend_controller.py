@@ -5,23 +5,22 @@ Each tick (period dt), with ε the pose error (GraspTargetLookup's, passed on by
 GraspSequencer until the grasp is latched, then 0):
 
 1. α_d = α_t e^(−ε²) + (1 − e^(−ε²)) α_a (eq. 59): far from the target (ε large) the
-   fingers hold the pre-shape α_a; at it (ε → 0) they go to the target angles α_t. Once
-   the grasp is latched (the sequencer's ``latched`` input, from its ``close`` phase on)
-   α_t is the target's angles plus ``squeeze`` on the three inner joints, so that the
-   fingers press on the object with a bounded force instead of touching it with none
-   (blended in earlier, the squeeze took the tips past their contacts' radius 20 mm
-   above a 10 mm disk, onto its top face). The PD's torque
-   is the gain times what is left of the squeeze, up to the joint's effort limit (with
-   the BH8 model's 20 N m/rad and 1 N m, the limit, from 0.05 rad of squeeze on). The
-   squeezed angles are clipped to the joint limits, which weakens the grip of a target
-   within ``squeeze`` of its upper limit. α_a is the chosen target's pre-shape (its
-   ``q_pregrasp``: the target's spread, each finger open until its tip stands
-   ``PRESHAPE_CLEARANCE`` off its contact), the configuration the hand takes while far
-   from the target. Blending
+   fingers hold the pre-shape α_a; at it (ε → 0) they go to the target angles α_t.
+   α_a is the chosen target's pre-shape (its ``q_pregrasp``: the target's spread, each
+   finger open until its tip stands ``PRESHAPE_CLEARANCE`` off its contact). Blending
    towards the actual angles of every tick instead would make eq. 59 a filter that
    closes the fingers fully at any ε > 0, only more slowly (measured: fully closed 8 cm
    before the target); blending from fully open fingers closes them 95% 11 mm above the
    target, and they swept over the top of a 10 mm disk instead of taking its rim.
+   Once the grasp is latched (the sequencer's ``latched`` input, from its ``close``
+   phase on) α_t is the target's angles plus ``squeeze`` on the three inner joints, so
+   that the fingers press on the object with a bounded force instead of touching it with
+   none (blended in earlier, the squeeze took the tips past their contacts' radius 20 mm
+   above a 10 mm disk, onto its top face). The PD's torque is the gain times what is
+   left of the squeeze, up to the joint's effort limit (with the BH8 model's 20 N m/rad
+   and 1 N m, the limit, from 0.05 rad of squeeze on). The squeezed angles are clipped
+   to the joint limits, which weakens the grip of a target within ``squeeze`` of its
+   upper limit.
 2. The fingertip error e = x(α_d) − x(q_c) of the CGA forward kinematics, from the
    commanded configuration q_c, is turned into a joint step δ by one short-horizon
    least-squares problem: min ‖J(q_c) δ − e‖² + μ‖δ‖² with q_c + δ within the joint

@@ -81,7 +81,12 @@ class GraspTargetLookup(LeafSystem):
         self._replan = (replan_distance, replan_angle)
         self._symmetry = symmetry
         self._up = np.asarray(up, dtype=float) / np.linalg.norm(up)
-        self._spins = 2 * np.pi * np.arange(int(spins)) / int(spins)
+        # The spins, as rotations about ``up`` (a sphere) or the symmetry axis, made once:
+        # the lookup runs every tick.
+        angles = 2 * np.pi * np.arange(int(spins)) / int(spins)
+        spin_axis = (symmetry.axis if symmetry is not None and symmetry.kind == "axial"
+                     else self._up)
+        self._spins = [_turn(spin_axis, a) for a in angles]
         self.X_WO_input = self.DeclareAbstractInputPort(
             name="X_WO", model_value=AbstractValue.Make(RigidTransform()))
         self.X_WH_input = self.DeclareAbstractInputPort(
@@ -126,13 +131,13 @@ class GraspTargetLookup(LeafSystem):
             return np.eye(4)[None]
         R = T_WO[:3, :3]
         if symmetry.kind == "spherical":     # upright in the world, at every yaw
-            rotations = [R.T @ _turn(self._up, a) for a in self._spins]
+            rotations = [R.T @ spin for spin in self._spins]
         else:
             extras = symmetry.rotations
             standing = np.array([(R @ g @ [0.0, 0.0, 1.0]) @ self._up for g in extras])
             extras = extras[standing >= standing.max() - 1e-6]
             if symmetry.kind == "axial":
-                rotations = [g @ _turn(symmetry.axis, a) for g in extras for a in self._spins]
+                rotations = [g @ spin for g in extras for spin in self._spins]
             else:
                 rotations = list(extras)
         S = np.tile(np.eye(4), (len(rotations), 1, 1))
