@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test bench clean
+.PHONY: demo test test-fast bench clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -20,6 +20,11 @@ demo: $(STAMP)
 
 test: $(STAMP)
 	$(BIN)/python -m pytest
+
+# The edit-test loop: everything but the tests marked slow (whole closed-loop runs, the
+# examples' subprocesses, the wheel build). CI runs `make test`, slow tests included.
+test-fast: $(STAMP)
+	$(BIN)/python -m pytest -m "not slow"
 
 # Every benchmark runs (about 1.5 hours; bench_grasp is most of it); the target fails if
 # any of them missed a target.

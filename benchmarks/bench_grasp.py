@@ -17,9 +17,10 @@ from pathlib import Path
 
 import numpy as np
 
+from drake_grasp.config import ObjectConfig, Scenario
 from drake_grasp.objects import GRASPABLE
+from drake_grasp.perception import EstimatorConfig
 from drake_grasp.run import run_grasp
-from drake_grasp.scenario import ObjectSpec, Scenario
 from report import write_report
 
 RESULTS = Path(__file__).parent / "results" / "grasp.json"
@@ -41,10 +42,10 @@ def main(argv=None):
         rng = np.random.default_rng(args.seed)
         for kind in args.objects:
             for n in range(args.trials):
-                scenario = Scenario(object=ObjectSpec(kind=kind),
-                                    segmentation=segmentation).placed_at_random(rng)
+                scenario = Scenario(object=ObjectConfig(kind=kind), estimator=EstimatorConfig(
+                    segmentation=segmentation)).placed_at_random(rng)
                 try:
-                    result = run_grasp(scenario, progress=None)
+                    result = run_grasp(scenario=scenario, progress=None)
                     row = {"held": result.held, "style": result.style,
                            "pose_error_mm": result.pose_error_mm,
                            "pose_error_deg": result.pose_error_deg,

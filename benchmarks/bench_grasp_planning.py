@@ -1,9 +1,9 @@
-"""Time plan_grasps and the target table for every library object, after a warm-up call.
+"""Time plan_grasps and the target catalogue for every library object, after a warm-up call.
 
 Prints a table per object and style (candidates found, best epsilon, time), then the
-target tables (time, feasible targets, fingertip residuals) and writes
+target catalogues (time, feasible targets, fingertip residuals) and writes
 benchmarks/results/grasp_planning.json. Run with `make bench`. Targets: plan_grasps
-<= 200 ms per object (issue 4); the full target table <= 1 s per object (issue 5), both on
+<= 200 ms per object (issue 4); the full target catalogue <= 1 s per object (issue 5), both on
 one core. For scale, GraspIt! advertises stable grasps in under a minute and Dex-Net plans
 in 0.8 s (their published figures, not run here).
 """
@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from drake_grasp.grasping import build_target_table, plan_grasps
+from drake_grasp.grasping import build_target_catalog, plan_grasps
 from drake_grasp.objects import GRASPABLE, make_object
 from report import write_report
 
@@ -72,7 +72,7 @@ def main(argv=None):
         times = []
         for _ in range(max(1, args.repeats // 2)):
             start = time.perf_counter()
-            table = build_target_table(make_object(kind), use_cache=False)
+            table = build_target_catalog(make_object(kind), use_cache=False)
             times.append(time.perf_counter() - start)
         residuals = np.concatenate([t.residuals for t in table.targets]) if table.targets \
             else np.array([np.nan])
@@ -92,7 +92,7 @@ def main(argv=None):
     return write_report(args.output, "grasp_planning", [
         ("plan_grasps, slowest object", f"<= {1000 * TARGET_SECONDS:.0f} ms",
          f"{1000 * worst:.1f} ms", met),
-        ("target table, slowest object", f"<= {TABLE_TARGET_SECONDS:.0f} s",
+        ("target catalogue, slowest object", f"<= {TABLE_TARGET_SECONDS:.0f} s",
          f"{slowest_table:.2f} s", slowest_table <= TABLE_TARGET_SECONDS)],
         repeats=args.repeats, objects=rows, slowest_seconds=worst, tables=tables)
 

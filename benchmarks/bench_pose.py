@@ -8,7 +8,7 @@ rendered once; then the pose is estimated:
   color        colour-segmented masks, cold start
   color-noise  colour masks of the image with Gaussian noise (sigma 2 of 255), cold
   noise-track  the noisy colour masks, from the perturbed truth
-Errors are symmetry-aware (Symmetry.pose_error): the smallest rotation over the object's
+Errors are symmetry-aware (Symmetry.difference): the smallest rotation over the object's
 symmetry group and the distance between the symmetry centres. Time per stereo pair is
 split into rendering (label and colour images, in Drake), segmentation and
 optimisation; the ratio of optimisation to label rendering is the same-run yardstick.
@@ -31,7 +31,7 @@ import numpy as np
 
 from drake_grasp.objects import make_object
 from drake_grasp.perception import StereoRigParams, segment_by_color, segment_by_label
-from drake_grasp.perception.estimator import PoseEstimator
+from drake_grasp.perception import PoseEstimator
 from drake_grasp.perception.poses import perturb, random_pose_in_view
 from drake_grasp.perception.render import StereoRenderer
 from report import write_report
@@ -66,12 +66,12 @@ def run_object(kind, poses, rng, rig):
     out = {mode: [] for mode in MODES}
     render_label, render_color = [], []
     for n in range(poses):
-        X_WO = random_pose_in_view(rng, estimator.model, rig)
-        _, seconds = timed(lambda: renderer.render(X_WO, color=False))
+        T_WO = random_pose_in_view(rng, estimator.model, rig)
+        _, seconds = timed(lambda: renderer.render(T_WO, color=False))
         render_label.append(seconds)
-        images, seconds = timed(lambda: renderer.render(X_WO, color=True))
+        images, seconds = timed(lambda: renderer.render(T_WO, color=True))
         render_color.append(seconds)
-        start = perturb(rng, X_WO)
+        start = perturb(rng, T_WO)
         label_masks, label_s = timed(lambda: [segment_by_label(images.label_left, images.object_label),
                                               segment_by_label(images.label_right, images.object_label)])
         color_masks, color_s = timed(lambda: [segment_by_color(images.color_left),
@@ -84,7 +84,7 @@ def run_object(kind, poses, rng, rig):
                                             ("color-noise", noise_masks, noise_s, None),
                                             ("noise-track", noise_masks, noise_s, start)):
             estimate, fit_s = timed(lambda: estimator.estimate(*masks, initial=initial))
-            rotation, translation = obj.symmetry.pose_error(estimate.X_WO, X_WO)
+            rotation, translation = obj.symmetry.difference(estimate.T_WO, T_WO)
             degenerate = estimate.reason.startswith(("ambiguous view", "degenerate view"))
             out[mode].append((np.degrees(rotation), 1e3 * translation, estimate.found, seg_s,
                               fit_s, n, degenerate))

@@ -6,6 +6,8 @@ lines (eqs. 18-19). The fingertip from the CGA chain is checked against the same
 written with numpy rotation matrices (Rodrigues' formula).
 """
 
+from collections.abc import Sequence
+
 import numpy as np
 
 from .cga import down, line, motor, normalize_motor, sandwich, up
@@ -14,19 +16,19 @@ from .cga import down, line, motor, normalize_motor, sandwich, up
 AW, A1, A2, A3, DW = 0.025, 0.050, 0.070, 0.050, 0.084
 
 
-def _rodrigues(axis, angle):
+def _rodrigues(axis: np.ndarray, angle: float) -> np.ndarray:
     k = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
     return np.eye(3) + np.sin(angle) * k + (1 - np.cos(angle)) * k @ k
 
 
-def _rotation_about(point, axis, angle):
+def _rotation_about(point: np.ndarray, axis: np.ndarray, angle: float) -> np.ndarray:
     T = np.eye(4)
     T[:3, :3] = _rodrigues(axis, angle)
     T[:3, 3] = point - T[:3, :3] @ point
     return T
 
 
-def finger_chain(q):
+def finger_chain(q: Sequence[float] | np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Joint points, axes, and the fingertip of the extended finger at angles q (3,).
 
     Returns
@@ -49,7 +51,7 @@ def finger_chain(q):
     return cga_tip, T[:3, :3] @ x3 + T[:3, 3]
 
 
-def main():
+def main() -> int:
     """Print the fingertip for a few joint angles, CGA beside the matrix oracle."""
     print("drake-grasp: CGA G(4,1) demo - a finger-like chain of motors (eq. 20)")
     print("joint angles (deg)         fingertip from CGA motors (mm)   |error| vs matrices")
@@ -57,7 +59,7 @@ def main():
     for q_deg in ([0, 0, 0], [0, 30, 10], [45, 60, 20], [-20, 120, 40], [90, 140, 47]):
         cga_tip, matrix_tip = finger_chain(np.radians(q_deg))
         error = np.linalg.norm(cga_tip - matrix_tip)
-        worst = max(worst, error)
+        worst = max(worst, float(error))
         angles = " ".join(f"{a:5.0f}" for a in q_deg)
         tip = " ".join(f"{1000 * c:8.3f}" for c in cga_tip)
         print(f"  {angles}           {tip}         {error:.1e} m")

@@ -1,4 +1,5 @@
-"""Run one closed-loop grasp (sec. 9) and judge it: ``run_grasp(scenario)`` → GraspResult.
+"""Run one closed-loop grasp (sec. 9) and judge it: ``run_grasp(scenario=...)`` →
+GraspResult.
 
 The object counts as held when the hold phase has completed, the object's origin stands
 at least ``HELD_LIFT`` above where it stood, and its centre (of its bounding box) moved
@@ -7,15 +8,21 @@ less than ``HELD_SLIP`` relative to the palm at every sample (0.1 s) of the hold
 
 import json
 import time
+from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
+import yaml
+from pydrake.geometry import Meshcat
 from pydrake.math import RigidTransform, RotationMatrix
-from pydrake.systems.analysis import Simulator
+from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
+from pydrake.systems.framework import Context
 
-from .diagram import build_grasp_diagram, set_initial_state
-from .systems.grasp_sequencer import PHASES
+from .closed_loop import ClosedLoop, build_closed_loop, set_initial_state
+from .config import Scenario
+from .policy import Phase
 
 HELD_LIFT = 0.08
 HELD_SLIP = 0.01
@@ -23,12 +30,14 @@ HELD_SLIP = 0.01
 
 @dataclass
 class GraspResult:
-    """The outcome of one grasp; ``to_json`` writes the fields below and the logs.
+    """The outcome of one grasp; ``to_json`` writes the fields below, the resolved
+    scenario and the logs.
 
-    ``logs`` holds time series as arrays with time first: ``error`` (ε), ``q_actual``,
-    ``q_blend`` (α_d), ``q_target``, ``phase``, ``found`` (every 10 ms); ``pose_error``
-    (mm, deg), ``object_position`` (true xyz, then estimated xyz), ``contact_force``
-    (N on the object) every 0.1 s. ``contact_force_n`` is the force at the end."""
+    ``logs`` holds time series as arrays with time first: ``epsilon`` (ε), ``q_actual``,
+    ``q_blend`` (α_d), ``q_target``, ``phase`` (:class:`~drake_grasp.policy.Phase`
+    values), ``found`` (every control period); ``pose_error`` (mm, deg),
+    ``object_position`` (true xyz, then estimated xyz), ``contact_force`` (N on the
+    object) every 0.1 s. ``contact_force_n`` is the force at the end."""
 
     held: bool
     style: int
@@ -41,21 +50,24 @@ class GraspResult:
     wall_time_s: float
     real_time_factor: float
     phase: str
+    scenario: Scenario | None = field(default=None, repr=False)
     logs: dict = field(default_factory=dict, repr=False)
 
-    def to_json(self, path):
-        data = {k: v for k, v in asdict(self).items() if k != "logs"}
+    def to_json(self, path: str | Path) -> None:
+        """Write the result, its scenario and its logs as JSON to ``path``."""
+        data = {k: v for k, v in asdict(self).items() if k not in ("logs", "scenario")}
+        if self.scenario is not None:
+            data["scenario"] = yaml.safe_load(self.scenario.to_yaml())
         data["logs"] = {k: np.asarray(v).tolist() for k, v in self.logs.items()}
         Path(path).parent.mkdir(parents=True, exist_ok=True)
         Path(path).write_text(json.dumps(data, indent=1) + "\n")
 
 
-def _object_contact_force(grasp, context):
+def _object_contact_force(loop: ClosedLoop, context: Context) -> float:
     """Sum of the contact force magnitudes (N) on the object now."""
-    plant = grasp.plant
+    plant, body = loop.parts.plant, loop.parts.object_body
     results = plant.get_contact_results_output_port().Eval(plant.GetMyContextFromRoot(context))
-    inspector = grasp.scene_graph.model_inspector()
-    body = grasp.object_body
+    inspector = loop.parts.scene_graph.model_inspector()
     total = 0.0
     for i in range(results.num_hydroelastic_contacts()):
         info = results.hydroelastic_contact_info(i)
@@ -63,16 +75,18 @@ def _object_contact_force(grasp, context):
         bodies = {plant.GetBodyFromFrameId(inspector.GetFrameId(g)).index()
                   for g in (surface.id_M(), surface.id_N())}
         if body.index() in bodies:
-            total += np.linalg.norm(info.F_Ac_W().translational())
+            total += float(np.linalg.norm(info.F_Ac_W().translational()))
     for i in range(results.num_point_pair_contacts()):
         info = results.point_pair_contact_info(i)
         if body.index() in (info.bodyA_index(), info.bodyB_index()):
-            total += np.linalg.norm(info.contact_force())
+            total += float(np.linalg.norm(info.contact_force()))
     return total
 
 
-def run_grasp(scenario, meshcat=None, record=None, progress=print, step=0.1):
-    """Simulate ``scenario`` until the sequencer is done (or its ``duration``).
+def run_grasp(*, scenario: Scenario, meshcat: Meshcat | None = None,
+              record: str | Path | None = None,
+              progress: Callable[[str], Any] | None = print, step: float = 0.1) -> GraspResult:
+    """Simulate ``scenario`` until the grasp is done (or its ``duration``).
 
     Parameters
     ----------
@@ -83,6 +97,8 @@ def run_grasp(scenario, meshcat=None, record=None, progress=print, step=0.1):
         Write a self-contained Meshcat HTML recording of the whole run here.
     progress : callable or None
         Gets a one-line report about once a simulated second.
+    step : float
+        Seconds of simulated time between the checks of the grasp (and the 0.1 s logs).
 
     Returns
     -------
@@ -92,20 +108,24 @@ def run_grasp(scenario, meshcat=None, record=None, progress=print, step=0.1):
         from pydrake.geometry import StartMeshcat
 
         meshcat = StartMeshcat()
-    grasp = build_grasp_diagram(scenario, meshcat)
-    context = grasp.diagram.CreateDefaultContext()
-    set_initial_state(grasp, context, scenario)
-    simulator = Simulator(grasp.diagram, context)
-    plant_context = grasp.plant.GetMyContextFromRoot(context)
-    sequencer_context = grasp.sequencer.GetMyContextFromRoot(context)
-    estimator_context = grasp.estimator.GetMyContextFromRoot(context)
-    lookup_context = grasp.lookup.GetMyContextFromRoot(context)
-    if grasp.visualizer is not None and record:
-        grasp.visualizer.StartRecording()
+    loop = build_closed_loop(scenario, meshcat)
+    plant, sequencer, lookup = loop.parts.plant, loop.control.sequencer, loop.control.lookup
+    estimator = loop.perception.estimator
+    context = loop.diagram.CreateDefaultContext()
+    set_initial_state(loop, context, scenario)
+    simulator = Simulator(loop.diagram, context)
+    ApplySimulatorConfig(scenario.simulator, simulator)
+    plant_context = plant.GetMyContextFromRoot(context)
+    sequencer_context = sequencer.GetMyContextFromRoot(context)
+    estimator_context = estimator.GetMyContextFromRoot(context)
+    lookup_context = lookup.GetMyContextFromRoot(context)
+    if loop.visualizer is not None and record:
+        loop.visualizer.StartRecording()
     start = time.perf_counter()
     simulator.Initialize()
-    z_start = grasp.plant.EvalBodyPoseInWorld(plant_context, grasp.object_body).translation()[2]
+    z_start = plant.EvalBodyPoseInWorld(plant_context, loop.parts.object_body).translation()[2]
     disturbances = sorted(scenario.disturbances, key=lambda d: d.time)
+    symmetry, centre = loop.obj.symmetry, estimator.estimator.model.center
     pose_error = (np.nan, np.nan)
     hold_start = None
     errors_over_time, poses_over_time, forces_over_time = [], [], []
@@ -113,57 +133,58 @@ def run_grasp(scenario, meshcat=None, record=None, progress=print, step=0.1):
     while t < scenario.duration - 1e-9:
         t = min(t + step, scenario.duration)
         while disturbances and disturbances[0].time <= t:
-            _move_object(grasp, plant_context, disturbances.pop(0).offset)
+            _move_object(loop, plant_context, disturbances.pop(0).offset)
         simulator.AdvanceTo(t)
-        phase = grasp.sequencer.phase(sequencer_context)
-        X_WO = grasp.plant.EvalBodyPoseInWorld(plant_context, grasp.object_body).GetAsMatrix4()
-        X_WP = grasp.plant.EvalBodyPoseInWorld(plant_context, grasp.palm).GetAsMatrix4()
-        estimate = grasp.estimator.GetOutputPort("estimate").Eval(estimator_context)
-        if estimate is not None and estimate.found:
-            angle, distance = grasp.obj.symmetry.pose_error(estimate.X_WO, X_WO)
+        phase = sequencer.phase(sequencer_context)
+        T_WO = plant.EvalBodyPoseInWorld(plant_context, loop.parts.object_body).GetAsMatrix4()
+        T_WP = plant.EvalBodyPoseInWorld(plant_context, loop.parts.palm).GetAsMatrix4()
+        estimate = estimator.last_estimate(estimator_context)
+        found = estimate is not None and estimate.found
+        T_WO_estimated = estimate.T_WO if estimate is not None and found else None
+        if T_WO_estimated is not None:
+            angle, distance = symmetry.difference(T_WO_estimated, T_WO)
             errors_over_time.append((t, 1e3 * distance, np.degrees(angle)))
-        poses_over_time.append(np.r_[t, X_WO[:3, 3], np.full(3, np.nan) if estimate is None
-                                     or not estimate.found else estimate.X_WO[:3, 3]])
-        forces_over_time.append((t, _object_contact_force(grasp, context)))
-        if phase == "close" and np.isnan(pose_error[0]) and errors_over_time:
+        poses_over_time.append(np.r_[t, T_WO[:3, 3], np.full(3, np.nan) if T_WO_estimated
+                                     is None else T_WO_estimated[:3, 3]])
+        forces_over_time.append((t, _object_contact_force(loop, context)))
+        if phase == Phase.CLOSE and np.isnan(pose_error[0]) and errors_over_time:
             pose_error = errors_over_time[-1][1:]    # the last estimate found before it
-        if phase in ("hold", "done"):      # the object's centre in the palm frame
-            in_palm = np.linalg.solve(X_WP, X_WO)
-            centre = in_palm[:3, :3] @ grasp.model_center + in_palm[:3, 3]
+        if phase >= Phase.HOLD:            # the object's centre in the palm frame
+            in_palm = np.linalg.solve(T_WP, T_WO)
+            centre_in_palm = in_palm[:3, :3] @ centre + in_palm[:3, 3]
             if hold_start is None:
-                hold_start, slip = centre, 0.0
-            slip = max(slip, float(np.linalg.norm(centre - hold_start)))
+                hold_start, slip = centre_in_palm, 0.0
+            slip = max(slip, float(np.linalg.norm(centre_in_palm - hold_start)))
         if progress is not None and t >= next_report - 1e-9:
-            epsilon = grasp.lookup.GetOutputPort("error").Eval(lookup_context)[0]
-            progress(f"  t = {t:4.1f} s  {phase:<8} ε = {epsilon:5.2f}  object z = "
-                     f"{X_WO[2, 3]:6.3f} m  estimate "
-                     f"{'found' if estimate is not None and estimate.found else 'not found'}")
+            epsilon = lookup.epsilon_output.Eval(lookup_context)[0]
+            progress(f"  t = {t:4.1f} s  {phase.label:<8} ε = {epsilon:5.2f}  object z = "
+                     f"{T_WO[2, 3]:6.3f} m  estimate {'found' if found else 'not found'}")
             next_report += 1.0
-        if phase == "done":
+        if phase == Phase.DONE:
             break
     wall = time.perf_counter() - start
-    lift = X_WO[2, 3] - z_start
+    lift = T_WO[2, 3] - z_start
     if hold_start is None:
         slip = np.inf
-    held = bool(phase == "done" and lift >= HELD_LIFT and slip < HELD_SLIP)
+    held = bool(phase == Phase.DONE and lift >= HELD_LIFT and slip < HELD_SLIP)
     logs = {name: np.vstack([logger.FindLog(context).sample_times(),
                              logger.FindLog(context).data()]).T
-            for name, logger in grasp.loggers.items()}
+            for name, logger in loop.loggers.items()}
     logs["pose_error"] = np.array(errors_over_time).reshape(-1, 3)
     logs["object_position"] = np.array(poses_over_time).reshape(-1, 7)   # t, true, estimate
     logs["contact_force"] = np.array(forces_over_time).reshape(-1, 2)
-    if grasp.visualizer is not None and record:
-        grasp.visualizer.StopRecording()
-        grasp.visualizer.PublishRecording()
+    if loop.visualizer is not None and meshcat is not None and record:
+        loop.visualizer.StopRecording()
+        loop.visualizer.PublishRecording()
         Path(record).parent.mkdir(parents=True, exist_ok=True)
         Path(record).write_text(meshcat.StaticHtml())
-    style = int(grasp.lookup.GetOutputPort("style").Eval(lookup_context)[0])
+    style = int(lookup.style_output.Eval(lookup_context)[0])
     return GraspResult(held, style, float(pose_error[0]), float(pose_error[1]), float(lift),
-                       float(slip), float(_object_contact_force(grasp, context)), float(t),
-                       float(wall), float(t / wall), phase, logs)
+                       float(slip), float(_object_contact_force(loop, context)), float(t),
+                       float(wall), float(t / wall), phase.label, scenario, logs)
 
 
-def save_plots(result, folder):
+def save_plots(result: GraspResult, folder: str | Path) -> list[Path]:
     """PNGs of ε, the joint angles (actual, α_d, α_t) and the pose error over time; returns
     their paths."""
     import matplotlib
@@ -183,8 +204,8 @@ def save_plots(result, folder):
         plt.close(figure)
 
     figure, axes = plt.subplots(figsize=(7, 3))
-    axes.plot(logs["error"][:, 0], logs["error"][:, 1], label="ε")
-    axes.plot(logs["error"][:, 0], np.exp(-logs["error"][:, 1] ** 2), label="e^(−ε²)")
+    axes.plot(logs["epsilon"][:, 0], logs["epsilon"][:, 1], label="ε")
+    axes.plot(logs["epsilon"][:, 0], np.exp(-logs["epsilon"][:, 1] ** 2), label="e^(−ε²)")
     axes.set_xlabel("time (s)")
     axes.legend()
     axes.set_title("pose error of the hand to the target (eq. 59)")
@@ -213,13 +234,14 @@ def save_plots(result, folder):
     return paths
 
 
-def _move_object(grasp, plant_context, offset):
+def _move_object(loop: ClosedLoop, plant_context: Context, offset: list[float]) -> None:
     """Move the object by (dx, dy, dyaw) on the table (a disturbance, fig. 17)."""
-    X = grasp.plant.EvalBodyPoseInWorld(plant_context, grasp.object_body)
+    plant, body = loop.parts.plant, loop.parts.object_body
+    X_WO = plant.EvalBodyPoseInWorld(plant_context, body)
     dx, dy, dyaw = offset
-    moved = RigidTransform(RotationMatrix.MakeZRotation(dyaw) @ X.rotation(),
-                           X.translation() + [dx, dy, 0.0])
-    grasp.plant.SetFreeBodyPose(plant_context, grasp.object_body, moved)
+    moved = RigidTransform(RotationMatrix.MakeZRotation(dyaw) @ X_WO.rotation(),
+                           X_WO.translation() + [dx, dy, 0.0])
+    plant.SetFreeBodyPose(plant_context, body, moved)
 
 
-__all__ = ["run_grasp", "save_plots", "GraspResult", "HELD_LIFT", "HELD_SLIP", "PHASES"]
+__all__ = ["run_grasp", "save_plots", "GraspResult", "HELD_LIFT", "HELD_SLIP"]

@@ -1,5 +1,5 @@
 """Shared test settings: a reproducible hypothesis profile, and a fresh cache directory
-(so no test reads an object model or target table that an earlier version wrote)."""
+(so no test reads an object model or target catalogue that an earlier version wrote)."""
 
 import os
 import tempfile

@@ -1,4 +1,5 @@
-"""The README's Python examples run and print what the README says."""
+"""The README's Python examples run and print what the README says; its example files
+are what the tests of a user's own surface use."""
 
 import contextlib
 import io
@@ -19,11 +20,19 @@ def run_blocks():
     return outputs
 
 
+def readme_file(name):
+    """The README's code block that starts with the comment ``# <name>``: an example
+    file shown whole."""
+    for block in re.findall(r"```\w*\n(.*?)```", README.read_text(), flags=re.S):
+        if block.startswith(f"# {name}"):
+            return block
+    raise KeyError(f"README.md has no block for {name}")
+
+
 def test_readme_examples_run_and_their_comments_hold(tmp_path, monkeypatch):
     monkeypatch.syspath_prepend(str(README.parent))
     monkeypatch.chdir(tmp_path)                  # the pose example writes ar.png
-    (tmp_path / "scenarios").symlink_to(README.parent / "scenarios")
-    cga, hand, grasps, targets, pose, loop = run_blocks()
+    cga, hand, grasps, targets, pose, loop, shapes = run_blocks()
     assert cga[0] == "[1.  1.  0.5]"
     assert hand[0] == "True"
     assert hand[1] == "[ 501. 7162. 8594. 5730.]"
@@ -31,4 +40,5 @@ def test_readme_examples_run_and_their_comments_hold(tmp_path, monkeypatch):
     assert targets == ["True True"]
     assert pose == ["True True True", "True"]
     assert loop == ["True 1 True"]
+    assert shapes == []
     assert (tmp_path / "ar.png").stat().st_size > 1000

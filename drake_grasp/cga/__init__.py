@@ -36,6 +36,7 @@ from .versors import (
     motor_log,
     normalize_motor,
     reflect,
+    rotation_matrix,
     rotor,
     sandwich,
     twist_motor,
@@ -49,7 +50,7 @@ __all__ = [
     "I_c", "Point", "up", "down", "Sphere", "Plane", "Circle", "Line", "PointPair",
     "sphere", "sphere_through", "plane", "plane_through", "circle_through", "line",
     "line_through", "point_pair", "intersect_line_plane", "intersect_line_sphere",
-    "intersect_planes", "Motor", "as_motor", "coordinates", "from_coordinates", "translator", "rotor", "motor", "sandwich", "twist_motor",
-    "reflect", "chain", "motor_exp", "motor_log", "normalize_motor", "to_matrix",
-    "from_matrix", "transform_points",
+    "intersect_planes", "Motor", "as_motor", "coordinates", "from_coordinates", "translator",
+    "rotor", "rotation_matrix", "motor", "sandwich", "twist_motor", "reflect", "chain",
+    "motor_exp", "motor_log", "normalize_motor", "to_matrix", "from_matrix", "transform_points",
 ]

@@ -19,6 +19,7 @@ dual ones (eqs. 9, 25-26).
 """
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .kernels import (E45, EUCLIDEAN_BIVECTOR, INFINITY_VECTOR, bivector_from_vector,
                       vector_from_bivector)
@@ -27,18 +28,18 @@ from .points import down, point_weight, up
 from .validation import batch_location, euclidean, finite_scalars, unit
 
 
-def _degenerate(mask, what):
+def _degenerate(mask: np.ndarray, what: str) -> ValueError:
     return ValueError(f"degenerate input{batch_location(mask)}: {what}")
 
 
-def _real_radius(squared, what):
+def _real_radius(squared: np.ndarray, what: str) -> np.ndarray:
     if np.any(squared < 0):
         raise _degenerate(squared < 0, f"the {what} is imaginary (ρ² = "
                           f"{squared[squared < 0].flat[0]:g})")
     return np.sqrt(squared)
 
 
-def _scale(values):
+def _scale(values: np.ndarray) -> np.ndarray:
     return np.max(np.abs(values), axis=-1)
 
 
@@ -51,23 +52,23 @@ class Sphere(Multivector):
     __slots__ = ()
 
     @property
-    def center(self):
+    def center(self) -> np.ndarray:
         """Centre, (..., 3)."""
         return self.values[..., 1:4] / point_weight(self)[..., None]
 
     @property
-    def radius_squared(self):
+    def radius_squared(self) -> np.ndarray:
         """ρ², (...); negative for an imaginary sphere."""
         s = self.values / point_weight(self)[..., None]
         return np.sum(s[..., 1:5] ** 2, axis=-1) - s[..., 5] ** 2
 
     @property
-    def radius(self):
+    def radius(self) -> np.ndarray:
         """ρ, (...). Raises ValueError for an imaginary sphere (ρ² < 0)."""
         return _real_radius(self.radius_squared, "sphere")
 
 
-def sphere(center, radius):
+def sphere(center: ArrayLike, radius: ArrayLike) -> Sphere:
     """The sphere of the given centre and radius, eq. (6).
 
     Parameters
@@ -83,7 +84,7 @@ def sphere(center, radius):
     return Sphere((up(center) - 0.5 * radius**2 * einf).values)
 
 
-def sphere_through(a, b, c, d):
+def sphere_through(a: ArrayLike, b: ArrayLike, c: ArrayLike, d: ArrayLike) -> Sphere:
     """The sphere through four points, eq. (7): the dual of X1 ∧ X2 ∧ X3 ∧ X4.
 
     Raises
@@ -106,17 +107,17 @@ class Plane(Multivector):
     __slots__ = ()
 
     @property
-    def normal(self):
+    def normal(self) -> np.ndarray:
         """Unit normal n, (..., 3)."""
         return self.values[..., 1:4].copy()
 
     @property
-    def distance(self):
+    def distance(self) -> np.ndarray:
         """Signed distance d of the plane from the origin along n, (...)."""
         return self.values[..., 4].copy()
 
 
-def plane(normal, distance):
+def plane(normal: ArrayLike, distance: ArrayLike) -> Plane:
     """The plane {x : x·n = d}, eq. (9); ``normal`` is normalised here."""
     normal = unit(normal, "normal")
     distance = finite_scalars(distance, "distance")
@@ -127,7 +128,7 @@ def plane(normal, distance):
     return Plane(values)
 
 
-def _unit_dual_plane(direct):
+def _unit_dual_plane(direct: Multivector) -> tuple[np.ndarray, np.ndarray]:
     """The Plane of a direct plane X1 ∧ X2 ∧ X3 ∧ e∞, normal kept in its orientation."""
     dual = direct.dual().values
     length = np.linalg.norm(dual[..., 1:4], axis=-1)
@@ -135,7 +136,7 @@ def _unit_dual_plane(direct):
     return dual / np.where(bad, 1.0, length)[..., None], bad
 
 
-def plane_through(a, b, c):
+def plane_through(a: ArrayLike, b: ArrayLike, c: ArrayLike) -> Plane:
     """The plane through three points, eq. (8): the dual of X1 ∧ X2 ∧ X3 ∧ e∞.
 
     The normal is (b - a) × (c - a), normalised (a, b, c counter-clockwise about it).
@@ -157,34 +158,34 @@ class Circle(Multivector):
     __slots__ = ()
 
     @property
-    def center(self):
+    def center(self) -> np.ndarray:
         """Centre, (..., 3): the point C e∞ C."""
         return down((self * einf * self).grade(1))
 
     @property
-    def radius_squared(self):
+    def radius_squared(self) -> np.ndarray:
         """ρ² = -⟨C Ĉ⟩₀ / ⟨(e∞⌋C)(e∞⌋C)~⟩₀, (...); negative for an imaginary circle."""
         contraction = einf | self
         return -(self * self.involute()).scalar_part / (contraction * ~contraction).scalar_part
 
     @property
-    def radius(self):
+    def radius(self) -> np.ndarray:
         """ρ, (...). Raises ValueError for an imaginary circle (ρ² < 0)."""
         return _real_radius(self.radius_squared, "circle")
 
     @property
-    def plane(self):
+    def plane(self) -> Plane:
         """The carrier Plane C ∧ e∞, its normal by the right-hand rule on X1, X2, X3."""
         values, _ = _unit_dual_plane(self ^ einf)
         return Plane(values)
 
     @property
-    def normal(self):
+    def normal(self) -> np.ndarray:
         """Unit normal of the carrier plane, (..., 3)."""
         return self.plane.normal
 
 
-def circle_through(a, b, c):
+def circle_through(a: ArrayLike, b: ArrayLike, c: ArrayLike) -> Circle:
     """The circle through three points, eq. (10).
 
     Raises
@@ -210,28 +211,28 @@ class Line(Multivector):
     __slots__ = ()
 
     @property
-    def direction(self):
+    def direction(self) -> np.ndarray:
         """Unit direction a, (..., 3)."""
         return vector_from_bivector(self.values[..., EUCLIDEAN_BIVECTOR])
 
     @property
-    def moment(self):
+    def moment(self) -> np.ndarray:
         """Moment m = p × a, (..., 3)."""
         return self.values[..., INFINITY_VECTOR]
 
     @property
-    def point(self):
+    def point(self) -> np.ndarray:
         """The point of the line closest to the origin, a × m, (..., 3)."""
         return np.cross(self.direction, self.moment)
 
 
-def _unit_line(values):
+def _unit_line(values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     length = np.linalg.norm(values[..., EUCLIDEAN_BIVECTOR], axis=-1)
     bad = ~(length > 1e-12 * _scale(values))
     return values / np.where(bad, 1.0, length)[..., None], bad
 
 
-def line_through(p, q):
+def line_through(p: ArrayLike, q: ArrayLike) -> Line:
     """The line through p and q, directed from p to q, eqs. (11-12).
 
     L = (P ∧ Q ∧ e∞) I_c, normalised to a unit direction.
@@ -248,7 +249,7 @@ def line_through(p, q):
     return Line(values)
 
 
-def line(point, direction):
+def line(point: ArrayLike, direction: ArrayLike) -> Line:
     """The line through ``point`` along ``direction`` (any non-zero length)."""
     point = euclidean(point, "point")
     a = unit(direction, "direction")
@@ -265,7 +266,7 @@ class PointPair(Multivector):
 
     __slots__ = ()
 
-    def split(self):
+    def split(self) -> tuple[np.ndarray, np.ndarray]:
         """The two points, and whether the pair is real.
 
         X± = (P ∓ √(P·P)) (e∞⌋P), for P·P = ⟨P P⟩₀ ≥ 0.
@@ -284,24 +285,24 @@ class PointPair(Multivector):
         real = square >= -1e-12 * scale
         root = np.sqrt(np.where(real, np.maximum(square, 0.0), 0.0))
         contraction = einf | self
-        points = []
+        by_sign = []
         for sign in (-1.0, 1.0):
             X = (self + sign * Multivector.scalar(root)) * contraction
             weight = point_weight(X)
             # Zero weight: P = 0, or a flat point X ∧ e∞ (one "point" is e∞).
             real &= np.abs(weight) > 1e-12 * np.maximum(_scale(X.values), 1e-300)
-            points.append(X.values[..., 1:4] / np.where(weight != 0, weight, 1.0)[..., None])
-        points = np.stack(points, axis=-2)
+            by_sign.append(X.values[..., 1:4] / np.where(weight != 0, weight, 1.0)[..., None])
+        points = np.stack(by_sign, axis=-2)
         points[~real] = np.nan
         return points, real
 
 
-def point_pair(a, b):
+def point_pair(a: ArrayLike, b: ArrayLike) -> PointPair:
     """The point pair X1 ∧ X2 of two Euclidean points."""
     return PointPair((up(a) ^ up(b)).values)
 
 
-def intersect_line_plane(line, plane):
+def intersect_line_plane(line: Line, plane: Plane) -> tuple[np.ndarray, np.ndarray]:
     """Where a line meets a plane.
 
     The dual meet L ∧ π is the dual of the flat point X ∧ e∞.
@@ -320,7 +321,7 @@ def intersect_line_plane(line, plane):
     return point, hit
 
 
-def intersect_line_sphere(line, sphere):
+def intersect_line_sphere(line: Line, sphere: Sphere) -> PointPair:
     """The point pair where a line meets a sphere: the undual of L ∧ s.
 
     Use :meth:`PointPair.split`; it reports ``real=False`` where the line misses.
@@ -328,7 +329,7 @@ def intersect_line_sphere(line, sphere):
     return PointPair((line ^ sphere).undual().values)
 
 
-def intersect_planes(plane_a, plane_b):
+def intersect_planes(plane_a: Plane, plane_b: Plane) -> tuple[Line, np.ndarray]:
     """The line where two planes meet: π_a ∧ π_b, normalised.
 
     Its direction is n_a × n_b.

@@ -35,7 +35,7 @@ _POSITION = np.empty(SIZE, dtype=np.int64)
 _POSITION[BITMAPS] = np.arange(SIZE)
 
 
-def blade_index(name):
+def blade_index(name: str) -> int:
     """Position of the blade called ``name`` (for example ``"e12"``) in :data:`BLADES`."""
     try:
         return BLADES.index(name)
@@ -43,7 +43,7 @@ def blade_index(name):
         raise ValueError(f"unknown blade {name!r}; blades are {BLADES}") from None
 
 
-def _basis_product_sign(bitmap_a, bitmap_b):
+def _basis_product_sign(bitmap_a: int, bitmap_b: int) -> float:
     """Sign of the geometric product of two basis blades, including the metric."""
     swaps = 0
     a = bitmap_a >> 1
@@ -58,7 +58,7 @@ def _basis_product_sign(bitmap_a, bitmap_b):
     return sign
 
 
-def _tables():
+def _tables() -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     right = np.empty((SIZE, SIZE), dtype=np.int64)
     geometric = np.zeros((SIZE, SIZE))
     for i in range(SIZE):
@@ -66,9 +66,9 @@ def _tables():
             bitmap_j = int(BITMAPS[i] ^ BITMAPS[k])
             right[i, k] = _POSITION[bitmap_j]
             geometric[i, k] = _basis_product_sign(int(BITMAPS[i]), bitmap_j)
-    bitmap_j = BITMAPS[right]
-    disjoint = (BITMAPS[:, None] & bitmap_j) == 0
-    contained = (BITMAPS[:, None] & bitmap_j) == BITMAPS[:, None]
+    bitmaps_j = BITMAPS[right]
+    disjoint = (BITMAPS[:, None] & bitmaps_j) == 0
+    contained = (BITMAPS[:, None] & bitmaps_j) == BITMAPS[:, None]
     return right, geometric, geometric * disjoint, geometric * contained
 
 
@@ -83,7 +83,7 @@ INVOLUTION_SIGNS = np.where(GRADES % 2, -1.0, 1.0)
 _BLOCK_ROWS = 2048
 
 
-def bilinear(a, b, signs):
+def bilinear(a: np.ndarray, b: np.ndarray, signs: np.ndarray) -> np.ndarray:
     """Bilinear product of dense multivector arrays with the sign table ``signs``.
 
     Parameters
@@ -109,7 +109,7 @@ def bilinear(a, b, signs):
     return out.reshape(batch + (SIZE,))
 
 
-def left_multiplication_matrix(a):
+def left_multiplication_matrix(a: np.ndarray) -> np.ndarray:
     """Matrix ``L`` with ``a * b = L @ b`` for the geometric product.
 
     Parameters
@@ -147,11 +147,11 @@ INFINITY_PSEUDOSCALAR = blade_index("e1234")
 E45, E4, E5 = blade_index("e45"), blade_index("e4"), blade_index("e5")
 
 
-def bivector_from_vector(v):
+def bivector_from_vector(v: np.ndarray) -> np.ndarray:
     """Coefficients (e12, e13, e23), (..., 3), of v I_e for vectors v (..., 3)."""
     return np.stack([v[..., 2], -v[..., 1], v[..., 0]], axis=-1)
 
 
-def vector_from_bivector(b):
+def vector_from_bivector(b: np.ndarray) -> np.ndarray:
     """The vector v with v I_e = B, (..., 3), for B given as (e12, e13, e23) coefficients."""
     return np.stack([b[..., 2], -b[..., 1], b[..., 0]], axis=-1)

@@ -5,14 +5,21 @@ Sections 2-3 of the paper. The basis vectors e1..e4 square to +1 and e5 to -1
 See docs/conventions.md for every sign choice.
 """
 
+from __future__ import annotations
+
 import numbers
+from collections.abc import Iterable, Mapping
+from typing import Any, NoReturn, Self, cast, overload
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from . import kernels
 from .validation import batch_location, first_index
 
 _SCALAR_TYPES = (numbers.Number, np.number)
+#: What selects along the batch axes: ``A[3]``, ``A[:, 0]``, ``A[mask]``.
+_BatchIndex = int | np.integer | slice | np.ndarray | list[int] | tuple[Any, ...] | None
 
 
 class Multivector:
@@ -45,7 +52,7 @@ class Multivector:
     # Make numpy defer to our reflected operators (``np.float64(2) * A``).
     __array_ufunc__ = None
 
-    def __init__(self, values):
+    def __init__(self, values: ArrayLike) -> None:
         values = np.asarray(values, dtype=float)
         if values.ndim == 0 or values.shape[-1] != kernels.SIZE:
             raise ValueError(
@@ -55,7 +62,7 @@ class Multivector:
 
     # ---- construction -------------------------------------------------------
     @classmethod
-    def from_blades(cls, coefficients):
+    def from_blades(cls, coefficients: Mapping[str, ArrayLike]) -> Self:
         """Build from a mapping of blade names to coefficients (scalars or arrays).
 
         >>> Multivector.from_blades({"1": 2.0, "e12": [1.0, 3.0]}).shape
@@ -70,7 +77,7 @@ class Multivector:
         return cls(values)
 
     @classmethod
-    def scalar(cls, value):
+    def scalar(cls, value: ArrayLike) -> Self:
         """A scalar multivector (or an array of them) with the value(s) ``value``."""
         value = np.asarray(value, dtype=float)
         values = np.zeros(value.shape + (kernels.SIZE,))
@@ -79,16 +86,22 @@ class Multivector:
 
     # ---- array protocol -----------------------------------------------------
     @property
-    def shape(self):
+    def shape(self) -> tuple[int, ...]:
         """The batch shape (the shape of ``values`` without its last axis)."""
         return self.values.shape[:-1]
 
-    def __len__(self):
+    def __len__(self) -> int:
         if not self.shape:
             raise TypeError("len() of a single Multivector")
         return self.shape[0]
 
-    def __getitem__(self, key):
+    @overload
+    def __getitem__(self, key: str) -> np.ndarray: ...
+
+    @overload
+    def __getitem__(self, key: _BatchIndex) -> Self: ...
+
+    def __getitem__(self, key: str | _BatchIndex) -> np.ndarray | Self:
         if isinstance(key, str):
             return self.values[..., kernels.blade_index(key)].copy()
         if not isinstance(key, tuple):
@@ -98,93 +111,93 @@ class Multivector:
         return type(self)(self.values[key + (slice(None),)])
 
     # ---- algebra ------------------------------------------------------------
-    def __add__(self, other):
+    def __add__(self, other: Multivector | float | np.ndarray) -> Multivector:
         return Multivector(self.values + _coerce(other))
 
     __radd__ = __add__
 
-    def __sub__(self, other):
+    def __sub__(self, other: Multivector | float | np.ndarray) -> Multivector:
         return Multivector(self.values - _coerce(other))
 
-    def __rsub__(self, other):
+    def __rsub__(self, other: float | np.ndarray) -> Multivector:
         return Multivector(_coerce(other) - self.values)
 
-    def __neg__(self):
+    def __neg__(self) -> Multivector:
         return Multivector(-self.values)
 
-    def __pos__(self):
+    def __pos__(self) -> Multivector:
         return Multivector(self.values)
 
-    def __mul__(self, other):
+    def __mul__(self, other: Multivector | float | np.ndarray) -> Multivector:
         if isinstance(other, Multivector):
             return Multivector(kernels.bilinear(self.values, other.values, kernels.S_GEOMETRIC))
         return Multivector(self.values * _scalar_factor(other))
 
-    def __rmul__(self, other):
+    def __rmul__(self, other: float | np.ndarray) -> Multivector:
         return Multivector(self.values * _scalar_factor(other))
 
-    def __truediv__(self, other):
+    def __truediv__(self, other: float | np.ndarray) -> Multivector:
         if isinstance(other, Multivector):
             raise TypeError("A / B is ambiguous for multivectors; write A * B.inverse()")
         return Multivector(self.values / _scalar_factor(other))
 
-    def __xor__(self, other):
+    def __xor__(self, other: Multivector | float | np.ndarray) -> Multivector:
         return Multivector(kernels.bilinear(self.values, _coerce(other), kernels.S_OUTER))
 
-    def __rxor__(self, other):
+    def __rxor__(self, other: float | np.ndarray) -> Multivector:
         return Multivector(kernels.bilinear(_coerce(other), self.values, kernels.S_OUTER))
 
-    def __or__(self, other):
+    def __or__(self, other: Multivector | float | np.ndarray) -> Multivector:
         return Multivector(
             kernels.bilinear(self.values, _coerce(other), kernels.S_LEFT_CONTRACTION)
         )
 
-    def __ror__(self, other):
+    def __ror__(self, other: float | np.ndarray) -> Multivector:
         return Multivector(
             kernels.bilinear(_coerce(other), self.values, kernels.S_LEFT_CONTRACTION)
         )
 
-    def __invert__(self):
+    def __invert__(self) -> Multivector:
         return Multivector(self.values * kernels.REVERSE_SIGNS)
 
-    def reverse(self):
+    def reverse(self) -> Multivector:
         """The reverse Ã (``~A``): each k-blade times (-1)^(k(k-1)/2)."""
         return ~self
 
-    def involute(self):
+    def involute(self) -> Multivector:
         """The grade involution Â: each k-blade times (-1)^k."""
         return Multivector(self.values * kernels.INVOLUTION_SIGNS)
 
-    def grade(self, k):
+    def grade(self, k: int | Iterable[int]) -> Multivector:
         """The part of grade ``k`` (an int, or a tuple of ints for several grades)."""
-        grades = (k,) if isinstance(k, numbers.Integral) else tuple(k)
+        grades = (k,) if isinstance(k, (int, numbers.Integral)) else tuple(k)
         if not all(isinstance(g, numbers.Integral) and 0 <= g <= kernels.DIMENSION
                    for g in grades):
             raise ValueError(f"grades run from 0 to {kernels.DIMENSION}; got {k!r}")
         return Multivector(self.values * np.isin(kernels.GRADES, grades))
 
     @property
-    def scalar_part(self):
+    def scalar_part(self) -> np.ndarray:
         """The scalar coefficient ⟨A⟩₀, as an array of the batch shape (a copy)."""
         return self.values[..., 0].copy()
 
-    def dual(self):
+    def dual(self) -> Multivector:
         """A I_c, the paper's dual (eqs. 9, 25-26). :meth:`undual` inverts it."""
         return Multivector(self.values[..., kernels.DUAL_SOURCE] * kernels.DUAL_SIGNS)
 
-    def undual(self):
+    def undual(self) -> Multivector:
         """A I_c⁻¹ = -A I_c, so that ``A.dual().undual()`` equals A."""
         return Multivector(-self.values[..., kernels.DUAL_SOURCE] * kernels.DUAL_SIGNS)
 
-    def norm_squared(self):
+    def norm_squared(self) -> np.ndarray:
         """⟨A Ã⟩₀, which is negative for some blades of this indefinite metric."""
         return np.sum(self.values**2 * kernels.NORM_SIGNS, axis=-1)
 
-    def norm(self):
+    def norm(self) -> np.ndarray:
         """sqrt(|⟨A Ã⟩₀|); zero for null vectors such as points and e∞."""
         return np.sqrt(np.abs(self.norm_squared()))
 
-    def normalized(self):
+    def normalized(self) -> Multivector:
         """A / norm(A). Raises ValueError where the norm is zero (a null value)."""
         norm = self.norm()
         scale = np.max(np.abs(self.values), axis=-1)
@@ -196,7 +209,7 @@ class Multivector:
             )
         return self / norm
 
-    def inverse(self):
+    def inverse(self) -> Multivector:
         """The inverse A⁻¹ with A A⁻¹ = 1.
 
         For versors and blades (A Ã a non-zero scalar) it is Ã / (A Ã); any other
@@ -229,15 +242,15 @@ class Multivector:
         return Multivector(np.linalg.solve(matrix, unit[..., None])[..., 0])
 
     # ---- display ------------------------------------------------------------
-    def _describe(self, mask):
+    def _describe(self, mask: np.ndarray) -> str:
         return str(self[first_index(mask)]) if self.shape else str(self)
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         if self.shape:
             return f"{type(self).__name__}(shape={self.shape})"
         return f"{type(self).__name__}({self})"
 
-    def __str__(self):
+    def __str__(self) -> str:
         if self.shape:
             return repr(self)
         terms = []
@@ -247,7 +260,7 @@ class Multivector:
         return " + ".join(terms).replace("+ -", "- ") if terms else "0"
 
 
-def _scalar_factor(value):
+def _scalar_factor(value: object) -> Any:
     """A scalar, or an array of batch shape, as a factor for (..., 32) values."""
     if isinstance(value, _SCALAR_TYPES):
         return value
@@ -256,23 +269,24 @@ def _scalar_factor(value):
     _reject(value)
 
 
-def _reject(value):
+def _reject(value: object) -> NoReturn:
     raise TypeError(
         f"cannot combine a Multivector with {type(value).__name__}; use a Multivector, "
         "a scalar, or a numpy array of the batch shape"
     )
 
 
-def _coerce(value):
+def _coerce(value: object) -> np.ndarray:
     """Values of a Multivector, or of a scalar multivector for a scalar or array."""
     if isinstance(value, Multivector):
         return value.values
     if isinstance(value, (_SCALAR_TYPES, np.ndarray)):
-        return Multivector.scalar(value).values
+        # Any numbers.Number (a Fraction, say) converts as a float, though not typed ArrayLike.
+        return Multivector.scalar(cast(ArrayLike, value)).values
     _reject(value)
 
 
-def basis_blade(name):
+def basis_blade(name: str) -> Multivector:
     """The unit basis blade called ``name``, for example ``basis_blade("e12")``."""
     return Multivector.from_blades({name: 1.0})
 

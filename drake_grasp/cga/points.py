@@ -1,6 +1,7 @@
 """Conformal points: the embedding of eq. (5) and its inverse."""
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .multivector import Multivector
 from .validation import batch_location, euclidean, first_index
@@ -16,12 +17,12 @@ class Point(Multivector):
     __slots__ = ()
 
     @property
-    def position(self):
+    def position(self) -> np.ndarray:
         """The Euclidean position, (..., 3)."""
         return down(self)
 
 
-def up(x):
+def up(x: ArrayLike) -> Point:
     """Embed Euclidean points as conformal points, eq. (5) of the paper.
 
     Parameters
@@ -48,13 +49,13 @@ def up(x):
     return Point(values)
 
 
-def point_weight(X):
+def point_weight(X: Multivector) -> np.ndarray:
     """-X·e∞, the weight of a conformal vector (1 for a normalised point), (...,) array."""
     values = X.values
     return values[..., _E5] - values[..., _E4]
 
 
-def down(X, tol=1e-10):
+def down(X: Multivector, tol: float = 1e-10) -> np.ndarray:
     """Euclidean position of a conformal point, normalising by -X·e∞.
 
     Parameters
@@ -103,6 +104,6 @@ def down(X, tol=1e-10):
     return x
 
 
-def _not_a_point(X, bad, reason):
+def _not_a_point(X: Multivector, bad: np.ndarray, reason: str) -> ValueError:
     return ValueError(f"down(): value{batch_location(bad)} is not a finite point: {reason}; "
                       f"got {X[first_index(bad)]}")

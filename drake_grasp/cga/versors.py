@@ -9,7 +9,12 @@ first, then M1, the same order as ``to_matrix(M1) @ to_matrix(M2)``. Signs are f
 in docs/conventions.md.
 """
 
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, TypeVar, overload
+
 import numpy as np
+from numpy.typing import ArrayLike
 
 from . import kernels
 from .kernels import (EUCLIDEAN_BIVECTOR, INFINITY_PSEUDOSCALAR, INFINITY_VECTOR,
@@ -17,13 +22,18 @@ from .kernels import (EUCLIDEAN_BIVECTOR, INFINITY_PSEUDOSCALAR, INFINITY_VECTOR
 from .multivector import Multivector
 from .validation import batch_location, euclidean, finite_scalars, unit
 
+if TYPE_CHECKING:
+    from .entities import Line, Plane
+
+_M = TypeVar("_M", bound=Multivector)
+
 #: Dense positions of the motor coordinates (s, e12, e13, e23, e14, e24, e34, e1234).
 COORDINATES = np.concatenate([[0], EUCLIDEAN_BIVECTOR, INFINITY_VECTOR, [INFINITY_PSEUDOSCALAR]])
 #: Dense positions that repeat coordinates 4-7 (e15, e25, e35, e1235).
 _PARTNERS = COORDINATES[4:] + 1
 
 
-def _mask(positions):
+def _mask(positions: ArrayLike) -> np.ndarray:
     """Dense positions ``positions`` and, for those of coordinates 4-7, their partners."""
     positions = np.asarray(positions)
     mask = np.zeros(kernels.SIZE, dtype=bool)
@@ -48,21 +58,27 @@ class Motor(Multivector):
 
     __slots__ = ()
 
-    def __mul__(self, other):
+    @overload
+    def __mul__(self, other: Motor) -> Motor: ...
+
+    @overload
+    def __mul__(self, other: Multivector | float | np.ndarray) -> Multivector: ...
+
+    def __mul__(self, other: Multivector | float | np.ndarray) -> Multivector:
         if isinstance(other, Motor):
             return _motor_product(self, other)
         return super().__mul__(other)
 
-    def __invert__(self):
+    def __invert__(self) -> Motor:
         return Motor(self.values * kernels.REVERSE_SIGNS)
 
 
-def coordinates(M):
+def coordinates(M: Multivector) -> np.ndarray:
     """The motor coordinates (s, B12, B13, B23, v1, v2, v3, q), (..., 8), of M."""
     return M.values[..., COORDINATES]
 
 
-def from_coordinates(m):
+def from_coordinates(m: np.ndarray) -> Motor:
     """The Motor of motor coordinates m, (..., 8)."""
     values = np.zeros(m.shape[:-1] + (kernels.SIZE,))
     values[..., COORDINATES] = m
@@ -70,7 +86,7 @@ def from_coordinates(m):
     return Motor(values)
 
 
-def _motor_product_table():
+def _motor_product_table() -> np.ndarray:
     """Table P (64, 8) with coordinates(A B) = (a ⊗ b) P, from the dense products of
     the basis motors. Products of two e∞ terms are exactly zero here, where the dense
     product computes them as cancelling pairs of size |t|² (and loses precision)."""
@@ -83,7 +99,7 @@ def _motor_product_table():
     return table.reshape(64, 8)
 
 
-def _motor_product(A, B):
+def _motor_product(A: Motor, B: Motor) -> Motor:
     """A B for two Motors, on their coordinates (exact for large translations)."""
     a, b = coordinates(A), coordinates(B)
     outer = (a[..., :, None] * b[..., None, :]).reshape(np.broadcast_shapes(
@@ -91,7 +107,8 @@ def _motor_product(A, B):
     return from_coordinates(outer @ _MOTOR_PRODUCT)
 
 
-def _structure_problems(values, allowed, what, tol):
+def _structure_problems(values: np.ndarray, allowed: np.ndarray, what: str,
+                        tol: float) -> list[tuple[np.ndarray, str]]:
     """(mask, reason) pairs where values are not finite, have blades outside the
     boolean mask ``allowed``, or have unequal e_i4 / e_i5 (e1234 / e1235) parts."""
     scale = np.max(np.abs(values), axis=-1)
@@ -104,7 +121,7 @@ def _structure_problems(values, allowed, what, tol):
     ]
 
 
-def as_motor(M, name="M", tol=1e-9):
+def as_motor(M: Multivector, name: str = "M", tol: float = 1e-9) -> Motor:
     """Check that ``M`` is a rigid motor and return it as a :class:`Motor`.
 
     A :class:`Motor` is returned as it is; any other Multivector is checked. Any
@@ -139,13 +156,13 @@ def as_motor(M, name="M", tol=1e-9):
     return Motor(values)
 
 
-def _rigidity(m):
+def _rigidity(m: np.ndarray) -> np.ndarray:
     """Half the e123∧e∞ coordinate of M M̃: s q - a·v with B_E = a I_e (0 if rigid)."""
     a = vector_from_bivector(m[..., 1:4])
     return m[..., 0] * m[..., 7] - np.sum(a * m[..., 4:7], axis=-1)
 
 
-def translator(t):
+def translator(t: ArrayLike) -> Motor:
     """Translator that moves points by +t, eqs. (14-15).
 
     T = 1 - ½ t e∞. The paper writes 1 + ½ a e∞; with our e∞, eo and the sandwich
@@ -166,7 +183,7 @@ def translator(t):
     return from_coordinates(m)
 
 
-def rotor(axis, angle):
+def rotor(axis: ArrayLike, angle: ArrayLike) -> Motor:
     """Rotation by ``angle`` about ``axis`` through the origin, eq. (17).
 
     R = cos(θ/2) - sin(θ/2) â I_e = exp(-θ/2 â I_e), right-handed about â.
@@ -191,7 +208,27 @@ def rotor(axis, angle):
     return from_coordinates(m)
 
 
-def _line_values(line, tol=1e-9):
+def rotation_matrix(axis: ArrayLike, angle: ArrayLike) -> np.ndarray:
+    """The rotation matrices (..., 3, 3) of ``angle`` about ``axis`` through the origin:
+    the rotor of eq. (17) as a matrix (right-handed about the unit axis).
+
+    Parameters
+    ----------
+    axis : (..., 3) array_like
+        Any non-zero length; normalised here.
+    angle : (...) array_like
+        Radians.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> bool(np.allclose(rotation_matrix([0, 0, 1], np.pi / 2) @ [1, 0, 0], [0, 1, 0]))
+    True
+    """
+    return to_matrix(rotor(axis, angle))[..., :3, :3]
+
+
+def _line_values(line: Multivector, tol: float = 1e-9) -> np.ndarray:
     """The values of a unit dual line, checked: line blades only, |a| = 1, a ⟂ m."""
     if not isinstance(line, Multivector):
         raise TypeError(f"line must be a Line; got {type(line).__name__}")
@@ -212,7 +249,7 @@ def _line_values(line, tol=1e-9):
     return values
 
 
-def motor(line, angle):
+def motor(line: Line, angle: ArrayLike) -> Motor:
     """Rotation by ``angle`` about a CGA line, eqs. (18-19).
 
     M = T R T̃ = cos(θ/2) - sin(θ/2) L = exp(-θ/2 L), with L the unit dual line of
@@ -243,7 +280,15 @@ def motor(line, angle):
     return Motor(values)
 
 
-def sandwich(V, X):
+@overload
+def sandwich(V: Motor, X: _M) -> _M: ...
+
+
+@overload
+def sandwich(V: Multivector, X: Multivector) -> Multivector: ...
+
+
+def sandwich(V: Multivector, X: Multivector) -> Multivector:
     """V X Ṽ, the action of a versor V on an entity X (eqs. 18, 20).
 
     With V a Motor, the result keeps the type of X (a Point stays a Point, a Line a
@@ -262,7 +307,7 @@ def sandwich(V, X):
     return Multivector(values)
 
 
-def _motor_action_kernels():
+def _motor_action_kernels() -> dict[int, tuple[np.ndarray, np.ndarray]]:
     """Per grade g, the matrix K_g (64, n_g²) with (M X M̃)_g = X_g · ((m ⊗ m) K_g)."""
     basis = from_coordinates(np.eye(8)).values
     blades = np.eye(kernels.SIZE)
@@ -277,7 +322,7 @@ def _motor_action_kernels():
     return result
 
 
-def _motor_action(m, values):
+def _motor_action(m: np.ndarray, values: np.ndarray) -> np.ndarray:
     """M X M̃ for motor coordinates m (..., 8) and dense X (..., 32), grade by grade."""
     outer = (m[..., :, None] * m[..., None, :]).reshape(m.shape[:-1] + (64,))
     batch = np.broadcast_shapes(m.shape[:-1], values.shape[:-1])
@@ -291,7 +336,7 @@ def _motor_action(m, values):
     return out
 
 
-def reflect(plane, X):
+def reflect(plane: Plane, X: _M) -> _M:
     """Reflection of X in a plane, eq. (13), as π X̂ π⁻¹ (the twisted sandwich).
 
     The paper writes π Q π⁻¹; the grade involution X̂ makes the map an
@@ -310,7 +355,7 @@ def reflect(plane, X):
     return type(X)(values)
 
 
-def chain(*motors):
+def chain(*motors: Multivector) -> Motor:
     """The product M1 M2 ⋯ Mn of a kinematic chain, eq. (20).
 
     Applying the result with :func:`sandwich` applies Mn first and M1 last, as
@@ -324,13 +369,13 @@ def chain(*motors):
     return result
 
 
-def _sinc(x):
+def _sinc(x: np.ndarray) -> np.ndarray:
     small = np.abs(x) < _SMALL_ANGLE
     safe = np.where(small, 1.0, x)
     return np.where(small, 1.0 - x * x / 6.0 + x**4 / 120.0, np.sin(safe) / safe)
 
 
-def _cos_minus_sinc_over_square(x):
+def _cos_minus_sinc_over_square(x: np.ndarray) -> np.ndarray:
     """(cos x - sin x / x) / x², with its series near 0."""
     small = np.abs(x) < _SMALL_ANGLE
     safe = np.where(small, 1.0, x)
@@ -338,7 +383,7 @@ def _cos_minus_sinc_over_square(x):
     return np.where(small, -1.0 / 3.0 + x * x / 30.0, exact)
 
 
-def motor_exp(B):
+def motor_exp(B: Multivector) -> Motor:
     """exp(B) for a motor bivector B = B_E + t∧e∞, in closed form.
 
     With B_E = a I_e and φ = |a|:
@@ -377,7 +422,7 @@ def motor_exp(B):
     return from_coordinates(m)
 
 
-def twist_motor(twist):
+def twist_motor(twist: ArrayLike) -> Motor:
     """The motor of a rigid-body twist (ω, v), (..., 6): exp(-½ (ω I_e + v∧e∞)).
 
     It moves points as the matrix exponential of the twist does,
@@ -394,7 +439,7 @@ def twist_motor(twist):
     return motor_exp(Multivector(values))
 
 
-def motor_log(M):
+def motor_log(M: Multivector) -> Multivector:
     """The motor bivector B with motor_exp(B) = ±M, inverse of :func:`motor_exp`.
 
     M is normalised first. The sign of M is chosen so that its scalar part is ≥ 0,
@@ -422,7 +467,7 @@ def motor_log(M):
     return Multivector(out)
 
 
-def normalize_motor(M):
+def normalize_motor(M: Multivector) -> Motor:
     """Restore M M̃ = 1 after long chains: M (M M̃)^(-1/2), in closed form.
 
     For a motor, M M̃ = S + T with S = s² + |B_E|² and T = 2 (s q - a·v) e123∧e∞
@@ -444,7 +489,7 @@ def normalize_motor(M):
     return from_coordinates(out / np.sqrt(S)[..., None])
 
 
-def _sandwich_matrix_kernel():
+def _sandwich_matrix_kernel() -> np.ndarray:
     """Matrix K with [σR | σt | σ] = (m ⊗ m) K for the motor coordinates m, (64, 13).
 
     Column (r, c) holds the e_r coefficient of E_a X_c Ẽ_b for the row (a, b), where
@@ -474,7 +519,7 @@ _MOTOR_PRODUCT = _motor_product_table()
 _ACTION_KERNELS = _motor_action_kernels()
 
 
-def _scaled_rigid_parts(M):
+def _scaled_rigid_parts(M: Multivector) -> tuple[np.ndarray, np.ndarray]:
     """σ [R | t], (..., 3, 4), and σ = s² + |B_E|², (...), of motor M."""
     m = coordinates(as_motor(M))
     outer = (m[..., :, None] * m[..., None, :]).reshape(m.shape[:-1] + (64,))
@@ -482,7 +527,7 @@ def _scaled_rigid_parts(M):
     return entries[..., :12].reshape(m.shape[:-1] + (3, 4)), entries[..., 12]
 
 
-def to_matrix(M):
+def to_matrix(M: Multivector) -> np.ndarray:
     """The homogeneous transform of a motor, (..., 4, 4).
 
     ``to_matrix(M) @ [x, 1]`` equals ``[down(M up(x) M̃), 1]``, and
@@ -496,7 +541,7 @@ def to_matrix(M):
     return T
 
 
-def _quaternion_from_rotation(R):
+def _quaternion_from_rotation(R: np.ndarray) -> np.ndarray:
     """Unit quaternions (w, x, y, z) of rotation matrices (..., 3, 3), Shepperd's method."""
     trace = np.trace(R, axis1=-2, axis2=-1)
     diagonal = np.diagonal(R, axis1=-2, axis2=-1)
@@ -516,7 +561,7 @@ def _quaternion_from_rotation(R):
     return best / np.linalg.norm(best, axis=-1, keepdims=True)
 
 
-def from_matrix(T, tol=1e-6):
+def from_matrix(T: ArrayLike, tol: float = 1e-6) -> Motor:
     """The motor of homogeneous transforms T, (..., 4, 4); inverse of :func:`to_matrix`.
 
     Raises
@@ -549,7 +594,7 @@ def from_matrix(T, tol=1e-6):
     return translator(T[..., :3, 3]) * from_coordinates(m)
 
 
-def transform_points(M, x):
+def transform_points(M: Multivector, x: ArrayLike) -> np.ndarray:
     """Apply motor M to Euclidean points, fast: the same as down(M up(x) M̃).
 
     Parameters
@@ -578,6 +623,6 @@ def transform_points(M, x):
 
 __all__ = [
     "Motor", "COORDINATES", "coordinates", "from_coordinates", "as_motor", "translator",
-    "rotor", "motor", "sandwich", "reflect", "chain", "motor_exp", "motor_log",
+    "rotor", "rotation_matrix", "motor", "sandwich", "reflect", "chain", "motor_exp", "motor_log",
     "normalize_motor", "to_matrix", "from_matrix", "transform_points",
 ]

@@ -6,11 +6,11 @@ from .planner import object_model, plan_grasps, support_plane
 from .quality import FRICTION_EDGES, GraspQuality, contact_wrenches, grasp_quality
 from .reach import HandReach, hand_reach
 from .styles import refine_style1
-from .table import TargetTable, build_target_table
+from .catalog import TargetCatalog, build_target_catalog
 from .target import GraspTarget, closed_form, solve_target
 
 __all__ = ["plan_grasps", "object_model", "support_plane", "GraspCandidate", "GraspPlan",
            "PalmContact",
            "ObjectModel", "GraspQuality", "grasp_quality", "contact_wrenches",
            "FRICTION_EDGES", "HandReach", "hand_reach", "refine_style1", "GraspTarget",
-           "solve_target", "closed_form", "TargetTable", "build_target_table"]
+           "solve_target", "closed_form", "TargetCatalog", "build_target_catalog"]

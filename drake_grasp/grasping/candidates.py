@@ -1,10 +1,12 @@
 """Grasp candidates and the plan that lists them (best first, with reasons for the
 styles that found none)."""
 
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..objects.surface import ParametricSurface
 from .quality import GraspQuality
 
 
@@ -73,28 +75,29 @@ class GraspCandidate:
     net_force: float
     net_moment: float
     quality: GraspQuality
-    palm: PalmContact = None
+    palm: PalmContact | None = None
 
     @property
-    def residuals(self):
+    def residuals(self) -> tuple[float, float]:
         """(net force, net moment) of the equilibrium."""
         return self.net_force, self.net_moment
 
 
-class GraspPlan(list):
+class GraspPlan(list[GraspCandidate]):
     """The candidates of :func:`plan_grasps`, best first (a list), with ``reasons``:
     for every requested style that found no grasp, why not."""
 
-    def __init__(self, candidates, reasons, object_name):
+    def __init__(self, candidates: Iterable[GraspCandidate], reasons: Mapping[int, str],
+                 object_name: str) -> None:
         super().__init__(candidates)
         self.reasons = dict(reasons)
         self.object_name = object_name
 
-    def best(self, style):
+    def best(self, style: int) -> GraspCandidate | None:
         """The best candidate of ``style``, or None (see ``reasons[style]``)."""
         return next((c for c in self if c.style == style), None)
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         return (f"GraspPlan({self.object_name}: {len(self)} candidates, styles "
                 f"{sorted({c.style for c in self})}, reasons {self.reasons})")
 
@@ -104,11 +107,11 @@ class ObjectModel:
     """What the planners need of an object, computed once: surface samples, the solid's
     centre of mass, its torque scale and principal axis."""
 
-    surface: object
+    surface: ParametricSurface
     params: np.ndarray          # (M, 2)
     points: np.ndarray          # (M, 3)
     normals: np.ndarray         # (M, 3)
     center: np.ndarray          # (3,) the solid's centre of mass
     torque_scale: float         # λ: largest distance from the centre to the surface
     principal_axis: np.ndarray  # (3,) L_p's direction (unit)
-    extent: np.ndarray = field(default=None)   # (3,) full widths along its principal axes
+    extent: np.ndarray | None = field(default=None)   # (3,) full widths along its principal axes

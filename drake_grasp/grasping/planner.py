@@ -1,10 +1,14 @@
 """``plan_grasps``: every style's grasps of an object, best first (sec. 7)."""
 
+from collections.abc import Iterable
+
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..hand import BarrettParams
 from ..objects.mesh import is_closed, mass_properties
-from .candidates import GraspPlan, ObjectModel
+from ..objects.surface import ParametricSurface
+from .candidates import GraspCandidate, GraspPlan, ObjectModel
 from .reach import MARGIN, hand_reach
 from .styles import KEEP, style1, style2, style3, tip_above_support
 
@@ -12,7 +16,8 @@ from .styles import KEEP, style1, style2, style3, tip_above_support
 SAMPLES = (32, 64)
 
 
-def object_model(obj, samples=SAMPLES):
+def object_model(obj: ParametricSurface,
+                 samples: tuple[int, int] = SAMPLES) -> ObjectModel:
     """The :class:`ObjectModel` of a surface: samples, centre of mass, torque scale, L_p.
 
     For a closed solid the centre of mass and the principal axis (the axis of least
@@ -44,7 +49,7 @@ def object_model(obj, samples=SAMPLES):
     return ObjectModel(obj, params, points, normals, center, torque_scale, principal, extent)
 
 
-def unit_up(up):
+def unit_up(up: ArrayLike) -> np.ndarray:
     """``up`` as a unit 3-vector; a ValueError for a zero, non-finite or misshapen one."""
     vector = np.asarray(up, dtype=float)
     norm = np.linalg.norm(vector) if vector.shape == (3,) else 0.0
@@ -53,7 +58,8 @@ def unit_up(up):
     return vector / norm
 
 
-def support_plane(obj, up=(0.0, 0.0, 1.0)):
+def support_plane(obj: ParametricSurface,
+                  up: ArrayLike = (0.0, 0.0, 1.0)) -> tuple[np.ndarray, float]:
     """(up, height): the plane through the lowest point of ``obj`` along the unit ``up``
     (the table it stands on), over the vertices of ``obj.mesh(24)`` (they include a
     sphere's poles, which the sample grid misses by 0.1 mm)."""
@@ -62,7 +68,9 @@ def support_plane(obj, up=(0.0, 0.0, 1.0)):
     return up, float((vertices @ up).min())
 
 
-def plan_grasps(obj, styles=(1, 2, 3), hand=BarrettParams(), friction=0.5, support=None):
+def plan_grasps(obj: ParametricSurface, styles: Iterable[int] = (1, 2, 3),
+                hand: BarrettParams = BarrettParams(), friction: float = 0.5,
+                support: tuple[ArrayLike, float] | None = None) -> GraspPlan:
     """Grasps of ``obj`` in each requested style, best first.
 
     Parameters
@@ -98,20 +106,21 @@ def plan_grasps(obj, styles=(1, 2, 3), hand=BarrettParams(), friction=0.5, suppo
         raise ValueError(f"friction must be finite and >= 0; got {friction!r}")
     model = object_model(obj)
     reach = hand_reach(hand)
-    reasons = {}
+    reasons: dict[int, str] = {}
+    assert model.extent is not None          # object_model always computes it
     narrowest = float(model.extent.min())
     if narrowest > reach.max_aperture - MARGIN:
         reason = (f"the object is too big for the hand: its narrowest width "
                   f"{1000 * narrowest:.0f} mm exceeds the hand's opening "
                   f"{1000 * (reach.max_aperture - MARGIN):.0f} mm")
         return GraspPlan([], {style: reason for style in styles}, obj.name)
-    tip_support = None
+    tip_support: tuple[np.ndarray, float, float] | None = None
     if support is not None:
         up, height = support
         if not np.isfinite(height):
             raise ValueError(f"the support's height must be finite; got {height!r}")
         tip_support = (unit_up(up), float(height), hand.D3)
-    candidates = []
+    candidates: list[GraspCandidate] = []
     searches = {1: lambda: style1(model, friction, reach, tip_support),
                 2: lambda: style2(model, friction, reach, 2 * hand.Aw),
                 3: lambda: style3(model, friction, reach)}

@@ -11,6 +11,7 @@ comparable (documented in docs/conventions.md).
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy.spatial import ConvexHull, QhullError
 
 FRICTION_EDGES = 8
@@ -36,7 +37,7 @@ class GraspQuality:
     volume: float
 
 
-def tangent_frames(normals):
+def tangent_frames(normals: ArrayLike) -> np.ndarray:
     """Two unit tangents (..., 2, 3) orthogonal to each unit normal (..., 3)."""
     normals = np.asarray(normals, dtype=float)
     helper = np.where(np.abs(normals[..., :1]) < 0.9, [1.0, 0.0, 0.0], [0.0, 1.0, 0.0])
@@ -46,8 +47,9 @@ def tangent_frames(normals):
     return np.stack([first, second], axis=-2)
 
 
-def contact_wrenches(contacts, normals, friction, center, torque_scale,
-                     edges=FRICTION_EDGES):
+def contact_wrenches(contacts: ArrayLike, normals: ArrayLike, friction: float,
+                     center: ArrayLike, torque_scale: float,
+                     edges: int = FRICTION_EDGES) -> np.ndarray:
     """The primitive wrenches (k · edges, 6) of contacts (k, 3) with outward normals (k, 3).
 
     With ``friction = 0`` each contact gives its one normal wrench.
@@ -70,7 +72,7 @@ def contact_wrenches(contacts, normals, friction, center, torque_scale,
     return np.concatenate([forces, torques], axis=-1).reshape(-1, 6)
 
 
-def wrench_space_quality(wrenches, tol=1e-10):
+def wrench_space_quality(wrenches: ArrayLike, tol: float = 1e-10) -> GraspQuality:
     """Force closure, epsilon and volume of the convex hull of wrenches (m, 6)."""
     wrenches = np.asarray(wrenches, dtype=float)
     if len(wrenches) < 7 or np.linalg.matrix_rank(wrenches, tol=1e-9) < 6:
@@ -85,7 +87,8 @@ def wrench_space_quality(wrenches, tol=1e-10):
     return GraspQuality(closure, float(distances.min()) if closure else 0.0, float(hull.volume))
 
 
-def grasp_quality(contacts, normals, friction, center, torque_scale):
+def grasp_quality(contacts: ArrayLike, normals: ArrayLike, friction: float, center: ArrayLike,
+                  torque_scale: float) -> GraspQuality:
     """:class:`GraspQuality` of point contacts with friction (see the module docstring)."""
     return wrench_space_quality(contact_wrenches(contacts, normals, friction, center,
                                                  torque_scale))

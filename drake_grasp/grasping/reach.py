@@ -35,7 +35,7 @@ class HandReach:
     max_aperture: float
     max_pair: float
 
-    def problems(self, contacts):
+    def problems(self, contacts: np.ndarray) -> str:
         """Why the hand cannot take contacts (3, 3) (F1, F2, F3), or "" if it may."""
         p1, p2, p3 = contacts
         width = np.linalg.norm(p3 - 0.5 * (p1 + p2))
@@ -50,12 +50,12 @@ class HandReach:
 
 
 @lru_cache(maxsize=8)
-def hand_reach(params=BarrettParams()):
+def hand_reach(params: BarrettParams = BarrettParams()) -> HandReach:
     """The :class:`HandReach` of a hand (cached per parameter set): the extremes over a
     grid of spread and inner angles, F3 and F1/F2 closing independently."""
     kinematics = BarrettKinematics(params)
-    spread = np.linspace(*params.spread_range, 13)
-    inner = np.linspace(*params.inner_range, 15)
+    spread = np.linspace(params.spread_range[0], params.spread_range[1], 13)
+    inner = np.linspace(params.inner_range[0], params.inner_range[1], 15)
     grid = np.array([[s, a, a, b] for s in spread for a in inner for b in inner])
     tips = kinematics.fingertip_positions(grid)
     width = np.linalg.norm(tips[:, 2] - 0.5 * (tips[:, 0] + tips[:, 1]), axis=-1)

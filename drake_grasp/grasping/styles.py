@@ -8,14 +8,16 @@ parametrisations, see paper-notes.md); λ, the torque scale, is the largest dist
 c to the surface.
 """
 
+from collections.abc import Callable
 from itertools import combinations
 
 import numpy as np
-from scipy.optimize import least_squares
+from numpy.typing import ArrayLike
 
-from ..cga import plane_through
-from .candidates import GraspCandidate, PalmContact
+from ..cga import plane_through, rotation_matrix
+from .candidates import GraspCandidate, ObjectModel, PalmContact
 from .quality import grasp_quality
+from .reach import HandReach
 
 #: Residual (relative to the object's size) below which a refined grasp is accepted.
 TOLERANCE = 1e-9
@@ -32,14 +34,21 @@ RING_FRICTION_SHARE = 0.5
 RING_PROFILE_SAMPLES = 400
 RING_LEVELS = 5
 
+#: ``residual(points (R, k, 3), normals (R, k, 3), rows (R,)) -> (R, m)`` of :func:`_refine`
+#: (any arguments: a lambda with a default argument must fit).
+Residual = Callable[..., np.ndarray]
+#: (up, height, tip radius): a support plane and the rounded fingertip's radius.
+TipSupport = tuple[np.ndarray, float, float]
 
-def _evaluate(model, params):
+
+def _evaluate(model: ObjectModel, params: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Points and normals (..., 3) at params (..., 2)."""
     s, t = params[..., 0], params[..., 1]
     return model.surface.points(s, t), model.surface.normals(s, t)
 
 
-def _refine(model, initial, residual, iterations=25, step=1e-7):
+def _refine(model: ObjectModel, initial: np.ndarray, residual: Residual, iterations: int = 25,
+            step: float = 1e-7) -> tuple[np.ndarray, np.ndarray]:
     """Batched Levenberg-Marquardt over the (s, t) of each contact, within [0, 1].
 
     Parameters
@@ -104,7 +113,8 @@ def _refine(model, initial, residual, iterations=25, step=1e-7):
     return x.reshape(shape), cost
 
 
-def _equilibrium(model, contacts, normals, forces):
+def _equilibrium(model: ObjectModel, contacts: np.ndarray, normals: np.ndarray,
+                 forces: np.ndarray) -> tuple[float, float]:
     """(|Σ f N| / Σ f, |Σ f (p - c) × N| / (λ Σ f)) for pushing forces f (normal magnitudes)."""
     total = forces.sum()
     net_force = np.linalg.norm((forces[:, None] * normals).sum(0)) / total
@@ -112,7 +122,9 @@ def _equilibrium(model, contacts, normals, forces):
     return float(net_force), float(np.linalg.norm(moments.sum(0)) / (model.torque_scale * total))
 
 
-def _candidate(model, style, params, forces, friction, palm=None, palm_forces=None):
+def _candidate(model: ObjectModel, style: int, params: np.ndarray, forces: np.ndarray,
+               friction: float, palm: PalmContact | None = None,
+               palm_forces: np.ndarray | None = None) -> GraspCandidate:
     contacts, normals = _evaluate(model, params)
     all_points, all_normals, all_forces = contacts, normals, forces
     if palm is not None:
@@ -125,33 +137,13 @@ def _candidate(model, style, params, forces, friction, palm=None, palm_forces=No
                           quality, palm)
 
 
-def _signature(model, contacts):
-    """What a rotation in the object's symmetry group leaves unchanged of contacts (3, 3)."""
-    symmetry = model.surface.symmetry
-    gaps = [np.linalg.norm(contacts[i] - contacts[j]) for i, j in combinations(range(3), 2)]
-    if symmetry.kind == "spherical":
-        return np.concatenate([gaps, np.linalg.norm(contacts - model.center, axis=-1)])
-    if symmetry.kind == "axial":
-        axis = symmetry.axis / np.linalg.norm(symmetry.axis)
-        height = contacts @ axis
-        radius = np.linalg.norm(contacts - height[:, None] * axis, axis=-1)
-        return np.concatenate([gaps, height, radius])
-    return None
+def _equivalent(model: ObjectModel, a: np.ndarray, b: np.ndarray) -> bool:
+    """Whether two contact sets (3, 3) are one grasp up to the object's symmetry, within
+    2% of its size (:meth:`~drake_grasp.objects.Symmetry.same_contacts`)."""
+    return model.surface.symmetry.same_contacts(a, b, 0.02 * model.surface.size)
 
 
-def _equivalent(model, a, b):
-    """Whether two contact sets (3, 3) are one grasp up to the object's symmetry (within
-    2% of its size): equal invariants for axial and spherical symmetry, a group rotation
-    mapping one onto the other for a discrete one."""
-    tol = 0.02 * model.surface.size
-    symmetry = model.surface.symmetry
-    if symmetry.kind in ("spherical", "axial"):
-        return np.abs(_signature(model, a) - _signature(model, b)).max() <= tol
-    rotations = symmetry.rotations if symmetry.kind == "discrete" else np.eye(3)[None]
-    return any(np.abs(a @ R.T - b).max() <= tol for R in rotations)
-
-
-def _spread_subset(indices, points, count):
+def _spread_subset(indices: np.ndarray, points: np.ndarray, count: int) -> np.ndarray:
     """At most ``count`` of ``indices``, spread over the surface (farthest-point order)."""
     if len(indices) <= count:
         return indices
@@ -164,7 +156,7 @@ def _spread_subset(indices, points, count):
     return np.array(chosen)
 
 
-def _finger_rows(lone):
+def _finger_rows(lone: int) -> list[int]:
     """Row order (F1, F2, F3): F3 takes contact ``lone`` (the lone, larger force); F1 and
     F2 the other two in the order found. Which of them is F1 is the target solver's
     choice (it tries both)."""
@@ -173,21 +165,23 @@ def _finger_rows(lone):
 
 # ---- style 1 ---------------------------------------------------------------------------
 
-def _style1_residual(model):
+def _style1_residual(model: ObjectModel) -> Residual:
     """Eqs. (43-44) for equal forces: Σ N = 0 and Σ (p - c) × N = 0 (over the size)."""
     size = model.surface.size
 
-    def residual(points, normals, rows):
+    def residual(points: np.ndarray, normals: np.ndarray, rows: np.ndarray) -> np.ndarray:
         moment = np.cross(points - model.center, normals).sum(-2)
         return np.concatenate([normals.sum(-2), moment / size], axis=-1)
     return residual
 
 
-def _accept(model, style, params, costs, forces, friction, reach, lone=2):
+def _accept(model: ObjectModel, style: int, params: np.ndarray, costs: np.ndarray,
+            forces: np.ndarray, friction: float, reach: HandReach | None,
+            lone: int = 2) -> list[GraspCandidate]:
     """Candidates of the refined params (B, 3, 2) that converged, that the hand reaches
     and that differ from each other up to the object's symmetry (their quality computed
     for those only)."""
-    kept = []
+    kept: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
     for candidate_params, cost, force in zip(params, costs, forces):
         if cost > TOLERANCE:
             continue
@@ -205,7 +199,8 @@ def _accept(model, style, params, costs, forces, friction, reach, lone=2):
     return [_candidate(model, style, p, f, friction) for _, p, f in kept[:KEEP]]
 
 
-def refine_style1(model, initial, friction, reach=None):
+def refine_style1(model: ObjectModel, initial: ArrayLike, friction: float,
+                  reach: HandReach | None = None) -> list[GraspCandidate]:
     """Refine contact sets (B, 3, 2) (or one, (3, 2)) to equal forces in equilibrium,
     eqs. (43-44). Returns the candidates that converge (and, with ``reach``, that the
     hand can take)."""
@@ -215,13 +210,14 @@ def refine_style1(model, initial, friction, reach=None):
     return _accept(model, 1, params, costs, forces, friction, reach)
 
 
-def reflect_normal(n3, n1):
+def reflect_normal(n3: np.ndarray, n1: np.ndarray) -> np.ndarray:
     """N3 N1 N3⁻¹ of eq. (47) for unit vectors (..., 3): the reflection of N1 in the line
     of N3, expanded as 2 (N1·N3) N3 - N1 (tests check it against the geometric product)."""
     return 2.0 * np.sum(n1 * n3, axis=-1)[..., None] * n3 - n1
 
 
-def style1(model, friction, reach, support=None):
+def style1(model: ObjectModel, friction: float, reach: HandReach | None,
+           support: TipSupport | None = None) -> tuple[list[GraspCandidate], str]:
     """Style 1 (sec. 7.1): equal forces through the centre of mass, else eq. (47); on a
     solid of revolution also the frictional rings of :func:`rings` (beyond the paper).
 
@@ -238,12 +234,13 @@ def style1(model, friction, reach, support=None):
               if not any(_equivalent(model, ring.contacts, other.contacts) for other in found)]
     if found:
         return found, ""
-    if model.surface.symmetry.kind == "axial":
+    if model.surface.symmetry.of_revolution:
         reason += f"; rings: {ring_reason}"
     return [], reason
 
 
-def _style1_frictionless(model, friction, reach):
+def _style1_frictionless(model: ObjectModel, friction: float,
+                         reach: HandReach | None) -> tuple[list[GraspCandidate], str]:
     """The paper's style 1: equal forces through the centre of mass, else eq. (47)."""
     size = model.surface.size
     arm = model.surface.moment_arm(model.params[:, 0], model.params[:, 1], model.center)
@@ -290,7 +287,8 @@ def _style1_frictionless(model, friction, reach):
                 "forces symmetric about the third (eq. 47) within the hand's reach")
 
 
-def rings(model, friction, reach, support=None):
+def rings(model: ObjectModel, friction: float, reach: HandReach | None,
+          support: TipSupport | None = None) -> tuple[list[GraspCandidate], str]:
     """Frictional rings (an extension of style 1 beyond the paper): three equal forces
     120° apart about the axis a of a solid of revolution, in one cross-section.
 
@@ -313,11 +311,12 @@ def rings(model, friction, reach, support=None):
     Returns (rings, reason): the reason says why there are none.
     """
     symmetry = model.surface.symmetry
-    if symmetry.kind != "axial":
+    if not symmetry.of_revolution:
         return [], "the object is not a solid of revolution"
     if friction <= 0:
         return [], "without friction no ring holds"
     axis, origin = symmetry.axis, symmetry.center
+    assert axis is not None                  # a solid of revolution has its axis
     s = np.linspace(0.0, 1.0, RING_PROFILE_SAMPLES)
     t0 = np.zeros_like(s)
     points, normals = model.surface.points(s, t0), model.surface.normals(s, t0)
@@ -330,15 +329,15 @@ def rings(model, friction, reach, support=None):
         steep &= tip_above_support(points, normals, support)
     # Contiguous runs of steep samples: the sides.
     edges = np.flatnonzero(np.diff(np.concatenate([[0], steep.astype(int), [0]])))
-    turns = (0.0, 2 * np.pi / 3, -2 * np.pi / 3)
+    turns = rotation_matrix(np.broadcast_to(axis, (3, 3)), [0.0, 2 * np.pi / 3, -2 * np.pi / 3])
     found = []
     for first, end in zip(edges[::2], edges[1::2]):
         levels = np.unique(np.round(
             first + (np.arange(RING_LEVELS) + 0.5) / RING_LEVELS * (end - 1 - first)).astype(int))
         scored = []                                   # (level, candidate)
         for level in levels:
-            targets = np.stack([_rotate(points[level] - origin, axis, a) + origin for a in turns])
-            target_normals = np.stack([_rotate(normals[level], axis, a) for a in turns])
+            targets = (points[level] - origin) @ np.swapaxes(turns, 1, 2) + origin
+            target_normals = normals[level] @ np.swapaxes(turns, 1, 2)
             start = _nearest_sample(model, targets, target_normals)[None]
             start[0, 0] = (s[level], 0.0)
             params, cost = _refine(model, start, lambda p, n, rows, goal=targets:
@@ -368,7 +367,8 @@ def rings(model, friction, reach, support=None):
                 + (" and above the support" if support is not None else ""))
 
 
-def tip_above_support(points, normals, support):
+def tip_above_support(points: np.ndarray, normals: np.ndarray,
+                      support: TipSupport) -> np.ndarray:
     """Whether a rounded fingertip of radius r touching points (..., 3) of outward normals
     (..., 3) stays above the support plane, support = (up, height, r): its centre P + r N
     at least r above the plane (the tip's rounded end can face any way down)."""
@@ -378,7 +378,8 @@ def tip_above_support(points, normals, support):
 
 # ---- style 3 ---------------------------------------------------------------------------
 
-def style3(model, friction, reach):
+def style3(model: ObjectModel, friction: float,
+           reach: HandReach | None) -> tuple[list[GraspCandidate], str]:
     """Style 3 (sec. 7.3): parallel forces F3 = 2 F1 = 2 F2, N1 = N2 = -N3 (eqs. 49-51),
     in the plane π_b = L_p · N through the principal axis, orthogonal to L_p, with the
     F1 and F2 lines of action 50 mm apart and F3's midway (25 mm from each)."""
@@ -434,20 +435,16 @@ def style3(model, friction, reach):
 
 # ---- style 2 ---------------------------------------------------------------------------
 
-def _rotate(vectors, axis, angle):
-    """Rodrigues: vectors (..., 3) turned right-handed about the unit ``axis``."""
-    return (vectors * np.cos(angle) + np.cross(axis, vectors) * np.sin(angle)
-            + np.outer(vectors @ axis, axis).reshape(vectors.shape) * (1 - np.cos(angle)))
-
-
-def _nearest_sample(model, targets, normals):
+def _nearest_sample(model: ObjectModel, targets: np.ndarray,
+                    normals: np.ndarray) -> np.ndarray:
     """Params (..., 2) of the samples nearest target points with similar normals."""
     score = (np.linalg.norm(model.points - targets[..., None, :], axis=-1)
              + model.surface.size * np.linalg.norm(model.normals - normals[..., None, :], axis=-1))
     return model.params[np.argmin(score, axis=-1)]
 
 
-def _bulge(model, params, points, normal):
+def _bulge(model: ObjectModel, params: np.ndarray, points: np.ndarray,
+           normal: np.ndarray) -> tuple[float, np.ndarray]:
     """How far (m) the surface under the palm triangle stands out past the plane π1 of
     its three points, towards the palm (0 on a flat face, the sagitta on a curved one),
     and the surface point that stands out most (where a flat palm touches)."""
@@ -471,7 +468,7 @@ def _bulge(model, params, points, normal):
     return float(height[top]), samples[top]
 
 
-def _balance(model, points, normals):
+def _balance(model: ObjectModel, points: np.ndarray, normals: np.ndarray) -> np.ndarray:
     """Non-negative force magnitudes (k,), summing to 1, that best balance the contacts."""
     from scipy.optimize import nnls
 
@@ -483,7 +480,8 @@ def _balance(model, points, normals):
     return forces / forces.sum()
 
 
-def style2(model, friction, reach, hand_width):
+def style2(model: ObjectModel, friction: float, reach: HandReach,
+           hand_width: float) -> tuple[list[GraspCandidate], str]:
     """Style 2 (sec. 7.2): the palm on the object, aligned with three points 25 mm apart
     whose normals are parallel to π_b (eq. 48), π_b the plane through the centre of mass
     orthogonal to the principal axis L_p. The palm pushes along -n(π1); F3 and F1/F2 take
@@ -525,8 +523,9 @@ def style2(model, friction, reach, hand_width):
     palm_params, palm_costs = _refine(model, start, triangle)
     palm_points, palm_normals = _evaluate(model, palm_params)
     # Fingertip targets: normals turned by -120° (F1, F2) and +120° (F3) about L_p.
-    turns = np.array([-2 * np.pi / 3, -2 * np.pi / 3, 2 * np.pi / 3])
-    targets_n = np.stack([_rotate(n0, u, a) for a in turns], axis=1)     # (S, 3, 3)
+    turns = rotation_matrix(np.broadcast_to(u, (3, 3)), [-2 * np.pi / 3, -2 * np.pi / 3,
+                                                         2 * np.pi / 3])
+    targets_n = np.stack([n0 @ turn.T for turn in turns], axis=1)       # (S, 3, 3)
     levels = ((p0 - model.center) @ u)[:, None] + np.array([-0.5, 0.5, 0.0]) * hand_width
 
     def fingertip(points, normals, rows):
@@ -538,7 +537,7 @@ def style2(model, friction, reach, hand_width):
         np.linalg.norm(model.normals[None, None] - targets_n[:, :, None], axis=-1)
         + np.abs(height[None, None] - levels[..., None]) / size, axis=-1)]
     finger_params, finger_costs = _refine(model, start, fingertip)
-    found = []
+    found: list[GraspCandidate] = []
     for k in range(len(sites)):
         if palm_costs[k] > TOLERANCE or finger_costs[k] > TOLERANCE:
             continue

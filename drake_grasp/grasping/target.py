@@ -15,18 +15,23 @@ touches a contact P of outward normal N when x3' = P + D3 N, with the touching d
 D-H tip) is where the tip touches a contact facing the pad squarely.
 """
 
+from collections.abc import Sequence
 from dataclasses import dataclass, replace
+from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy.optimize import brentq, least_squares
 
 from ..cga import (Motor, circle_through, line, motor, motor_exp, to_matrix,
                    transform_points, translator)
 from ..cga.kernels import EUCLIDEAN_BIVECTOR, INFINITY_VECTOR, bivector_from_vector
 from ..cga.multivector import Multivector
-from ..hand import BarrettKinematics
+from ..hand import BarrettKinematics, BarrettParams
 from ..hand.params import SPREAD_SIGNS
 from ..objects.mesh import distance_to_mesh, winding_numbers
+from ..objects.surface import ParametricSurface
+from .candidates import GraspCandidate, ObjectModel
 from .planner import object_model, support_plane, unit_up
 
 #: Largest fingertip-to-contact distance (m) of a feasible target.
@@ -68,7 +73,7 @@ class GraspTarget:
     M_OH_pregrasp : Motor
         The pre-grasp pose: backed off from the target along :func:`approach_direction`
         (styles 1 and 3) or the palm normal (style 2).
-    q_pregrasp : (4,) array
+    q_preshape : (4,) array
         The pre-grasp configuration (:func:`preshape`): the target's spread, each
         finger opened until its rounded tip stands PRESHAPE_CLEARANCE off its contact.
     residuals : (3,) array
@@ -90,11 +95,11 @@ class GraspTarget:
         Why the target is not feasible ("" if it is).
     """
 
-    grasp: object
+    grasp: GraspCandidate
     M_OH: Motor
     q: np.ndarray
     M_OH_pregrasp: Motor
-    q_pregrasp: np.ndarray
+    q_preshape: np.ndarray
     residuals: np.ndarray
     closed_form_residuals: np.ndarray
     pad_misalignment: np.ndarray
@@ -104,19 +109,19 @@ class GraspTarget:
     reason: str
 
     @property
-    def T_OH(self):
+    def T_OH(self) -> np.ndarray:
         """The target pose as a 4x4 homogeneous transform."""
         return to_matrix(self.M_OH)
 
     @property
-    def X_OH(self):
+    def X_OH(self) -> Any:
         """The target pose as a pydrake RigidTransform."""
         from pydrake.math import RigidTransform
 
         return RigidTransform(self.T_OH)
 
     @property
-    def X_OH_pregrasp(self):
+    def X_OH_pregrasp(self) -> Any:
         """The pre-grasp pose as a pydrake RigidTransform."""
         from pydrake.math import RigidTransform
 
@@ -125,7 +130,8 @@ class GraspTarget:
 
 # ---- the paper's closed form ------------------------------------------------------------
 
-def finger_reach(params, theta):
+def finger_reach(params: BarrettParams,
+                 theta: float | np.ndarray) -> tuple[float | np.ndarray, float | np.ndarray]:
     """In-plane distance from a finger's spread axis to x3 (the end of the outer link's
     axis, the rounded tip's centre), and its height above W, at inner angle θ (outer θ/3):
     eq. (57), x3'·e2 = A1 + A2 cos(θ + Φ2) + A3 cos(4θ/3 + Φ2 + Φ3)."""
@@ -135,7 +141,7 @@ def finger_reach(params, theta):
             p.Dw + p.A2 * np.sin(inner) + p.A3 * np.sin(outer))
 
 
-def _solve_opening(params, distance):
+def _solve_opening(params: BarrettParams, distance: float | np.floating[Any]) -> float:
     """The inner angle θ with finger_reach(θ) = distance (eq. 57), clamped to the range."""
     low, high = params.inner_range
     f = lambda theta: finger_reach(params, theta)[0] - distance  # noqa: E731
@@ -144,7 +150,8 @@ def _solve_opening(params, distance):
     return brentq(f, low, high, xtol=1e-12)
 
 
-def closed_form(kinematics, centres, palm_side):
+def closed_form(kinematics: BarrettKinematics, centres: np.ndarray,
+                palm_side: np.ndarray) -> tuple[np.ndarray, Motor]:
     """The paper's target: (q, M_OH) from eqs. (52-58), putting x3' on ``centres``.
 
     Parameters
@@ -192,7 +199,7 @@ def closed_form(kinematics, centres, palm_side):
     return q, M3 * M2 * M1
 
 
-def _perpendicular(v):
+def _perpendicular(v: np.ndarray) -> np.ndarray:
     helper = np.array([1.0, 0, 0]) if abs(v[0]) < 0.9 else np.array([0, 1.0, 0])
     w = np.cross(v, helper)
     return w / np.linalg.norm(w)
@@ -200,7 +207,7 @@ def _perpendicular(v):
 
 # ---- refinement -------------------------------------------------------------------------
 
-def _pose_update(delta):
+def _pose_update(delta: np.ndarray) -> Motor:
     """Motors exp(δ) of 6-vectors δ = (ω, v) (..., 6): rotation vector ω, translation v
     (to first order; exactly a screw motion)."""
     values = np.zeros(delta.shape[:-1] + (32,))
@@ -210,7 +217,8 @@ def _pose_update(delta):
     return motor_exp(Multivector(values))
 
 
-def _fingertips_in_object(kinematics, M, q):
+def _fingertips_in_object(kinematics: BarrettKinematics, M: Motor,
+                          q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Rounded-tip centres x3' and pad normals (..., 3, 3) in O for motors M (...) and
     q (..., 4)."""
     tips, normals = kinematics.fingertip_frames(q)
@@ -221,7 +229,7 @@ def _fingertips_in_object(kinematics, M, q):
     return moved, np.einsum("...ij,...j->...i", rotation, normals)
 
 
-def joint_axes(q, params):
+def joint_axes(q: ArrayLike, params: BarrettParams) -> np.ndarray:
     """Each finger's flexion axis direction (..., 3, 3) in W: the finger closes in the
     plane orthogonal to it. F1 and F2 turn with the spread (mirrored), F3 does not."""
     from ..hand.params import DIRECTION_SIGNS
@@ -236,7 +244,8 @@ def joint_axes(q, params):
     return np.stack(axes, axis=-2)
 
 
-def refine(kinematics, contacts, normals, M0, q0, size, step=1e-7):
+def refine(kinematics: BarrettKinematics, contacts: np.ndarray, normals: np.ndarray, M0: Motor,
+           q0: np.ndarray, size: float, step: float = 1e-7) -> tuple[Motor, np.ndarray]:
     """Least squares on (pose, q) within joint limits: the rounded tips' centres onto
     ``contacts`` (the points P + D3 N), with each contact normal in its finger's closing
     plane (N · a_k = 0: the rounded tip's side meets it, not its end) - weighted with the
@@ -246,7 +255,7 @@ def refine(kinematics, contacts, normals, M0, q0, size, step=1e-7):
     low = np.concatenate([np.full(6, -np.inf), p.lower_limits])
     high = np.concatenate([np.full(6, np.inf), p.upper_limits])
 
-    def residuals(X, weights):
+    def residuals(X: np.ndarray, weights: tuple[float, float]) -> np.ndarray:
         pad_weight, plane_weight = weights
         X = np.atleast_2d(X)
         M = _pose_update(X[:, :6]) * M0
@@ -260,7 +269,7 @@ def refine(kinematics, contacts, normals, M0, q0, size, step=1e-7):
             parts.append(pad_weight * (pads + normals).reshape(len(X), -1))
         return np.concatenate(parts, axis=1)
 
-    def jacobian(x, weights):
+    def jacobian(x: np.ndarray, weights: tuple[float, float]) -> np.ndarray:
         # Step inside the bounds: backwards at an upper limit.
         h = np.where(x + step <= high, step, -step)
         X = x + np.diag(h)
@@ -278,7 +287,7 @@ def refine(kinematics, contacts, normals, M0, q0, size, step=1e-7):
     return _pose_update(x[:6]) * M0, x[6:]
 
 
-def approach_direction(M_OH, normals, up):
+def approach_direction(M_OH: Motor, normals: np.ndarray, up: ArrayLike) -> np.ndarray:
     """The unit direction the hand backs off along from the target to its pre-grasp: of
     the palm's back (−z_W) and ``up`` (in the object frame O: a tipped object would be
     approached along its own axis), the one along which the contacts' normals gain
@@ -294,7 +303,8 @@ def approach_direction(M_OH, normals, up):
     return back
 
 
-def preshape(kinematics, M_OH, q, contacts, normals, clearance=PRESHAPE_CLEARANCE):
+def preshape(kinematics: BarrettKinematics, M_OH: Motor, q: np.ndarray, contacts: np.ndarray,
+             normals: np.ndarray, clearance: float = PRESHAPE_CLEARANCE) -> np.ndarray:
     """The pre-grasp configuration: the target's spread, each finger opened (its inner
     joint lowered from the target's) as little as puts its rounded tip ``clearance`` off
     its contact along the contact normal, the palm at the target pose; fully open where
@@ -316,7 +326,8 @@ def preshape(kinematics, M_OH, q, contacts, normals, clearance=PRESHAPE_CLEARANC
 
 # ---- penetration ------------------------------------------------------------------------
 
-def _box_surface(extents, frame, count=(5, 3, 3)):
+def _box_surface(extents: Sequence[tuple[float, float]], frame: np.ndarray,
+                 count: tuple[int, int, int] = (5, 3, 3)) -> np.ndarray:
     """Points (n, 3) on the six faces of a box given by extents ((x0, x1), (y0, y1),
     (z0, z1)) in a frame (origin, x, y, z axes as a (4, 3) array), ``count`` per axis."""
     axes = [np.linspace(low, high, n) for (low, high), n in zip(extents, count)]
@@ -333,7 +344,7 @@ def _box_surface(extents, frame, count=(5, 3, 3)):
     return frame[0] + local @ frame[1:]
 
 
-def hand_surface_points(kinematics, q):
+def hand_surface_points(kinematics: BarrettKinematics, q: ArrayLike) -> np.ndarray:
     """Points (n, 3) in W on the hand's collision geometry as the SDF builds it: the palm
     plate and the palm body's cylinder, every face of each finger link's box (body and
     pad), and the rounded tips (the knuckles, below the palm's top, are left out), so that
@@ -342,13 +353,13 @@ def hand_surface_points(kinematics, q):
 
     p = kinematics.params
     hand = kinematics.forward(q)
-    top = p.Dw - p.palm_depth
+    top = p.palm_top
     # The palm plate (its top and sides) and the palm body's cylinder.
-    plate = ((-0.845 * p.palm_radius, 0.845 * p.palm_radius),
-             (-0.51 * p.palm_radius, 0.51 * p.palm_radius), (top - p.palm_depth, top))
+    length, width, depth = p.palm_plate_size
+    plate = ((-length / 2, length / 2), (-width / 2, width / 2), (top - depth, top))
     points = [_box_surface(plate, np.vstack([np.zeros(3), np.eye(3)]), count=(7, 5, 2))]
     angle, height = np.meshgrid(np.linspace(0, 2 * np.pi, 16, endpoint=False),
-                                np.linspace(0.0, top - p.palm_depth, 4))
+                                np.linspace(0.0, top - depth, 4))
     points.append(np.stack([p.palm_radius * np.cos(angle.ravel()),
                             p.palm_radius * np.sin(angle.ravel()), height.ravel()], axis=-1))
     extents = finger_link_extents(p)
@@ -372,7 +383,9 @@ def hand_surface_points(kinematics, q):
     return np.concatenate(points)
 
 
-def penetration(obj, kinematics, M_OH, q, mesh=None, support=None):
+def penetration(obj: ParametricSurface, kinematics: BarrettKinematics, M_OH: Motor,
+                q: ArrayLike, mesh: tuple[np.ndarray, np.ndarray] | None = None,
+                support: tuple[np.ndarray, float] | None = None) -> float:
     """The deepest (m) any hand surface point of :func:`hand_surface_points` lies inside
     the object's closed mesh (its distance to the mesh; ``mesh`` defaults to
     ``obj.mesh(32)``), or below the support plane ``support = (up, height)`` (points p
@@ -397,7 +410,7 @@ def penetration(obj, kinematics, M_OH, q, mesh=None, support=None):
 
 # ---- the target -------------------------------------------------------------------------
 
-def _palm_sides(grasp, up):
+def _palm_sides(grasp: GraspCandidate, up: np.ndarray) -> list[np.ndarray]:
     """The sides of the contacts' plane the palm may take, preferred first: the palm's own
     normal for style 2; otherwise both, the one more along ``up`` first (an object on a
     table is grasped from above rather than through the table)."""
@@ -424,7 +437,7 @@ def _palm_on_object(obj, kinematics, grasp, mesh, support):
     x /= np.linalg.norm(x)
     T = np.eye(4)
     T[:3, :3] = np.stack([x, np.cross(z, x), z], axis=1)
-    T[:3, 3] = palm.touch - (p.Dw - p.palm_depth) * z
+    T[:3, 3] = palm.touch - p.palm_top * z
     M = from_matrix(T)
     vertices, triangles = mesh
 
@@ -434,7 +447,7 @@ def _palm_on_object(obj, kinematics, grasp, mesh, support):
         inside = winding_numbers(points, vertices, triangles) > 0.5
         return np.where(inside, -distance, distance) - p.D3
 
-    angles = np.linspace(*p.inner_range, 71)
+    angles = np.linspace(p.inner_range[0], p.inner_range[1], 71)
     q = np.zeros(4)
     for k in range(3):
         def centres(theta):
@@ -476,8 +489,11 @@ def _landed_grasp(model, grasp, landed, friction):
     return _candidate(model, 2, params, forces[:3], friction, palm, palm_forces=forces[3:])
 
 
-def solve_target(obj, grasp, hand=None, pregrasp_distance=PREGRASP_DISTANCE,
-                 up=(0.0, 0.0, 1.0), on_table=True, mesh=None, friction=0.5, model=None):
+def solve_target(obj: ParametricSurface, grasp: GraspCandidate,
+                 hand: BarrettKinematics | None = None,
+                 pregrasp_distance: float = PREGRASP_DISTANCE, up: ArrayLike = (0.0, 0.0, 1.0),
+                 on_table: bool = True, mesh: tuple[np.ndarray, np.ndarray] | None = None,
+                 friction: float = 0.5, model: ObjectModel | None = None) -> GraspTarget:
     """The :class:`GraspTarget` of ``grasp`` on ``obj``.
 
     Parameters
@@ -556,8 +572,10 @@ def solve_target(obj, grasp, hand=None, pregrasp_distance=PREGRASP_DISTANCE,
             # save time: when the tips reach, the other assignment was not seen to help).
             if best[0] == 0 or residuals.max() <= RESIDUAL_LIMIT:
                 break
+        assert best is not None              # every side tries at least one start
         if best[0] == 0:
             break
+    assert best is not None                  # the first side is never skipped
     _, order, M, q, residuals, closed_residuals, depth, misalignment, off_plane = best
     reasons = []
     if residuals.max() > RESIDUAL_LIMIT:
@@ -575,10 +593,10 @@ def solve_target(obj, grasp, hand=None, pregrasp_distance=PREGRASP_DISTANCE,
                        f"{off_plane:.2f}, limit {PLANE_LIMIT})")
     back = approach_direction(M, grasp.normals, up)
     M_pregrasp = translator(pregrasp_distance * back) * M
-    q_pregrasp = preshape(kinematics, M, q, grasp.contacts[order], grasp.normals[order])
+    q_preshape = preshape(kinematics, M, q, grasp.contacts[order], grasp.normals[order])
     ordered = replace(grasp, params=grasp.params[order], contacts=grasp.contacts[order],
                       normals=grasp.normals[order], forces=grasp.forces[order])
-    return GraspTarget(ordered, M, q, M_pregrasp, q_pregrasp, residuals, closed_residuals,
+    return GraspTarget(ordered, M, q, M_pregrasp, q_preshape, residuals, closed_residuals,
                        misalignment, depth, np.nan, not reasons, "; ".join(reasons))
 
 
@@ -603,8 +621,7 @@ def _palm_target(obj, kinematics, grasp, mesh, support, pregrasp_distance, frict
     closed_tips, _ = _fingertips_in_object(kinematics, M0, q0)
     misalignment = np.arccos(np.clip(np.sum(-pads * landed_grasp.normals, -1), -1, 1))
     T = to_matrix(M)
-    palm_centre = T[:3, :3] @ [0.0, 0.0, kinematics.params.Dw - kinematics.params.palm_depth] \
-        + T[:3, 3]
+    palm_centre = T[:3, :3] @ [0.0, 0.0, kinematics.params.palm_top] + T[:3, 3]
     palm_gap = float(np.linalg.norm(palm_centre - grasp.palm.touch))
     reasons = []
     if residuals.max() > RESIDUAL_LIMIT:
@@ -616,8 +633,8 @@ def _palm_target(obj, kinematics, grasp, mesh, support, pregrasp_distance, frict
     if misalignment.max() > PAD_ALIGNMENT_LIMIT:
         reasons.append(f"a pad meets the object at {np.degrees(misalignment.max()):.0f}°")
     M_pregrasp = translator(pregrasp_distance * (-palm_normal)) * M
-    q_pregrasp = preshape(kinematics, M, q, landed_grasp.contacts, landed_grasp.normals)
-    return GraspTarget(landed_grasp, M, q, M_pregrasp, q_pregrasp, residuals,
+    q_preshape = preshape(kinematics, M, q, landed_grasp.contacts, landed_grasp.normals)
+    return GraspTarget(landed_grasp, M, q, M_pregrasp, q_preshape, residuals,
                        np.linalg.norm(closed_tips - centres, axis=-1),
                        misalignment, depth, palm_gap, not reasons, "; ".join(reasons))
 

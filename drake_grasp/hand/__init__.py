@@ -6,6 +6,8 @@ functions (``add_barrett_hand``, ``set_hand_positions``, ``get_hand_positions``,
 when first used.
 """
 
+from typing import TYPE_CHECKING, Any
+
 from .encoders import COUNTS_PER_RADIAN, from_counts, to_counts
 from .kinematics import BarrettKinematics, HandKinematics
 from .params import (
@@ -16,11 +18,15 @@ from .params import (
     check_configuration,
 )
 
+if TYPE_CHECKING:
+    from .model import (add_barrett_hand, get_hand_positions, hand_desired_state, hand_frames,
+                        set_hand_positions)
+
 _MODEL_NAMES = ("add_barrett_hand", "set_hand_positions", "get_hand_positions",
                 "hand_desired_state", "hand_frames")
 
 
-def __getattr__(name):
+def __getattr__(name: str) -> Any:
     if name in _MODEL_NAMES:
         from . import model
 

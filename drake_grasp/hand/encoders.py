@@ -11,6 +11,7 @@ q = (spread, inner_1, inner_2, inner_3); counts are (spread motor, F1, F2, F3 mo
 """
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 #: Encoder counts per radian of (spread, inner) for each supported model.
 COUNTS_PER_RADIAN = {
@@ -20,7 +21,7 @@ COUNTS_PER_RADIAN = {
 }
 
 
-def _scale(model):
+def _scale(model: str) -> np.ndarray:
     try:
         spread, inner = COUNTS_PER_RADIAN[model]
     except (KeyError, TypeError):
@@ -29,7 +30,7 @@ def _scale(model):
     return np.array([spread, inner, inner, inner])
 
 
-def _four_vector(x, name):
+def _four_vector(x: ArrayLike, name: str) -> np.ndarray:
     x = np.asarray(x, dtype=float)
     if not x.shape or x.shape[-1] != 4:
         raise ValueError(f"{name} must have shape (..., 4); got {x.shape}")
@@ -39,11 +40,11 @@ def _four_vector(x, name):
     return x
 
 
-def to_counts(q, model="BH8-262"):
+def to_counts(q: ArrayLike, model: str = "BH8-262") -> np.ndarray:
     """Encoder counts (..., 4) of a configuration q (..., 4) in radians (not rounded)."""
     return _four_vector(q, "q") * _scale(model)
 
 
-def from_counts(counts, model="BH8-262"):
+def from_counts(counts: ArrayLike, model: str = "BH8-262") -> np.ndarray:
     """Configuration q (..., 4) in radians of encoder counts (..., 4)."""
     return _four_vector(counts, "counts") / _scale(model)

@@ -19,6 +19,7 @@ extended pose): the Barrett D-H tip frame.
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..cga import (Line, Motor, Multivector, coordinates, from_coordinates, line, motor,
                    sandwich, up)
@@ -73,7 +74,7 @@ class BarrettKinematics:
     (3, 3)
     """
 
-    def __init__(self, params=BarrettParams()):
+    def __init__(self, params: BarrettParams = BarrettParams()) -> None:
         self.params = params
         p = params
         r = np.array(SPREAD_SIGNS, dtype=float)
@@ -106,7 +107,7 @@ class BarrettKinematics:
         motor(self.home_axes, 0.0)  # checks that every axis is a unit line
         self._axis_coordinates = coordinates(self.home_axes)      # (finger, joint, 8)
 
-    def _joint_motors(self, angles):
+    def _joint_motors(self, angles: np.ndarray) -> np.ndarray:
         """Motors (..., 3, 3, 32) of the joints at ``angles`` (..., 3, 3), eqs. (32-34):
         M = cos(θ/2) - sin(θ/2) L on the home axes (as :func:`motor`, whose line
         checks ran once in the constructor)."""
@@ -115,7 +116,7 @@ class BarrettKinematics:
         m[..., 0] += np.cos(half)
         return from_coordinates(m).values
 
-    def joint_angles(self, q):
+    def joint_angles(self, q: ArrayLike) -> np.ndarray:
         """The angles (..., 3, 3) of each finger's spread, inner and outer joints (rad).
 
         Spread for F1 and F2 (mirrored through the axes' directions), 0 for F3;
@@ -123,7 +124,7 @@ class BarrettKinematics:
         """
         return np.einsum("kjq,...q->...kj", _COUPLING, check_configuration(q, self.params))
 
-    def forward(self, q):
+    def forward(self, q: ArrayLike) -> HandKinematics:
         """The hand at configuration q, eqs. (32-39), with dense CGA products.
 
         Parameters
@@ -156,7 +157,7 @@ class BarrettKinematics:
                               joint_points=positions[..., :3, :],
                               axes=Line(current_axes))
 
-    def fingertip_positions(self, q):
+    def fingertip_positions(self, q: ArrayLike) -> np.ndarray:
         """Fingertip (pad) points (..., 3, 3) in W at configurations q (..., 4).
 
         The same CGA chain as :meth:`forward` (eq. 37 applied to the pad point),
@@ -167,7 +168,7 @@ class BarrettKinematics:
         """
         return self._quadratic_points(q, self._tip_form)
 
-    def fingertip_frames(self, q):
+    def fingertip_frames(self, q: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         """Fingertip points and the pads' outward unit normals, each (..., 3, 3).
 
         The normal is (x4' - x3') / D3: the pad point's offset across the outer link
@@ -180,12 +181,12 @@ class BarrettKinematics:
         ends = self._quadratic_points(q, self._end_form)
         return tips, (tips - ends) / self.params.D3
 
-    def tip_centres(self, q):
+    def tip_centres(self, q: ArrayLike) -> np.ndarray:
         """x3' (..., 3, 3): the end of each outer link's axis, the centre of its rounded
         tip (the paper's x3, eq. 37), by the fast quadratic form."""
         return self._quadratic_points(q, self._end_form)
 
-    def _quadratic_points(self, q, form):
+    def _quadratic_points(self, q: ArrayLike, form: np.ndarray) -> np.ndarray:
         q = check_configuration(q, self.params)
         flat = q.reshape(-1, 4).T                                    # (4, n)
         n = flat.shape[1]
@@ -209,7 +210,7 @@ class BarrettKinematics:
         points = homogeneous[..., :3] / homogeneous[..., 3:]
         return points.reshape(q.shape[:-1] + (3, 3))
 
-    def fingertip_jacobian(self, q):
+    def fingertip_jacobian(self, q: ArrayLike) -> np.ndarray:
         """d(fingertip)/dq, (..., 3, 3, 4): finger, xyz, q entry; eq. (40).
 
         Each joint's column is the fingertip point contracted with that joint's
@@ -226,7 +227,7 @@ class BarrettKinematics:
         per_joint = rates[..., 1:4]                       # (..., finger, joint, xyz)
         return np.einsum("...kjx,kjq->...kxq", per_joint, _COUPLING)
 
-    def fingertip_velocities(self, q, qdot):
+    def fingertip_velocities(self, q: ArrayLike, qdot: ArrayLike) -> np.ndarray:
         """Fingertip velocities (..., 3, 3) at q for joint rates qdot (..., 4), eq. (40)."""
         qdot = np.asarray(qdot, dtype=float)
         if not qdot.shape or qdot.shape[-1] != 4 or not np.isfinite(qdot).all():
@@ -234,7 +235,7 @@ class BarrettKinematics:
         return np.einsum("...kxq,...q->...kx", self.fingertip_jacobian(q), qdot)
 
 
-def _tip_quadratic_form(axes, tips):
+def _tip_quadratic_form(axes: Line, tips: Multivector) -> np.ndarray:
     """Per finger, G (32, 8) with G[4p + c, m] the c-th of (x, y, z, weight) of
     P_m X P̃_p, where P_m, m = 4a + 2b + d, is the product of the a-th, b-th and d-th
     of (1, -L_j) for j = 1, 2, 3 (M_j = c_j 1 + s_j (-L_j))."""

@@ -6,12 +6,17 @@ The only module of :mod:`drake_grasp.hand` that imports pydrake. The model is
 :class:`BarrettParams` by :mod:`drake_grasp.hand.sdf`.
 """
 
+from __future__ import annotations
+
 from pathlib import Path
 
 import numpy as np
+from numpy.typing import ArrayLike
 from pydrake.math import RigidTransform
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import DiscreteContactApproximation, MultibodyPlant
+from pydrake.multibody.tree import Frame, ModelInstanceIndex
+from pydrake.systems.framework import Context
 
 from .params import OUTER_RATIO, BarrettParams, check_within
 from .sdf import barrett_hand_sdf
@@ -30,7 +35,7 @@ JOINT_SOURCES = {
 ACTUATED_JOINTS = ("spread_1", "inner_1", "inner_2", "inner_3")
 
 
-def model_directory():
+def model_directory() -> Path:
     """The folder holding package.xml and barrett_hand.sdf.
 
     ``models/sdf`` beside the package in a source checkout, else the copy that the
@@ -43,14 +48,14 @@ def model_directory():
     raise FileNotFoundError(f"drake_grasp's models were not found beside {package}")
 
 
-def register_package(parser):
+def register_package(parser: Parser) -> None:
     """Make ``package://drake_grasp/...`` URIs resolve for ``parser`` (idempotent)."""
     package_map = parser.package_map()
     if not package_map.Contains(PACKAGE_NAME):
         package_map.AddPackageXml(str(model_directory() / "package.xml"))
 
 
-def _check_plant(plant):
+def _check_plant(plant: MultibodyPlant) -> None:
     if not isinstance(plant, MultibodyPlant):
         raise TypeError(f"plant must be a MultibodyPlant; got {type(plant).__name__}")
     if plant.is_finalized():
@@ -69,8 +74,9 @@ def _check_plant(plant):
             "MultibodyPlantConfig(discrete_contact_approximation='sap')")
 
 
-def add_barrett_hand(plant, parent_frame=None, X_PH=None, params=BarrettParams(),
-                     name=None):
+def add_barrett_hand(plant: MultibodyPlant, parent_frame: Frame | None = None,
+                     X_PH: RigidTransform | None = None, params: BarrettParams = BarrettParams(),
+                     name: str | None = None) -> ModelInstanceIndex:
     """Add the Barrett hand to a MultibodyPlant and return its model instance.
 
     Parameters
@@ -117,27 +123,30 @@ def add_barrett_hand(plant, parent_frame=None, X_PH=None, params=BarrettParams()
     return instance
 
 
-def joint_positions(q):
+def joint_positions(q: ArrayLike) -> dict[str, np.ndarray]:
     """The positions of the eight hand joints (dict name → (...) array) for q (..., 4)."""
     q = np.asarray(q, dtype=float)
     return {joint: ratio * q[..., index] for joint, (index, ratio) in JOINT_SOURCES.items()}
 
 
-def configuration_limits(plant, model_instance):
+def configuration_limits(plant: MultibodyPlant, model_instance: ModelInstanceIndex
+                         ) -> tuple[np.ndarray, np.ndarray]:
     """The lower and upper limits (4,) of q for this hand, read from the plant's joints."""
     joints = [plant.GetJointByName(name, model_instance) for name in ACTUATED_JOINTS]
     return (np.array([j.position_lower_limits()[0] for j in joints]),
             np.array([j.position_upper_limits()[0] for j in joints]))
 
 
-def _checked(plant, model_instance, q):
+def _checked(plant: MultibodyPlant, model_instance: ModelInstanceIndex,
+             q: ArrayLike) -> np.ndarray:
     q = np.asarray(q, dtype=float)
     if q.shape != (4,):
         raise ValueError(f"q must have shape (4,); got {q.shape}")
     return check_within(q, *configuration_limits(plant, model_instance))
 
 
-def set_hand_positions(plant, context, model_instance, q):
+def set_hand_positions(plant: MultibodyPlant, context: Context,
+                       model_instance: ModelInstanceIndex, q: ArrayLike) -> None:
     """Set every joint of the hand from q = (spread, inner_1, inner_2, inner_3) (rad).
 
     The coupled joints follow: spread_2 = spread_1 = q[0] (mirrored by their axes),
@@ -154,13 +163,15 @@ def set_hand_positions(plant, context, model_instance, q):
         plant.GetJointByName(joint, model_instance).set_angle(context, float(value))
 
 
-def get_hand_positions(plant, context, model_instance):
+def get_hand_positions(plant: MultibodyPlant, context: Context,
+                       model_instance: ModelInstanceIndex) -> np.ndarray:
     """The configuration q (4,) of the hand: the angles of its four actuated joints."""
     return np.array([plant.GetJointByName(joint, model_instance).get_angle(context)
                      for joint in ACTUATED_JOINTS])
 
 
-def hand_desired_state(plant, model_instance, q, qdot=None):
+def hand_desired_state(plant: MultibodyPlant, model_instance: ModelInstanceIndex,
+                       q: ArrayLike, qdot: ArrayLike | None = None) -> np.ndarray:
     """The vector for ``plant.get_desired_state_input_port(model_instance)``.
 
     Parameters
@@ -184,7 +195,8 @@ def hand_desired_state(plant, model_instance, q, qdot=None):
     return np.concatenate([q[order], qdot[order]])
 
 
-def hand_frames(plant, model_instance):
+def hand_frames(plant: MultibodyPlant, model_instance: ModelInstanceIndex
+                ) -> tuple[Frame, list[Frame]]:
     """The palm frame W and the three fingertip frames, as (palm, [tip_1, tip_2, tip_3])."""
     palm = plant.GetFrameByName("palm", model_instance)
     tips = [plant.GetFrameByName(f"finger_{k}_tip", model_instance) for k in (1, 2, 3)]

@@ -8,6 +8,7 @@ Numbers from ../shared/reference/barrett-hand.md, in SI units. Every model of th
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 #: Names of the four entries of a hand configuration q, in order.
 JOINT_NAMES = ("spread", "inner_1", "inner_2", "inner_3")
@@ -60,7 +61,7 @@ class BarrettParams:
     finger_width: float = 0.023
     pad_thickness: float = 0.003
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         for name in ("Aw", "A1", "A2", "A3", "D3", "Dw", "Phi2", "Phi3", "palm_radius",
                      "palm_depth", "finger_width", "pad_thickness"):
             value = getattr(self, name)
@@ -87,12 +88,24 @@ class BarrettParams:
             object.__setattr__(self, name, (low, high))
 
     @property
-    def lower_limits(self):
+    def palm_plate_size(self) -> tuple[float, float, float]:
+        """The palm plate's box (m): its length along x, width along y (76 x 46 mm with
+        the default palm) and ``palm_depth``; its top is the palm surface, at
+        ``Dw - palm_depth`` above W."""
+        return (1.69 * self.palm_radius, 1.02 * self.palm_radius, self.palm_depth)
+
+    @property
+    def palm_top(self) -> float:
+        """Height (m) of the palm surface (the plate's top) above the palm frame W."""
+        return self.Dw - self.palm_depth
+
+    @property
+    def lower_limits(self) -> np.ndarray:
         """Lower bounds of q, (4,)."""
         return np.array([self.spread_range[0]] + [self.inner_range[0]] * 3)
 
     @property
-    def upper_limits(self):
+    def upper_limits(self) -> np.ndarray:
         """Upper bounds of q, (4,)."""
         return np.array([self.spread_range[1]] + [self.inner_range[1]] * 3)
 
@@ -102,7 +115,8 @@ class BarrettParams:
 RANGE_TOLERANCE = 1e-3
 
 
-def check_configuration(q, params=BarrettParams(), tolerance=RANGE_TOLERANCE):
+def check_configuration(q: ArrayLike, params: BarrettParams = BarrettParams(),
+                        tolerance: float = RANGE_TOLERANCE) -> np.ndarray:
     """``q`` as a float array (..., 4), checked to be finite and within params' ranges.
 
     Raises
@@ -115,7 +129,8 @@ def check_configuration(q, params=BarrettParams(), tolerance=RANGE_TOLERANCE):
     return check_within(q, params.lower_limits, params.upper_limits, tolerance)
 
 
-def check_within(q, low, high, tolerance=RANGE_TOLERANCE):
+def check_within(q: ArrayLike, low: np.ndarray, high: np.ndarray,
+                 tolerance: float = RANGE_TOLERANCE) -> np.ndarray:
     """``q`` (..., 4) checked against explicit limits ``low``, ``high`` (4,); see
     :func:`check_configuration`."""
     q = np.asarray(q, dtype=float)

@@ -124,10 +124,10 @@ def _geometry(name, kind, size, center, color, contact):
 """
 
 
-def _link(name, parent, X_parent_link, mass_block, shapes):
+def _link(name, parent, T_parent_link, mass_block, shapes):
     body = "".join(_geometry(f"{name}_{part}", *spec) for part, spec in shapes)
     return f"""  <link name="{name}">
-    <pose relative_to="{parent}">{_pose(X_parent_link)}</pose>
+    <pose relative_to="{parent}">{_pose(T_parent_link)}</pose>
 {mass_block}{body}  </link>
 """
 
@@ -162,7 +162,9 @@ def _finger_link_shapes(p, length, start, pad_start):
     return body, pad
 
 
-def finger_link_extents(params=BarrettParams()):
+def finger_link_extents(
+        params: BarrettParams = BarrettParams(),
+) -> dict[str, tuple[tuple[float, float], tuple[float, float], tuple[float, float]]]:
     """The extents of each finger link's collision boxes (body and pad together) in its
     D-H frame: {"inner" | "outer": ((x0, x1), (y0, y1), (z0, z1))}, metres. y runs to the
     pad's surface at D3 on the inner side. The outer link's box ends at x = A3, where its
@@ -175,7 +177,7 @@ def finger_link_extents(params=BarrettParams()):
     return extents
 
 
-def barrett_hand_sdf(params=BarrettParams()):
+def barrett_hand_sdf(params: BarrettParams = BarrettParams()) -> str:
     """The SDFormat text of the hand for ``params``.
 
     Links: palm (frame W), knuckle_1 and knuckle_2, inner_link_k and outer_link_k
@@ -187,9 +189,8 @@ def barrett_hand_sdf(params=BarrettParams()):
     p = params
     parts = []
     members = ["palm"]   # the self-collision filter: palm and knuckles
-    palm_top = p.Dw - p.palm_depth
-    # The palm plate (76 x 46 x 12 mm by default) scales with the palm.
-    plate = (1.69 * p.palm_radius, 1.02 * p.palm_radius, p.palm_depth)
+    palm_top = p.palm_top
+    plate = p.palm_plate_size
     cylinder_length = palm_top - plate[2]
     parts.append(f"""  <link name="palm">
 {_inertial(PALM_MASS, PALM_COM, PALM_INERTIA)}{_geometry("palm_body", "cylinder",
@@ -201,21 +202,21 @@ def barrett_hand_sdf(params=BarrettParams()):
 """)
     for k in range(3):
         n, r, j = k + 1, SPREAD_SIGNS[k], DIRECTION_SIGNS[k]
-        X_W1 = _dh(0.0, r * p.Aw, -j * np.pi / 2, p.Dw)
-        X_12 = _dh(np.pi / 2, p.A1, p.Phi2, 0.0)
-        X_23 = _dh(0.0, p.A2, p.Phi3, 0.0)
-        X_34 = _dh(-np.pi / 2, p.A3, 0.0, p.D3)
+        T_W1 = _dh(0.0, r * p.Aw, -j * np.pi / 2, p.Dw)
+        T_12 = _dh(np.pi / 2, p.A1, p.Phi2, 0.0)
+        T_23 = _dh(0.0, p.A2, p.Phi3, 0.0)
+        T_34 = _dh(-np.pi / 2, p.A3, 0.0, p.D3)
         if r != 0:
             knuckle = f"knuckle_{n}"
             size = (0.76 * p.A1, p.finger_width, 2 * p.D3)
             center = (size[0] / 2, 0.0, -p.D3)
-            parts.append(_link(knuckle, "palm", X_W1, _inertial(
+            parts.append(_link(knuckle, "palm", T_W1, _inertial(
                 KNUCKLE_MASS, center, _box_inertia(KNUCKLE_MASS, size)),
                 [("body", ("box", size, center, _GREY, LINK_CONTACT))]))
             members.append(knuckle)
-            inner_parent, X_parent_inner = knuckle, X_12
+            inner_parent, T_parent_inner = knuckle, T_12
         else:
-            inner_parent, X_parent_inner = "palm", X_W1 @ X_12
+            inner_parent, T_parent_inner = "palm", T_W1 @ T_12
         # Link bodies and pads as fractions of the link lengths (the defaults give the
         # real hand's outer link: its pad from 20 mm to the tip, then the rounded tip of
         # radius D3, 65.5 mm in all).
@@ -226,16 +227,16 @@ def barrett_hand_sdf(params=BarrettParams()):
         rounded_tip = ("tip", ("cylinder", (p.D3, p.finger_width), (p.A3, 0.0, 0.0), _PAD,
                                PAD_CONTACT))
         for link, parent, X, mass, body, pad, extra in (
-            (f"inner_link_{n}", inner_parent, X_parent_inner, INNER_MASS, inner_body, inner_pad,
+            (f"inner_link_{n}", inner_parent, T_parent_inner, INNER_MASS, inner_body, inner_pad,
              []),
-            (f"outer_link_{n}", f"inner_link_{n}", X_23, OUTER_MASS, outer_body, outer_pad,
+            (f"outer_link_{n}", f"inner_link_{n}", T_23, OUTER_MASS, outer_body, outer_pad,
              [rounded_tip]),
         ):
             parts.append(_link(link, parent, X, _inertial(mass, body[1], _box_inertia(
                 mass, body[0])), [("body", ("box", *body, _GREY, LINK_CONTACT)),
                                   ("pad", ("box", *pad, _PAD, PAD_CONTACT))] + extra))
         parts.append(f"""  <frame name="finger_{n}_tip" attached_to="outer_link_{n}">
-    <pose relative_to="outer_link_{n}">{_pose(X_34)}</pose>
+    <pose relative_to="outer_link_{n}">{_pose(T_34)}</pose>
   </frame>
 """)
     joints = [
@@ -270,7 +271,7 @@ def barrett_hand_sdf(params=BarrettParams()):
 DEFAULT_SDF = Path(__file__).resolve().parents[2] / "models" / "sdf" / "barrett_hand.sdf"
 
 
-def main():
+def main() -> None:
     """Regenerate models/sdf/barrett_hand.sdf for the default parameters."""
     DEFAULT_SDF.write_text(barrett_hand_sdf())
     print(f"wrote {DEFAULT_SDF}")

@@ -19,7 +19,8 @@ from .library import (
 )
 from .mesh import MassProperties, is_closed, mass_properties
 from .sdf import cache_directory, object_sdf
-from .surface import ParametricSurface, Symmetry
+from .surface import ParametricSurface
+from .symmetry import Symmetry
 
 __all__ = [
     "ParametricSurface", "Symmetry", "make_object", "LIBRARY", "GRASPABLE", "cylinder",

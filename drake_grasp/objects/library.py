@@ -6,22 +6,27 @@ a box's axes run along its edges with the origin at its centre; a sphere's origi
 centre. Dimensions are in metres.
 """
 
+from collections.abc import Callable
 from itertools import permutations, product
+from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .mesh import box_mesh, revolution_mesh
-from .surface import ParametricSurface, Symmetry
+from .surface import ParametricSurface, PartialsFunction, SurfaceFunction
+from .symmetry import Symmetry
 
 
-def _positive(name, value, low=0.0):
+def _positive(name: str, value: float, low: float = 0.0) -> float:
     value = float(value)
     if not np.isfinite(value) or value <= low:
         raise ValueError(f"{name} must be a finite length > {low:g} m; got {value!r}")
     return value
 
 
-def _orientation(h, partials, center, closed):
+def _orientation(h: SurfaceFunction, partials: PartialsFunction | None, center: ArrayLike,
+                 closed: bool) -> int:
     """+1 or -1: the sign that makes eq. (42) point away from ``center`` on average."""
     probe = ParametricSurface(h, "probe", partials=partials, closed=closed)
     s, t = probe.sample(8, 8)
@@ -32,7 +37,7 @@ def _orientation(h, partials, center, closed):
 
 # ---- surfaces of revolution ------------------------------------------------------------
 
-def _closed_profile(profile):
+def _closed_profile(profile: Any) -> np.ndarray:
     profile = np.asarray(profile, dtype=float)
     if profile.ndim != 2 or profile.shape[1] != 2 or len(profile) < 2:
         raise ValueError(f"profile must be an (n, 2) array of (radius, height), n >= 2; "
@@ -52,8 +57,9 @@ def _closed_profile(profile):
     return profile
 
 
-def surface_of_revolution(profile, name="surface_of_revolution", dimensions=None,
-                          symmetry=None):
+def surface_of_revolution(profile: ArrayLike, name: str = "surface_of_revolution",
+                          dimensions: dict[str, Any] | None = None,
+                          symmetry: Symmetry | None = None) -> ParametricSurface:
     """The closed solid whose profile (n, 2) of (radius, height) turns about z.
 
     The profile is closed with caps where it does not start or end on the axis. H(s, t)
@@ -98,37 +104,39 @@ def surface_of_revolution(profile, name="surface_of_revolution", dimensions=None
         profile=profile, periodic_t=True)
 
 
-def _turn_over_symmetry(height):
+def _turn_over_symmetry(height: float) -> Symmetry:
     """Rotations about z, and the half turn about x through mid-height: a cylinder's."""
     return Symmetry("axial", axis=np.array([0.0, 0.0, 1.0]),
                     rotations=np.stack([np.eye(3), np.diag([1.0, -1.0, -1.0])]),
                     center=np.array([0.0, 0.0, height / 2]))
 
 
-def cylinder(radius=0.03, height=0.12):
+def cylinder(radius: float = 0.03, height: float = 0.12) -> ParametricSurface:
     """A closed cylinder (with caps), axis z, base at the origin."""
     r, h = _positive("radius", radius), _positive("height", height)
-    return surface_of_revolution([[0, 0], [r, 0], [r, h], [0, h]], "cylinder",
+    return surface_of_revolution([[0.0, 0.0], [r, 0.0], [r, h], [0.0, h]], "cylinder",
                                  {"radius": r, "height": h}, _turn_over_symmetry(h))
 
 
-def disk(radius=0.05, thickness=0.01):
+def disk(radius: float = 0.05, thickness: float = 0.01) -> ParametricSurface:
     """A flat cylinder (the paper's disk of fig. 8)."""
     r, h = _positive("radius", radius), _positive("thickness", thickness)
-    return surface_of_revolution([[0, 0], [r, 0], [r, h], [0, h]], "disk",
+    return surface_of_revolution([[0.0, 0.0], [r, 0.0], [r, h], [0.0, h]], "disk",
                                  {"radius": r, "thickness": h}, _turn_over_symmetry(h))
 
 
-def cup(bottom_radius=0.028, top_radius=0.038, height=0.10):
+def cup(bottom_radius: float = 0.028, top_radius: float = 0.038,
+        height: float = 0.10) -> ParametricSurface:
     """A tapered glass, as a closed solid frustum."""
     r0, r1 = _positive("bottom_radius", bottom_radius), _positive("top_radius", top_radius)
     h = _positive("height", height)
-    return surface_of_revolution([[0, 0], [r0, 0], [r1, h], [0, h]], "cup",
+    return surface_of_revolution([[0.0, 0.0], [r0, 0.0], [r1, h], [0.0, h]], "cup",
                                  {"bottom_radius": r0, "top_radius": r1, "height": h})
 
 
-def bottle(radius=0.035, height=0.22, neck_radius=0.013, neck_height=0.06,
-           shoulder_height=0.04, shoulder_points=16):
+def bottle(radius: float = 0.035, height: float = 0.22, neck_radius: float = 0.013,
+           neck_height: float = 0.06, shoulder_height: float = 0.04,
+           shoulder_points: int = 16) -> ParametricSurface:
     """A bottle: a cylindrical body, a smooth (cosine) shoulder and a cylindrical neck."""
     r, h = _positive("radius", radius), _positive("height", height)
     rn = _positive("neck_radius", neck_radius)
@@ -141,7 +149,7 @@ def bottle(radius=0.035, height=0.22, neck_radius=0.013, neck_height=0.06,
                          f"height {h:g} m")
     u = np.linspace(0, 1, shoulder_points)
     shoulder = np.stack([rn + (r - rn) * 0.5 * (1 + np.cos(np.pi * u)), body + hs * u], 1)
-    profile = np.vstack([[[0, 0], [r, 0]], shoulder, [[rn, h], [0, h]]])
+    profile = np.vstack([[[0.0, 0.0], [r, 0.0]], shoulder, [[rn, h], [0.0, h]]])
     return surface_of_revolution(profile, "bottle", {
         "radius": r, "height": h, "neck_radius": rn, "neck_height": hn,
         "shoulder_height": hs})
@@ -149,13 +157,14 @@ def bottle(radius=0.035, height=0.22, neck_radius=0.013, neck_height=0.06,
 
 # ---- sphere and box -------------------------------------------------------------------
 
-def _sphere_directions(s, t):
+def _sphere_directions(s: np.ndarray, t: np.ndarray) -> np.ndarray:
     polar, azimuth = np.pi * s, 2 * np.pi * t
     return np.stack([np.sin(polar) * np.cos(azimuth), np.sin(polar) * np.sin(azimuth),
                      -np.cos(polar)], axis=-1)
 
 
-def _sphere_direction_partials(s, t):
+def _sphere_direction_partials(s: np.ndarray,
+                               t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     polar, azimuth = np.pi * s, 2 * np.pi * t
     ds = np.pi * np.stack([np.cos(polar) * np.cos(azimuth), np.cos(polar) * np.sin(azimuth),
                            np.sin(polar)], axis=-1)
@@ -164,7 +173,7 @@ def _sphere_direction_partials(s, t):
     return ds, dt
 
 
-def sphere(radius=0.04):
+def sphere(radius: float = 0.04) -> ParametricSurface:
     """A sphere centred at the origin; s runs pole to pole, t around z."""
     r = _positive("radius", radius)
 
@@ -180,7 +189,7 @@ def sphere(radius=0.04):
                              symmetry=Symmetry("spherical"), closed=True, periodic_t=True)
 
 
-def _box_rotations(size):
+def _box_rotations(size: ArrayLike) -> np.ndarray:
     """The proper rotations (signed permutations, det +1) that map the box to itself."""
     size = np.asarray(size)
     rotations = []
@@ -193,7 +202,7 @@ def _box_rotations(size):
     return np.array(rotations)
 
 
-def box(size=(0.06, 0.06, 0.12)):
+def box(size: ArrayLike = (0.06, 0.06, 0.12)) -> ParametricSurface:
     """A box with edges along x, y, z and its centre at the origin.
 
     H is the radial projection of the sphere's parametrisation onto the box, with
@@ -235,7 +244,7 @@ def box(size=(0.06, 0.06, 0.12)):
 
 # ---- the paper's Table 1 and user surfaces ---------------------------------------------
 
-def particle(position=(0.03, 0.04, 0.05)):
+def particle(position: ArrayLike = (0.03, 0.04, 0.05)) -> ParametricSurface:
     """Table 1's particle H = 3 e1 + 4 e2 + 5 e3 (in cm): a single point, no area."""
     position = np.asarray(position, dtype=float)
 
@@ -245,7 +254,7 @@ def particle(position=(0.03, 0.04, 0.05)):
     return ParametricSurface(h, "particle", {"position": tuple(position.tolist())})
 
 
-def table1_cylinder(radius=0.03, height=0.12):
+def table1_cylinder(radius: float = 0.03, height: float = 0.12) -> ParametricSurface:
     """Table 1's cylinder side H = cos(2πt) e1 + sin(2πt) e2 + s e3, scaled (no caps).
 
     The paper writes cos(t), sin(t) with t ∈ [0, 1], an arc of one radian; we scale t
@@ -263,7 +272,7 @@ def table1_cylinder(radius=0.03, height=0.12):
                              periodic_t=True)
 
 
-def plane_patch(unit=0.01):
+def plane_patch(unit: float = 0.01) -> ParametricSurface:
     """Table 1's plane H = t e1 + s e2 + (3s + 4t + 2) e3, in units of ``unit`` metres."""
     u = _positive("unit", unit)
 
@@ -273,8 +282,11 @@ def plane_patch(unit=0.01):
     return ParametricSurface(h, "plane_patch", {"unit": u})
 
 
-def from_function(h, name="user_surface", partials=None, closed=False, orientation=None,
-                  symmetry=Symmetry(), dimensions=None, periodic_t=False):
+def from_function(h: SurfaceFunction, name: str = "user_surface",
+                  partials: PartialsFunction | None = None, closed: bool = False,
+                  orientation: int | None = None, symmetry: Symmetry = Symmetry(),
+                  dimensions: dict[str, Any] | None = None,
+                  periodic_t: bool = False) -> ParametricSurface:
     """A user's own surface H(s, t).
 
     Parameters
@@ -311,7 +323,7 @@ def from_function(h, name="user_surface", partials=None, closed=False, orientati
                              periodic_t=periodic_t)
 
 
-LIBRARY = {
+LIBRARY: dict[str, Callable[..., ParametricSurface]] = {
     "cylinder": cylinder, "box": box, "sphere": sphere, "disk": disk, "bottle": bottle,
     "cup": cup, "surface_of_revolution": surface_of_revolution, "particle": particle,
     "table1_cylinder": table1_cylinder, "plane_patch": plane_patch,
@@ -320,7 +332,7 @@ LIBRARY = {
 GRASPABLE = ("cylinder", "box", "sphere", "disk", "bottle", "cup")
 
 
-def make_object(kind, **dimensions):
+def make_object(kind: str, **dimensions: Any) -> ParametricSurface:
     """An object of the library by name, e.g. ``make_object("bottle", radius=0.04)``.
 
     Raises

@@ -1,13 +1,20 @@
 """Triangle meshes of objects: grids of H, solids of revolution, boxes, and the mass
 properties of a closed mesh (volume integrals by the divergence theorem)."""
 
+import os
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy.spatial import ConvexHull
 
+if TYPE_CHECKING:
+    from .surface import ParametricSurface
 
-def _weld(vertices, triangles, tol):
+
+def _weld(vertices: np.ndarray, triangles: np.ndarray,
+          tol: float) -> tuple[np.ndarray, np.ndarray]:
     """Merge vertices closer than ``tol``; drop triangles that collapse."""
     keys = np.round(vertices / tol).astype(np.int64)
     _, first, inverse = np.unique(keys, axis=0, return_index=True, return_inverse=True)
@@ -17,7 +24,8 @@ def _weld(vertices, triangles, tol):
     return vertices[first], triangles[keep]
 
 
-def grid_mesh(surface, n_s, n_t):
+def grid_mesh(surface: "ParametricSurface", n_s: int,
+              n_t: int) -> tuple[np.ndarray, np.ndarray]:
     """Triangles of H over an (n_s + 1) × (n_t + 1) grid of [0, 1]², welded.
 
     Seams (t = 0 and t = 1 meeting) and poles (a row collapsing to a point) are welded,
@@ -39,7 +47,7 @@ def grid_mesh(surface, n_s, n_t):
     return _weld(vertices, triangles, tol=1e-9 * size)
 
 
-def revolution_mesh(profile, segments):
+def revolution_mesh(profile: ArrayLike, segments: int) -> tuple[np.ndarray, np.ndarray]:
     """Closed mesh of the solid of revolution of a profile (n, 2) of (radius, height).
 
     The profile runs from the axis (radius 0) to the axis; each knot becomes a ring of
@@ -47,30 +55,31 @@ def revolution_mesh(profile, segments):
     """
     profile = np.asarray(profile, dtype=float)
     angles = 2 * np.pi * np.arange(segments) / segments
-    rings, vertices = [], []
+    rings: list[np.ndarray] = []
+    vertex_rows: list[Any] = []
     for radius, height in profile:
-        start = len(vertices)
+        start = len(vertex_rows)
         if radius == 0:
-            vertices.append([0.0, 0.0, height])
+            vertex_rows.append([0.0, 0.0, height])
             rings.append(np.full(segments, start))
         else:
-            vertices.extend(np.stack([radius * np.cos(angles), radius * np.sin(angles),
-                                      np.full(segments, height)], axis=1))
+            vertex_rows.extend(np.stack([radius * np.cos(angles), radius * np.sin(angles),
+                                         np.full(segments, height)], axis=1))
             rings.append(start + np.arange(segments))
-    triangles = []
+    blocks = []
     for lower, upper in zip(rings[:-1], rings[1:]):
         nxt = np.roll(np.arange(segments), -1)
         # Counter-clockwise seen from outside when the profile runs bottom → top.
-        triangles.append(np.stack([lower, lower[nxt], upper[nxt]], 1))
-        triangles.append(np.stack([lower, upper[nxt], upper], 1))
-    vertices = np.array(vertices)
-    triangles = np.concatenate(triangles)
+        blocks.append(np.stack([lower, lower[nxt], upper[nxt]], 1))
+        blocks.append(np.stack([lower, upper[nxt], upper], 1))
+    vertices = np.array(vertex_rows)
+    triangles = np.concatenate(blocks)
     keep = ((triangles[:, 0] != triangles[:, 1]) & (triangles[:, 1] != triangles[:, 2])
             & (triangles[:, 0] != triangles[:, 2]))
     return vertices, triangles[keep]
 
 
-def box_mesh(size):
+def box_mesh(size: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
     """Closed mesh of a box of edge lengths ``size`` centred at the origin, outward."""
     half = np.asarray(size, dtype=float) / 2
     hull = ConvexHull(np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1)
@@ -78,7 +87,8 @@ def box_mesh(size):
     return hull_mesh(hull.points, hull)
 
 
-def hull_mesh(points, hull=None):
+def hull_mesh(points: np.ndarray,
+              hull: ConvexHull | None = None) -> tuple[np.ndarray, np.ndarray]:
     """The convex hull of points as an outward mesh (vertices, triangles)."""
     hull = hull or ConvexHull(points)
     triangles = hull.simplices.copy()
@@ -92,7 +102,7 @@ def hull_mesh(points, hull=None):
     return points[used], remap[triangles]
 
 
-def is_closed(triangles):
+def is_closed(triangles: np.ndarray) -> bool:
     """Whether every edge of the mesh is shared by exactly two triangles."""
     edges = np.sort(np.concatenate([triangles[:, [0, 1]], triangles[:, [1, 2]],
                                     triangles[:, [2, 0]]]), axis=1)
@@ -108,12 +118,12 @@ class MassProperties:
     centroid: np.ndarray
     inertia: np.ndarray
 
-    def scaled(self, mass):
+    def scaled(self, mass: float) -> np.ndarray:
         """The inertia (3, 3) about the centroid for a body of the given mass."""
         return self.inertia * (mass / self.volume)
 
 
-def mass_properties(vertices, triangles):
+def mass_properties(vertices: np.ndarray, triangles: np.ndarray) -> MassProperties:
     """Volume, centroid and inertia of a closed, outward mesh (unit density).
 
     Sums the signed tetrahedra (origin, a, b, c) with their exact second moments.
@@ -142,7 +152,8 @@ def mass_properties(vertices, triangles):
     return MassProperties(float(volume), centroid, inertia)
 
 
-def winding_numbers(points, vertices, triangles):
+def winding_numbers(points: np.ndarray, vertices: np.ndarray,
+                    triangles: np.ndarray) -> np.ndarray:
     """Generalised winding numbers (P,) of a closed, outward mesh at points (P, 3): 1
     inside, 0 outside (the solid angles of the triangles, Van Oosterom-Strackee)."""
     a, b, c = (vertices[triangles[:, i]][None] - points[:, None] for i in range(3))
@@ -153,7 +164,8 @@ def winding_numbers(points, vertices, triangles):
     return 2 * np.arctan2(numerator, denominator).sum(axis=1) / (4 * np.pi)
 
 
-def distance_to_mesh(points, vertices, triangles):
+def distance_to_mesh(points: np.ndarray, vertices: np.ndarray,
+                     triangles: np.ndarray) -> np.ndarray:
     """Unsigned distance (P,) from points (P, 3) to the nearest point of a triangle mesh:
     the closest point of each triangle (its face, an edge or a vertex), minimised."""
     a, b, c = (vertices[triangles[:, i]][None] for i in range(3))       # (1, F, 3)
@@ -171,7 +183,7 @@ def distance_to_mesh(points, vertices, triangles):
     inside = (v >= 0) & (w >= 0) & (v + w <= 1) & (area2 > 0)
     plane = np.abs(np.sum(ap * normal, -1)) / np.sqrt(np.where(area2 > 0, area2, 1.0))
 
-    def segment(x, y):
+    def segment(x: np.ndarray, y: np.ndarray) -> np.ndarray:
         direction = y - x
         t = np.clip(np.sum((p - x) * direction, -1) / np.maximum(
             np.sum(direction * direction, -1), 1e-300), 0.0, 1.0)
@@ -181,7 +193,8 @@ def distance_to_mesh(points, vertices, triangles):
     return np.where(inside, plane, edges).min(axis=1)
 
 
-def write_obj(path, vertices, triangles):
+def write_obj(path: str | os.PathLike[str], vertices: np.ndarray,
+              triangles: np.ndarray) -> None:
     """Write a Wavefront OBJ file (1-based faces) with one normal per face (flat shading:
     Drake's VTK renderer needs normals)."""
     corners = vertices[triangles]

@@ -10,11 +10,13 @@ mass properties from the closed mesh, and a frame ``object_surface`` at the orig
 
 import hashlib
 import os
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
 
 from .mesh import hull_mesh, is_closed, mass_properties, write_obj
+from .surface import ParametricSurface
 
 #: Default contact and look of objects (docs/conventions.md).
 DEFAULT_DENSITY = 500.0          # kg/m³: a light plastic object
@@ -26,18 +28,18 @@ RELAXATION_TIME = 0.1
 FORMAT_VERSION = 3
 
 
-def cache_directory():
+def cache_directory() -> Path:
     """Where generated object models go: $DRAKE_GRASP_CACHE, else ~/.cache/drake_grasp."""
     root = os.environ.get("DRAKE_GRASP_CACHE") or Path.home() / ".cache" / "drake_grasp"
     return Path(root) / "objects"
 
 
-def _n(value):
+def _n(value: float) -> str:
     """Shortest text that reads back as the same float."""
     return repr(float(value))
 
 
-def _primitive(obj):
+def _primitive(obj: ParametricSurface) -> tuple[str, str] | None:
     """(SDF geometry text, pose text) of an exact primitive, or None."""
     d = obj.dimensions
     if obj.name in ("cylinder", "disk"):
@@ -52,9 +54,11 @@ def _primitive(obj):
     return None
 
 
-def object_sdf(obj, mass=None, density=None, friction=DEFAULT_FRICTION,
-               hydroelastic_modulus=DEFAULT_MODULUS, color=DEFAULT_COLOR, resolution=48,
-               cache_dir=None):
+def object_sdf(obj: ParametricSurface, mass: float | None = None,
+               density: float | None = None, friction: float = DEFAULT_FRICTION,
+               hydroelastic_modulus: float = DEFAULT_MODULUS,
+               color: Sequence[float] | np.ndarray = DEFAULT_COLOR, resolution: int = 48,
+               cache_dir: str | os.PathLike[str] | None = None) -> Path:
     """Write the SDF model of ``obj`` and return its path.
 
     Parameters

@@ -5,83 +5,30 @@ object's frame O, with optional analytic partial derivatives, the sign that make
 (42) point outward, a mesher for the closed solid, and the object's symmetry.
 """
 
-from dataclasses import dataclass, field
+from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 from numpy.polynomial.legendre import leggauss
+from numpy.typing import ArrayLike
 
 from ..cga import I_e, Multivector
+from .symmetry import Symmetry
 
 #: Step of the numeric partial derivatives (in s and t) for user surfaces.
 DIFFERENCE_STEP = 1e-4
 #: |∂H/∂s × ∂H/∂t| below this fraction of |∂H/∂s| |∂H/∂t| (or of the size²) is degenerate.
 DEGENERATE = 1e-9
 
-
-@dataclass(frozen=True)
-class Symmetry:
-    """The rotations that leave an object unchanged, about its symmetry centre.
-
-    Attributes
-    ----------
-    kind : str
-        "none", "discrete" (the finite group ``rotations``), "axial" (every rotation
-        about ``axis`` through ``center``, plus ``rotations``, e.g. a flip), or
-        "spherical" (every rotation about ``center``).
-    axis : (3,) array or None
-        The axis of an axial symmetry (a unit vector in O).
-    rotations : (k, 3, 3) array
-        The discrete rotations (the identity included), about ``center``.
-    center : (3,) array
-        The point of O that every symmetry fixes (the origin by default).
-    """
-
-    kind: str = "none"
-    axis: np.ndarray = None
-    rotations: np.ndarray = field(default_factory=lambda: np.eye(3)[None])
-    center: np.ndarray = field(default_factory=lambda: np.zeros(3))
-
-    def __post_init__(self):
-        if self.kind not in ("none", "discrete", "axial", "spherical"):
-            raise ValueError(f"unknown symmetry kind {self.kind!r}")
-        if self.kind == "axial" and self.axis is None:
-            raise ValueError("an axial symmetry needs its axis")
-        if self.axis is not None:
-            axis = np.asarray(self.axis, dtype=float)
-            object.__setattr__(self, "axis", axis / np.linalg.norm(axis))
-        object.__setattr__(self, "center", np.asarray(self.center, dtype=float))
-        object.__setattr__(self, "rotations", np.asarray(self.rotations, dtype=float))
-
-    def pose_error(self, X_a, X_b):
-        """How far apart two poses (4x4) of the object are, up to its symmetry.
-
-        Returns
-        -------
-        (float, float)
-            The smallest rotation angle (rad) between them over the symmetry group, and
-            the distance (m) between the positions of the symmetry centre, which every
-            symmetry leaves in place. Rotations about an axial symmetry's axis, and all
-            rotations of a spherical one, count as no error.
-        """
-        X_a, X_b = np.asarray(X_a, dtype=float), np.asarray(X_b, dtype=float)
-        distance = float(np.linalg.norm(X_a[:3, :3] @ self.center + X_a[:3, 3]
-                                        - X_b[:3, :3] @ self.center - X_b[:3, 3]))
-        if self.kind == "spherical":
-            return 0.0, distance
-        R_a, R_b = X_a[:3, :3], X_b[:3, :3]
-        if self.kind == "axial":       # the angle between the axes, over the extras
-            a, b = R_a @ self.axis, R_b @ self.rotations @ self.axis
-            angles = np.arctan2(np.linalg.norm(np.cross(a, b), axis=-1), b @ a)
-        else:                          # the angle of the relative rotation (atan2: exact
-            relative = R_a.T @ R_b @ self.rotations          # near zero as well)
-            skew = relative - np.swapaxes(relative, -1, -2)
-            sine = 0.5 * np.linalg.norm(skew[..., [2, 0, 1], [1, 2, 0]], axis=-1)
-            cosine = 0.5 * (np.trace(relative, axis1=-2, axis2=-1) - 1.0)
-            angles = np.arctan2(sine, cosine)
-        return float(np.min(angles)), distance
+#: ``h(s, t) -> (..., 3)``: a surface's points for parameter arrays of equal shape.
+SurfaceFunction = Callable[[np.ndarray, np.ndarray], ArrayLike]
+#: ``partials(s, t) -> (H_s, H_t)``: a surface's partial derivatives, each ``(..., 3)``.
+PartialsFunction = Callable[[np.ndarray, np.ndarray], tuple[ArrayLike, ArrayLike]]
+#: ``mesher(resolution) -> (vertices, triangles)``: the mesh of a closed solid.
+Mesher = Callable[[int], tuple[np.ndarray, np.ndarray]]
 
 
-def _dual_wedge():
+def _dual_wedge() -> np.ndarray:
     """T (3, 3, 3) with ((a ∧ b) I_e)_k = Σ a_i b_j T[i, j, k] for Euclidean a, b:
     eq. (42)'s map, read off the algebra's products once."""
     basis = np.eye(32)[1:4]
@@ -95,7 +42,7 @@ def _dual_wedge():
 _DUAL_WEDGE = _dual_wedge()
 
 
-def _unit_interval(x, name):
+def _unit_interval(x: ArrayLike, name: str) -> np.ndarray:
     x = np.asarray(x, dtype=float)
     if not np.isfinite(x).all():
         raise ValueError(f"{name} has non-finite entries")
@@ -129,8 +76,11 @@ class ParametricSurface:
         Whether H(s, 0) = H(s, 1) (t goes around an axis), so searches wrap t.
     """
 
-    def __init__(self, h, name, dimensions=None, partials=None, orientation=1, mesher=None,
-                 symmetry=Symmetry(), closed=False, profile=None, periodic_t=False):
+    def __init__(self, h: SurfaceFunction, name: str, dimensions: dict[str, Any] | None = None,
+                 partials: PartialsFunction | None = None, orientation: int = 1,
+                 mesher: Mesher | None = None, symmetry: Symmetry = Symmetry(),
+                 closed: bool = False, profile: np.ndarray | None = None,
+                 periodic_t: bool = False) -> None:
         if not callable(h):
             raise TypeError(f"h must be callable; got {type(h).__name__}")
         if orientation not in (1, -1):
@@ -151,18 +101,18 @@ class ParametricSurface:
         self.size = float(np.max(points.max(axis=0) - points.min(axis=0)))
         self._reference_area = self.size ** 2
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         dims = ", ".join(f"{k}={v!r}" for k, v in self.dimensions.items())
         return f"{type(self).__name__}({self.name}: {dims})"
 
     @property
-    def key(self):
+    def key(self) -> str:
         """A text that identifies the object's shape (for caches)."""
         return repr((self.name, sorted((k, np.asarray(v).tolist())
                                        for k, v in self.dimensions.items())))
 
     # ---- geometry ------------------------------------------------------------
-    def points(self, s, t):
+    def points(self, s: ArrayLike, t: ArrayLike) -> np.ndarray:
         """H(s, t), (..., 3), for s, t arrays in [0, 1] that broadcast together."""
         s, t = np.broadcast_arrays(_unit_interval(s, "s"), _unit_interval(t, "t"))
         out = np.asarray(self._h(s, t), dtype=float)
@@ -175,20 +125,20 @@ class ParametricSurface:
                              f"(s, t) = ({s[tuple(bad)]:g}, {t[tuple(bad)]:g})")
         return out
 
-    def partials(self, s, t):
+    def partials(self, s: ArrayLike, t: ArrayLike) -> tuple[np.ndarray, ...]:
         """(∂H/∂s, ∂H/∂t), each (..., 3): analytic if known, else numeric."""
         s, t = np.broadcast_arrays(_unit_interval(s, "s"), _unit_interval(t, "t"))
         if self._partials is not None:
             return tuple(np.asarray(d, dtype=float) for d in self._partials(s, t))
         return (self._numeric_partial(s, t, axis=0), self._numeric_partial(s, t, axis=1))
 
-    def _numeric_partial(self, s, t, axis):
+    def _numeric_partial(self, s: np.ndarray, t: np.ndarray, axis: int) -> np.ndarray:
         """Fourth-order central differences; near an edge of the square the stencil is
         moved inside and the derivative carried back by the second derivative."""
         h = DIFFERENCE_STEP
         x = s if axis == 0 else t
 
-        def at(value):
+        def at(value: np.ndarray) -> np.ndarray:
             return self.points(value, t) if axis == 0 else self.points(s, value)
 
         centre = np.clip(x, 2 * h, 1 - 2 * h)
@@ -200,7 +150,7 @@ class ParametricSurface:
                                                + at(centre - h)) / h**2
         return derivative
 
-    def normals(self, s, t):
+    def normals(self, s: ArrayLike, t: ArrayLike) -> np.ndarray:
         """Outward unit normals, (..., 3): eq. (42), N = (∂H/∂s ∧ ∂H/∂t) I_e, in CGA.
 
         Where the patch is degenerate (a pole or an axis, |∂H/∂s ∧ ∂H/∂t| = 0), the
@@ -228,7 +178,7 @@ class ParametricSurface:
             normal[degenerate] = nearby
         return normal
 
-    def _raw_normals(self, s, t):
+    def _raw_normals(self, s: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         Hs, Ht = self.partials(s, t)
         # (∂H/∂s ∧ ∂H/∂t) I_e through the kernel of that bilinear map (see _dual_wedge).
         dual = np.einsum("...i,...j,ijk->...k", Hs, Ht, _DUAL_WEDGE) * self.orientation
@@ -240,7 +190,7 @@ class ParametricSurface:
                        & (length > 1e-12 * self._reference_area))
         return dual / np.where(degenerate, 1.0, length)[..., None], degenerate
 
-    def center_of_mass(self, order=128):
+    def center_of_mass(self, order: int = 128) -> np.ndarray:
         """C_m of eq. (45): the mean of H over the parameter square (Gauss-Legendre).
 
         For a uniform parametrisation this is the area centroid; the solid's true centre
@@ -251,13 +201,15 @@ class ParametricSurface:
         s, t = np.meshgrid(nodes, nodes, indexing="ij")
         return np.einsum("ij,ijk->k", np.outer(weights, weights), self.points(s, t))
 
-    def sample(self, n_s, n_t):
+    def sample(self, n_s: int, n_t: int) -> tuple[np.ndarray, np.ndarray]:
         """A grid of (s, t) cell centres, (n_s, n_t) each: interior points of the square."""
         s = (np.arange(n_s) + 0.5) / n_s
         t = (np.arange(n_t) + 0.5) / n_t
         return np.meshgrid(s, t, indexing="ij")
 
-    def critical_points(self, center=None, resolution=(48, 96), tol=1e-6, max_refinements=64):
+    def critical_points(self, center: ArrayLike | None = None,
+                        resolution: tuple[int, int] = (48, 96), tol: float = 1e-6,
+                        max_refinements: int = 64) -> np.ndarray:
         """Parameters (k, 2) where (H - C) ∧ N = 0, eq. (46): the normal passes through C.
 
         Found on a grid of ``resolution`` and refined by least squares; ``center``
@@ -281,13 +233,13 @@ class ParametricSurface:
                 found.append(result.x[None])
         return np.concatenate(found).reshape(-1, 2)
 
-    def moment_arm(self, s, t, center):
+    def moment_arm(self, s: ArrayLike, t: ArrayLike, center: ArrayLike) -> np.ndarray:
         """|(H - C) × N|: the moment arm about C of a unit force along the normal, (...);
         zero at the critical points of eq. (46)."""
         C = center
         return np.linalg.norm(np.cross(self.points(s, t) - C, self.normals(s, t)), axis=-1)
 
-    def mesh(self, resolution=64):
+    def mesh(self, resolution: int = 64) -> tuple[np.ndarray, np.ndarray]:
         """Vertices (V, 3) and triangles (F, 3) of the surface, outward-facing.
 
         The object's own mesher for library solids (exact at edges and rims); a

@@ -10,6 +10,7 @@ the window.
 
 import cv2
 import numpy as np
+from numpy.typing import ArrayLike
 
 
 class SignedDistance:
@@ -23,7 +24,7 @@ class SignedDistance:
         Pixels of the window around the mask's bounding box.
     """
 
-    def __init__(self, mask, margin=40):
+    def __init__(self, mask: ArrayLike, margin: int = 40) -> None:
         mask = np.asarray(mask, dtype=bool)
         if mask.ndim != 2:
             raise ValueError(f"mask must be (h, w); got shape {mask.shape}")
@@ -52,7 +53,7 @@ class SignedDistance:
         # The field and its gradient side by side, flat, for one gather per corner.
         self._stacked = np.stack([self.field, grad_u, grad_v], axis=-1).reshape(-1, 3)
 
-    def sample(self, uv):
+    def sample(self, uv: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         """Bilinear samples at image points (N, 2) (u, v).
 
         Returns

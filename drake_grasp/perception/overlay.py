@@ -1,14 +1,25 @@
 """Augmented reality (the paper's fig. 10, upper row): the model's outline at the
 estimated pose drawn over a camera image."""
 
+import os
+from typing import TYPE_CHECKING
+
 import cv2
 import numpy as np
+from numpy.typing import ArrayLike
 
+from ..objects.surface import ParametricSurface
+from .rig import PinholeCamera
 from .silhouette import SilhouetteModel
 
+if TYPE_CHECKING:
+    from .estimation import PoseEstimate
 
-def augmented_reality(color_image, estimate, model, camera, color=(40, 255, 40), thickness=1,
-                      path=None):
+
+def augmented_reality(color_image: ArrayLike, estimate: "PoseEstimate | ArrayLike",
+                      model: SilhouetteModel | ParametricSurface, camera: PinholeCamera,
+                      color: tuple[int, int, int] = (40, 255, 40), thickness: int = 1,
+                      path: str | os.PathLike[str] | None = None) -> np.ndarray:
     """Draw the object's outline at ``estimate`` over ``color_image``: the edges of
     its mesh's contour generator that lie on the outline of its projection.
 
@@ -17,7 +28,7 @@ def augmented_reality(color_image, estimate, model, camera, color=(40, 255, 40),
     color_image : (h, w, 3 or 4) uint8 array
         RGB(A), as Drake renders it.
     estimate : PoseEstimate or (4, 4) array
-        The object's pose X_WO.
+        The object's pose T_WO.
     model : SilhouetteModel or ParametricSurface
         The object (a ParametricSurface is meshed as the estimator meshes it).
     camera : PinholeCamera
@@ -40,20 +51,20 @@ def augmented_reality(color_image, estimate, model, camera, color=(40, 255, 40),
         raise ValueError(f"color_image is {image.shape[1]}x{image.shape[0]} but the camera "
                          f"takes {camera.width}x{camera.height}")
     model = model if isinstance(model, SilhouetteModel) else SilhouetteModel(model)
-    X_WO = np.asarray(getattr(estimate, "X_WO", estimate), dtype=float)
+    T_WO = np.asarray(getattr(estimate, "T_WO", estimate), dtype=float)
     picture = np.ascontiguousarray(image[..., :3]).copy()
-    camera_O = np.linalg.solve(X_WO, np.append(camera.X_WC[:3, 3], 1.0))[:3]
+    camera_O = np.linalg.solve(T_WO, np.append(camera.T_WC[:3, 3], 1.0))[:3]
     edges = model.contour_edges(camera_O)
     if not model.convex:                 # draw only the edges on the outline
-        def project(points_O):
-            return camera.project(points_O @ X_WO[:3, :3].T + X_WO[:3, 3])[0]
+        def project(points_O: np.ndarray) -> np.ndarray:
+            return camera.project(points_O @ T_WO[:3, :3].T + T_WO[:3, 3])[0]
 
         samples, front = model.contour(camera_O)
         keep = model.outline(samples, front, project(model.points[samples]), project,
                              (camera.height, camera.width))
         edges = np.unique(model.sample_edges[samples[keep]])
     edges = model.edge_vertices[edges]
-    ends, depths = camera.project(model.vertices[edges] @ X_WO[:3, :3].T + X_WO[:3, 3])
+    ends, depths = camera.project(model.vertices[edges] @ T_WO[:3, :3].T + T_WO[:3, 3])
     shift = 4
     for (a, b), (za, zb) in zip(np.round(ends * (1 << shift)).astype(np.int64), depths):
         if za > 0 and zb > 0:

@@ -2,11 +2,17 @@
 test and benchmark sets of the estimator (seeded, so runs repeat)."""
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy.spatial.transform import Rotation
 
+from .rig import StereoRigParams
+from .silhouette import SilhouetteModel
 
-def random_pose_in_view(rng, model, rig, distance=(0.4, 0.8), margin_px=10, attempts=1000):
-    """A random X_WO (4x4) with the object whole in both images.
+
+def random_pose_in_view(rng: np.random.Generator, model: SilhouetteModel, rig: StereoRigParams,
+                        distance: tuple[float, float] = (0.4, 0.8), margin_px: float = 10,
+                        attempts: int = 1000) -> np.ndarray:
+    """A random T_WO (4x4) with the object whole in both images.
 
     Parameters
     ----------
@@ -34,22 +40,23 @@ def random_pose_in_view(rng, model, rig, distance=(0.4, 0.8), margin_px=10, atte
         T_RO = np.eye(4)
         T_RO[:3, :3] = R
         T_RO[:3, 3] = rng.uniform(low, high) * ray / np.linalg.norm(ray) - R @ model.center
-        X_WO = rig.X_WR @ T_RO
-        pixels, depths = rig.project(model.vertices @ X_WO[:3, :3].T + X_WO[:3, 3])
+        T_WO = rig.T_WR @ T_RO
+        pixels, depths = rig.project(model.vertices @ T_WO[:3, :3].T + T_WO[:3, 3])
         inside = ((pixels[..., 0] >= margin_px) & (pixels[..., 0] <= rig.width - 1 - margin_px)
                   & (pixels[..., 1] >= margin_px)
                   & (pixels[..., 1] <= rig.height - 1 - margin_px) & (depths > 0))
         if inside.all():
-            return X_WO
+            return T_WO
     raise RuntimeError(f"no pose {distance} m from the rig keeps the object in both views")
 
 
-def perturb(rng, X, translation=0.01, angle=np.radians(5.0)):
-    """X (4x4) moved by exactly ``translation`` (m) in a random direction and turned by
+def perturb(rng: np.random.Generator, T: ArrayLike, translation: float = 0.01,
+            angle: float = np.radians(5.0)) -> np.ndarray:
+    """T (4x4) moved by exactly ``translation`` (m) in a random direction and turned by
     exactly ``angle`` (rad) about a random axis through its origin."""
     direction = rng.normal(size=3)
     axis = rng.normal(size=3)
-    out = np.array(X, dtype=float)
+    out = np.array(T, dtype=float)
     out[:3, :3] = Rotation.from_rotvec(angle * axis / np.linalg.norm(axis)).as_matrix() @ out[:3, :3]
     out[:3, 3] += translation * direction / np.linalg.norm(direction)
     return out

@@ -1,14 +1,25 @@
 """The stereo pair in Drake: two RgbdSensors on a VTK renderer (headless), and a
 one-call renderer of an object for tests and benchmarks."""
 
+import os
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 from pydrake.geometry import (ClippingRange, ColorRenderCamera, DepthRange,
                               DepthRenderCamera, LightParameter, MakeRenderEngineVtk,
                               RenderCameraCore, RenderEngineVtkParams)
 from pydrake.math import RigidTransform
 from pydrake.systems.sensors import CameraInfo, RgbdSensor
+
+from ..objects.surface import ParametricSurface
+from .rig import StereoRigParams
+
+if TYPE_CHECKING:
+    from pydrake.geometry import FrameId, SceneGraph
+    from pydrake.systems.framework import DiagramBuilder
 
 RENDERER = "drake_grasp_vtk"
 #: Six world-fixed directional lights along ±x, ±y, ±z, so every surface gets at least
@@ -19,14 +30,14 @@ LIGHT_DIRECTIONS = ((0, 0, -1), (0, 0, 1), (1, 0, 0), (-1, 0, 0), (0, 1, 0), (0,
 LIGHT_INTENSITY = 0.45
 
 
-def render_engine_params():
+def render_engine_params() -> RenderEngineVtkParams:
     """RenderEngineVtkParams with the studio lights (:data:`LIGHT_DIRECTIONS`)."""
     lights = [LightParameter(type="directional", frame="world", direction=list(d),
                              intensity=LIGHT_INTENSITY) for d in LIGHT_DIRECTIONS]
     return RenderEngineVtkParams(lights=lights)
 
 
-def _cameras(params):
+def _cameras(params: StereoRigParams) -> tuple[ColorRenderCamera, DepthRenderCamera]:
     intrinsics = CameraInfo(params.width, params.height, params.fov_y)
     near, far = params.depth_range
     core = RenderCameraCore(RENDERER, intrinsics, ClippingRange(0.5 * near, 2.0 * far),
@@ -34,7 +45,9 @@ def _cameras(params):
     return ColorRenderCamera(core, False), DepthRenderCamera(core, DepthRange(near, far))
 
 
-def add_stereo_rig(builder, scene_graph, params, parent_frame_id=None, name="stereo"):
+def add_stereo_rig(builder: "DiagramBuilder", scene_graph: "SceneGraph",
+                   params: StereoRigParams, parent_frame_id: "FrameId | None" = None,
+                   name: str = "stereo") -> tuple[RgbdSensor, RgbdSensor]:
     """Add the VTK renderer (once) and the left and right RgbdSensors.
 
     Parameters
@@ -43,7 +56,7 @@ def add_stereo_rig(builder, scene_graph, params, parent_frame_id=None, name="ste
     scene_graph : SceneGraph
     params : StereoRigParams
     parent_frame_id : FrameId, optional
-        The frame the rig hangs from at ``params.X_WR`` (the world by default), so a
+        The frame the rig hangs from at ``params.T_WR`` (the world by default), so a
         rig on a moving body moves with it.
     name : str
         Prefix of the sensors' names: "<name>_left", "<name>_right".
@@ -60,8 +73,8 @@ def add_stereo_rig(builder, scene_graph, params, parent_frame_id=None, name="ste
         parent_frame_id = scene_graph.world_frame_id()
     color, depth = _cameras(params)
     sensors = []
-    for side, X_PC in zip(("left", "right"), params.camera_poses()):
-        sensor = builder.AddSystem(RgbdSensor(parent_frame_id, RigidTransform(X_PC), color,
+    for side, T_PC in zip(("left", "right"), params.camera_poses()):
+        sensor = builder.AddSystem(RgbdSensor(parent_frame_id, RigidTransform(T_PC), color,
                                               depth))
         sensor.set_name(f"{name}_{side}")
         builder.Connect(scene_graph.get_query_output_port(), sensor.query_object_input_port())
@@ -74,8 +87,8 @@ class StereoImages:
     """Rendered images of both cameras: colour (h, w, 4) uint8, label (h, w) int, depth
     (h, w) float32 metres; ``object_label`` is the object's value in the label images."""
 
-    color_left: np.ndarray
-    color_right: np.ndarray
+    color_left: np.ndarray | None
+    color_right: np.ndarray | None
     label_left: np.ndarray
     label_right: np.ndarray
     depth_left: np.ndarray
@@ -93,11 +106,14 @@ class StereoRenderer:
     params : StereoRigParams
     sdf : path, optional
         The object's model; ``object_sdf(obj)`` by default.
-    occluders : list of ((3,) size, (4, 4) X_WB), optional
+    occluders : list of ((3,) size, (4, 4) T_WB), optional
         Grey boxes in the world, e.g. a finger in front of the object.
     """
 
-    def __init__(self, obj, params, sdf=None, occluders=()):
+    def __init__(self, obj: ParametricSurface, params: StereoRigParams,
+                 sdf: str | os.PathLike[str] | None = None,
+                 occluders: Iterable[tuple[Sequence[float] | np.ndarray,
+                                           ArrayLike]] = ()) -> None:
         from pydrake.geometry import Box
         from pydrake.multibody.parsing import Parser
         from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
@@ -114,16 +130,16 @@ class StereoRenderer:
         inertia = SpatialInertia.SolidBoxWithMass(0.1, 0.05, 0.05, 0.05)
         scene = plant.AddModelInstance("render_scene")
         self._rig = plant.AddRigidBody("stereo_rig", scene, inertia)
-        self.occluder_labels = []
-        for k, (size, X_WB) in enumerate(occluders):
+        self.occluder_labels: list[int] = []
+        for k, (size, T_WB) in enumerate(occluders):
             body = plant.AddRigidBody(f"occluder_{k}", scene, inertia)
             plant.WeldFrames(plant.world_frame(), body.body_frame(),
-                             RigidTransform(np.asarray(X_WB, dtype=float)))
+                             RigidTransform(np.asarray(T_WB, dtype=float)))
             plant.RegisterVisualGeometry(body, RigidTransform(), Box(*size), f"occluder_{k}",
                                          np.array([0.4, 0.4, 0.45, 1.0]))
             self.occluder_labels.append(int(body.index()))
         plant.Finalize()
-        relative = replace(params, X_WR=np.eye(4))
+        relative = replace(params, T_WR=np.eye(4))
         self._sensors = add_stereo_rig(builder, scene_graph, relative,
                                        plant.GetBodyFrameIdOrThrow(self._rig.index()))
         self._plant = plant
@@ -133,15 +149,18 @@ class StereoRenderer:
         #: The object's value in the label images.
         self.object_label = int(self._body.index())
 
-    def render(self, X_WO, X_WR=None, color=True):
-        """StereoImages of the object at X_WO with the rig at X_WR (``params.X_WR`` by
-        default); ``color=False`` skips the colour images (None), which cost most."""
-        X_WO = X_WO if isinstance(X_WO, RigidTransform) else RigidTransform(np.asarray(X_WO))
-        X_WR = self.params.X_WR if X_WR is None else X_WR
-        X_WR = X_WR if isinstance(X_WR, RigidTransform) else RigidTransform(np.asarray(X_WR))
+    def render(self, T_WO: ArrayLike | RigidTransform,
+               T_WR: ArrayLike | RigidTransform | None = None,
+               color: bool = True) -> StereoImages:
+        """StereoImages of the object at T_WO with the rig at T_WR (4x4 arrays or
+        RigidTransforms; ``params.T_WR`` by default); ``color=False`` skips the colour
+        images (None), which cost most."""
+        T_WR = self.params.T_WR if T_WR is None else T_WR
+        X_WO, X_WR = (T if isinstance(T, RigidTransform) else RigidTransform(np.asarray(T))
+                      for T in (T_WO, T_WR))
         self._plant.SetFreeBodyPose(self._plant_context, self._body, X_WO)
         self._plant.SetFreeBodyPose(self._plant_context, self._rig, X_WR)
-        images = {}
+        images: dict[str, Any] = {}
         for side, sensor in zip(("left", "right"), self._sensors):
             sensor_context = sensor.GetMyContextFromRoot(self._context)
             images[f"color_{side}"] = (np.array(
@@ -155,11 +174,13 @@ class StereoRenderer:
         return StereoImages(**images, object_label=self.object_label)
 
 
-def render_stereo(obj, X_WO, params, sdf=None):
-    """Render ``obj`` at pose X_WO (4x4 or RigidTransform) with the rig ``params``.
+def render_stereo(obj: ParametricSurface, T_WO: ArrayLike | RigidTransform,
+                  params: StereoRigParams,
+                  sdf: str | os.PathLike[str] | None = None) -> StereoImages:
+    """Render ``obj`` at pose T_WO (4x4 or RigidTransform) with the rig ``params``.
 
     Returns
     -------
     StereoImages
     """
-    return StereoRenderer(obj, params, sdf).render(X_WO)
+    return StereoRenderer(obj, params, sdf).render(T_WO)

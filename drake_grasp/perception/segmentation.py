@@ -1,13 +1,16 @@
 """Segmentation of the object in a camera image: the simulator's exact label mask, and
 the colour path a real camera would use (OpenCV)."""
 
+from collections.abc import Sequence
+
 import cv2
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..objects.sdf import DEFAULT_COLOR
 
 
-def segment_by_label(label_image, label):
+def segment_by_label(label_image: ArrayLike, label: int) -> np.ndarray:
     """The boolean mask (h, w) of pixels whose label is ``label``."""
     label_image = np.asarray(label_image)
     if label_image.ndim == 3 and label_image.shape[-1] == 1:
@@ -17,8 +20,9 @@ def segment_by_label(label_image, label):
     return label_image == label
 
 
-def segment_by_color(color_image, color=DEFAULT_COLOR, hue_tolerance=10, min_saturation=70,
-                     min_value=60, close=3, min_area=None):
+def segment_by_color(color_image: ArrayLike, color: Sequence[float] | np.ndarray = DEFAULT_COLOR,
+                     hue_tolerance: int = 10, min_saturation: int = 70, min_value: int = 60,
+                     close: int = 3, min_area: int | None = None) -> np.ndarray:
     """The object's mask from a colour image: an HSV threshold around ``color``'s hue,
     a morphological close, and the largest connected component (or, with
     ``min_area``, every component of at least that many pixels: a finger across the
@@ -49,7 +53,7 @@ def segment_by_color(color_image, color=DEFAULT_COLOR, hue_tolerance=10, min_sat
                          f"{image.dtype}")
     rgb = cv2.cvtColor(image, cv2.COLOR_RGBA2RGB) if image.shape[-1] == 4 else image
     hsv = cv2.cvtColor(rgb, cv2.COLOR_RGB2HSV)
-    reference = int(cv2.cvtColor(np.uint8([[np.array(color[:3]) * 255]]),
+    reference = int(cv2.cvtColor(np.array([[np.array(color[:3]) * 255]], dtype=np.uint8),
                                  cv2.COLOR_RGB2HSV)[0, 0, 0])
     # OpenCV's hue runs over [0, 180): a band across 0 is two ranges.
     low, high = reference - hue_tolerance, reference + hue_tolerance

@@ -10,11 +10,15 @@ bottle seen from above, in front of its shoulder) or behind the solid, and
 :meth:`SilhouetteModel.outline` removes them with a raster of the projected solid.
 """
 
+from collections.abc import Callable
+
 import cv2
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy.spatial import ConvexHull
 
 from ..objects.mesh import mass_properties
+from ..objects.surface import ParametricSurface
 
 #: Sub-pixel bits of cv2's polygon filling.
 _SHIFT = 4
@@ -22,6 +26,9 @@ _SHIFT = 4
 MAX_PIECE_VERTICES = 64
 #: How far (px) from a contour point its outline test looks, outwards and inwards.
 OUTLINE_PROBE = 1.5
+
+#: ``project(points_O) -> (M, 2)``: pixels of points (M, 3) of O in one camera.
+Projection = Callable[[np.ndarray], np.ndarray]
 
 
 class SilhouetteModel:
@@ -37,7 +44,8 @@ class SilhouetteModel:
         Largest distance (m) between contour samples along an edge.
     """
 
-    def __init__(self, obj, resolution=48, spacing=0.002):
+    def __init__(self, obj: ParametricSurface, resolution: int = 48,
+                 spacing: float = 0.002) -> None:
         if not spacing > 0:
             raise ValueError(f"spacing must be > 0 m; got {spacing!r}")
         vertices, triangles = obj.mesh(resolution)
@@ -80,7 +88,7 @@ class SilhouetteModel:
         #: The centre of the mesh's bounding box, in O.
         self.center = 0.5 * (self.vertices.min(axis=0) + self.vertices.max(axis=0))
 
-    def _edges(self):
+    def _edges(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Edges (E, 2) between faces that are not coplanar, their two faces (E, 2),
         and each face's vertex off the edge (E, 2). Open edges get one face twice."""
         tri = self.triangles
@@ -103,7 +111,7 @@ class SilhouetteModel:
         keep = crease | (counts == 1)
         return edges[keep], faces[keep], thirds[keep]
 
-    def _revolution_pieces(self, obj):
+    def _revolution_pieces(self, obj: ParametricSurface) -> list[np.ndarray] | None:
         """For a solid of revolution, the frusta between consecutive profile knots."""
         if obj.profile is None:
             return None
@@ -115,7 +123,7 @@ class SilhouetteModel:
             return None
         return [np.concatenate([a, b]) for a, b in zip(knots[:-1], knots[1:])]
 
-    def _silhouette_edges(self, camera_O):
+    def _silhouette_edges(self, camera_O: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         """Per edge, whether it is on the contour generator seen from ``camera_O`` (3,)
         in O, and per edge whether each of its two faces looks at the camera."""
         facing = self.face_normals @ np.asarray(camera_O, dtype=float) > self.face_offsets
@@ -124,7 +132,7 @@ class SilhouetteModel:
         silhouette |= self.edge_faces[:, 0] == self.edge_faces[:, 1]
         return silhouette, faces_facing
 
-    def contour(self, camera_O):
+    def contour(self, camera_O: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         """The contour samples seen from ``camera_O``, the camera centre (3,) in O.
 
         Returns
@@ -139,7 +147,8 @@ class SilhouetteModel:
         front = self.edge_thirds[edges, np.where(faces_facing[edges, 0], 0, 1)]
         return samples, front
 
-    def image_normals(self, samples, front, project):
+    def image_normals(self, samples: np.ndarray, front: np.ndarray,
+                      project: Projection) -> np.ndarray:
         """Outward unit normals (N, 2) of the projected outline at contour samples:
         perpendicular to each sample's projected edge, away from the projection of the
         edge's face that looks at the camera (``front``, from :meth:`contour`)."""
@@ -152,12 +161,13 @@ class SilhouetteModel:
         normal[inward] *= -1
         return normal
 
-    def contour_edges(self, camera_O):
+    def contour_edges(self, camera_O: ArrayLike) -> np.ndarray:
         """Indices into :attr:`edge_vertices` of the contour generator seen from
         ``camera_O`` (3,) in O."""
         return np.flatnonzero(self._silhouette_edges(camera_O)[0])
 
-    def rasterize(self, vertices_uv, shape, origin=(0, 0)):
+    def rasterize(self, vertices_uv: ArrayLike, shape: tuple[int, int],
+                  origin: ArrayLike = (0, 0)) -> np.ndarray:
         """The projected solid as a boolean image.
 
         Parameters
@@ -176,7 +186,8 @@ class SilhouetteModel:
             cv2.fillConvexPoly(raster, outline, 1, cv2.LINE_8, _SHIFT)
         return raster.astype(bool)
 
-    def outline(self, samples, front, samples_uv, project, shape):
+    def outline(self, samples: np.ndarray, front: np.ndarray, samples_uv: np.ndarray,
+                project: Projection, shape: tuple[int, int]) -> np.ndarray:
         """Which contour samples lie on the outline of the projected solid.
 
         Every sample does for a convex solid. Otherwise a sample is kept when the point
@@ -205,7 +216,7 @@ class SilhouetteModel:
             return np.zeros(len(samples), dtype=bool)
         raster = self.rasterize(vertices_uv, (high[1] - low[1], high[0] - low[0]), low)
 
-        def covered(points):
+        def covered(points: np.ndarray) -> np.ndarray:
             pixel = np.round(points - low).astype(int)
             inside = ((pixel[:, 0] >= 0) & (pixel[:, 1] >= 0) & (pixel[:, 0] < raster.shape[1])
                       & (pixel[:, 1] < raster.shape[0]))

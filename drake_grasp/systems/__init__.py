@@ -1,8 +1,10 @@
-"""Drake LeafSystems, one per module, thin wrappers over the math packages."""
+"""Drake LeafSystems, one per module: each declares its ports, keeps their handles, and
+makes one call into the math or the policy (:mod:`drake_grasp.policy`)."""
 
-from .cga_pose_estimator import CAMERA_RATE, CgaPoseEstimator
+from .cga_pose_estimator import CgaPoseEstimator
 from .exponential_blend_controller import ExponentialBlendController
-from .grasp_target_lookup import ANGLE_SCALE, POSITION_SCALE, GraspTargetLookup, pose_error
+from .grasp_sequencer import GraspSequencer
+from .grasp_target_lookup import GraspTargetLookup
 
-__all__ = ["CgaPoseEstimator", "CAMERA_RATE", "ExponentialBlendController",
-           "GraspTargetLookup", "pose_error", "POSITION_SCALE", "ANGLE_SCALE"]
+__all__ = ["CgaPoseEstimator", "ExponentialBlendController", "GraspSequencer",
+           "GraspTargetLookup"]

@@ -2,11 +2,11 @@
 of the object, beside the true one that MeshcatVisualizer draws."""
 
 from pydrake.common.value import AbstractValue
-from pydrake.geometry import Mesh, Rgba
+from pydrake.geometry import Mesh, Meshcat, Rgba
 from pydrake.math import RigidTransform
-from pydrake.systems.framework import LeafSystem
+from pydrake.systems.framework import Context, LeafSystem
 
-from ..objects import object_sdf
+from ..objects import ParametricSurface, object_sdf
 
 #: Meshcat path of the estimate's copy.
 ESTIMATE_PATH = "/drake_grasp/estimate"
@@ -35,7 +35,8 @@ class EstimateVisualizer(LeafSystem):
         Colour of the copy (translucent blue by default).
     """
 
-    def __init__(self, meshcat, obj, period=1.0 / 30.0, color=Rgba(0.2, 0.55, 1.0, 0.45)):
+    def __init__(self, meshcat: Meshcat, obj: ParametricSurface, period: float = 1.0 / 30.0,
+                 color: Rgba = Rgba(0.2, 0.55, 1.0, 0.45)) -> None:
         super().__init__()
         if not period > 0:
             raise ValueError(f"period must be > 0 s; got {period!r}")
@@ -43,13 +44,15 @@ class EstimateVisualizer(LeafSystem):
         visual = object_sdf(obj).parent / "visual.obj"
         meshcat.SetObject(ESTIMATE_PATH, Mesh(str(visual)), color)
         meshcat.SetProperty(ESTIMATE_PATH, "visible", False)
-        self.DeclareAbstractInputPort("X_WO", AbstractValue.Make(RigidTransform()))
-        self.DeclareVectorInputPort("found", 1)
-        self.DeclarePeriodicPublishEvent(period, 0.0, self._publish)
+        self.X_WO_input = self.DeclareAbstractInputPort(
+            name="X_WO", model_value=AbstractValue.Make(RigidTransform()))
+        self.found_input = self.DeclareVectorInputPort(name="found", size=1)
+        self.DeclarePeriodicPublishEvent(period_sec=period, offset_sec=0.0,
+                                         publish=self.Publish)
 
-    def _publish(self, context):
-        found = self.get_input_port(1).Eval(context)[0] > 0.5
+    def Publish(self, context: Context) -> None:
+        found = self.found_input.Eval(context)[0] > 0.5
         time = context.get_time()
         self._meshcat.SetProperty(ESTIMATE_PATH, "visible", bool(found), time)
         if found:
-            self._meshcat.SetTransform(ESTIMATE_PATH, self.get_input_port(0).Eval(context), time)
+            self._meshcat.SetTransform(ESTIMATE_PATH, self.X_WO_input.Eval(context), time)

@@ -1,5 +1,6 @@
-"""Grasp targets (sec. 8): fingertips on the contacts, the paper's closed form, tables."""
+"""Grasp targets (sec. 8): fingertips on the contacts, the paper's closed form, catalogues."""
 
+import copy
 import subprocess
 import sys
 
@@ -7,27 +8,27 @@ import numpy as np
 import pytest
 
 from drake_grasp.cga import to_matrix, translator
-from drake_grasp.grasping import (build_target_table, object_model, plan_grasps,
+from drake_grasp.grasping import (build_target_catalog, object_model, plan_grasps,
                                   refine_style1, solve_target, support_plane)
 from drake_grasp.grasping.target import PENETRATION_LIMIT, PREGRASP_DISTANCE, penetration
-from drake_grasp.systems.grasp_target_lookup import POSITION_SCALE
 from drake_grasp.hand import BarrettKinematics, BarrettParams
-from drake_grasp.objects import GRASPABLE, make_object
+from drake_grasp.objects import GRASPABLE, Symmetry, make_object
+from drake_grasp.policy import LookupConfig
 
 KINEMATICS = BarrettKinematics()
 
 
 @pytest.fixture(scope="module")
-def tables(tmp_path_factory):
+def catalogs(tmp_path_factory):
     folder = tmp_path_factory.mktemp("targets")
-    return {kind: build_target_table(make_object(kind), cache_dir=folder) for kind in GRASPABLE}
+    return {kind: build_target_catalog(make_object(kind), cache_dir=folder) for kind in GRASPABLE}
 
 
 @pytest.mark.parametrize("kind", GRASPABLE)
-def test_targets_put_fingertips_on_contacts_within_limits(tables, kind):
-    table = tables[kind]
+def test_targets_put_fingertips_on_contacts_within_limits(catalogs, kind):
+    catalog = catalogs[kind]
     params = BarrettParams()
-    for target in table.targets:
+    for target in catalog.targets:
         assert target.feasible
         assert np.all(target.q >= params.lower_limits - 1e-12)
         assert np.all(target.q <= params.upper_limits + 1e-12)
@@ -51,18 +52,18 @@ def test_targets_put_fingertips_on_contacts_within_limits(tables, kind):
                  "up": (target.grasp.normals @ [0, 0, 1.0]).min()}
         assert (back @ target.grasp.normals.T).min() >= max(gains.values()) - 1e-9, gains
         assert (np.allclose(back, -T[:3, 2], atol=1e-9) or np.allclose(back, [0, 0, 1], atol=1e-9))
-        assert target.q_pregrasp[0] == target.q[0]
-        assert np.all(target.q_pregrasp[1:] <= target.q[1:])
-        open_W = KINEMATICS.forward(target.q_pregrasp).joint_points[:, 2]
+        assert target.q_preshape[0] == target.q[0]
+        assert np.all(target.q_preshape[1:] <= target.q[1:])
+        open_W = KINEMATICS.forward(target.q_preshape).joint_points[:, 2]
         open_O = open_W @ T[:3, :3].T + T[:3, 3]
         gaps = np.sum((open_O - target.grasp.contacts) * target.grasp.normals, -1) - params.D3
-        fully_open = target.q_pregrasp[1:] == params.lower_limits[1:]
+        fully_open = target.q_preshape[1:] == params.lower_limits[1:]
         assert np.all((gaps >= 0.02 - 1e-9) | fully_open), gaps
         assert np.all((gaps <= 0.03) | fully_open), gaps
 
 
 @pytest.mark.parametrize("kind", GRASPABLE)
-def test_the_preshaped_hand_descends_clear_of_the_object_and_its_table(tables, kind):
+def test_the_preshaped_hand_descends_clear_of_the_object_and_its_table(catalogs, kind):
     """The reach of the closed loop, kinematically: the palm on the straight line from the
     pre-grasp (8 cm back) to the target, the fingers at eq. 59's blend of the pre-shape
     and the target angles for the pose error h / 5 cm of a palm h from the target. The
@@ -72,32 +73,32 @@ def test_the_preshaped_hand_descends_clear_of_the_object_and_its_table(tables, k
     obj = make_object(kind)
     mesh = obj.mesh(32)
     support = support_plane(obj)
-    for target in tables[kind].targets:
+    for target in catalogs[kind].targets:
         back = to_matrix(target.M_OH_pregrasp)[:3, 3] - target.T_OH[:3, 3]
         back /= np.linalg.norm(back)
         for h in np.linspace(0.0, PREGRASP_DISTANCE, 17):
-            weight = np.exp(-(h / POSITION_SCALE) ** 2)
-            q = weight * target.q + (1 - weight) * target.q_pregrasp
+            weight = np.exp(-(h / LookupConfig().position_scale) ** 2)
+            q = weight * target.q + (1 - weight) * target.q_preshape
             M = translator(h * back) * target.M_OH
             depth = penetration(obj, KINEMATICS, M, q, mesh=mesh, support=support)
             assert depth <= PENETRATION_LIMIT, (kind, target.grasp.style, h, depth)
 
 
-def test_targets_exist_or_say_why(tables):
+def test_targets_exist_or_say_why(catalogs):
     """Measured: every library object has a target (the disk and the cup by a ring,
     docs/results.md). Every style without one says why."""
     for kind in GRASPABLE:
-        assert tables[kind].targets, tables[kind].reasons
+        assert catalogs[kind].targets, catalogs[kind].reasons
     for kind in GRASPABLE:
-        styles = {t.grasp.style for t in tables[kind].targets}
+        styles = {t.grasp.style for t in catalogs[kind].targets}
         for style in {1, 2, 3} - styles:
-            assert tables[kind].reasons[style], (kind, style)
+            assert catalogs[kind].reasons[style], (kind, style)
 
 
 @pytest.mark.parametrize("kind", ["cylinder", "box"])
-def test_the_papers_closed_form_lands_within_3_cm(tables, kind):
+def test_the_papers_closed_form_lands_within_3_cm(catalogs, kind):
     """Eqs. 52-58 alone, before refinement (docs/results.md gives the figures)."""
-    for target in tables[kind].targets:
+    for target in catalogs[kind].targets:
         assert target.closed_form_residuals.max() < 0.03
         assert target.residuals.max() < 1e-3
 
@@ -128,27 +129,37 @@ def test_unreachable_grasps_are_infeasible_with_a_reason():
     assert "cannot reach" in target.reason
 
 
-def test_tables_are_cached(tmp_path):
+def test_catalogues_are_cached(tmp_path):
     obj = make_object("box")
-    first = build_target_table(obj, cache_dir=tmp_path)
+    first = build_target_catalog(obj, cache_dir=tmp_path)
     assert len(list(tmp_path.iterdir())) == 1
-    second = build_target_table(obj, cache_dir=tmp_path)
-    assert second.seconds == first.seconds                      # read back, not rebuilt
+    second = build_target_catalog(obj, cache_dir=tmp_path)
+    assert second.seconds == first.seconds and second.cached    # read back, not rebuilt
     np.testing.assert_array_equal(second.targets[0].q, first.targets[0].q)
-    build_target_table(obj, friction=0.3, cache_dir=tmp_path)
+    assert second.symmetry.kind == obj.symmetry.kind == "discrete"
+    build_target_catalog(obj, friction=0.3, cache_dir=tmp_path)
     assert len(list(tmp_path.iterdir())) == 2                   # another key, another file
+    # The same shape with another symmetry is planned afresh: its targets differ up to it.
+    plain = copy.copy(obj)
+    plain.symmetry = Symmetry()
+    assert build_target_catalog(plain, cache_dir=tmp_path).symmetry.kind == "none"
+    assert len(list(tmp_path.iterdir())) == 3
 
 
 def test_cli_plan_prints_every_style():
     result = subprocess.run([sys.executable, "-m", "drake_grasp.cli", "plan", "--object",
                              "cylinder"], capture_output=True, text=True, timeout=300)
     assert result.returncode == 0, result.stderr
-    for text in ("style 1:", "style 2:", "style 3:", "BH8-262 counts", "X_OH",
+    for text in ("style 1:", "style 2:", "style 3:", "BH8-262 counts", "T_OH",
                  "fingertip residuals"):
         assert text in result.stdout
     bad = subprocess.run([sys.executable, "-m", "drake_grasp.cli", "plan", "--object",
                           "teapot"], capture_output=True, text=True, timeout=300)
     assert bad.returncode == 2 and "invalid choice: 'teapot'" in bad.stderr
+    vase = subprocess.run([sys.executable, "-m", "drake_grasp.cli", "plan", "--scenario",
+                           "vase", "--style", "1"], capture_output=True, text=True, timeout=300)
+    assert vase.returncode == 0, vase.stderr
+    assert vase.stdout.startswith("ParametricSurface(surface_of_revolution")
 
 
 def test_joint_axes_are_the_current_cga_axes():

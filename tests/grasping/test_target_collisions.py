@@ -7,7 +7,7 @@ from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
 from pydrake.systems.framework import DiagramBuilder
 
-from drake_grasp.grasping import build_target_table, support_plane
+from drake_grasp.grasping import build_target_catalog, support_plane
 from drake_grasp.hand import add_barrett_hand, set_hand_positions
 from drake_grasp.objects import GRASPABLE, make_object, object_sdf
 
@@ -45,7 +45,7 @@ def closest_hand_geometry(obj, target):
 @pytest.mark.parametrize("kind", GRASPABLE)
 def test_targets_touch_with_the_tips_and_nothing_else(kind):
     obj = make_object(kind)
-    table = build_target_table(obj)
+    table = build_target_catalog(obj)
     assert table.targets
     for target in table.targets:
         distance, name = closest_hand_geometry(obj, target)

@@ -82,7 +82,7 @@ def test_symmetries():
     assert len(make_object("box", size=(0.05, 0.05, 0.05)).symmetry.rotations) == 24
 
 
-def test_pose_error_is_blind_to_the_symmetries_and_to_nothing_else():
+def test_pose_difference_is_blind_to_the_symmetries_and_to_nothing_else():
     def pose(rotvec, t):
         from scipy.spatial.transform import Rotation
 
@@ -94,23 +94,23 @@ def test_pose_error_is_blind_to_the_symmetries_and_to_nothing_else():
     base = pose([0.1, -0.2, 0.3], [0.1, 0.2, 0.3])
     cylinder = make_object("cylinder", height=0.12).symmetry
     spin = base @ pose([0, 0, 1.3], [0, 0, 0])                  # about the axis
-    assert np.allclose(cylinder.pose_error(spin, base), 0, atol=1e-12)
+    assert np.allclose(cylinder.difference(spin, base), 0, atol=1e-12)
     # Turned over about mid-height: the base is where the top was, the same solid.
     turned = base @ pose([np.pi, 0, 0], [0, 0, 0.12])
-    assert np.allclose(cylinder.pose_error(turned, base), 0, atol=1e-9)
+    assert np.allclose(cylinder.difference(turned, base), 0, atol=1e-9)
     tilt = base @ pose([0.01, 0, 0], [0, 0, 0])                 # 0.01 rad about x at the base
-    angle, distance = cylinder.pose_error(tilt, base)
+    angle, distance = cylinder.difference(tilt, base)
     assert np.isclose(angle, 0.01) and np.isclose(distance, 0.06 * np.sin(0.01), rtol=1e-3)
     bottle = make_object("bottle").symmetry                    # no turning over
-    assert np.isclose(bottle.pose_error(base @ pose([np.pi, 0, 0], [0, 0, 0.22]), base)[0],
+    assert np.isclose(bottle.difference(base @ pose([np.pi, 0, 0], [0, 0, 0.22]), base)[0],
                       np.pi)
     box = make_object("box", size=(0.05, 0.06, 0.07)).symmetry
-    assert np.allclose(box.pose_error(base @ pose([0, 0, np.pi], [0, 0, 0]), base), 0,
+    assert np.allclose(box.difference(base @ pose([0, 0, np.pi], [0, 0, 0]), base), 0,
                        atol=1e-9)
-    assert np.isclose(box.pose_error(base @ pose([0, 0, np.pi / 2], [0, 0, 0]), base)[0],
+    assert np.isclose(box.difference(base @ pose([0, 0, np.pi / 2], [0, 0, 0]), base)[0],
                       np.pi / 2)
     sphere = make_object("sphere").symmetry
-    assert sphere.pose_error(base @ pose([1, 2, 3], [0, 0, 0]), base) == (0.0, 0.0)
+    assert sphere.difference(base @ pose([1, 2, 3], [0, 0, 0]), base) == (0.0, 0.0)
 
 
 def test_critical_points_of_a_cylinder_are_its_waist_and_cap_centres():

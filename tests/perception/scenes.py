@@ -14,22 +14,22 @@ def cylinder_behind_a_bar(rig, size, across=False, sideways=0.0):
 
     Returns
     -------
-    (obj, X_WO, renderer, images, occluders)
+    (obj, T_WO, renderer, images, occluders)
         ``occluders``: the bar's pixels in the (left, right) label images.
     """
     obj = make_object("cylinder")
-    X_WO = np.eye(4)
-    X_WO[:3, :3] = Rotation.from_euler("xyz", [0.3, 0.2, 0.0]).as_matrix()
-    X_WO[:3, 3] = [0.0, 0.15, 0.0]
-    centre = X_WO[:3, :3] @ [0.0, 0.0, 0.06] + X_WO[:3, 3]
-    X_WB = np.eye(4)
-    X_WB[:3, :3] = rig.X_WR[:3, :3]
+    T_WO = np.eye(4)
+    T_WO[:3, :3] = Rotation.from_euler("xyz", [0.3, 0.2, 0.0]).as_matrix()
+    T_WO[:3, 3] = [0.0, 0.15, 0.0]
+    centre = T_WO[:3, :3] @ [0.0, 0.0, 0.06] + T_WO[:3, 3]
+    T_WB = np.eye(4)
+    T_WB[:3, :3] = rig.T_WR[:3, :3]
     if across:
-        X_WB[:3, :3] = X_WB[:3, :3] @ Rotation.from_rotvec([0, 0, np.pi / 2]).as_matrix()
-    X_WB[:3, 3] = (rig.X_WR[:3, 3] + 0.6 * (centre - rig.X_WR[:3, 3])
-                   + rig.X_WR[:3, :3] @ [sideways, 0.0, 0.0])
-    renderer = StereoRenderer(obj, rig, occluders=[(size, X_WB)])
-    images = renderer.render(X_WO)
+        T_WB[:3, :3] = T_WB[:3, :3] @ Rotation.from_rotvec([0, 0, np.pi / 2]).as_matrix()
+    T_WB[:3, 3] = (rig.T_WR[:3, 3] + 0.6 * (centre - rig.T_WR[:3, 3])
+                   + rig.T_WR[:3, :3] @ [sideways, 0.0, 0.0])
+    renderer = StereoRenderer(obj, rig, occluders=[(size, T_WB)])
+    images = renderer.render(T_WO)
     occluders = tuple(np.isin(getattr(images, f"label_{side}"), renderer.occluder_labels)
                       for side in ("left", "right"))
-    return obj, X_WO, renderer, images, occluders
+    return obj, T_WO, renderer, images, occluders

@@ -13,12 +13,12 @@ PARAMS = StereoRigParams()
 def predicted_sphere_mask(params, camera, center, radius, offset):
     """Pixels whose ray (through the pixel centre, principal point w/2 - 0.5 + offset)
     hits the sphere: the silhouette the pinhole model predicts."""
-    X_WC = params.camera_poses()[camera]
+    T_WC = params.camera_poses()[camera]
     u, v = np.meshgrid(np.arange(params.width), np.arange(params.height))
     cx, cy = 0.5 * params.width - 0.5 + offset, 0.5 * params.height - 0.5 + offset
     rays = np.stack([(u - cx) / params.focal, (v - cy) / params.focal, np.ones(u.shape)], -1)
     rays /= np.linalg.norm(rays, axis=-1, keepdims=True)
-    c = (center - X_WC[:3, 3]) @ X_WC[:3, :3]                  # the centre in camera axes
+    c = (center - T_WC[:3, 3]) @ T_WC[:3, :3]                  # the centre in camera axes
     along = rays @ c
     return along**2 - (c @ c - radius**2) >= 0
 
@@ -70,7 +70,7 @@ def test_rig_parameters_are_checked():
         StereoRigParams(baseline=0.0)
     with pytest.raises(ValueError, match="fov_y"):
         StereoRigParams(fov_y=4.0)
-    with pytest.raises(ValueError, match="X_WR must be a 4x4 rigid transform"):
-        StereoRigParams(X_WR=np.ones((4, 4)))
+    with pytest.raises(ValueError, match="T_WR must be a 4x4 rigid transform"):
+        StereoRigParams(T_WR=np.ones((4, 4)))
     with pytest.raises(ValueError, match="color_image must be"):
         segment_by_color(np.zeros((4, 4)))

@@ -38,14 +38,14 @@ def test_the_bottle_neck_behind_its_body_is_not_on_the_outline():
     model = SilhouetteModel(obj)
     assert not model.convex and len(model.pieces) > 1
     camera = RIG.camera("left")
-    X_WO = np.eye(4)                      # seen from below its base, the neck is hidden
-    X_WO[:3, :3] = camera.X_WC[:3, :3] @ np.diag([1.0, -1.0, -1.0])
-    X_WO[:3, 3] = camera.X_WC[:3, :3] @ [0.0, 0.0, 0.5] + camera.X_WC[:3, 3]
-    camera_O = np.linalg.solve(X_WO, np.append(camera.X_WC[:3, 3], 1.0))[:3]
+    T_WO = np.eye(4)                      # seen from below its base, the neck is hidden
+    T_WO[:3, :3] = camera.T_WC[:3, :3] @ np.diag([1.0, -1.0, -1.0])
+    T_WO[:3, 3] = camera.T_WC[:3, :3] @ [0.0, 0.0, 0.5] + camera.T_WC[:3, 3]
+    camera_O = np.linalg.solve(T_WO, np.append(camera.T_WC[:3, 3], 1.0))[:3]
     samples, front = model.contour(camera_O)
 
     def project(points_O):
-        return camera.project(points_O @ X_WO[:3, :3].T + X_WO[:3, 3])[0]
+        return camera.project(points_O @ T_WO[:3, :3].T + T_WO[:3, 3])[0]
 
     keep = model.outline(samples, front, project(model.points[samples]), project,
                          (RIG.height, RIG.width))
@@ -71,13 +71,13 @@ def test_random_poses_keep_the_object_whole_in_both_views():
     model = SilhouetteModel(make_object("bottle"))
     rng = np.random.default_rng(0)
     for _ in range(20):
-        X_WO = random_pose_in_view(rng, model, RIG)
-        pixels, depths = RIG.project(model.vertices @ X_WO[:3, :3].T + X_WO[:3, 3])
+        T_WO = random_pose_in_view(rng, model, RIG)
+        pixels, depths = RIG.project(model.vertices @ T_WO[:3, :3].T + T_WO[:3, 3])
         assert np.all(depths > 0.3) and pixels.min() >= 10
         assert np.all(pixels[..., 0] <= RIG.width - 11) and np.all(pixels[..., 1] <= RIG.height - 11)
-    moved = perturb(rng, X_WO)                          # exactly 1 cm and 5 degrees
-    np.testing.assert_allclose(np.linalg.norm(moved[:3, 3] - X_WO[:3, 3]), 0.01)
-    relative = moved[:3, :3] @ X_WO[:3, :3].T
+    moved = perturb(rng, T_WO)                          # exactly 1 cm and 5 degrees
+    np.testing.assert_allclose(np.linalg.norm(moved[:3, 3] - T_WO[:3, 3]), 0.01)
+    relative = moved[:3, :3] @ T_WO[:3, :3].T
     np.testing.assert_allclose(np.degrees(np.arccos((np.trace(relative) - 1) / 2)), 5.0)
     with pytest.raises(RuntimeError, match="keeps the object in both views"):
         random_pose_in_view(rng, model, RIG, distance=(0.05, 0.06), attempts=20)
@@ -85,17 +85,17 @@ def test_random_poses_keep_the_object_whole_in_both_views():
 
 def test_augmented_reality_draws_the_outline_and_writes_a_png(tmp_path):
     obj = make_object("cylinder")
-    X_WO = np.eye(4)
-    X_WO[:3, 3] = [0.0, 0.15, 0.0]
+    T_WO = np.eye(4)
+    T_WO[:3, 3] = [0.0, 0.15, 0.0]
     image = np.full((RIG.height, RIG.width, 4), 200, dtype=np.uint8)
-    picture = augmented_reality(image, X_WO, obj, RIG.camera("left"), color=(0, 255, 0),
+    picture = augmented_reality(image, T_WO, obj, RIG.camera("left"), color=(0, 255, 0),
                                 path=tmp_path / "ar.png")
     changed = np.any(picture != 200, axis=-1)
-    pixels, _ = RIG.project(SilhouetteModel(obj).vertices + X_WO[:3, 3])
+    pixels, _ = RIG.project(SilhouetteModel(obj).vertices + T_WO[:3, 3])
     u0, v0 = np.floor(pixels[0].min(axis=0)).astype(int) - 2
     u1, v1 = np.ceil(pixels[0].max(axis=0)).astype(int) + 2
     assert changed.sum() > 100 and not changed[:v0].any() and not changed[v1 + 1:].any()
     assert not changed[:, :u0].any() and not changed[:, u1 + 1:].any()
     assert (tmp_path / "ar.png").stat().st_size > 1000
     with pytest.raises(ValueError, match="but the camera takes 640x480"):
-        augmented_reality(image[:10], X_WO, obj, RIG.camera("left"))
+        augmented_reality(image[:10], T_WO, obj, RIG.camera("left"))

@@ -6,7 +6,7 @@ RgbdSensors feed CgaPoseEstimator at the camera rate; EstimateVisualizer draws t
 estimate as a translucent blue copy beside the true object. Augmented-reality frames
 (the model's outline over the left image, the paper's fig. 10) are saved as PNG.
 
-    python diagrams/pose_tracking.py --object bottle --ar out/ar --record out/tracking.html
+    python examples/pose_tracking.py --object bottle --ar out/ar --record out/tracking.html
 """
 
 import argparse
@@ -25,10 +25,11 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
 from drake_grasp.objects import GRASPABLE, make_object, object_sdf
-from drake_grasp.perception import StereoRigParams
+from drake_grasp.perception import EstimatorConfig, StereoRigParams
 from drake_grasp.perception.overlay import augmented_reality
 from drake_grasp.perception.render import add_stereo_rig
-from drake_grasp.systems import CAMERA_RATE, CgaPoseEstimator
+from drake_grasp.perception.rig import RigConfig
+from drake_grasp.systems import CgaPoseEstimator
 from drake_grasp.systems.estimate_visualizer import EstimateVisualizer
 
 
@@ -44,32 +45,32 @@ def build(kind, move, segmentation, rate, meshcat):
     rig_body = plant.AddRigidBody("stereo_rig", plant.AddModelInstance("stereo_rig"),
                                   SpatialInertia.SolidBoxWithMass(0.2, 0.12, 0.03, 0.03))
     plant.Finalize()
-    relative = StereoRigParams(X_WR=np.eye(4))       # the cameras on the rig's body
+    relative = StereoRigParams(T_WR=np.eye(4))       # the cameras on the rig's body
     left, right = add_stereo_rig(builder, scene_graph, relative,
                                  plant.GetBodyFrameIdOrThrow(rig_body.index()))
-    image = "label" if segmentation == "label" else "color"
-    estimator = builder.AddSystem(CgaPoseEstimator(obj, rig, object_label=int(body.index()),
-                                                   segmentation=segmentation, rate=rate,
-                                                   moving_rig=True))
+    estimator = builder.AddSystem(CgaPoseEstimator(
+        obj, rig, EstimatorConfig(segmentation=segmentation), rate=rate,
+        object_label=int(body.index()), moving_rig=True))
     for side, sensor in (("left", left), ("right", right)):
-        port = sensor.label_image_output_port() if image == "label" else \
-            sensor.color_image_output_port()
-        builder.Connect(port, estimator.GetInputPort(f"{side}_{image}_image"))
-    builder.Connect(left.body_pose_in_world_output_port(), estimator.GetInputPort("X_WR"))
+        if segmentation == "label":
+            builder.Connect(sensor.label_image_output_port(), estimator.label_inputs[side])
+        else:
+            builder.Connect(sensor.color_image_output_port(), estimator.color_inputs[side])
+    builder.Connect(left.body_pose_in_world_output_port(), estimator.X_WR_input)
     visualizer = None
     if meshcat is not None:
-        meshcat.SetCameraPose(rig.X_WR[:3, 3] + [0.35, 0.2, 0.0], [0.0, 0.15, 0.05])
+        meshcat.SetCameraPose(rig.T_WR[:3, 3] + [0.35, 0.2, 0.0], [0.0, 0.15, 0.05])
         visualizer = MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat)
         shown = builder.AddSystem(EstimateVisualizer(meshcat, obj))
-        builder.Connect(estimator.GetOutputPort("X_WO"), shown.get_input_port(0))
-        builder.Connect(estimator.GetOutputPort("found"), shown.get_input_port(1))
+        builder.Connect(estimator.X_WO_output, shown.X_WO_input)
+        builder.Connect(estimator.found_output, shown.found_input)
     diagram = builder.Build()
     context = diagram.CreateDefaultContext()
     plant_context = plant.GetMyContextFromRoot(context)
-    X_WO = np.eye(4)
-    X_WO[:3, 3] = [-0.08, 0.15, 0.02] if move == "object" else [0.0, 0.15, 0.02]
-    plant.SetFreeBodyPose(plant_context, body, RigidTransform(X_WO))
-    plant.SetFreeBodyPose(plant_context, rig_body, RigidTransform(rig.X_WR))
+    T_WO = np.eye(4)
+    T_WO[:3, 3] = [-0.08, 0.15, 0.02] if move == "object" else [0.0, 0.15, 0.02]
+    plant.SetFreeBodyPose(plant_context, body, RigidTransform(T_WO))
+    plant.SetFreeBodyPose(plant_context, rig_body, RigidTransform(rig.T_WR))
     if move == "object":       # drift across the view, turning about a tilted axis
         plant.SetFreeBodySpatialVelocity(plant_context, body,
                                          SpatialVelocity([0.3, 0.2, 0.6], [0.05, 0.0, 0.0]))
@@ -79,7 +80,7 @@ def build(kind, move, segmentation, rate, meshcat):
     return obj, rig, diagram, context, plant, body, left, estimator, visualizer
 
 
-def run(kind="bottle", move="object", segmentation="color", duration=2.0, rate=CAMERA_RATE,
+def run(kind="bottle", move="object", segmentation="color", duration=2.0, rate=RigConfig().rate,
         ar=None, record=None, meshcat=None):
     """Simulate; print the estimate against the truth at every camera frame. Returns the
     largest (rotation deg, translation mm) error of the frames found, and the count of
@@ -102,10 +103,9 @@ def run(kind="bottle", move="object", segmentation="color", duration=2.0, rate=C
         start = time.perf_counter()
         simulator.AdvanceTo(t + 1e-6)     # just past the camera tick: its update is done
         fits.append(time.perf_counter() - start)
-        estimate = estimator.GetOutputPort("estimate").Eval(
-            estimator.GetMyContextFromRoot(context))
-        X_WO = plant.EvalBodyPoseInWorld(plant.GetMyContextFromRoot(context), body).GetAsMatrix4()
-        rotation, translation = obj.symmetry.pose_error(estimate.X_WO, X_WO)
+        estimate = estimator.last_estimate(estimator.GetMyContextFromRoot(context))
+        T_WO = plant.EvalBodyPoseInWorld(plant.GetMyContextFromRoot(context), body).GetAsMatrix4()
+        rotation, translation = obj.symmetry.difference(estimate.T_WO, T_WO)
         error = np.array([np.degrees(rotation), 1e3 * translation])
         if estimate.found:
             worst = np.maximum(worst, error)
@@ -116,11 +116,11 @@ def run(kind="bottle", move="object", segmentation="color", duration=2.0, rate=C
         if t in ar_times:
             Path(ar).mkdir(parents=True, exist_ok=True)
             image = left.color_image_output_port().Eval(left.GetMyContextFromRoot(context)).data
-            X_WR = left.body_pose_in_world_output_port().Eval(
+            T_WR = left.body_pose_in_world_output_port().Eval(
                 left.GetMyContextFromRoot(context)).GetAsMatrix4()
             path = Path(ar) / f"ar_{kind}_{t:.2f}s.png"
             augmented_reality(image, estimate, estimator.estimator.model,
-                              rig.camera("left", X_WR), path=path)
+                              rig.camera("left", T_WR), path=path)
             print(f"pose_tracking: wrote {path}")
     if visualizer is not None and record:
         visualizer.StopRecording()
@@ -140,7 +140,7 @@ def main(argv=None):
     parser.add_argument("--move", default="object", choices=("object", "rig"))
     parser.add_argument("--segmentation", default="color", choices=("label", "color"))
     parser.add_argument("--duration", type=float, default=2.0, help="simulated seconds")
-    parser.add_argument("--rate", type=float, default=CAMERA_RATE, help="camera rate (Hz)")
+    parser.add_argument("--rate", type=float, default=RigConfig().rate, help="camera rate (Hz)")
     parser.add_argument("--ar", help="folder for augmented-reality PNGs")
     parser.add_argument("--record", help="write a self-contained Meshcat HTML recording here")
     parser.add_argument("--meshcat", action="store_true", help="serve Meshcat while it runs")

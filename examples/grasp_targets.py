@@ -1,7 +1,7 @@
 """The hand posed at each style's grasp target around an object (sec. 8).
 
-    python diagrams/grasp_targets.py --object bottle               # Meshcat, until Ctrl-C
-    python diagrams/grasp_targets.py --object cylinder --png targets.png --test
+    python examples/grasp_targets.py --object bottle               # Meshcat, until Ctrl-C
+    python examples/grasp_targets.py --object cylinder --png targets.png --test
 
 Meshcat shows one object and one Barrett hand (the Drake model) per style, side by side,
 the fingertips on their contacts; the PNG draws the same with the CGA skeleton of the
@@ -12,7 +12,7 @@ import sys
 
 import numpy as np
 
-from drake_grasp.grasping import build_target_table
+from drake_grasp.grasping import build_target_catalog
 from drake_grasp.hand import BarrettKinematics
 from drake_grasp.objects import make_object
 from serving import frame_cube, object_diagram_arguments, serve
@@ -20,12 +20,12 @@ from serving import frame_cube, object_diagram_arguments, serve
 COLORS = {1: "tab:red", 2: "tab:green", 3: "tab:blue"}
 
 
-def first_targets(table):
+def first_targets(catalog):
     """The best target of each style that has one, style order."""
-    return [table.for_style(style)[0] for style in (1, 2, 3) if table.for_style(style)]
+    return [catalog.for_style(style)[0] for style in (1, 2, 3) if catalog.for_style(style)]
 
 
-def draw_png(path, obj, targets, table):
+def draw_png(path, obj, targets, catalog):
     import matplotlib
 
     matplotlib.use("Agg")
@@ -59,8 +59,8 @@ def draw_png(path, obj, targets, table):
                        fontsize=9)
         frame_cube(axes, np.vstack([vertices, palm]), 0.55)
     figure.suptitle(f"Grasp targets on the {obj.name}" + (
-        "" if not table.reasons else "   (no target: " + ", ".join(
-            f"style {s}" for s in sorted(table.reasons)) + ")"))
+        "" if not catalog.reasons else "   (no target: " + ", ".join(
+            f"style {s}" for s in sorted(catalog.reasons)) + ")"))
     figure.tight_layout()
     figure.savefig(path, dpi=100)
     plt.close(figure)
@@ -102,15 +102,15 @@ def draw_meshcat(meshcat, obj, targets, spacing):
 def main(argv=None):
     args = object_diagram_arguments(__doc__.splitlines()[0], argv)
     obj = make_object(args.object)
-    table = build_target_table(obj)
-    targets = first_targets(table)
+    catalog = build_target_catalog(obj)
+    targets = first_targets(catalog)
     for target in targets:
         print(f"style {target.grasp.style}: q (deg) {np.degrees(target.q).round(1)}, "
               f"max fingertip residual {1000 * target.residuals.max():.4f} mm")
-    for style, reason in sorted(table.reasons.items()):
+    for style, reason in sorted(catalog.reasons.items()):
         print(f"style {style}: none: {reason}")
     if args.png:
-        draw_png(args.png, obj, targets, table)
+        draw_png(args.png, obj, targets, catalog)
         print(f"grasp_targets: wrote {args.png}")
     from pydrake.geometry import StartMeshcat
 

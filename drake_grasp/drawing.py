@@ -8,10 +8,17 @@ boxes. Each arrow is labelled with its ports, ``output → input`` (one name whe
 the same).
 """
 
+import os
+from collections.abc import Collection, Sequence
 from pathlib import Path
+from typing import Any
+
+#: A connection: (source, output port, destination, input port) names.
+Edge = tuple[str, str, str, str]
 
 
-def connections(diagram, hidden_types=("VectorLogSink",)):
+def connections(diagram: Any,
+                hidden_types: Collection[str] = ("VectorLogSink",)) -> tuple[list[Edge], int]:
     """The diagram's connections as (source, output port, destination, input port)
     names, sorted, leaving out systems whose type is in ``hidden_types``; and how many
     systems were left out."""
@@ -25,17 +32,19 @@ def connections(diagram, hidden_types=("VectorLogSink",)):
     return sorted(edges), len(hidden)
 
 
-def columns(names, edges, root):
+def columns(names: Sequence[str], edges: Sequence[Edge],
+            root: str) -> tuple[dict[str, int], set[int]]:
     """Each system's column: a depth-first walk from ``root`` marks the feedback
     connections (into a system still on the walk's path); over the others, a system's
     column is one more than its furthest source's. Returns (columns dict, feedback set of
     edge indices)."""
-    successors = {name: [] for name in names}
+    successors: dict[str, list[tuple[str, int]]] = {name: [] for name in names}
     for index, (source, _, destination, _) in enumerate(edges):
         successors[source].append((destination, index))
-    feedback, state = set(), {}
+    feedback: set[int] = set()
+    state: dict[str, str] = {}
 
-    def walk(name):
+    def walk(name: str) -> None:
         state[name] = "open"
         for destination, index in successors[name]:
             if state.get(destination) == "open":
@@ -55,7 +64,9 @@ def columns(names, edges, root):
     return column, feedback
 
 
-def draw_diagram(diagram, path, root="plant", title=None, hidden_types=("VectorLogSink",)):
+def draw_diagram(diagram: Any, path: str | os.PathLike[str], root: str = "plant",
+                 title: str | None = None,
+                 hidden_types: Collection[str] = ("VectorLogSink",)) -> Path:
     """Write a picture (SVG or PNG, by ``path``'s suffix) of ``diagram``'s systems and
     named connections; ``hidden_types`` (the loggers, by default) are left out and
     counted in the caption. Returns the path."""
@@ -70,10 +81,10 @@ def draw_diagram(diagram, path, root="plant", title=None, hidden_types=("VectorL
     column, feedback = columns(names, edges, root)
     types = {s.get_name(): type(s).__name__ for s in diagram.GetSystems()}
     # Rows within a column, in the order of the sources' rows (fewer crossings).
-    row = {}
+    row: dict[str, int] = {}
     for c in range(max(column.values()) + 1):
         members = [n for n in names if column[n] == c]
-        def order(name):
+        def order(name: str) -> tuple[float, str]:
             rows = [row[e[0]] for i, e in enumerate(edges)
                     if e[2] == name and i not in feedback and e[0] in row]
             return (sum(rows) / len(rows) if rows else 0.0, name)
@@ -93,7 +104,7 @@ def draw_diagram(diagram, path, root="plant", title=None, hidden_types=("VectorL
                   color="#555555")
     bottom = -depth * dy - height / 2
     # One arrow per pair of systems, labelled with every connection between them.
-    groups = {}
+    groups: dict[tuple[str, str, bool], list[str]] = {}
     for index, (source, output, destination, input_name) in enumerate(edges):
         label = output if output == input_name else f"{output} → {input_name}"
         groups.setdefault((source, destination, index in feedback), []).append(label)

@@ -6,10 +6,10 @@ plant's geometry, the CGA model is drawn: fingertip points (red), joint points (
 and the current joint axes (blue lines, eqs. 38-39), so the two models can be compared
 by eye; the status line shows their largest disagreement.
 
-    python diagrams/hand_sliders.py                  # until the Stop button is pressed
-    python diagrams/hand_sliders.py --duration 30    # for 30 s
-    python diagrams/hand_sliders.py --test           # sweep the sliders, check, exit
-    python diagrams/hand_sliders.py --test --record hand.html   # also save a recording
+    python examples/hand_sliders.py                  # until the Stop button is pressed
+    python examples/hand_sliders.py --duration 30    # for 30 s
+    python examples/hand_sliders.py --test           # sweep the sliders, check, exit
+    python examples/hand_sliders.py --test --record hand.html   # also save a recording
 
 Runs headless: Meshcat serves on localhost and needs no browser.
 """

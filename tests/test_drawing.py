@@ -6,9 +6,9 @@ import sys
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import Adder, Integrator
 
-from drake_grasp.diagram import build_grasp_diagram
-from drake_grasp.diagram_figure import columns, connections, draw_diagram
-from drake_grasp.scenario import SCENARIOS, load_scenario
+from drake_grasp.closed_loop import build_closed_loop
+from drake_grasp.config import load_scenario
+from drake_grasp.drawing import columns, connections, draw_diagram
 
 
 def test_columns_follow_the_longest_path_and_mark_feedback():
@@ -36,19 +36,24 @@ def test_a_small_loop_is_drawn(tmp_path):
 
 
 def test_every_system_and_connection_of_the_closed_loop_is_named():
-    grasp = build_grasp_diagram(load_scenario(SCENARIOS / "default.yaml"))
-    names = [system.get_name() for system in grasp.diagram.GetSystems()]
+    loop = build_closed_loop(load_scenario("default"))
+    names = [system.get_name() for system in loop.diagram.GetSystems()]
     assert all("@" not in name for name in names), names   # no default "Type@address"
     assert len(set(names)) == len(names)
-    edges, hidden = connections(grasp.diagram)
-    assert hidden == len(grasp.loggers)
+    edges, hidden = connections(loop.diagram)
+    assert hidden == len(loop.loggers)
     wanted = {("pose_estimator", "X_WO", "target_lookup", "X_WO"),
               ("target_lookup", "q_target", "finger_controller", "q_target"),
-              ("target_lookup", "q_pregrasp", "finger_controller", "q_preshape"),
-              ("sequencer", "grip_error", "finger_controller", "error"),
+              ("target_lookup", "q_preshape", "finger_controller", "q_preshape"),
+              ("target_lookup", "epsilon", "finger_controller", "epsilon"),
               ("sequencer", "latched", "finger_controller", "latched"),
               ("sequencer", "wrist_desired_state", "plant", "wrist_desired_state")}
     assert wanted <= set(edges)
+    # One signal, one name: every connection between two of our systems joins ports of
+    # the same name (the plant's and the sensors' own names aside).
+    ours = {"pose_estimator", "target_lookup", "sequencer", "finger_controller", "palm_pose"}
+    assert all(out == into for source, out, destination, into in edges
+               if source in ours and destination in ours), edges
 
 
 def test_the_diagram_command_refuses_a_bad_suffix(tmp_path):

@@ -1,4 +1,4 @@
-"""The runnable diagrams start, check themselves and exit when asked."""
+"""The runnable examples start, check themselves and exit when asked."""
 
 import re
 import subprocess
@@ -11,7 +11,7 @@ ROOT = Path(__file__).parents[1]
 def test_hand_sliders_runs_headless_and_records(tmp_path):
     record = tmp_path / "hand.html"
     result = subprocess.run(
-        [sys.executable, str(ROOT / "diagrams" / "hand_sliders.py"), "--test", "--record",
+        [sys.executable, str(ROOT / "examples" / "hand_sliders.py"), "--test", "--record",
          str(record)], capture_output=True, text=True, timeout=300)
     assert result.returncode == 0, result.stderr
     assert "largest plant/CGA fingertip mismatch" in result.stdout
@@ -20,7 +20,7 @@ def test_hand_sliders_runs_headless_and_records(tmp_path):
 
 def test_hand_sliders_exits_after_its_duration():
     result = subprocess.run(
-        [sys.executable, str(ROOT / "diagrams" / "hand_sliders.py"), "--duration", "0.5"],
+        [sys.executable, str(ROOT / "examples" / "hand_sliders.py"), "--duration", "0.5"],
         capture_output=True, text=True, timeout=300)
     assert result.returncode == 0, result.stderr
     assert "open http://localhost:" in result.stdout
@@ -28,7 +28,7 @@ def test_hand_sliders_exits_after_its_duration():
 
 def test_hand_sliders_rejects_a_bad_duration():
     result = subprocess.run(
-        [sys.executable, str(ROOT / "diagrams" / "hand_sliders.py"), "--duration", "-1"],
+        [sys.executable, str(ROOT / "examples" / "hand_sliders.py"), "--duration", "-1"],
         capture_output=True, text=True, timeout=300)
     assert result.returncode == 2
     assert "--duration must be positive" in result.stderr
@@ -37,7 +37,7 @@ def test_hand_sliders_rejects_a_bad_duration():
 def test_grasp_styles_draws_and_saves_a_png(tmp_path):
     png = tmp_path / "grasps.png"
     result = subprocess.run(
-        [sys.executable, str(ROOT / "diagrams" / "grasp_styles.py"), "--object", "box",
+        [sys.executable, str(ROOT / "examples" / "grasp_styles.py"), "--object", "box",
          "--png", str(png), "--test"], capture_output=True, text=True, timeout=300)
     assert result.returncode == 0, result.stderr
     assert "style 1: epsilon" in result.stdout and "style 2: none" in result.stdout
@@ -47,7 +47,7 @@ def test_grasp_styles_draws_and_saves_a_png(tmp_path):
 def test_grasp_targets_draws_and_saves_a_png(tmp_path):
     png = tmp_path / "targets.png"
     result = subprocess.run(
-        [sys.executable, str(ROOT / "diagrams" / "grasp_targets.py"), "--object", "box",
+        [sys.executable, str(ROOT / "examples" / "grasp_targets.py"), "--object", "box",
          "--png", str(png), "--test"], capture_output=True, text=True, timeout=300)
     assert result.returncode == 0, result.stderr
     assert "style 3: q (deg)" in result.stdout and "style 2: none" in result.stdout
@@ -65,7 +65,7 @@ def largest_error(stdout):
 def test_pose_tracking_tracks_a_moving_object_and_saves_ar_frames(tmp_path):
     record = tmp_path / "tracking.html"
     result = subprocess.run(
-        [sys.executable, str(ROOT / "diagrams" / "pose_tracking.py"), "--object", "cylinder",
+        [sys.executable, str(ROOT / "examples" / "pose_tracking.py"), "--object", "cylinder",
          "--duration", "0.5", "--ar", str(tmp_path), "--record", str(record)],
         capture_output=True, text=True, timeout=300)
     assert result.returncode == 0, result.stderr
@@ -78,7 +78,7 @@ def test_pose_tracking_tracks_a_moving_object_and_saves_ar_frames(tmp_path):
 
 def test_pose_tracking_with_a_moving_rig_keeps_the_still_object_in_place():
     result = subprocess.run(
-        [sys.executable, str(ROOT / "diagrams" / "pose_tracking.py"), "--object", "box",
+        [sys.executable, str(ROOT / "examples" / "pose_tracking.py"), "--object", "box",
          "--move", "rig", "--segmentation", "label", "--duration", "0.4"],
         capture_output=True, text=True, timeout=300)
     assert result.returncode == 0, result.stderr
@@ -88,6 +88,6 @@ def test_pose_tracking_with_a_moving_rig_keeps_the_still_object_in_place():
 
 def test_pose_tracking_rejects_a_bad_rate():
     result = subprocess.run(
-        [sys.executable, str(ROOT / "diagrams" / "pose_tracking.py"), "--rate", "0"],
+        [sys.executable, str(ROOT / "examples" / "pose_tracking.py"), "--rate", "0"],
         capture_output=True, text=True, timeout=300)
     assert result.returncode == 2 and "--duration and --rate must be positive" in result.stderr

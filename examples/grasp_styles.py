@@ -1,8 +1,8 @@
 """An object with the best grasp of each style (sec. 7): contacts, normals, friction cones.
 
-    python diagrams/grasp_styles.py --object bottle               # Meshcat, until Ctrl-C
-    python diagrams/grasp_styles.py --object box --duration 10
-    python diagrams/grasp_styles.py --object bottle --png grasps.png --test   # PNG, exit
+    python examples/grasp_styles.py --object bottle               # Meshcat, until Ctrl-C
+    python examples/grasp_styles.py --object box --duration 10
+    python examples/grasp_styles.py --object bottle --png grasps.png --test   # PNG, exit
 
 The Meshcat view puts the three styles side by side (style 1 left, 3 right); the PNG
 shows the same with matplotlib. Runs headless: Meshcat serves on localhost.

@@ -1,24 +1,26 @@
-"""The offline table of grasp targets for an object (sec. 8: "computed off line for each
-style of grasping of each object"), cached on disk."""
+"""The offline catalogue of grasp targets of an object (sec. 8: "computed off line for
+each style of grasping of each object"), cached on disk."""
 
 import hashlib
 import os
 import pickle
 import time
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
+from collections.abc import Iterable
+
 from ..hand import BarrettKinematics, BarrettParams
-from ..objects import cache_directory
+from ..objects import ParametricSurface, Symmetry, cache_directory
 from .planner import object_model, plan_grasps, support_plane
-from .target import solve_target
+from .target import GraspTarget, solve_target
 
 #: Bump when targets are computed differently, so old cache entries are not reused.
-TABLE_VERSION = 12
+CATALOG_VERSION = 12
 
 
 @dataclass(frozen=True)
-class TargetTable:
+class TargetCatalog:
     """Feasible grasp targets of one object, best first within each style.
 
     Attributes
@@ -29,24 +31,28 @@ class TargetTable:
     reasons : dict
         For each requested style without a feasible target, why.
     seconds : float
-        How long building the table took (when it was built, also if it is read back
+        How long building the catalogue took (when it was built, also if it is read back
         from the cache).
+    symmetry : Symmetry
+        The object's symmetry, up to which the targets were planned: each also stands for
+        its copies under it (:meth:`~drake_grasp.objects.Symmetry.copies`).
     cached : bool
         Whether this copy was read from the cache.
     """
 
     object_name: str
-    targets: list
-    reasons: dict
+    targets: list[GraspTarget]
+    reasons: dict[int, str]
     seconds: float
+    symmetry: Symmetry = field(default_factory=Symmetry)
     cached: bool = False
 
-    def for_style(self, style):
+    def for_style(self, style: int) -> list[GraspTarget]:
         return [t for t in self.targets if t.grasp.style == style]
 
 
-def _source_digest():
-    """A digest of the code that computes targets, so a cached table from other code is
+def _source_digest() -> str:
+    """A digest of the code that computes targets, so a cached catalogue from other code is
     never read back."""
     package = Path(__file__).resolve().parents[1]
     digest = hashlib.sha1()
@@ -56,20 +62,27 @@ def _source_digest():
     return digest.hexdigest()
 
 
-def _key(obj, styles, hand, friction, keep, pregrasp_distance, attempts):
+def _key(obj: ParametricSurface, styles: Iterable[int], hand: BarrettParams, friction: float,
+         keep: int, pregrasp_distance: float, attempts: int) -> str:
     vertices, _ = obj.mesh(24)
     shape = hashlib.sha1(vertices.round(9).tobytes()).hexdigest()
-    text = repr((TABLE_VERSION, _source_digest(), obj.key, shape, tuple(styles), hand,
+    symmetry = obj.symmetry               # the targets are planned up to it
+    group = (symmetry.kind, None if symmetry.axis is None else symmetry.axis.tolist(),
+             symmetry.rotations.round(12).tolist(), symmetry.center.tolist())
+    text = repr((CATALOG_VERSION, _source_digest(), obj.key, shape, group, tuple(styles), hand,
                  float(friction), int(keep), float(pregrasp_distance), int(attempts)))
     return hashlib.sha1(text.encode()).hexdigest()[:20]
 
 
-def build_target_table(obj, styles=(1, 2, 3), hand=BarrettParams(), friction=0.5, keep=2,
-                       pregrasp_distance=0.08, cache_dir=None, use_cache=True, attempts=2):
+def build_target_catalog(obj: ParametricSurface, styles: Iterable[int] = (1, 2, 3),
+                         hand: BarrettParams = BarrettParams(), friction: float = 0.5,
+                         keep: int = 2, pregrasp_distance: float = 0.08,
+                         cache_dir: str | os.PathLike[str] | None = None,
+                         use_cache: bool = True, attempts: int = 2) -> TargetCatalog:
     """Plan grasps, solve their targets, keep the feasible ones (``keep`` per style, from
     at most ``attempts`` candidates per style, best first).
 
-    The table is cached under ``cache_dir`` (default: the objects' cache directory's
+    The catalogue is cached under ``cache_dir`` (default: the objects' cache directory's
     sibling ``targets``), keyed by the object's shape and parameters, the hand's
     parameters, every argument and a digest of the code; a second call returns it at once.
     """
@@ -105,11 +118,12 @@ def build_target_table(obj, styles=(1, 2, 3), hand=BarrettParams(), friction=0.5
         targets.extend(found)
         if not found and style not in reasons:
             reasons[style] = f"no feasible target: {first_reason}"
-    table = TargetTable(obj.name, targets, reasons, time.perf_counter() - start)
+    catalog = TargetCatalog(obj.name, targets, reasons, time.perf_counter() - start,
+                            obj.symmetry)
     if use_cache:
         folder.mkdir(parents=True, exist_ok=True)
         temporary = folder / f".{path.name}.{os.getpid()}"
         with open(temporary, "wb") as f:
-            pickle.dump(table, f, protocol=pickle.HIGHEST_PROTOCOL)
+            pickle.dump(catalog, f, protocol=pickle.HIGHEST_PROTOCOL)
         temporary.replace(path)
-    return table
+    return catalog

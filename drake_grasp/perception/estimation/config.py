@@ -1,0 +1,93 @@
+"""Every tuning value of the stereo pose estimator, in one place: the model, the fit,
+the cold start and the verdict. The scenario's ``estimator:`` section is this config."""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ...fields import choice, number
+
+
+@dataclass
+class EstimatorConfig:
+    """How the object's pose is estimated from the stereo pair (sec. 6).
+
+    The ranges below are checked by :func:`drake_grasp.fields.check` (the scenario does
+    it before anything is built); the values are those the benchmarks measured.
+    """
+
+    # ---- masks (CgaPoseEstimator) ----------------------------------------------------------
+    #: How the images become the object's masks: its body's label in the label images
+    #: (simulation's ground truth), or its colour in the colour images.
+    segmentation: str = choice("label", ("label", "color"))
+    #: Smallest piece (px) of a colour mask kept when occluders (the hand) may cut it.
+    min_piece_area: int = number(30, low=1, integer=True, unit="px")
+
+    # ---- the model -------------------------------------------------------------------------
+    #: Mesh resolution of the model (``object_sdf``'s, so the model is what renders).
+    resolution: int = number(48, low=8, high=256, integer=True)
+    #: Distance (m) between outline samples along the model's edges.
+    spacing: float = number(0.002, low=1e-4, high=0.02, unit="m")
+    #: Outline samples kept per camera in the coarse refinement of a hypothesis.
+    coarse_samples: int = number(80, low=10, integer=True)
+
+    # ---- the fit ---------------------------------------------------------------------------
+    #: Residual (px) at which the Huber loss turns linear.
+    huber_px: float = number(1.0, low=0.0, low_open=True, unit="px")
+    #: The residual (px) charged to an outline sample that falls off the image.
+    off_image_px: float = number(10.0, low=0.0, unit="px")
+    #: Samples nearer than this to the image border are dropped (a mask cut by the
+    #: border has a false outline there).
+    border_px: float = number(2.0, low=0.0, unit="px")
+    #: Pixels by which occluder masks grow before samples on them are dropped.
+    occlusion_margin: int = number(3, low=0, high=50, integer=True, unit="px")
+    #: Mask outline pixels farther than this (px) from every model sample are left out
+    #: of the consistency residuals.
+    consistency_reach: float = number(3.0, low=0.0, low_open=True, unit="px")
+    #: Weight of a consistency residual against a model sample's.
+    consistency_weight: float = number(10.0, low=0.0)
+    #: Iterations between fresh nearest-sample searches of the consistency residuals and
+    #: fresh outline tests of a non-convex model (in between, the last ones are reused).
+    renewal: int = number(3, low=1, integer=True)
+    #: Levenberg-Marquardt iterations of the final refinement.
+    max_iterations: int = number(30, low=1, integer=True)
+    #: Iterations of a tracked fit's final, full stage (its earlier stage has converged).
+    polish_iterations: int = number(6, low=1, integer=True)
+    #: A refinement stops when a step turns less than this (rad) and moves less (m) ...
+    step_rad: float = number(2e-5, low=0.0, low_open=True, unit="rad")
+    step_m: float = number(2e-6, low=0.0, low_open=True, unit="m")
+    #: ... or after this many rejected steps in a row (each with ten times the damping),
+    #: or after a step that lowers the cost by less than the fraction ``settled``.
+    max_rejections: int = number(3, low=1, integer=True)
+    settled: float = number(1e-7, low=0.0)
+
+    # ---- the cold start and tracking ---------------------------------------------------------
+    #: A tracked fit whose RMS residual (px) exceeds this is probed for a better minimum
+    #: (a cold start always is); binary masks leave about 0.29 px (1/√12) at the truth.
+    probe_rms_px: float = number(0.32, low=0.0, low_open=True, unit="px")
+    #: A cold start's runner-up, another pose, with a cost within this factor of the best
+    #: makes the view ambiguous (found = False).
+    ambiguity: float = number(1.25, low=1.0)
+
+    # ---- the verdict ---------------------------------------------------------------------------
+    #: Smallest mask (pixels) worth fitting.
+    min_pixels: int = number(50, low=1, integer=True, unit="px")
+    #: ``found`` needs at least this confidence.
+    min_confidence: float = number(0.9, low=0.0, high=1.0)
+    #: ``found`` needs at least this fraction of the outline inside both images.
+    min_visible: float = number(0.6, low=0.0, high=1.0)
+    #: ``found`` needs at most this fraction of the in-image outline hidden.
+    max_occluded: float = number(0.6, low=0.0, high=1.0)
+    #: Residual (px) that counts a sample as fitting, for the confidence.
+    inlier_px: float = number(1.0, low=0.0, low_open=True, unit="px")
+    #: A found estimate's RMS residual (px) must stay below this: fits to binary masks
+    #: leave 0.22-0.26 px (measured over 120 label and colour cold starts), false minima
+    #: more.
+    max_rms_px: float = number(0.33, low=0.0, low_open=True, unit="px")
+    #: A found estimate's predicted spread (rad, m) must stay below these; a view that
+    #: pins the pose more loosely is degenerate (a frustum seen along its axis).
+    max_spread_rad: float = number(float(np.radians(0.5)), low=0.0, low_open=True, unit="rad")
+    max_spread_m: float = number(0.004, low=0.0, low_open=True, unit="m")
+
+
+__all__ = ["EstimatorConfig"]

@@ -1,0 +1,148 @@
+"""CGA model-based stereo pose estimation (sec. 6 of the paper, made precise).
+
+The object's known model is projected into both images and moved until its outline
+lies on the segmented object's outline:
+
+1. The contour generator of the object's visual mesh at the current pose is sampled
+   (:class:`~drake_grasp.perception.silhouette.SilhouetteModel`) and projected into
+   each camera with the pinhole model that matches Drake's images (:mod:`.views`).
+2. Each sample's residual is the signed distance (px) of its projection to the mask's
+   outline, with its analytic Jacobian (:mod:`.residuals`).
+3. A Levenberg-Marquardt step on the Huber-weighted residuals gives a twist ξ, and the
+   pose motor is updated in the algebra, M ← exp(-½ (ω I_e + v∧e∞)) M (eqs. 17-19;
+   :mod:`.solver`).
+
+Without a prior pose, hypotheses come from the masks and are refined coarse to fine
+(:mod:`.cold_start`); a runner-up that is another pose with a cost within
+``ambiguity`` of the best makes the view ambiguous. Step acceptance compares the two
+poses on the same contour samples, since the contour generator of a mesh jumps from
+edge to edge as the pose changes. With a prior pose (tracking) the fit starts there, is
+probed along its weakest direction only when its RMS residual exceeds ``probe_rms_px``,
+and falls back to a cold start if it is not found.
+
+Samples that land on pixels hidden by something in front of the object (an
+``occluder`` mask) or near the image border are left out. An object not in view, too
+hidden, badly fitted, seen ambiguously, or from a view that pins its pose only loosely
+gives ``found = False`` and a reason (:mod:`.assessment`). Every tuning value is in
+:class:`~drake_grasp.perception.estimation.config.EstimatorConfig`.
+"""
+
+from dataclasses import replace
+from typing import Any
+
+import numpy as np
+
+from ...cga import from_matrix
+from ...fields import check
+from ...objects import ParametricSurface
+from ..rig import StereoRigParams
+from ..silhouette import SilhouetteModel
+from .assessment import Assessor, PoseEstimate, not_found
+from .cold_start import ColdStart
+from .config import EstimatorConfig
+from .residuals import FitOptions, OutlineResiduals
+from .solver import Solver
+from .views import SIDES, as_transform, check_mask, hidden_pixels, make_view
+
+
+class PoseEstimator:
+    """Stereo pose estimation of a known object from its two masks.
+
+    Parameters
+    ----------
+    obj : ParametricSurface
+    rig : StereoRigParams
+    config : EstimatorConfig, optional
+        Every tuning value (the defaults are those the benchmarks measured).
+
+    Example (the README has a whole one)::
+
+        estimator = PoseEstimator(make_object("cylinder"), StereoRigParams())
+        estimate = estimator.estimate(left_mask, right_mask)          # cold start
+        estimate = estimator.estimate(left_mask, right_mask, initial=estimate)  # tracking
+    """
+
+    def __init__(self, obj: ParametricSurface, rig: StereoRigParams,
+                 config: EstimatorConfig | None = None) -> None:
+        self.config = check(config if config is not None else EstimatorConfig(), "estimator")
+        self.obj = obj
+        self.rig = rig
+        self.model = SilhouetteModel(obj, self.config.resolution, self.config.spacing)
+        self.residuals = OutlineResiduals(self.model, rig, self.config)
+        self.solver = Solver(self.residuals, obj.symmetry, self.config)
+        self.assessor = Assessor(self.residuals, self.solver, self.config)
+        self.cold_start = ColdStart(self.solver, self.assessor, self.model, rig,
+                                    obj.symmetry, self.config)
+
+    def estimate(self, left_mask: np.ndarray, right_mask: np.ndarray, initial: Any = None,
+                 T_WR: Any = None, occluders: tuple = (None, None)) -> PoseEstimate:
+        """Estimate the object's pose from its left and right masks.
+
+        Parameters
+        ----------
+        left_mask, right_mask : (h, w) bool arrays
+            The object's pixels in each camera (``segment_by_label`` or
+            ``segment_by_color``).
+        initial : (4, 4) array, RigidTransform or PoseEstimate, optional
+            A prior pose of the object in the world (the previous estimate when
+            tracking). The fit starts there and falls back to a cold start if it does
+            not converge to a trusted pose.
+        T_WR : (4, 4) array or RigidTransform, optional
+            The rig's pose now (a moving rig); ``rig.T_WR`` by default.
+        occluders : (left, right) of (h, w) bool arrays or None
+            Pixels where something is in front of the object (a finger).
+
+        Returns
+        -------
+        PoseEstimate
+        """
+        config = self.config
+        T_WR = self.rig.T_WR if T_WR is None else as_transform(T_WR, "T_WR")
+        if not (isinstance(occluders, (tuple, list)) and len(occluders) == 2):
+            raise ValueError("occluders must be a (left, right) pair of masks or Nones; got "
+                             f"{type(occluders).__name__}")
+        masks = [check_mask(m, self.rig, side) for m, side in zip((left_mask, right_mask),
+                                                                  SIDES)]
+        hidden = [hidden_pixels(o, self.rig, side, config.occlusion_margin)
+                  for o, side in zip(occluders, SIDES)]
+        for mask, side in zip(masks, SIDES):
+            count = int(np.count_nonzero(mask))
+            if count < config.min_pixels:
+                return not_found(f"no object in the {side} mask ({count} pixels < "
+                                 f"{config.min_pixels})")
+        views = [make_view(offset, mask, hide, config.border_px)
+                 for offset, mask, hide in zip((0.0, self.rig.baseline), masks, hidden)]
+
+        iterations = 0
+        best = None
+        if initial is not None:
+            prior = (initial.T_WO if isinstance(initial, PoseEstimate)
+                     else as_transform(initial, "initial"))
+            M, n, _ = self.solver.refine(from_matrix(np.linalg.inv(T_WR) @ prior), views, 10,
+                                         FitOptions(2 * config.coarse_samples, outline=False))
+            M, polish, fit = self.solver.refine(M, views, config.polish_iterations,
+                                                FitOptions(consistency=True))
+            iterations += n + polish
+            if fit.visible and fit.rms > config.probe_rms_px:
+                M, fit, n = self.solver.probe(M, fit, views)
+                iterations += n
+            best = self.assessor.assess(M, fit, views, T_WR, iterations)
+            if best.found:
+                return best
+        starts, reason = self.cold_start.hypotheses(masks)
+        if not starts:
+            return best or not_found(reason)
+        coarse = None
+        for thorough in (False, True):                   # a hard view: search harder
+            result, n, coarse = self.cold_start.search(starts, views, T_WR, thorough, coarse)
+            iterations += n
+            if best is None or (result.found, result.confidence) > (best.found,
+                                                                     best.confidence):
+                best = result
+            if best.confidence >= config.min_confidence:
+                break
+        assert best is not None                          # the search ran at least once
+        return replace(best, iterations=iterations)
+
+
+__all__ = ["PoseEstimator"]

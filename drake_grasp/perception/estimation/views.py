@@ -1,0 +1,107 @@
+"""The two cameras' data for the fit: each mask, its signed distance and outline pixels,
+the pixels hidden by occluders; the checks of the masks the caller gives; and the
+pinhole projection (with its Jacobian's ingredients) that matches Drake's images."""
+
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+from ..distance import SignedDistance
+from ..rig import StereoRigParams
+
+SIDES = ("left", "right")
+
+
+@dataclass
+class View:
+    """One camera's data for the fit."""
+
+    offset: float                     # the camera's x in the rig frame (0 or baseline)
+    mask: np.ndarray
+    distance: SignedDistance
+    hidden: np.ndarray | None         # occluders, dilated, or None
+    outline_pixels: np.ndarray        # (K, 2) (u, v) of pixels next to the mask's outline
+    outline_sides: np.ndarray         # (K,) +1 for those inside the mask, -1 outside
+
+
+def make_view(offset: float, mask: np.ndarray, hidden: np.ndarray | None,
+              border: float) -> View:
+    """A camera's view: the mask, its signed distance and its outline pixels (those
+    with a 4-neighbour on the other side), less hidden ones and those near the border."""
+    distance = SignedDistance(mask)
+    u0, v0, u1, v1 = distance.bbox
+    u0, v0 = max(u0 - 1, 0), max(v0 - 1, 0)
+    window = mask[v0:v1 + 2, u0:u1 + 2]
+    cross = cv2.getStructuringElement(cv2.MORPH_CROSS, (3, 3))
+    m = window.astype(np.uint8)
+    inner = window & ~cv2.erode(m, cross, borderType=cv2.BORDER_REPLICATE).astype(bool)
+    outer = cv2.dilate(m, cross).astype(bool) & ~window
+    v, u = np.nonzero(inner | outer)
+    u, v = u + u0, v + v0
+    keep = ((u >= border) & (v >= border) & (u <= mask.shape[1] - 1 - border)
+            & (v <= mask.shape[0] - 1 - border))
+    if hidden is not None:
+        keep &= ~hidden[v, u]
+    u, v = u[keep], v[keep]
+    return View(offset, mask, distance, hidden, np.stack([u, v], axis=1).astype(float),
+                np.where(mask[v, u], 1.0, -1.0))
+
+
+def check_mask(mask: np.ndarray, rig: StereoRigParams, side: str) -> np.ndarray:
+    """``mask`` as an (h, w) bool array of the rig's image size, or ValueError."""
+    mask = np.asarray(mask)
+    if mask.shape != (rig.height, rig.width):
+        raise ValueError(f"the {side} mask must be ({rig.height}, {rig.width}) like the "
+                         f"rig's images; got {mask.shape}")
+    if mask.dtype != bool:
+        values = np.unique(mask)
+        if not np.all(np.isin(values, (0, 1))):
+            raise ValueError(f"the {side} mask must be boolean (or 0/1); it holds "
+                             f"{values[:4].tolist()}...: a label image needs "
+                             "segment_by_label first")
+    return mask.astype(bool)
+
+
+def hidden_pixels(occluder: np.ndarray | None, rig: StereoRigParams, side: str,
+                  margin: int) -> np.ndarray | None:
+    """The occluder mask grown by ``margin`` px (None stays None)."""
+    if occluder is None:
+        return None
+    occluder = check_mask(occluder, rig, f"{side} occluder")
+    if margin:
+        size = 2 * margin + 1
+        kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (size, size))
+        occluder = cv2.dilate(occluder.astype(np.uint8), kernel).astype(bool)
+    return occluder
+
+
+def project(rig: StereoRigParams, points_R: np.ndarray,
+            offset: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Pixels (N, 2), camera-frame points (N, 3) and depths (N,) of rig-frame points
+    seen by the camera ``offset`` along the rig's x."""
+    local = points_R - [offset, 0.0, 0.0]
+    z = local[:, 2]
+    f = rig.focal
+    cx, cy = rig.principal_point
+    uv = np.stack([f * local[:, 0] / z + cx, f * local[:, 1] / z + cy], axis=1)
+    return uv, local, z
+
+
+def as_transform(T: object, name: str) -> np.ndarray:
+    """A 4x4 rigid transform array from a RigidTransform or an array, or ValueError."""
+    if hasattr(T, "GetAsMatrix4"):
+        return T.GetAsMatrix4()
+    T = np.asarray(T, dtype=float)
+    if T.shape != (4, 4):
+        raise ValueError(f"{name} must be a 4x4 transform or a RigidTransform; got shape "
+                         f"{T.shape}")
+    if not (np.all(np.isfinite(T)) and np.allclose(T[:3, :3] @ T[:3, :3].T, np.eye(3),
+                                                   atol=1e-6)
+            and np.allclose(T[3], [0, 0, 0, 1])):
+        raise ValueError(f"{name} must be a finite rigid transform; got {T.tolist()}")
+    return T
+
+
+__all__ = ["View", "make_view", "check_mask", "hidden_pixels", "project", "as_transform",
+           "SIDES"]

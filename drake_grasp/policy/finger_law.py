@@ -1,0 +1,112 @@
+"""The finger law of eq. (59), closed through the hand's CGA differential kinematics
+(eq. 40).
+
+Each control tick (period dt), with ε the hand pose error of eq. 59:
+
+1. α_d = α_t e^(−ε²) + (1 − e^(−ε²)) α_a (eq. 59): far from the target (ε large) the
+   fingers hold the pre-shape α_a; at it (ε → 0) they go to the target angles α_t.
+   α_a is the chosen target's pre-shape (its ``q_preshape``: the target's spread, each
+   finger open until its tip stands ``PRESHAPE_CLEARANCE`` off its contact). Blending
+   towards the actual angles of every tick instead would make eq. 59 a filter that
+   closes the fingers fully at any ε > 0, only more slowly (measured: fully closed 8 cm
+   before the target); blending from fully open fingers closes them 95% 11 mm above the
+   target, and they swept over the top of a 10 mm disk instead of taking its rim.
+   Once the grasp is latched (from the sequencer's ``close`` phase on) ε counts as 0 and
+   α_t is the target's angles plus ``squeeze`` on the three inner joints, so that the
+   fingers press on the object with a bounded force instead of touching it with none
+   (blended in earlier, the squeeze took the tips past their contacts' radius 20 mm
+   above a 10 mm disk, onto its top face). The PD's torque is the gain times what is
+   left of the squeeze, up to the joint's effort limit (with the BH8 model's 20 N m/rad
+   and 1 N m, the limit, from 0.05 rad of squeeze on). The squeezed angles are clipped
+   to the joint limits, which weakens the grip of a target within ``squeeze`` of its
+   upper limit.
+2. The fingertip error e = x(α_d) − x(q_c) of the CGA forward kinematics, from the
+   commanded configuration q_c, is turned into a joint step δ by one short-horizon
+   least-squares problem: min ‖J(q_c) δ − e‖² + μ‖δ‖² with q_c + δ within the joint
+   limits and |δ| ≤ q̇_max dt per joint (scipy.optimize.lsq_linear, bounded).
+3. q_c ← q_c + δ; the desired state is (q_c, δ / dt).
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import lsq_linear
+
+from ..fields import check, number, numbers
+from ..hand import BarrettKinematics, BarrettParams
+
+
+@dataclass
+class FingerConfig:
+    """The finger controller's law (ExponentialBlendController)."""
+
+    #: Rad added to the target's inner joints once the grasp is latched
+    #: (docs/conventions.md).
+    squeeze: float = number(0.12, low=0.0, high=0.5, unit="rad")
+    #: Rad/s limits of the commanded joint rates (spread, inner 1-3): the BH8's fingers
+    #: close in about 1 s.
+    max_speed: list[float] = numbers([1.5, 2.0, 2.0, 2.0], size=4, low=0.0, low_open=True,
+                                     high=20.0, unit="rad/s")
+    #: Damping μ (m² per rad²) of the least-squares step, which keeps it tame at singular
+    #: configurations (fingers straight).
+    damping: float = number(1e-6, low=0.0)
+
+
+class FingerLaw:
+    """Eq. 59 and the bounded least-squares step towards it.
+
+    Parameters
+    ----------
+    config : FingerConfig
+    period : float
+        The control period (s).
+    params : BarrettParams
+    """
+
+    def __init__(self, config: FingerConfig | None = None, period: float = 0.01,
+                 params: BarrettParams = BarrettParams()) -> None:
+        config = check(config if config is not None else FingerConfig(), "fingers")
+        if not period > 0:
+            raise ValueError(f"period must be > 0 s; got {period!r}")
+        self.config = config
+        self.period = float(period)
+        self.kinematics = BarrettKinematics(params)
+        self.lower = np.asarray(params.lower_limits, dtype=float)
+        self.upper = np.asarray(params.upper_limits, dtype=float)
+        self._squeeze = np.array([0.0, config.squeeze, config.squeeze, config.squeeze])
+        self._max_step = np.asarray(config.max_speed, dtype=float) * self.period
+
+    def blend(self, q_target: np.ndarray, q_preshape: np.ndarray, epsilon: float,
+              latched: bool = False) -> np.ndarray:
+        """α_d of eq. (59), within the joint limits (``q_preshape`` is α_a); ε counts as
+        0 and the target is squeezed once ``latched``."""
+        weight = 1.0 if latched else np.exp(-float(epsilon) ** 2)
+        squeeze = self._squeeze if latched else 0.0
+        target = np.clip(np.asarray(q_target, dtype=float) + squeeze, self.lower, self.upper)
+        return weight * target + (1.0 - weight) * np.asarray(q_preshape, dtype=float)
+
+    def step(self, q_command: np.ndarray, q_blend: np.ndarray) -> np.ndarray:
+        """The joint step δ from q_command towards the fingertips of q_blend (bounded
+        least squares on the CGA fingertip Jacobian of eq. 40)."""
+        q_command = np.clip(q_command, self.lower, self.upper)
+        error = (self.kinematics.fingertip_positions(q_blend)
+                 - self.kinematics.fingertip_positions(q_command)).ravel()
+        J = self.kinematics.fingertip_jacobian(q_command).reshape(9, 4)
+        A = np.vstack([J, np.sqrt(self.config.damping) * np.eye(4)])
+        b = np.concatenate([error, np.zeros(4)])
+        low = np.maximum(-self._max_step, self.lower - q_command)
+        high = np.minimum(self._max_step, self.upper - q_command)
+        return lsq_linear(A, b, bounds=(low, np.maximum(high, low + 1e-15))).x
+
+    def start(self, q_actual: np.ndarray) -> np.ndarray:
+        """The first command: the measured configuration, within the limits."""
+        return np.clip(np.asarray(q_actual, dtype=float), self.lower, self.upper)
+
+    def command(self, q_command: np.ndarray,
+                q_blend: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The next command q_c + δ (within the limits) and its rate δ / dt."""
+        delta = self.step(q_command, q_blend)
+        return np.clip(q_command + delta, self.lower, self.upper), delta / self.period
+
+
+__all__ = ["FingerConfig", "FingerLaw"]

@@ -1,0 +1,157 @@
+"""The phases of a grasp (sec. 9) and how the commanded palm pose moves through them.
+
+wait (until the object is found) → approach (to the pre-grasp) → reach (to the target)
+→ close (hold while the fingers close) → lift (by ``lift_height``) → hold → done.
+
+Every control period the commanded palm pose moves towards the phase's goal by at most
+the phase's speed (m/s) and ``turn_speed`` (rad/s) along the straight screw between
+them. The goals follow the target lookup, so a new estimate, or a new choice of target,
+changes the path. From ``close`` on the grasp is latched: the goal is the target at the
+moment the hand reached it, and the fingers close on the target angles and squeeze.
+"""
+
+from dataclasses import dataclass
+from enum import IntEnum
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from ..cga import rotation_matrix
+from ..fields import check, number
+
+
+class Phase(IntEnum):
+    """The phases of a grasp, in order (their values are the ``phase`` port's)."""
+
+    WAIT = 0
+    APPROACH = 1
+    REACH = 2
+    CLOSE = 3
+    LIFT = 4
+    HOLD = 5
+    DONE = 6
+
+    @property
+    def label(self) -> str:
+        """The phase's name in lower case: "approach"."""
+        return self.name.lower()
+
+
+@dataclass
+class SequencerConfig:
+    """The wrist's speeds and the phases' times and goals (GraspSequencer)."""
+
+    #: Speed (m/s) of the approach to the pre-grasp pose.
+    approach_speed: float = number(0.15, low=0.0, low_open=True, high=1.0, unit="m/s")
+    #: Speed (m/s) of the reach from the pre-grasp to the target, and of the lift.
+    reach_speed: float = number(0.05, low=0.0, low_open=True, high=1.0, unit="m/s")
+    #: Turning speed (rad/s) of the palm in every phase.
+    turn_speed: float = number(0.8, low=0.0, low_open=True, high=10.0, unit="rad/s")
+    #: Seconds the fingers get to close before the lift.
+    close_time: float = number(1.2, low=0.0, low_open=True, high=60.0, unit="s")
+    #: How far (m) the grasped object is lifted.
+    lift_height: float = number(0.10, low=0.0, low_open=True, high=0.5, unit="m")
+    #: Seconds of the final hold.
+    hold_time: float = number(2.0, low=0.0, low_open=True, high=600.0, unit="s")
+    #: A goal counts as reached within this distance (m) and angle (rad).
+    reached_distance: float = number(0.002, low=0.0, low_open=True, unit="m")
+    reached_angle: float = number(float(np.radians(1.0)), low=0.0, low_open=True, unit="rad")
+
+
+@dataclass(frozen=True)
+class SequencerState:
+    """Where the grasp stands: its phase, since when (s), the commanded palm pose T_WH
+    (4x4), and the goal latched at the grasp (4x4; None before ``close``)."""
+
+    phase: Phase
+    since: float
+    T_WH: np.ndarray
+    T_WH_latched: np.ndarray | None = None
+
+    @property
+    def latched(self) -> bool:
+        """Whether the grasp is latched (from ``close`` on): the fingers squeeze."""
+        return self.phase >= Phase.CLOSE
+
+
+def screw_step(T_from: np.ndarray, T_to: np.ndarray, max_distance: float, max_angle: float,
+               reached: tuple[float, float]) -> tuple[np.ndarray, bool]:
+    """T_from (4x4) moved towards T_to by at most ``max_distance`` (m) and ``max_angle``
+    (rad), both parts scaled alike so the path is straight; and whether T_from had already
+    reached T_to (within ``reached`` = (distance, angle)): a phase ends the tick after its
+    goal is reached."""
+    R_from, R_to = T_from[:3, :3], T_to[:3, :3]
+    rotation = Rotation.from_matrix(R_from.T @ R_to).as_rotvec()
+    angle = float(np.linalg.norm(rotation))
+    distance = float(np.linalg.norm(T_to[:3, 3] - T_from[:3, 3]))
+    fraction = min(1.0, max_distance / max(distance, 1e-12), max_angle / max(angle, 1e-12))
+    out = np.eye(4)
+    out[:3, 3] = T_from[:3, 3] + fraction * (T_to[:3, 3] - T_from[:3, 3])
+    out[:3, :3] = R_from
+    if angle > 0:
+        out[:3, :3] = R_from @ rotation_matrix(rotation, fraction * angle)
+    return out, distance <= reached[0] and angle <= reached[1]
+
+
+class GraspPhases:
+    """The phase machine of a grasp, stepped once per control period.
+
+    Parameters
+    ----------
+    config : SequencerConfig
+    period : float
+        The control period (s).
+    """
+
+    def __init__(self, config: SequencerConfig, period: float) -> None:
+        if not period > 0:
+            raise ValueError(f"period must be > 0 s; got {period!r}")
+        self.config = check(config, "sequencer")
+        self.period = float(period)
+
+    def start(self, T_WH: np.ndarray) -> SequencerState:
+        """The state before the first step: waiting, the palm commanded where it is."""
+        return SequencerState(Phase.WAIT, 0.0, np.asarray(T_WH, dtype=float))
+
+    def step(self, state: SequencerState, time: float, found: bool,
+             T_WH_pregrasp: np.ndarray, T_WH_target: np.ndarray) -> SequencerState:
+        """The state one period on, at ``time`` (s): the commanded pose moved towards the
+        phase's goal, and the next phase once the goal is reached (or its time is up).
+
+        ``found``: whether the object's pose estimate is trusted; ``T_WH_pregrasp``,
+        ``T_WH_target``: the chosen target's hand poses (4x4) now."""
+        config = self.config
+        phase = state.phase
+        speed = {Phase.APPROACH: config.approach_speed, Phase.REACH: config.reach_speed,
+                 Phase.LIFT: config.reach_speed}.get(phase, 0.0)
+        goal = state.T_WH
+        if phase == Phase.APPROACH:
+            goal = T_WH_pregrasp
+        elif phase == Phase.REACH:
+            goal = T_WH_target
+        elif phase in (Phase.CLOSE, Phase.LIFT, Phase.HOLD):
+            assert state.T_WH_latched is not None     # latched when the reach ended
+            goal = state.T_WH_latched
+            if phase == Phase.LIFT:
+                goal = goal.copy()
+                goal[2, 3] += config.lift_height
+        T_WH, reached = screw_step(state.T_WH, goal, speed * self.period,
+                                   config.turn_speed * self.period,
+                                   (config.reached_distance, config.reached_angle))
+        since, latched = state.since, state.T_WH_latched
+        if phase == Phase.WAIT and found:
+            phase, since = Phase.APPROACH, time
+        elif phase == Phase.APPROACH and reached:
+            phase, since = Phase.REACH, time
+        elif phase == Phase.REACH and reached:
+            phase, since, latched = Phase.CLOSE, time, goal.copy()
+        elif phase == Phase.CLOSE and time - since >= config.close_time:
+            phase, since = Phase.LIFT, time
+        elif phase == Phase.LIFT and reached:
+            phase, since, latched = Phase.HOLD, time, goal.copy()
+        elif phase == Phase.HOLD and time - since >= config.hold_time:
+            phase, since = Phase.DONE, time
+        return SequencerState(phase, since, T_WH, latched)
+
+
+__all__ = ["Phase", "SequencerConfig", "SequencerState", "GraspPhases", "screw_step"]

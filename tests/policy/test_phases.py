@@ -1,0 +1,93 @@
+"""The phases of a grasp alone: the phase machine and the screw step (no pydrake)."""
+
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+from drake_grasp.fields import ConfigError
+from drake_grasp.policy import GraspPhases, Phase, SequencerConfig, screw_step
+
+
+def pose(xyz, rpy=(0.0, 0.0, 0.0)):
+    T = np.eye(4)
+    T[:3, :3] = Rotation.from_euler("xyz", rpy).as_matrix()
+    T[:3, 3] = xyz
+    return T
+
+
+START = pose([0.0, 0.15, 0.45], [np.pi, 0, 0])
+PREGRASP = pose([0.02, 0.15, 0.30], [np.pi, 0, 0.5])
+TARGET = pose([0.02, 0.15, 0.22], [np.pi, 0, 0.5])
+
+
+def walk(config, found=lambda t: True, duration=8.0):
+    """Step the phases every 10 ms with fixed targets; the states at every tick."""
+    phases = GraspPhases(config, 0.01)
+    state, states = phases.start(START), []
+    for k in range(1, int(duration / 0.01) + 1):
+        state = phases.step(state, k * 0.01, found(k * 0.01), PREGRASP, TARGET)
+        states.append(state)
+    return states
+
+
+def test_the_phases_follow_in_order_within_the_speed_limits():
+    config = SequencerConfig(close_time=0.3, hold_time=0.3)
+    states = walk(config)
+    phases = [s.phase for s in states]
+    assert [p for k, p in enumerate(phases) if k == 0 or p != phases[k - 1]] == list(Phase)[1:]
+    poses = np.array([START] + [s.T_WH for s in states])
+    speeds = np.linalg.norm(np.diff(poses[:, :3, 3], axis=0), axis=1) / 0.01
+    assert speeds.max() <= config.approach_speed + 1e-9
+    turns = [Rotation.from_matrix(a[:3, :3].T @ b[:3, :3]).magnitude()
+             for a, b in zip(poses[:-1], poses[1:])]
+    assert max(turns) <= config.turn_speed * 0.01 + 1e-12
+    reaching = [s for s in states if s.phase == Phase.REACH]
+    assert np.linalg.norm(np.diff([s.T_WH[:3, 3] for s in reaching], axis=0), axis=1).max() \
+        <= config.reach_speed * 0.01 + 1e-12
+
+
+def test_the_grasp_is_latched_where_the_hand_reached_the_target_and_lifted_from_there():
+    config = SequencerConfig(close_time=0.3, hold_time=0.3, lift_height=0.1)
+    states = walk(config)
+    closing = [s for s in states if s.phase == Phase.CLOSE]
+    assert all(s.latched for s in states if s.phase >= Phase.CLOSE)
+    assert not any(s.latched for s in states if s.phase < Phase.CLOSE)
+    np.testing.assert_allclose(closing[0].T_WH_latched, TARGET, atol=1e-12)
+    # The hand holds still while the fingers close, then lifts straight up.
+    assert np.ptp([s.T_WH[:3, 3] for s in closing], axis=0).max() == 0.0
+    done = states[-1]
+    assert done.phase == Phase.DONE
+    np.testing.assert_allclose(done.T_WH[:3, 3], TARGET[:3, 3] + [0, 0, 0.1], atol=0.002)
+    # The close phase lasts close_time: it ends the first tick at or after it.
+    lift = next(s for s in states if s.phase == Phase.LIFT)
+    assert lift.since - closing[0].since == pytest.approx(0.3, abs=0.01 + 1e-9)
+
+
+def test_the_approach_waits_for_the_object_to_be_found():
+    states = walk(SequencerConfig(), found=lambda t: t >= 0.5, duration=1.0)
+    waiting = [s for s in states if s.phase == Phase.WAIT]
+    assert len(waiting) == 49 and all(np.array_equal(s.T_WH, START) for s in waiting)
+    assert states[49].phase == Phase.APPROACH and states[49].since == pytest.approx(0.5)
+
+
+def test_the_screw_step_moves_straight_and_stops_at_the_goal():
+    T, reached = screw_step(START, TARGET, 0.01, 10.0, (0.002, np.radians(1)))
+    distance = np.linalg.norm(TARGET[:3, 3] - START[:3, 3])
+    direction = (TARGET[:3, 3] - START[:3, 3]) / distance
+    np.testing.assert_allclose(T[:3, 3] - START[:3, 3], 0.01 * direction, atol=1e-15)
+    # Both parts are scaled alike: a third of the rotation for a third of the way.
+    turned = Rotation.from_matrix(START[:3, :3].T @ T[:3, :3]).magnitude()
+    total = Rotation.from_matrix(START[:3, :3].T @ TARGET[:3, :3]).magnitude()
+    assert turned == pytest.approx(total * 0.01 / distance) and not reached
+    T, reached = screw_step(START, TARGET, 1.0, 10.0, (0.002, np.radians(1)))
+    np.testing.assert_allclose(T, TARGET, atol=1e-12)
+    assert not reached                  # reached from where it started: the next tick
+    assert screw_step(T, TARGET, 1.0, 10.0, (0.002, np.radians(1)))[1]
+
+
+def test_phase_labels_and_bad_values():
+    assert Phase.APPROACH.label == "approach" and int(Phase.DONE) == 6
+    with pytest.raises(ConfigError, match="sequencer.approach_speed must be in"):
+        GraspPhases(SequencerConfig(approach_speed=-1.0), 0.01)
+    with pytest.raises(ValueError, match="period must be > 0"):
+        GraspPhases(SequencerConfig(), 0.0)

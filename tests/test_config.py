@@ -1,0 +1,145 @@
+"""Scenarios as data: the shipped ones by name, files of named scenarios, text overrides,
+a user's own surface, and every bad value refused with its field's path."""
+
+import textwrap
+
+import numpy as np
+import pytest
+
+from drake_grasp.config import (ConfigError, ObjectConfig, Scenario, load_scenario,
+                                shipped_scenarios)
+from drake_grasp.fields import range_of
+
+from .test_readme import readme_file
+
+#: The README's example module, and a function that is not a surface.
+SHAPES = readme_file("shapes.py") + """
+
+def not_a_surface():
+    return 3
+"""
+
+
+def test_the_shipped_scenarios_load_by_name_and_the_default_is_the_defaults():
+    names = shipped_scenarios()
+    assert {"default", "cylinder", "box", "sphere", "disk", "bottle", "cup", "vase"} <= set(names)
+    for name in names:
+        assert load_scenario(name).make_object() is not None
+    assert load_scenario("default").to_yaml() == Scenario().to_yaml()
+    assert load_scenario().to_yaml() == Scenario().to_yaml()
+    assert load_scenario("box").object.kind == "box"
+    assert load_scenario("vase").make_object().profile is not None
+
+
+def test_a_file_of_named_scenarios_then_text_overrides(tmp_path):
+    path = tmp_path / "mine.yaml"
+    path.write_text(textwrap.dedent("""
+        near:
+          object: {kind: box, size: [0.05, 0.05, 0.1]}
+          disturbances: [{time: 2.0, offset: [0.02, 0.0, 0.3]}]
+        far:
+          object: {position: [0.05, 0.2]}
+          rig: {rate: 10.0}
+    """))
+    near = load_scenario("near", filename=path)
+    assert near.make_object().dimensions["size"] == (0.05, 0.05, 0.1)
+    assert near.disturbances[0].offset == [0.02, 0.0, 0.3]
+    far = load_scenario("far", filename=path, text="object: {yaw: 0.3}\nplant: {time_step: 0.001}")
+    assert far.object.position == [0.05, 0.2] and far.object.yaw == 0.3
+    assert far.rig.rate == 10.0 and far.plant.time_step == 0.001
+    assert far.plant.discrete_contact_approximation == "sap"       # the rest kept
+    with pytest.raises(ConfigError, match=r"holds 2 scenarios \(near, far\): name one"):
+        load_scenario(filename=path)
+    with pytest.raises(ConfigError, match="has no scenario 'close'; it has: near, far"):
+        load_scenario("close", filename=path)
+    single = tmp_path / "single.yaml"
+    single.write_text("only: {duration: 5.0}\n")
+    assert load_scenario(filename=single).duration == 5.0
+
+
+def test_a_file_that_is_one_scenario_rather_than_named_ones_is_explained(tmp_path):
+    path = tmp_path / "flat.yaml"
+    path.write_text("object: {kind: box}\nduration: 5.0\n")
+    with pytest.raises(ConfigError, match="its top level names fields, object, duration"):
+        load_scenario("default", filename=path)
+    for text in ("", "# only a comment\n"):
+        path.write_text(text)
+        with pytest.raises(ConfigError, match="holds no scenarios"):
+            load_scenario(filename=path)
+
+
+@pytest.mark.parametrize("text, message", [
+    ("object: {kind: box, kind: sphere}", r"duplicate key 'kind' \(line 1\)"),
+    ("objects: {kind: box}", "objects is not a field of the scenario; its fields: object, "),
+    ("object: {colour: red}", "object.colour is not a field of object"),
+    ("object: {yaw: here}", "object.yaw must be a number; got 'here'"),
+    ("object: {yaw: .nan}", r"object.yaw must be in \[-6.28319, 6.28319\] rad; got nan"),
+    ("object: {position: here}", "object.position must be a list; got 'here'"),
+    ("object: {position: [0.1]}", r"object.position must be 2 numbers"),
+    ("object: null", "object must be a mapping of its fields; got null"),
+    ("object: {kind: teapot}", "object.kind must be one of"),
+    ("object: {mass: 1e-9}", r"object.mass must be in \[0.005, 6\] kg; got 1e-09"),
+    ("object: {kind: box, profile: [[0, 0], [0.03, 0], [0.03, 0.1]]}",
+     "object.kind and object.profile are both set"),
+    ("object: {profile: [[0, 0], [0.03, 0]], size: [0.1, 0.1, 0.1]}",
+     "object.dimensions and object.size are for a library kind"),
+    ("object: {dimensions: {radius: -1}}",
+     r"object.dimensions.radius must be a length in \(0, 1\]"),
+    ("object: {function: shapes}", "object.function must read 'module:callable'"),
+    ("object: {kind: box, size: [0.05, 0.05]}", r"object: size must be \(x, y, z\)"),
+    ("disturbances: {time: 1.0}", "disturbances must be a list; got a mapping"),
+    ("disturbances: [{time: 1.0, offset: [0.1]}]", r"disturbances\[0\].offset must be 3 numbers"),
+    ("disturbances: [{time: -1.0}]", r"disturbances\[0\].time must be in \[0, 3600\] s"),
+    ("rig: {image_size: [640.5, 480]}", r"rig.image_size\[0\] must be an integer; got 640.5"),
+    ("rig: {image_size: [64000, 48000]}",
+     r"rig.image_size\[0\] must be an integer in \[16, 4096\]"),
+    ("rig: {eye: [0, 0, 1], target: [0, 0, 1]}", "rig.eye and rig.target must differ"),
+    ("rig: {rate: 0}", r"rig.rate must be in \(0, 240\] Hz; got 0"),
+    ("seed: -1", r"seed must be an integer in \[0, 4294967295\]; got -1"),
+    ("control_period: 0.5", r"control_period must be in \[0.0001, 0.1\] s"),
+    ("plant: {time_step: 0.0}", r"plant.time_step must be in \[0.0001, 0.01\] s"),
+    ("plant: {discrete_contact_approximation: tamsi}", "the hand's couplers need SAP"),
+    ("estimator: {min_confidence: 2}", r"estimator.min_confidence must be in \[0, 1\]"),
+    ("estimator: {segmentation: depth}", "estimator.segmentation must be one of 'label', 'color'"),
+    ("lookup: {styles: [4]}", r"lookup.styles\[0\] must be an integer in \[1, 3\]"),
+    ("lookup: {styles: []}", "lookup.styles must list distinct styles"),
+    ("sequencer: {hold_time: 0}", r"sequencer.hold_time must be in \(0, 600\] s"),
+    ("fingers: {max_speed: [1, 2]}", r"fingers.max_speed must be 4 numbers"),
+    ("wrist: {start_rpy: [1, 2]}", r"wrist.start_rpy must be 3 numbers"),
+    ("table: {friction: 5}", r"table.friction must be null or in \[0.05, 2\]"),
+    ("object: [", r"--scenario-text: not YAML \(line 1\)"),
+])
+def test_a_bad_value_is_refused_naming_its_field(text, message):
+    with pytest.raises(ConfigError, match=message):
+        load_scenario(text=text)
+
+
+def test_ranges_are_declared_once_on_the_fields():
+    mass = range_of(ObjectConfig, "mass")
+    assert (mass.low, mass.high, mass.unit) == (0.005, 6.0, "kg")
+    assert mass.describe() == "in [0.005, 6] kg"
+
+
+def test_a_users_own_surface_is_imported_with_its_declared_symmetry(tmp_path, monkeypatch):
+    (tmp_path / "user_shapes.py").write_text(SHAPES)
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.syspath_prepend(str(tmp_path))
+    scenario = load_scenario(text="object: {function: 'user_shapes:pebble', "
+                                  "arguments: {radius: 0.03}, symmetry: {kind: axial, "
+                                  "center: [0, 0, 0.028], rotations: [[3.141592653589793, 0, 0]]}}")
+    pebble = scenario.make_object()
+    assert pebble.name == "pebble" and pebble.dimensions["radius"] == 0.03
+    assert pebble.symmetry.kind == "axial" and len(pebble.symmetry.rotations) == 2
+    np.testing.assert_allclose(pebble.symmetry.rotations[1], np.diag([1.0, -1.0, -1.0]),
+                               atol=1e-15)
+    by_file = load_scenario(text=f"object: {{function: '{tmp_path / 'user_shapes.py'}:pebble'}}")
+    assert by_file.make_object().symmetry.kind == "none"            # as the function made it
+    for text, message in (
+            ("object: {function: 'no_such_module:pebble'}", "cannot import 'no_such_module'"),
+            ("object: {function: 'user_shapes:egg'}", "has no callable 'egg'"),
+            ("object: {function: 'user_shapes:not_a_surface'}", "must return a ParametricSurface"),
+            ("object: {function: 'user_shapes:pebble', arguments: {size: 1.0}}",
+             r"pebble\(size\) failed: TypeError"),
+            ("object: {function: 'missing.py:pebble'}", "no file")):
+        with pytest.raises(ConfigError, match=message):
+            load_scenario(text=text)
