@@ -23,7 +23,7 @@ from report import write_report
 
 RESULTS = Path(__file__).parent / "results" / "grasp_planning.json"
 TARGET_SECONDS = 0.200
-TABLE_TARGET_SECONDS = 1.0
+CATALOG_TARGET_SECONDS = 1.0
 
 
 def main(argv=None):
@@ -65,36 +65,36 @@ def main(argv=None):
     print(f"\ntarget: <= {1000 * TARGET_SECONDS:.0f} ms per object; slowest "
           f"{1000 * worst:.1f} ms: {'met' if met else 'MISSED'}")
 
-    print(f"\n{'object':<10}{'table (s)':>10}{'targets':>9}{'median residual':>17}"
+    print(f"\n{'object':<10}{'catalogue (s)':>14}{'targets':>9}{'median residual':>17}"
           f"{'max residual':>14}{'closed form max':>17}  (mm)")
-    tables = []
+    catalogues = []
     for kind in GRASPABLE:
         times = []
         for _ in range(max(1, args.repeats // 2)):
             start = time.perf_counter()
-            table = build_target_catalog(make_object(kind), use_cache=False)
+            catalog = build_target_catalog(make_object(kind), use_cache=False)
             times.append(time.perf_counter() - start)
-        residuals = np.concatenate([t.residuals for t in table.targets]) if table.targets \
+        residuals = np.concatenate([t.residuals for t in catalog.targets]) if catalog.targets \
             else np.array([np.nan])
-        closed = max((t.closed_form_residuals.max() for t in table.targets), default=np.nan)
+        closed = max((t.closed_form_residuals.max() for t in catalog.targets), default=np.nan)
         median_time = statistics.median(times)
-        tables.append({"object": kind, "median_seconds": median_time, "targets": len(
-            table.targets), "styles": sorted({t.grasp.style for t in table.targets}),
+        catalogues.append({"object": kind, "median_seconds": median_time, "targets": len(
+            catalog.targets), "styles": sorted({t.grasp.style for t in catalog.targets}),
             "residual_median_m": float(np.median(residuals)),
             "residual_max_m": float(np.max(residuals)), "closed_form_max_m": float(closed),
-            "reasons": {str(k): v for k, v in table.reasons.items()}})
-        print(f"{kind:<10}{median_time:>10.2f}{len(table.targets):>9}"
+            "reasons": {str(k): v for k, v in catalog.reasons.items()}})
+        print(f"{kind:<10}{median_time:>14.2f}{len(catalog.targets):>9}"
               f"{1000 * np.median(residuals):>17.4f}{1000 * np.max(residuals):>14.4f}"
               f"{1000 * closed:>17.1f}")
-    slowest_table = max(row["median_seconds"] for row in tables)
-    print(f"\ntarget: table <= {TABLE_TARGET_SECONDS:.0f} s per object; slowest "
-          f"{slowest_table:.2f} s: {'met' if slowest_table <= TABLE_TARGET_SECONDS else 'MISSED'}")
+    slowest = max(row["median_seconds"] for row in catalogues)
+    print(f"\ntarget: catalogue <= {CATALOG_TARGET_SECONDS:.0f} s per object; slowest "
+          f"{slowest:.2f} s: {'met' if slowest <= CATALOG_TARGET_SECONDS else 'MISSED'}")
     return write_report(args.output, "grasp_planning", [
         ("plan_grasps, slowest object", f"<= {1000 * TARGET_SECONDS:.0f} ms",
          f"{1000 * worst:.1f} ms", met),
-        ("target catalogue, slowest object", f"<= {TABLE_TARGET_SECONDS:.0f} s",
-         f"{slowest_table:.2f} s", slowest_table <= TABLE_TARGET_SECONDS)],
-        repeats=args.repeats, objects=rows, slowest_seconds=worst, tables=tables)
+        ("target catalogue, slowest object", f"<= {CATALOG_TARGET_SECONDS:.0f} s",
+         f"{slowest:.2f} s", slowest <= CATALOG_TARGET_SECONDS)],
+        repeats=args.repeats, objects=rows, slowest_seconds=worst, catalogues=catalogues)
 
 
 if __name__ == "__main__":

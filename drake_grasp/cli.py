@@ -1,6 +1,7 @@
-"""`drake-grasp`: the command line. Subcommands: `plan` (the target catalogue of an
-object), `simulate` (one closed-loop grasp) and `diagram` (a picture of the loop's Drake
-diagram)."""
+"""`drake-grasp`: visually guided grasping with a Barrett hand, simulated in Drake.
+
+Subcommands: `plan` (the target catalogue of an object), `simulate` (one closed-loop
+grasp) and `diagram` (a picture of the loop's Drake diagram)."""
 
 import argparse
 import sys
@@ -53,6 +54,9 @@ def plan(args: argparse.Namespace) -> int:
     from .grasping import build_target_catalog
 
     if args.object is not None:
+        if args.scenario or args.scenario_file or args.scenario_text:
+            raise ValueError("give --object or a scenario (--scenario, --scenario-file, "
+                             "--scenario-text), not both")
         obj = make_object(args.object)
     else:
         obj = _scenario(args).make_object()
@@ -81,8 +85,10 @@ def simulate(args: argparse.Namespace) -> int:
     if args.segmentation:
         scenario.estimator.segmentation = args.segmentation
     scenario.check()
-    if args.print_scenario:
-        print(scenario.to_yaml(), end="")
+    if args.print_scenario:               # a file that --scenario-file reads back
+        name = args.scenario or (Path(args.scenario_file).stem if args.scenario_file
+                                 else "default")
+        print(scenario.to_yaml(name), end="")
         return 0
     meshcat = None
     if args.meshcat:
@@ -145,39 +151,66 @@ def _add_scenario_options(parser: argparse.ArgumentParser) -> None:
                         help="overrides applied last, e.g. \"object: {yaw: 0.3}\"")
 
 
+def _seed(text: str) -> int:
+    """A --seed: an integer in [0, 2**32)."""
+    try:
+        seed = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be an integer >= 0; got {text!r}") from None
+    if not 0 <= seed < 2**32:
+        raise argparse.ArgumentTypeError(f"must be an integer in [0, 4294967295]; got {seed}")
+    return seed
+
+
+def _friction(text: str) -> float:
+    """A --friction: a number in [0, 2] (0 is frictionless)."""
+    try:
+        friction = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a number in [0, 2]; got {text!r}") from None
+    if not 0.0 <= friction <= 2.0:
+        raise argparse.ArgumentTypeError(f"must be a number in [0, 2]; got {text}")
+    return friction
+
+
 def main(argv: list[str] | None = None) -> int:
     from .config import ConfigError
 
-    parser = argparse.ArgumentParser(prog="drake-grasp", description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(prog="drake-grasp", description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
     commands = parser.add_subparsers(dest="command", required=True)
-    planner = commands.add_parser("plan", help="grasp targets of an object (sec. 8)")
+    planner = commands.add_parser("plan", help="grasp targets of an object (sec. 8)",
+                                  description=plan.__doc__)
     planner.add_argument("--object", choices=GRASPABLE,
                          help="a library object (else the scenario's object)")
     _add_scenario_options(planner)
-    planner.add_argument("--style", type=int, nargs="+", default=[1, 2, 3], choices=[1, 2, 3])
-    planner.add_argument("--friction", type=float, default=0.5)
+    planner.add_argument("--style", type=int, nargs="+", default=[1, 2, 3], choices=[1, 2, 3],
+                         help="the styles to plan (default: all three)")
+    planner.add_argument("--friction", type=_friction, default=0.5,
+                         help="Coulomb friction of the grasp quality, in [0, 2] (default 0.5)")
     planner.add_argument("--keep", type=int, default=2, help="targets per style")
     planner.add_argument("--no-cache", action="store_true", help="rebuild the catalogue")
-    simulation = commands.add_parser("simulate", help="one closed-loop grasp (sec. 9)")
+    simulation = commands.add_parser("simulate", help="one closed-loop grasp (sec. 9)",
+                                     description=simulate.__doc__)
     _add_scenario_options(simulation)
-    simulation.add_argument("--seed", type=int,
+    simulation.add_argument("--seed", type=_seed,
                             help="put the object at a random place in view, from this seed")
-    simulation.add_argument("--segmentation", choices=("label", "color"))
+    simulation.add_argument("--segmentation", choices=("label", "color"),
+                            help="how the estimator finds the object in the images "
+                                 "(estimator.segmentation)")
     simulation.add_argument("--print-scenario", action="store_true",
                             help="print the whole resolved scenario as YAML and stop")
     simulation.add_argument("--meshcat", action="store_true", help="serve Meshcat live")
     simulation.add_argument("--record", help="write a Meshcat HTML recording here")
     simulation.add_argument("--plots", help="write PNG plots into this folder")
     simulation.add_argument("--json", help="write the result as JSON here")
-    drawing = commands.add_parser("diagram", help="draw the closed loop's Drake diagram")
+    drawing = commands.add_parser("diagram", help="draw the closed loop's Drake diagram",
+                                  description=diagram.__doc__)
     _add_scenario_options(drawing)
     drawing.add_argument("--output", default="docs/diagram.svg", help="an .svg or .png path")
     args = parser.parse_args(argv)
-    if args.command == "plan":
-        if args.friction < 0:
-            parser.error(f"--friction must be >= 0; got {args.friction}")
-        if args.keep < 1:
-            parser.error(f"--keep must be >= 1; got {args.keep}")
+    if args.command == "plan" and args.keep < 1:
+        parser.error(f"--keep must be >= 1; got {args.keep}")
     try:
         return {"plan": plan, "simulate": simulate, "diagram": diagram}[args.command](args)
     except BrokenPipeError:              # piped into `head`: stop quietly

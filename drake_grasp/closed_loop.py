@@ -19,7 +19,7 @@ that a user can also call to assemble a diagram of their own:
 The object's pose that the lookup, the sequencer and the fingers see is the estimate,
 never the true one; the palm's pose and the hand's joint angles are measured on the
 plant (the hand is not estimated from the images). Every system and connection is named;
-``drake-grasp draw`` draws them.
+``drake-grasp diagram`` draws them.
 """
 
 from dataclasses import dataclass
@@ -311,11 +311,11 @@ def build_closed_loop(scenario: Scenario, meshcat: Meshcat | None = None) -> Clo
     """
     scenario.check()
     obj = scenario.make_object()
+    check_in_view(obj, scenario.rig.params(),
+                  object_start_pose(obj, scenario.object.position, scenario.object.yaw))
     catalog = build_target_catalog(obj, styles=tuple(scenario.lookup.styles))
     if not catalog.targets:
         raise ValueError(f"no feasible grasp of the {obj.name}: {catalog.reasons}")
-    check_in_view(obj, scenario.rig.params(),
-                  object_start_pose(obj, scenario.object.position, scenario.object.yaw))
     builder = DiagramBuilder()
     parts = add_plant(builder, scenario, obj)
     perception = add_perception(builder, parts, scenario, obj)

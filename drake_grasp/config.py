@@ -14,13 +14,8 @@ and wrong types refused), then loaded, then every field's range is checked
 """
 
 import copy
-import importlib
-import importlib.util
-import re
-import sys
-import types
-import typing
-from dataclasses import dataclass, field, fields, is_dataclass, replace
+import inspect
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -28,14 +23,16 @@ import numpy as np
 import yaml
 from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 from pydrake.multibody.plant import MultibodyPlantConfig
-from pydrake.systems.analysis import SimulatorConfig
+from pydrake.systems.analysis import GetIntegrationSchemes, SimulatorConfig
 
 from .cga import rotation_matrix
-from .fields import ConfigError, check, choice, number, numbers
-from .objects import GRASPABLE, ParametricSurface, Symmetry, make_object, surface_of_revolution
+from .fields import ConfigError, Range, check, check_value, choice, number, numbers
+from .objects import (GRASPABLE, LIBRARY, ParametricSurface, Symmetry, import_surface,
+                      make_object, surface_of_revolution)
 from .perception import EstimatorConfig
 from .perception.rig import RigConfig
 from .policy import FingerConfig, LookupConfig, SequencerConfig
+from .strict_yaml import check_types, read_yaml, schema_fields
 from .wrist import WristConfig
 
 #: The folder of the scenarios that ship with the package.
@@ -57,6 +54,9 @@ class SymmetryConfig:
     rotations: list[list[float]] = field(default_factory=list)
 
     def check_more(self, path: str) -> None:
+        if self.rotations and self.kind not in ("discrete", "axial"):
+            raise ConfigError(f"{path}.rotations are for a discrete or axial symmetry; "
+                              f"this one is {self.kind!r}")
         for k, vector in enumerate(self.rotations):
             if len(vector) != 3 or not np.all(np.isfinite(vector)):
                 raise ConfigError(f"{path}.rotations[{k}] must be a rotation vector of 3 "
@@ -88,7 +88,7 @@ class ObjectConfig:
     #: (radius, height) points (m) of a solid of revolution's profile about z.
     profile: list[list[float]] = field(default_factory=list)
     function: str = ""
-    #: Keyword arguments of ``function``.
+    #: Keyword arguments of ``function``: numbers, passed as floats.
     arguments: dict[str, float] = field(default_factory=dict)
     #: Declares the object's symmetry (the shape's own when null).
     symmetry: SymmetryConfig | None = None
@@ -112,14 +112,33 @@ class ObjectConfig:
                               f"this object is a {given[0]}")
         if self.arguments and not self.function:
             raise ConfigError(f"{path}.arguments are for a function; none is given")
+        kind = self.kind or "cylinder"
+        takes = [name for name in inspect.signature(LIBRARY[kind]).parameters if name != "size"]
         for name, value in self.dimensions.items():
+            if name not in takes:
+                raise ConfigError(f"{path}.dimensions.{name}: a {kind} takes "
+                                  f"{', '.join(takes) or 'no dimensions'}"
+                                  + (f" ({path}.size for its edges)" if kind == "box" else ""))
             if not (np.isfinite(value) and 0 < value <= 1.0):
                 raise ConfigError(f"{path}.dimensions.{name} must be a length in (0, 1] m; "
                                   f"got {value!r}")
+        if self.size and kind != "box":
+            raise ConfigError(f"{path}.size is a box's edge lengths; this object is a {kind} "
+                              f"(give its {path}.dimensions)")
+        if self.size and len(self.size) != 3:
+            raise ConfigError(f"{path}.size must be 3 edge lengths (x, y, z) in m; got "
+                              f"{self.size!r}")
         for k, point in enumerate(self.profile):
             if len(point) != 2 or not np.all(np.isfinite(point)) or point[0] < 0:
                 raise ConfigError(f"{path}.profile[{k}] must be (radius >= 0, height) in m; "
                                   f"got {point!r}")
+        if self.profile:                     # closed by the axis, as the solid is
+            points = np.array(self.profile, dtype=float)
+            r, z = np.concatenate([[[0.0, points[0, 1]]], points, [[0.0, points[-1, 1]]]]).T
+            area = 0.5 * abs(np.dot(r, np.roll(z, 1)) - np.dot(z, np.roll(r, 1)))
+            if not area > 1e-8:              # with the axis closing it: a solid's section
+                raise ConfigError(f"{path}.profile encloses no area with the axis: it turns "
+                                  "into no solid")
         if self.function and ":" not in self.function:
             raise ConfigError(f"{path}.function must read 'module:callable' or "
                               f"'file.py:callable'; got {self.function!r}")
@@ -127,7 +146,10 @@ class ObjectConfig:
     def make(self) -> ParametricSurface:
         """The object's ParametricSurface (its declared symmetry in place of its own)."""
         if self.function:
-            surface = _call_function(self.function, self.arguments)
+            try:
+                surface = import_surface(self.function, self.arguments)
+            except ValueError as error:
+                raise ConfigError(f"object.function: {error}") from None
         elif self.profile:
             surface = surface_of_revolution(self.profile)
         else:
@@ -139,43 +161,6 @@ class ObjectConfig:
             surface = copy.copy(surface)
             surface.symmetry = self.symmetry.make()
         return surface
-
-
-def _call_function(reference: str, arguments: dict[str, float]) -> ParametricSurface:
-    """Import and call a user's surface function, "module:name" or "file.py:name"; the
-    current folder is on the import path (as for ``python -m``)."""
-    module_name, _, name = reference.rpartition(":")
-    try:
-        if module_name.endswith(".py"):
-            path = Path(module_name).expanduser().resolve()
-            if not path.is_file():
-                raise ConfigError(f"object.function: no file {path}")
-            spec = importlib.util.spec_from_file_location(path.stem, path)
-            if spec is None or spec.loader is None:
-                raise ConfigError(f"object.function: {path} is not a Python module")
-            module = importlib.util.module_from_spec(spec)
-            spec.loader.exec_module(module)
-        else:
-            if "" not in sys.path and str(Path.cwd()) not in sys.path:
-                sys.path.insert(0, str(Path.cwd()))
-            module = importlib.import_module(module_name)
-    except ConfigError:
-        raise
-    except Exception as error:                  # the user's module failed to import
-        raise ConfigError(f"object.function: cannot import {module_name!r}: "
-                          f"{type(error).__name__}: {error}") from None
-    function = getattr(module, name, None)
-    if not callable(function):
-        raise ConfigError(f"object.function: {module_name!r} has no callable {name!r}")
-    try:
-        surface = function(**arguments)
-    except Exception as error:
-        raise ConfigError(f"object.function: {reference}({', '.join(arguments)}) failed: "
-                          f"{type(error).__name__}: {error}") from None
-    if not isinstance(surface, ParametricSurface):
-        raise ConfigError(f"object.function: {reference} must return a ParametricSurface "
-                          f"(drake_grasp.objects.from_function); got {type(surface).__name__}")
-    return surface
 
 
 @dataclass
@@ -211,6 +196,32 @@ def _plant_config() -> MultibodyPlantConfig:
     return MultibodyPlantConfig(time_step=0.002, discrete_contact_approximation="sap")
 
 
+#: The allowed values of the fields of Drake's configs that a scenario nests, checked
+#: with ours (Drake would refuse some of them only once the plant or the simulator is
+#: built, some with an assertion that ends the process).
+DRAKE_FIELDS: dict[str, dict[str, tuple[Range | None, tuple[str, ...] | None, str]]] = {
+    "plant": {
+        "time_step": (Range(1e-4, 0.01, unit="s"), None,
+                      "a discrete plant: the hand's PD actuators need one"),
+        "penetration_allowance": (Range(0.0, 0.1, low_open=True, unit="m"), None, ""),
+        "stiction_tolerance": (Range(0.0, 0.1, low_open=True, unit="m/s"), None, ""),
+        "contact_model": (None, ("point", "hydroelastic", "hydroelastic_with_fallback"), ""),
+        "discrete_contact_approximation": (None, ("sap", "lagged", "similar"),
+                                           "the hand's couplers need SAP"),
+        "sap_near_rigid_threshold": (Range(0.0, 10.0), None, ""),
+        "contact_surface_representation": (None, ("triangle", "polygon"), ""),
+    },
+    "simulator": {
+        "integration_scheme": (None, tuple(GetIntegrationSchemes()), ""),
+        "max_step_size": (Range(0.0, 10.0, low_open=True, unit="s"), None, ""),
+        "accuracy": (Range(0.0, 1.0, low_open=True), None, ""),
+        "start_time": (Range(0.0, 0.0, unit="s"), None,
+                       "a run's time starts at 0: the duration and disturbances count from it"),
+        "target_realtime_rate": (Range(0.0, 1e3), None, "0: as fast as it can"),
+    },
+}
+
+
 @dataclass
 class Scenario:
     """One closed-loop grasp (sec. 9). Each field is a component's config; the
@@ -233,24 +244,18 @@ class Scenario:
     simulator: SimulatorConfig = field(default_factory=SimulatorConfig)
     #: Longest simulated time (s); a run ends earlier once the grasp is done.
     duration: float = number(30.0, low=0.0, low_open=True, high=3600.0, unit="s")
-    #: The seed of the last :meth:`placed_at_random` (for the record: the run is
-    #: deterministic).
+    #: The seed the object was placed at random with (:meth:`placed_at_random`,
+    #: ``--seed``), for the record: setting it here does not move the object, and a run
+    #: is deterministic whatever it is.
     seed: int = number(0, low=0, high=2**32 - 1, integer=True)
     disturbances: list[Disturbance] = field(default_factory=list)
 
     def check_more(self, path: str) -> None:
-        plant = self.plant
-        if not (np.isfinite(plant.time_step) and 1e-4 <= plant.time_step <= 0.01):
-            raise ConfigError(f"plant.time_step must be in [0.0001, 0.01] s (a discrete "
-                              f"plant); got {plant.time_step!r}")
-        if plant.discrete_contact_approximation not in ("sap", "lagged", "similar"):
-            raise ConfigError("plant.discrete_contact_approximation must be 'sap', "
-                              "'lagged' or 'similar' (the hand's couplers need SAP); got "
-                              f"{plant.discrete_contact_approximation!r}")
-        if self.simulator.target_realtime_rate < 0 or not np.isfinite(
-                self.simulator.target_realtime_rate):
-            raise ConfigError("simulator.target_realtime_rate must be >= 0 (0: as fast as "
-                              f"it can); got {self.simulator.target_realtime_rate!r}")
+        for name, rules in DRAKE_FIELDS.items():
+            config = getattr(self, name)
+            for field_name, (allowed, options, why) in rules.items():
+                check_value(f"{name}.{field_name}", getattr(config, field_name), allowed,
+                            options, why=why)
 
     def placed_at_random(self, seed: int | np.random.Generator) -> "Scenario":
         """This scenario with the object at a random place in the rig's view (x within
@@ -258,17 +263,24 @@ class Scenario:
         numpy Generator to draw from in turn)."""
         rng = np.random.default_rng(seed)      # a Generator passes through unchanged
         position = [float(rng.uniform(-0.06, 0.06)), float(rng.uniform(0.10, 0.20))]
-        placed = replace(self.object, position=position, yaw=float(rng.uniform(-np.pi, np.pi)))
-        return replace(self, object=placed,
+        placed = copy.deepcopy(self)           # nothing shared with this scenario
+        placed.object = replace(placed.object, position=position,
+                                yaw=float(rng.uniform(-np.pi, np.pi)))
+        return replace(placed,
                        seed=int(seed) if isinstance(seed, (int, np.integer)) else self.seed)
 
     def make_object(self) -> ParametricSurface:
         """The scenario's ParametricSurface."""
         return self.object.make()
 
-    def to_yaml(self) -> str:
-        """The whole scenario as YAML (every field, defaults included)."""
-        return yaml_dump_typed(self)
+    def to_yaml(self, name: str | None = None) -> str:
+        """The scenario as YAML: every field, defaults included, but those that are null
+        (an undeclared ``object.symmetry``, ``table.friction``), which YAML leaves out;
+        under ``name`` (a file that :func:`load_scenario` reads back) if given."""
+        text = yaml_dump_typed(self)
+        if name is None:
+            return text
+        return f"{name}:\n" + "".join(f"  {line}\n" for line in text.splitlines())
 
     def check(self) -> "Scenario":
         """Check every field (:func:`drake_grasp.fields.check`) and that the object can be
@@ -285,115 +297,32 @@ class Scenario:
 
 # ---- reading scenarios --------------------------------------------------------------------
 
-class _StrictLoader(yaml.SafeLoader):
-    """A YAML loader that refuses a key given twice in one mapping."""
-
-
-def _mapping(loader: _StrictLoader, node: yaml.MappingNode, deep: bool = False) -> dict:
-    seen = set()
-    for key_node, _ in node.value:
-        key = loader.construct_object(key_node, deep=deep)
-        if key in seen:
-            raise ConfigError(f"duplicate key {key!r} (line {key_node.start_mark.line + 1})")
-        seen.add(key)
-    return loader.construct_mapping(node, deep=deep)
-
-
-_StrictLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _mapping)
-# YAML 1.1 reads 1e-9 (no dot) as a string; read it as the number it is, as Drake does.
-_StrictLoader.add_implicit_resolver(
-    "tag:yaml.org,2002:float",
-    re.compile(r"^[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"), list("-+0123456789"))
-
-
-def _read_yaml(text: str, where: str) -> Any:
-    try:
-        return yaml.load(text, Loader=_StrictLoader)
-    except ConfigError as error:
-        raise ConfigError(f"{where}: {error}") from None
-    except yaml.YAMLError as error:
-        mark = getattr(error, "problem_mark", None)
-        line = f" (line {mark.line + 1})" if mark is not None else ""
-        problem = getattr(error, "problem", None) or str(error).splitlines()[0]
-        raise ConfigError(f"{where}: not YAML{line}: {problem}") from None
-
-
-def _schema_fields(schema: Any) -> dict[str, Any]:
-    """{name: type} of a config dataclass or of a Drake config (its ``__fields__``)."""
-    if is_dataclass(schema):
-        hints = typing.get_type_hints(schema)
-        return {item.name: hints[item.name] for item in fields(schema)}
-    return {item.name: item.type for item in schema.__fields__}
-
-
-def _describe(value: Any) -> str:
-    if value is None:
-        return "null"
-    if isinstance(value, dict):
-        return "a mapping"
-    if isinstance(value, list):
-        return "a list"
-    return repr(value)
-
-
-def _check_types(data: Any, schema: Any, path: str) -> None:
-    """Refuse, naming the field by its path, data that does not fit the schema: unknown
-    fields, and values of the wrong type (Drake's loader would say only 'could not
-    convert')."""
-    where = path or "the scenario"
-    if not isinstance(data, dict):
-        raise ConfigError(f"{where} must be a mapping of its fields; got {_describe(data)}")
-    known = _schema_fields(schema)
-    for name, value in data.items():
-        field_path = f"{path}.{name}" if path else str(name)
-        if name not in known:
-            raise ConfigError(f"{field_path} is not a field of {where}; its fields: "
-                              f"{', '.join(known)}")
-        _check_value(value, known[name], field_path)
-
-
-def _check_value(value: Any, kind: Any, path: str) -> None:
-    origin, arguments = typing.get_origin(kind), typing.get_args(kind)
-    if origin in (typing.Union, types.UnionType):
-        options = [a for a in arguments if a is not type(None)]
-        if value is None and type(None) in arguments:
-            return
-        _check_value(value, options[0], path)
-        return
-    if kind is float:
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise ConfigError(f"{path} must be a number; got {_describe(value)}")
-    elif kind is int:
-        if isinstance(value, bool) or not isinstance(value, int):
-            raise ConfigError(f"{path} must be an integer; got {_describe(value)}")
-    elif kind is bool:
-        if not isinstance(value, bool):
-            raise ConfigError(f"{path} must be true or false; got {_describe(value)}")
-    elif kind is str:
-        if not isinstance(value, str):
-            raise ConfigError(f"{path} must be a string; got {_describe(value)}")
-    elif origin is list:
-        if not isinstance(value, list):
-            raise ConfigError(f"{path} must be a list; got {_describe(value)}")
-        for k, entry in enumerate(value):
-            _check_value(entry, arguments[0], f"{path}[{k}]")
-    elif origin is dict:
-        if not isinstance(value, dict):
-            raise ConfigError(f"{path} must be a mapping; got {_describe(value)}")
-        for key, entry in value.items():
-            _check_value(entry, arguments[1], f"{path}.{key}")
-    else:                                         # a nested config
-        _check_types(value, kind, path)
-
-
 def shipped_scenarios() -> dict[str, Path]:
     """{name: file} of the scenarios that ship with the package."""
     found: dict[str, Path] = {}
     for path in sorted(SCENARIOS.glob("*.yaml")):
-        data = _read_yaml(path.read_text(), str(path)) or {}
+        data = read_yaml(path.read_text(), str(path)) or {}
         for name in data:
             found.setdefault(str(name), path)
     return found
+
+
+def _field_names(data: dict) -> list[str]:
+    """The keys of ``data`` that are fields of a Scenario."""
+    known = schema_fields(Scenario)
+    return [str(key) for key in data if str(key) in known]
+
+
+def _resolve_function(body: dict, folder: Path) -> dict:
+    """``body`` with a relative ``object.function`` file path made relative to the
+    scenario file's ``folder`` (a module name is imported as it is)."""
+    spec = body.get("object")
+    if not isinstance(spec, dict) or not isinstance(spec.get("function"), str):
+        return body
+    module, _, name = spec["function"].rpartition(":")
+    if module.endswith(".py") and not Path(module).expanduser().is_absolute():
+        return dict(body, object=dict(spec, function=f"{folder / module}:{name}"))
+    return body
 
 
 def load_scenario(name: str | None = None, *, filename: str | Path | None = None,
@@ -404,19 +333,21 @@ def load_scenario(name: str | None = None, *, filename: str | Path | None = None
     Parameters
     ----------
     name : str, optional
-        The scenario's name in the file; without it, a file's only scenario, or the
-        shipped "default".
+        The scenario's name in the file; without it, a file's only scenario. With
+        neither a name nor a file, the defaults (which are the shipped "default").
     filename : path, optional
-        A YAML file mapping names to scenarios.
+        A YAML file mapping names to scenarios (YAML's anchors and merge keys, ``<<:
+        *base``, share settings between them). A relative ``object.function`` file path
+        in it is taken relative to the file's folder.
     text : str
         YAML of overrides, e.g. ``"object: {yaw: 0.3}"``.
 
     Raises
     ------
     ConfigError
-        One line naming the file or the field: no such file or scenario, YAML that does
-        not parse, a duplicate key, an unknown field, a value of the wrong type or out
-        of its range.
+        One line naming the file, the scenario or the field: no such file or scenario,
+        YAML that does not parse, a duplicate key, an unknown field, a value of the
+        wrong type or out of its range.
 
     Examples
     --------
@@ -436,29 +367,38 @@ def load_scenario(name: str | None = None, *, filename: str | Path | None = None
         path = Path(filename)
         if not path.is_file():
             raise ConfigError(f"no scenario file {path}")
-        data = _read_yaml(path.read_text(), str(path))
+        data = read_yaml(path.read_text(), str(path))
         if not isinstance(data, dict) or not data:
             raise ConfigError(f"{path} holds no scenarios: it must map names to scenarios "
                               "(e.g. 'default: {object: {kind: box}}')")
+        data = {str(key): value for key, value in data.items()}
+        fields_named = _field_names(data)
+        hint = (f" (its top level names fields of a scenario, {', '.join(fields_named)}: "
+                "a file maps names to scenarios; put them under a name)"
+                if fields_named else "")
         if name is None:
-            if len(data) != 1:
+            if len(data) != 1 or fields_named:
                 raise ConfigError(f"{path} holds {len(data)} scenarios ({', '.join(data)}): "
-                                  "name one")
+                                  f"name one{hint}")
             (name,) = data
         if name not in data:
-            fields_named = [key for key in data if key in _schema_fields(Scenario)]
-            hint = (f" (its top level names fields, {', '.join(fields_named)}: a file "
-                    "maps names to scenarios)" if fields_named else "")
             raise ConfigError(f"{path} has no scenario {name!r}; it has: "
-                              f"{', '.join(map(str, data))}{hint}")
+                              f"{', '.join(data)}{hint}")
         body = data[name] if data[name] is not None else {}
-        _check_types(body, Scenario, "")
+        try:
+            check_types(body, Scenario, "")
+        except ConfigError as error:
+            raise ConfigError(f"{path}, scenario {name!r}: {error}") from None
+        body = _resolve_function(body, path.resolve().parent)
         scenario = yaml_load_typed(schema=Scenario, data=yaml.safe_dump({"s": body}),
                                    child_name="s", defaults=scenario)
     if text:
-        overrides = _read_yaml(text, "--scenario-text")
+        overrides = read_yaml(text, "--scenario-text")
         if overrides is not None:
-            _check_types(overrides, Scenario, "")
+            try:
+                check_types(overrides, Scenario, "")
+            except ConfigError as error:
+                raise ConfigError(f"--scenario-text: {error}") from None
             scenario = yaml_load_typed(schema=Scenario, data=yaml.safe_dump(overrides),
                                        defaults=scenario)
     return scenario.check()

@@ -21,7 +21,7 @@ class ConfigError(ValueError):
 @dataclass(frozen=True)
 class Range:
     """The values a number may take: within [low, high], ends open where said, an
-    integer where ``integer``; ``unit`` and ``why`` are for the message and the docs."""
+    integer where ``integer``; ``unit`` is for the message and the docs."""
 
     low: float = -np.inf
     high: float = np.inf
@@ -35,6 +35,8 @@ class Range:
         unit = f" {self.unit}" if self.unit else ""
         kind = "an integer " if self.integer else ""
         low, high = _text(self.low, self.integer), _text(self.high, self.integer)
+        if self.low == self.high:
+            return f"{low}{unit}"
         if np.isfinite(self.low) and np.isfinite(self.high):
             left, right = "(" if self.low_open else "[", ")" if self.high_open else "]"
             return f"{kind}in {left}{low}, {high}{right}{unit}"
@@ -101,20 +103,38 @@ def check(config: Any, path: str = "") -> Any:
             for k, entry in enumerate(value):
                 check(entry, f"{name}[{k}]")
             continue
-        allowed = item.metadata.get("range")
-        if allowed is not None:
-            _check_numbers(name, value, allowed, item.metadata.get("size", "scalar"))
-        options = item.metadata.get("options")
-        if options is not None and value not in options:
-            raise ConfigError(f"{name} must be one of {', '.join(map(repr, options))}; "
-                              f"got {value!r}")
+        check_value(name, value, item.metadata.get("range"), item.metadata.get("options"),
+                    item.metadata.get("size", "scalar"))
     more = getattr(config, "check_more", None)
     if more is not None:
         more(path)
     return config
 
 
-def _check_numbers(name: str, value: Any, allowed: Range, size: Any) -> None:
+def check_value(name: str, value: Any, allowed: Range | None = None,
+                options: tuple[str, ...] | None = None, size: int | str | None = "scalar",
+                why: str = "") -> None:
+    """Check one value named ``name``: a number in ``allowed`` (a list of ``size`` of
+    them, any number if None, unless ``size`` is "scalar"), or one of ``options``.
+
+    Raises
+    ------
+    ConfigError
+        Naming ``name`` and what it may be (and ``why``, in brackets, if given).
+    """
+    try:
+        if options is not None and value not in options:
+            raise ConfigError(f"{name} must be one of {', '.join(map(repr, options))}; "
+                              f"got {value!r}")
+        if allowed is not None:
+            _check_numbers(name, value, allowed, size)
+    except ConfigError as error:
+        if why:
+            raise ConfigError(f"{error} ({why})") from None
+        raise
+
+
+def _check_numbers(name: str, value: Any, allowed: Range, size: int | str | None) -> None:
     if size == "scalar":
         if isinstance(value, bool) or not isinstance(value, (int, float, np.number)):
             raise ConfigError(f"{name} must be a number {allowed.describe()}; got {value!r}")
@@ -139,4 +159,5 @@ def range_of(config_type: type, name: str) -> Range:
     raise KeyError(name)
 
 
-__all__ = ["ConfigError", "Range", "number", "numbers", "choice", "check", "range_of"]
+__all__ = ["ConfigError", "Range", "number", "numbers", "choice", "check", "check_value",
+           "range_of"]

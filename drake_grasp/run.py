@@ -137,7 +137,7 @@ def run_grasp(*, scenario: Scenario, meshcat: Meshcat | None = None,
         simulator.AdvanceTo(t)
         phase = sequencer.phase(sequencer_context)
         T_WO = plant.EvalBodyPoseInWorld(plant_context, loop.parts.object_body).GetAsMatrix4()
-        T_WP = plant.EvalBodyPoseInWorld(plant_context, loop.parts.palm).GetAsMatrix4()
+        T_WH = plant.EvalBodyPoseInWorld(plant_context, loop.parts.palm).GetAsMatrix4()
         estimate = estimator.last_estimate(estimator_context)
         found = estimate is not None and estimate.found
         T_WO_estimated = estimate.T_WO if estimate is not None and found else None
@@ -150,14 +150,16 @@ def run_grasp(*, scenario: Scenario, meshcat: Meshcat | None = None,
         if phase == Phase.CLOSE and np.isnan(pose_error[0]) and errors_over_time:
             pose_error = errors_over_time[-1][1:]    # the last estimate found before it
         if phase >= Phase.HOLD:            # the object's centre in the palm frame
-            in_palm = np.linalg.solve(T_WP, T_WO)
+            in_palm = np.linalg.solve(T_WH, T_WO)
             centre_in_palm = in_palm[:3, :3] @ centre + in_palm[:3, 3]
             if hold_start is None:
                 hold_start, slip = centre_in_palm, 0.0
             slip = max(slip, float(np.linalg.norm(centre_in_palm - hold_start)))
         if progress is not None and t >= next_report - 1e-9:
             epsilon = lookup.epsilon_output.Eval(lookup_context)[0]
-            progress(f"  t = {t:4.1f} s  {phase.label:<8} ε = {epsilon:5.2f}  object z = "
+            # Once latched, the fingers no longer read ε (the object is in the hand).
+            gap = "latched   " if phase >= Phase.CLOSE else f"ε = {epsilon:5.2f}"
+            progress(f"  t = {t:4.1f} s  {phase.label:<8} {gap}  object z = "
                      f"{T_WO[2, 3]:6.3f} m  estimate {'found' if found else 'not found'}")
             next_report += 1.0
         if phase == Phase.DONE:

@@ -10,7 +10,7 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import (Frame, ModelInstanceIndex, PdControllerGains,
                                     PrismaticJoint, RevoluteJoint, SpatialInertia, UnitInertia)
 
-from .fields import number, numbers
+from .fields import ConfigError, number, numbers
 
 #: The wrist's joints, in order, with their kind and axis.
 JOINTS = (("x", PrismaticJoint, (1, 0, 0)), ("y", PrismaticJoint, (0, 1, 0)),
@@ -36,6 +36,11 @@ class WristConfig:
     #: Mass (kg) of each of the wrist's six bodies (solid spheres of 2 cm radius).
     link_mass: float = number(0.05, low=0.0, low_open=True, unit="kg")
 
+    def check_more(self, path: str) -> None:
+        if not self.start_position[2] > 0.0:
+            raise ConfigError(f"{path}.start_position[2] must be above the table's top "
+                              f"(z > 0 m); got {self.start_position[2]!r}")
+
 
 def add_wrist(plant: MultibodyPlant,
               config: WristConfig) -> tuple[ModelInstanceIndex, Frame]:
@@ -54,23 +59,23 @@ def add_wrist(plant: MultibodyPlant,
     return instance, parent
 
 
-def wrist_positions(T_WP: np.ndarray, previous: np.ndarray | None = None) -> np.ndarray:
-    """The wrist joints (x, y, z, yaw, pitch, roll), (6,), that put the palm at T_WP
+def wrist_positions(T_WH: np.ndarray, previous: np.ndarray | None = None) -> np.ndarray:
+    """The wrist joints (x, y, z, yaw, pitch, roll), (6,), that put the palm at T_WH
     (4x4): the palm is welded to the last wrist body, whose rotation is Rz(yaw) Ry(pitch)
     Rx(roll). Of the two angle triples of a rotation, (y, p, r) and
     (y + π, π − p, r + π), each unwrapped to within π of ``previous``, the one nearer
     ``previous`` is taken (no 2π jumps, no flips between the two). Near pitch ±π/2
     (gimbal lock) yaw and roll still trade large amounts; the grasps here stay away
     from it."""
-    rpy = RollPitchYaw(RotationMatrix(T_WP[:3, :3]))
+    rpy = RollPitchYaw(RotationMatrix(T_WH[:3, :3]))
     first = np.array([rpy.yaw_angle(), rpy.pitch_angle(), rpy.roll_angle()])
     if previous is None:
-        return np.r_[T_WP[:3, 3], first]
+        return np.r_[T_WH[:3, 3], first]
     second = np.array([first[0] + np.pi, np.pi - first[1], first[2] + np.pi])
     candidates = [previous[3:] + (angles - previous[3:] + np.pi) % (2 * np.pi) - np.pi
                   for angles in (first, second)]
     best = min(candidates, key=lambda angles: np.abs(angles - previous[3:]).max())
-    return np.r_[T_WP[:3, 3], best]
+    return np.r_[T_WH[:3, 3], best]
 
 
 __all__ = ["WristConfig", "add_wrist", "wrist_positions", "JOINTS"]

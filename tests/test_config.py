@@ -1,6 +1,7 @@
 """Scenarios as data: the shipped ones by name, files of named scenarios, text overrides,
 a user's own surface, and every bad value refused with its field's path."""
 
+import sys
 import textwrap
 
 import numpy as np
@@ -60,7 +61,8 @@ def test_a_file_of_named_scenarios_then_text_overrides(tmp_path):
 def test_a_file_that_is_one_scenario_rather_than_named_ones_is_explained(tmp_path):
     path = tmp_path / "flat.yaml"
     path.write_text("object: {kind: box}\nduration: 5.0\n")
-    with pytest.raises(ConfigError, match="its top level names fields, object, duration"):
+    with pytest.raises(ConfigError, match="its top level names fields of a scenario, "
+                                          "object, duration"):
         load_scenario("default", filename=path)
     for text in ("", "# only a comment\n"):
         path.write_text(text)
@@ -86,7 +88,20 @@ def test_a_file_that_is_one_scenario_rather_than_named_ones_is_explained(tmp_pat
     ("object: {dimensions: {radius: -1}}",
      r"object.dimensions.radius must be a length in \(0, 1\]"),
     ("object: {function: shapes}", "object.function must read 'module:callable'"),
-    ("object: {kind: box, size: [0.05, 0.05]}", r"object: size must be \(x, y, z\)"),
+    ("object: {kind: box, size: [0.05, 0.05]}", r"object.size must be 3 edge lengths"),
+    ("object: {size: [0.05, 0.05, 0.1]}", "object.size is a box's edge lengths; this object is a "
+                                          "cylinder"),
+    ("object: {dimensions: {radiuss: 0.03}}", "object.dimensions.radiuss: a cylinder takes "
+                                              "radius, height"),
+    ("object: {profile: [[0, 0], [0.03, 0]]}", "object.profile encloses no area"),
+    ("object: {symmetry: {kind: none, rotations: [[1, 0, 0]]}}",
+     "object.symmetry.rotations are for a discrete or axial symmetry"),
+    ("wrist: {start_position: [0, 0.15, -0.5]}", r"wrist.start_position\[2\] must be above"),
+    ("plant: {stiction_tolerance: 0}", r"plant.stiction_tolerance must be in \(0, 0.1\]"),
+    ("plant: {contact_model: bogus}", "plant.contact_model must be one of 'point'"),
+    ("simulator: {integration_scheme: bogus}", "simulator.integration_scheme must be one of"),
+    ("simulator: {start_time: 5}", "simulator.start_time must be 0 s; got 5.0 \\(a run's time"),
+    ("simulator: {accuracy: 0}", r"simulator.accuracy must be in \(0, 1\]"),
     ("disturbances: {time: 1.0}", "disturbances must be a list; got a mapping"),
     ("disturbances: [{time: 1.0, offset: [0.1]}]", r"disturbances\[0\].offset must be 3 numbers"),
     ("disturbances: [{time: -1.0}]", r"disturbances\[0\].time must be in \[0, 3600\] s"),
@@ -143,3 +158,39 @@ def test_a_users_own_surface_is_imported_with_its_declared_symmetry(tmp_path, mo
             ("object: {function: 'missing.py:pebble'}", "no file")):
         with pytest.raises(ConfigError, match=message):
             load_scenario(text=text)
+
+
+def test_named_scenarios_share_settings_by_merge_keys_and_a_printed_one_loads_back(tmp_path):
+    path = tmp_path / "family.yaml"
+    path.write_text(textwrap.dedent("""
+        base: &base
+          object: {kind: box, mass: 0.3}
+          rig: {rate: 10.0}
+        heavy:
+          <<: *base
+          duration: 5.0
+        2: {duration: 7.0}
+    """))
+    heavy = load_scenario("heavy", filename=path)
+    assert heavy.object.kind == "box" and heavy.rig.rate == 10.0 and heavy.duration == 5.0
+    assert load_scenario("2", filename=path).duration == 7.0          # names are text
+    printed = tmp_path / "printed.yaml"
+    vase = load_scenario("vase", text="object: {yaw: 0.25}")
+    printed.write_text(vase.to_yaml("mine"))
+    assert load_scenario(filename=printed).to_yaml() == vase.to_yaml()
+    flat = tmp_path / "flat.yaml"
+    flat.write_text(vase.to_yaml())
+    with pytest.raises(ConfigError, match="a file maps names to scenarios; put them under a name"):
+        load_scenario(filename=flat)
+
+
+def test_a_function_file_is_found_beside_its_scenario_and_leaves_the_path_alone(tmp_path,
+                                                                             monkeypatch):
+    folder = tmp_path / "mine"
+    folder.mkdir()
+    (folder / "user_shapes.py").write_text(SHAPES)
+    (folder / "pebble.yaml").write_text("pebble: {object: {function: 'user_shapes.py:pebble'}}\n")
+    monkeypatch.chdir(tmp_path)                   # not the scenario's folder
+    path_before = list(sys.path)
+    assert load_scenario(filename="mine/pebble.yaml").make_object().name == "pebble"
+    assert sys.path == path_before

@@ -63,3 +63,21 @@ def test_the_diagram_command_refuses_a_bad_suffix(tmp_path):
     assert result.returncode == 2
     assert result.stderr.strip() == (f"drake-grasp diagram: error: --output must end in .svg "
                                      f"or .png; got '{tmp_path / 'd.pdf'}'")
+
+
+def test_the_committed_diagram_is_the_closed_loop_as_built():
+    """docs/diagram.dot (and the picture beside it, drawn by the same command) names the
+    systems and ports the closed loop has now: rerun `drake-grasp diagram` when they
+    change."""
+    import re
+    from pathlib import Path
+
+    def names(text):
+        return (set(re.findall(r"name=(\w+)", text)),
+                set(re.findall(r'PORT="\w+" BORDER="1" >(?:<FONT COLOR="grey">)?(\w+)', text)))
+
+    committed = (Path(__file__).parents[1] / "docs" / "diagram.dot").read_text()
+    fresh = build_closed_loop(load_scenario("default")).diagram.GetGraphvizString()
+    assert names(committed) == names(fresh)
+    svg = (Path(__file__).parents[1] / "docs" / "diagram.svg").read_text()
+    assert "build_closed_loop (default)" in svg

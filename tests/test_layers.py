@@ -12,7 +12,7 @@ PACKAGE = Path(__file__).parents[1] / "drake_grasp"
 LAYERS = {
     "cga": 0,
     "fields": 1, "hand": 1, "objects": 1, "demo": 1,
-    "grasping": 2,
+    "grasping": 2, "strict_yaml": 2,
     "perception": 3,
     "policy": 4,
     "wrist": 5,
@@ -24,7 +24,7 @@ LAYERS = {
 }
 #: Units that never import pydrake when imported (hand.model and perception.render load
 #: it, and only when asked for).
-PURE = ("cga", "fields", "hand", "objects", "grasping", "perception", "policy")
+PURE = ("cga", "fields", "hand", "objects", "grasping", "perception", "policy", "strict_yaml")
 
 
 def unit_of(module):

@@ -42,3 +42,8 @@ def test_readme_examples_run_and_their_comments_hold(tmp_path, monkeypatch):
     assert loop == ["True 1 True"]
     assert shapes == []
     assert (tmp_path / "ar.png").stat().st_size > 1000
+
+
+def test_every_picture_the_readme_shows_is_there():
+    pictures = re.findall(r"!\[[^\]]*\]\(([^)]+)\)", README.read_text())
+    assert pictures and all((README.parent / path).is_file() for path in pictures), pictures

@@ -16,7 +16,7 @@ from .planner import object_model, plan_grasps, support_plane
 from .target import GraspTarget, solve_target
 
 #: Bump when targets are computed differently, so old cache entries are not reused.
-CATALOG_VERSION = 12
+CATALOG_VERSION = 13
 
 
 @dataclass(frozen=True)
@@ -95,7 +95,7 @@ def build_target_catalog(obj: ParametricSurface, styles: Iterable[int] = (1, 2, 
         try:
             with open(path, "rb") as f:
                 return replace(pickle.load(f), cached=True)
-        except (pickle.UnpicklingError, EOFError, AttributeError, TypeError):
+        except (pickle.UnpicklingError, EOFError, AttributeError, TypeError, ImportError):
             path.unlink()                       # unreadable: build it again
     start = time.perf_counter()
     plan = plan_grasps(obj, styles=styles, hand=hand, friction=friction,

@@ -5,7 +5,7 @@ the fingertips on the contacts.
 finger's opening from eqs. 53-57, the hand pose M = M3 M2 M1 of eq. 58 aligning the
 fingertip circle with the contact circle) and refines it by least squares on the CGA
 forward kinematics within the joint limits, trying both ways of giving the two contacts
-of the F1/F2 pair to F1 and F2. The pose is a CGA motor M_OH (hand frame W → object
+of the F1/F2 pair to F1 and F2. The pose is a CGA motor M_OH (palm frame H → object
 frame O); the math here never imports pydrake (``GraspTarget.X_OH`` converts on demand).
 
 Contact model: the outer link ends in a rounded tip, a cylinder of radius D3 about the
@@ -67,7 +67,7 @@ class GraspTarget:
     grasp : GraspCandidate
         The grasp, with its contacts in the finger order the target uses.
     M_OH : Motor
-        The hand's palm frame W in the object frame O, as a CGA motor.
+        The hand's palm frame H in the object frame O, as a CGA motor.
     q : (4,) array
         The target configuration (spread, inner_1, inner_2, inner_3), radians.
     M_OH_pregrasp : Motor
@@ -133,7 +133,7 @@ class GraspTarget:
 def finger_reach(params: BarrettParams,
                  theta: float | np.ndarray) -> tuple[float | np.ndarray, float | np.ndarray]:
     """In-plane distance from a finger's spread axis to x3 (the end of the outer link's
-    axis, the rounded tip's centre), and its height above W, at inner angle θ (outer θ/3):
+    axis, the rounded tip's centre), and its height above H, at inner angle θ (outer θ/3):
     eq. (57), x3'·e2 = A1 + A2 cos(θ + Φ2) + A3 cos(4θ/3 + Φ2 + Φ3)."""
     p = params
     inner, outer = theta + p.Phi2, 4.0 * theta / 3.0 + p.Phi2 + p.Phi3
@@ -187,7 +187,7 @@ def closed_form(kinematics: BarrettKinematics, centres: np.ndarray,
     tips = kinematics.tip_centres(q)
     Z_h = circle_through(*tips)                       # Z_h* = X1 ∧ X2 ∧ X3
     M1 = translator(c - Z_h.center)
-    n_h = Z_h.normal if Z_h.normal[2] > 0 else -Z_h.normal   # the hand's side: +z of W
+    n_h = Z_h.normal if Z_h.normal[2] > 0 else -Z_h.normal   # the hand's side: +z of H
     axis = np.cross(n_h, z)
     angle = np.arctan2(np.linalg.norm(axis), n_h @ z)
     if np.linalg.norm(axis) < 1e-12:                  # parallel, or opposite: a half turn
@@ -230,7 +230,7 @@ def _fingertips_in_object(kinematics: BarrettKinematics, M: Motor,
 
 
 def joint_axes(q: ArrayLike, params: BarrettParams) -> np.ndarray:
-    """Each finger's flexion axis direction (..., 3, 3) in W: the finger closes in the
+    """Each finger's flexion axis direction (..., 3, 3) in H: the finger closes in the
     plane orthogonal to it. F1 and F2 turn with the spread (mirrored), F3 does not."""
     from ..hand.params import DIRECTION_SIGNS
 
@@ -289,7 +289,7 @@ def refine(kinematics: BarrettKinematics, contacts: np.ndarray, normals: np.ndar
 
 def approach_direction(M_OH: Motor, normals: np.ndarray, up: ArrayLike) -> np.ndarray:
     """The unit direction the hand backs off along from the target to its pre-grasp: of
-    the palm's back (−z_W) and ``up`` (in the object frame O: a tipped object would be
+    the palm's back (−z_H) and ``up`` (in the object frame O: a tipped object would be
     approached along its own axis), the one along which the contacts' normals gain
     most (the larger min_k d·N_k; the palm's back on a tie). Backing off along it, no
     rounded tip moves towards its contact's tangent plane, or the least one does: a ring
@@ -345,7 +345,7 @@ def _box_surface(extents: Sequence[tuple[float, float]], frame: np.ndarray,
 
 
 def hand_surface_points(kinematics: BarrettKinematics, q: ArrayLike) -> np.ndarray:
-    """Points (n, 3) in W on the hand's collision geometry as the SDF builds it: the palm
+    """Points (n, 3) in H on the hand's collision geometry as the SDF builds it: the palm
     plate and the palm body's cylinder, every face of each finger link's box (body and
     pad), and the rounded tips (the knuckles, below the palm's top, are left out), so that
     a part reaching into an object shows, wherever on it it does."""
@@ -423,7 +423,7 @@ def _palm_sides(grasp: GraspCandidate, up: np.ndarray) -> list[np.ndarray]:
 
 def _palm_on_object(obj, kinematics, grasp, mesh, support):
     """Style 2's target (sec. 7.2): the palm on the object, aligned with the three points'
-    plane π1 (z_W = -n(π1), the palm surface's centre on ``palm.touch``, x_W along the
+    plane π1 (z_H = -n(π1), the palm surface's centre on ``palm.touch``, x_H along the
     F1-F2 pair), then each finger closes (spread 0) until its pad point meets the surface.
 
     Returns (M_OH, q, landed (3, 3), depth), or None if a finger closes on nothing."""

@@ -3,7 +3,7 @@
 All three fingers are one batch axis of size 3 (F1, F2, F3). For finger k, with r_k
 and j_k of the D-H table (params.SPREAD_SIGNS, params.DIRECTION_SIGNS), the finger
 points along d_k = -j_k e2 at zero spread and the paper's extended pose (eqs. 21-26)
-becomes, in the palm frame W:
+becomes, in the palm frame H:
 
     x1o = r_k Aw e1 + A1 d_k + Dw e3,   x2o = x1o + A2 d_k,   x3o = x2o + A3 d_k,
     L1o = the spread axis through (r_k Aw, 0, 0), directed along r_k e3,
@@ -41,7 +41,7 @@ for _k in range(_FINGERS):
 
 @dataclass(frozen=True)
 class HandKinematics:
-    """The hand at one configuration (or a batch), in the palm frame W.
+    """The hand at one configuration (or a batch), in the palm frame H.
 
     Attributes
     ----------
@@ -158,7 +158,7 @@ class BarrettKinematics:
                               axes=Line(current_axes))
 
     def fingertip_positions(self, q: ArrayLike) -> np.ndarray:
-        """Fingertip (pad) points (..., 3, 3) in W at configurations q (..., 4).
+        """Fingertip (pad) points (..., 3, 3) in H at configurations q (..., 4).
 
         The same CGA chain as :meth:`forward` (eq. 37 applied to the pad point),
         evaluated fast: with M_j = c_j - s_j L_j (c, s the cosine and sine of half

@@ -84,7 +84,7 @@ def add_barrett_hand(plant: MultibodyPlant, parent_frame: Frame | None = None,
     plant : MultibodyPlant
         Discrete, with a SAP contact approximation, not yet finalized.
     parent_frame : Frame, optional
-        If given, the palm (frame W) is welded to it at ``X_PH``; otherwise the hand
+        If given, the palm (frame H) is welded to it at ``X_PH``; otherwise the hand
         floats freely.
     X_PH : RigidTransform, optional
         Pose of the palm in ``parent_frame`` (identity by default).
@@ -197,7 +197,7 @@ def hand_desired_state(plant: MultibodyPlant, model_instance: ModelInstanceIndex
 
 def hand_frames(plant: MultibodyPlant, model_instance: ModelInstanceIndex
                 ) -> tuple[Frame, list[Frame]]:
-    """The palm frame W and the three fingertip frames, as (palm, [tip_1, tip_2, tip_3])."""
+    """The palm frame H and the three fingertip frames, as (palm, [tip_1, tip_2, tip_3])."""
     palm = plant.GetFrameByName("palm", model_instance)
     tips = [plant.GetFrameByName(f"finger_{k}_tip", model_instance) for k in (1, 2, 3)]
     return palm, tips

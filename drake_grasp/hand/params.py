@@ -28,7 +28,7 @@ class BarrettParams:
     Kinematics (Barrett D-H, barrett-hand.md): ``Aw`` spread-axis offset, ``A1``
     spread axis to knuckle axis, ``A2`` inner link, ``A3`` outer link to the tip,
     ``D3`` tip offset across the outer link (towards the finger's inner side), ``Dw``
-    height of the knuckle plane above the palm frame W, ``Phi2`` and ``Phi3`` the
+    height of the knuckle plane above the palm frame H, ``Phi2`` and ``Phi3`` the
     fixed offsets of joints 2 and 3 (the home pose, eqs. 27-28).
 
     Ranges (radians) bound the configuration q = (spread, inner_1, inner_2, inner_3).
@@ -91,12 +91,12 @@ class BarrettParams:
     def palm_plate_size(self) -> tuple[float, float, float]:
         """The palm plate's box (m): its length along x, width along y (76 x 46 mm with
         the default palm) and ``palm_depth``; its top is the palm surface, at
-        ``Dw - palm_depth`` above W."""
+        ``Dw - palm_depth`` above H."""
         return (1.69 * self.palm_radius, 1.02 * self.palm_radius, self.palm_depth)
 
     @property
     def palm_top(self) -> float:
-        """Height (m) of the palm surface (the plate's top) above the palm frame W."""
+        """Height (m) of the palm surface (the plate's top) above the palm frame H."""
         return self.Dw - self.palm_depth
 
     @property

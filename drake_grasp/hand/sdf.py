@@ -5,7 +5,7 @@ angle, so the joint turns about the link's z axis: knuckle_k (F1, F2) is frame 1
 inner_link_k frame 2, outer_link_k frame 3, and ``finger_k_tip`` (on outer_link_k) is
 the D-H tip
 frame 4, whose origin is the CGA fingertip point and whose z axis is the outward normal
-of the pad. The palm link's frame is W. ``models/sdf/barrett_hand.sdf`` is this
+of the pad. The palm link's frame is H (the paper's W). ``models/sdf/barrett_hand.sdf`` is this
 module's output for the default parameters; regenerate it with
 ``python -m drake_grasp.hand.sdf``.
 
@@ -24,7 +24,7 @@ from .params import DIRECTION_SIGNS, OUTER_RATIO, SPREAD_SIGNS, BarrettParams
 
 #: Masses (kg) from barrett-hand.md: about 1.2 kg in all.
 PALM_MASS, KNUCKLE_MASS, INNER_MASS, OUTER_MASS = 0.60, 0.14, 0.06, 0.04
-#: Palm centre of mass (m, in W) and inertia about it (kg m²): Ixx, Iyy, Izz, Iyz.
+#: Palm centre of mass (m, in H) and inertia about it (kg m²): Ixx, Iyy, Izz, Iyz.
 PALM_COM = (0.0, -0.0045, 0.037)
 PALM_INERTIA = (7.0e-4, 5.0e-4, 6.2e-4, -6.4e-5)
 #: Joint effort limits (N m) and speed limits (rad/s).
@@ -180,7 +180,7 @@ def finger_link_extents(
 def barrett_hand_sdf(params: BarrettParams = BarrettParams()) -> str:
     """The SDFormat text of the hand for ``params``.
 
-    Links: palm (frame W), knuckle_1 and knuckle_2, inner_link_k and outer_link_k
+    Links: palm (frame H), knuckle_1 and knuckle_2, inner_link_k and outer_link_k
     (k = 1, 2, 3);
     frames finger_k_tip and palm_surface. Joints: spread_1 (actuated) and spread_2
     (mimics spread_1, mirrored by its axis), inner_k (actuated), outer_k (mimics

@@ -17,6 +17,7 @@ from .library import (
     surface_of_revolution,
     table1_cylinder,
 )
+from .imported import import_surface
 from .mesh import MassProperties, is_closed, mass_properties
 from .sdf import cache_directory, object_sdf
 from .surface import ParametricSurface
@@ -26,5 +27,5 @@ __all__ = [
     "ParametricSurface", "Symmetry", "make_object", "LIBRARY", "GRASPABLE", "cylinder",
     "box", "sphere", "disk", "bottle", "cup", "surface_of_revolution", "from_function",
     "particle", "table1_cylinder", "plane_patch", "mass_properties", "MassProperties",
-    "is_closed", "object_sdf", "cache_directory",
+    "is_closed", "object_sdf", "cache_directory", "import_surface",
 ]

@@ -124,11 +124,12 @@ class Symmetry:
             return (R @ self._axis)[None]
         return np.zeros((0, 3))
 
-    def turns_over(self, axis: np.ndarray) -> bool:
-        """Whether a rotation of the group turns the unit ``axis`` (in O) end over end."""
+    def turns_over(self, axis: np.ndarray, tolerance: float = 1e-6) -> bool:
+        """Whether a rotation of the group turns the unit ``axis`` (in O) exactly end over
+        end (onto -axis, within ``tolerance`` of the cosine)."""
         if self.kind == "spherical":
             return True
-        return bool(np.any(self.rotations @ axis @ axis < -0.5))
+        return bool(np.any(self.rotations @ axis @ axis < -1.0 + tolerance))
 
     def order_about(self, axis: np.ndarray) -> int:
         """How many rotations of the discrete group keep the unit ``axis`` (in O) in place

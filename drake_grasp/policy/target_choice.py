@@ -26,7 +26,8 @@ UP = np.array([0.0, 0.0, 1.0])
 class LookupConfig:
     """The target lookup's choice (GraspTargetLookup) and the scales of ε."""
 
-    #: The styles (sec. 7) whose targets the catalogue holds and the lookup may choose.
+    #: The styles (sec. 7) the lookup may choose: the catalogue is built with them, and
+    #: the chooser leaves out a given catalogue's targets of any other style.
     styles: list[int] = numbers([1, 2, 3], low=1, high=3, integer=True)
     #: A new target is taken only when it is nearer than the chosen one by more than
     #: this (in ε).
@@ -71,9 +72,10 @@ def hand_pose_error(T_a: np.ndarray, T_b: np.ndarray, position_scale: float = 0.
 
 @dataclass(frozen=True)
 class TargetChoice:
-    """A chosen target: its index in the catalogue, the object's pose T_WO when it was
-    chosen, and the symmetry transform S (4x4) of O it is taken through (the target's
-    hand pose is T_WO S T_OH)."""
+    """A chosen target: its index among the chooser's targets (the catalogue's of the
+    allowed styles, in order), the object's pose T_WO when it was chosen, and the
+    symmetry transform S (4x4) of O it is taken through (the target's hand pose is
+    T_WO S T_OH)."""
 
     index: int
     T_WO: np.ndarray
@@ -91,11 +93,12 @@ class TargetChooser:
     """
 
     def __init__(self, catalog: TargetCatalog, config: LookupConfig | None = None) -> None:
-        targets = list(catalog.targets)
+        self.config = check(config if config is not None else LookupConfig(), "lookup")
+        targets = [t for t in catalog.targets if t.grasp.style in self.config.styles]
         if not targets:
             raise ValueError(f"the target catalogue of {catalog.object_name!r} has no "
-                             f"feasible target: {catalog.reasons}")
-        self.config = check(config if config is not None else LookupConfig(), "lookup")
+                             f"feasible target of the styles {self.config.styles} "
+                             f"(lookup.styles): {catalog.reasons}")
         self.symmetry = catalog.symmetry
         self.styles = np.array([t.grasp.style for t in targets], dtype=int)
         self.T_OH = np.array([t.T_OH for t in targets])

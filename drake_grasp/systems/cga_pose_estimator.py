@@ -75,6 +75,9 @@ class CgaPoseEstimator(LeafSystem):
                  occluder_labels: Sequence[int] = (), moving_rig: bool = False,
                  estimator: PoseEstimator | None = None) -> None:
         super().__init__()
+        if estimator is not None and config is not None:
+            raise ValueError("give the estimator's config or an estimator, not both (an "
+                             "estimator has its config)")
         self.estimator = estimator or PoseEstimator(obj, rig, config)
         config = self.estimator.config
         if config.segmentation == "label" and object_label is None:

@@ -45,9 +45,9 @@ def closest_hand_geometry(obj, target):
 @pytest.mark.parametrize("kind", GRASPABLE)
 def test_targets_touch_with_the_tips_and_nothing_else(kind):
     obj = make_object(kind)
-    table = build_target_catalog(obj)
-    assert table.targets
-    for target in table.targets:
+    catalog = build_target_catalog(obj)
+    assert catalog.targets
+    for target in catalog.targets:
         distance, name = closest_hand_geometry(obj, target)
         assert distance > -1e-3, (kind, target.grasp.style, distance, name)
         assert name.endswith("_tip_collision"), name            # the rounded tips touch

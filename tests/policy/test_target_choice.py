@@ -125,5 +125,17 @@ def test_a_solid_of_revolution_is_taken_from_the_side_the_hand_is_on(cylinder):
 
 
 def test_an_empty_catalogue_is_refused():
-    with pytest.raises(ValueError, match="no feasible target: {1: 'why'}"):
+    with pytest.raises(ValueError, match=r"no feasible target of the styles .*: {1: 'why'}"):
         TargetChooser(TargetCatalog("nothing", [], {1: "why"}, 0.0))
+
+
+def test_the_styles_the_lookup_may_choose(box):
+    only_parallel = TargetChooser(box, LookupConfig(styles=[3]))
+    assert set(only_parallel.styles) == {3} and len(only_parallel.styles) < len(box.targets)
+    T_WO = pose([0.4, 0.1, 0.0])
+    first = next(t for t in box.targets if t.grasp.style == 1)
+    choice = only_parallel.choose(T_WO, T_WO @ first.T_OH)      # the hand at a style-1 target
+    assert only_parallel.styles[choice.index] == 3
+    with pytest.raises(ValueError, match=r"no feasible target of the styles \[2\] "
+                                         r"\(lookup.styles\)"):
+        TargetChooser(box, LookupConfig(styles=[2]))
