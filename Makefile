@@ -31,7 +31,7 @@ test-fast: $(STAMP)
 bench: $(STAMP)
 	$(BIN)/python -m pip install --quiet -e '.[test,bench]'
 	status=0; \
-	for b in bench_cga bench_hand bench_grasp_planning bench_pose bench_grasp; do \
+	for b in bench_cga bench_hand bench_grasp_planning bench_pose bench_memory bench_grasp; do \
 		$(BIN)/python benchmarks/$$b.py || status=1; \
 	done; \
 	exit $$status

@@ -46,11 +46,15 @@ def main(argv=None):
                     segmentation=segmentation)).placed_at_random(rng)
                 try:
                     result = run_grasp(scenario=scenario, progress=None)
-                    row = {"held": result.held, "style": result.style,
-                           "pose_error_mm": result.pose_error_mm,
-                           "pose_error_deg": result.pose_error_deg,
+                    nan = float("nan")
+                    row = {"held": result.held, "style": result.style or 0,
+                           "pose_error_mm": (nan if result.pose_error_mm is None
+                                             else result.pose_error_mm),
+                           "pose_error_deg": (nan if result.pose_error_deg is None
+                                              else result.pose_error_deg),
                            "sim_time_s": result.sim_time_s, "wall_time_s": result.wall_time_s,
-                           "real_time_factor": result.real_time_factor, "why": result.phase}
+                           "real_time_factor": result.real_time_factor,
+                           "why": "" if result.held else f"{result.reason}: {result.why}"}
                 except ValueError as error:     # no feasible target, out of view
                     row = {"held": False, "style": 0, "pose_error_mm": np.nan,
                            "pose_error_deg": np.nan, "sim_time_s": 0.0, "wall_time_s": 0.0,

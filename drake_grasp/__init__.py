@@ -1,3 +1,6 @@
 """drake-grasp: visually guided grasping with a Barrett hand, in conformal geometric algebra."""
 
-__version__ = "0.1.0"
+from importlib import metadata
+
+#: The installed distribution's version (pyproject.toml is its one source).
+__version__ = metadata.version("drake-grasp")

@@ -1,7 +1,7 @@
-"""`python -m drake_grasp`: the project's main demonstration."""
+"""`python -m drake_grasp`: the same command line as `drake-grasp`."""
 
 import sys
 
-from .demo import main
+from .cli import main
 
 sys.exit(main())

@@ -4,13 +4,16 @@ Subcommands: `plan` (the target catalogue of an object), `simulate` (one closed-
 grasp) and `diagram` (a picture of the loop's Drake diagram)."""
 
 import argparse
+import os
 import sys
+from importlib import metadata
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from . import __version__
 from .grasping import GraspTarget
 from .hand import to_counts
 from .objects import GRASPABLE, make_object
@@ -33,7 +36,7 @@ def _format_target(target: GraspTarget) -> str:
         "    fingertip residuals (mm): " + " ".join(f"{1000 * r:.4f}" for r in target.residuals)
         + "   closed form (eqs. 52-58) alone: "
         + " ".join(f"{1000 * r:.1f}" for r in target.closed_form_residuals),
-        f"    quality: force closure {grasp.quality.force_closure}, epsilon "
+        f"    quality: force closure {grasp.quality.force_closure}, epsilon (Ferrari-Canny) "
         f"{grasp.quality.epsilon:.4f}, volume {grasp.quality.volume:.4g}",
     ]
     return "\n".join(lines)
@@ -75,19 +78,48 @@ def plan(args: argparse.Namespace) -> int:
     return 0
 
 
-def simulate(args: argparse.Namespace) -> int:
-    """One closed-loop grasp: progress lines, a summary, and the files asked for."""
-    from .run import run_grasp, save_plots
+def check_output(path: str, option: str, folder: bool = False) -> Path:
+    """``path`` for the output ``option``, checked before anything runs: a file (or, with
+    ``folder``, a folder) that can be written where it is named. Nothing is created."""
+    target = Path(path)
+    if target.exists() and target.is_dir() != folder:
+        kind = "a folder" if target.is_dir() else "a file"
+        raise ValueError(f"{option}: {target} is {kind}; it must be "
+                         f"{'a folder' if folder else 'a file to write'}")
+    if target.exists() and not os.access(target, os.W_OK):
+        raise ValueError(f"{option}: {target} cannot be written")
+    ancestor = target if folder else target.parent
+    ancestor = ancestor.resolve()
+    while not ancestor.exists():
+        ancestor = ancestor.parent
+    if not ancestor.is_dir():
+        raise ValueError(f"{option}: {ancestor} is a file, so {target} cannot be made")
+    if not os.access(ancestor, os.W_OK | os.X_OK):
+        raise ValueError(f"{option}: cannot write in {ancestor}")
+    return target
 
+
+def simulate(args: argparse.Namespace) -> int:
+    """One closed-loop grasp: progress lines, a summary, and the files asked for. Exit
+    status: 0 when the run completed (held or not), 1 when the simulation stopped on an
+    error (the files are still written, flagged), 2 for a bad scenario or option."""
+    from .plots import save_plots
+    from .run import run_grasp
+
+    outputs = {"json": args.json and check_output(args.json, "--json"),
+               "record": args.record and check_output(args.record, "--record"),
+               "plots": args.plots and check_output(args.plots, "--plots", folder=True)}
     scenario = _scenario(args)
     if args.seed is not None:                       # a random place on the table
         scenario = scenario.placed_at_random(args.seed)
     if args.segmentation:
         scenario.estimator.segmentation = args.segmentation
+    if args.duration is not None:
+        scenario.duration = args.duration
     scenario.check()
+    name = args.scenario or (Path(args.scenario_file).stem if args.scenario_file
+                             else "default")
     if args.print_scenario:               # a file that --scenario-file reads back
-        name = args.scenario or (Path(args.scenario_file).stem if args.scenario_file
-                                 else "default")
         print(scenario.to_yaml(name), end="")
         return 0
     meshcat = None
@@ -95,37 +127,59 @@ def simulate(args: argparse.Namespace) -> int:
         from pydrake.geometry import StartMeshcat
 
         meshcat = StartMeshcat()
-        print(f"simulate: open {meshcat.web_url()}", flush=True)
-    where = args.scenario_file or f"scenario {args.scenario or 'default'}"
-    print(f"simulate: {where}: {scenario.make_object()!r}, "
-          f"{scenario.estimator.segmentation} masks, cameras at {scenario.rig.rate:g} Hz",
-          flush=True)
-    result = run_grasp(scenario=scenario, meshcat=meshcat, record=args.record,
+        print(f"simulate: open {meshcat.web_url()} (the run plays live, then its replay "
+              "stays there)", flush=True)
+    obj = scenario.make_object()
+    print(f"simulate: scenario {name}: {obj!r}, {scenario.estimator.segmentation} masks, "
+          f"cameras at {scenario.rig.rate:g} Hz", flush=True)
+    result = run_grasp(scenario=scenario, meshcat=meshcat, record=outputs["record"],
                        progress=lambda line: print(line, flush=True))
-    error = ("no grasp reached" if np.isnan(result.pose_error_mm) else
-             f"{result.pose_error_mm:.2f} mm / {result.pose_error_deg:.2f} deg")
-    print(f"simulate: {'HELD' if result.held else 'NOT HELD'}: style {result.style}, "
-          f"lifted {100 * result.lift_m:.1f} cm, slip {1000 * result.slip_m:.1f} mm, pose "
-          f"error at the grasp {error}, {result.sim_time_s:.1f} s simulated in "
-          f"{result.wall_time_s:.1f} s (real-time factor {result.real_time_factor:.2f}), "
-          f"last phase {result.phase}")
-    if args.json:
-        result.to_json(args.json)
-        print(f"simulate: wrote {args.json}")
-    if args.plots:
-        for plot in save_plots(result, args.plots):
+    error = (f"no grasp measured ({result.pose_error_note})" if result.pose_error_mm is None
+             else f"{result.pose_error_mm:.2f} mm / {result.pose_error_deg:.2f} deg")
+    slip = "no hold" if result.slip_m is None else f"slip {1000 * result.slip_m:.1f} mm"
+    verdict = "HELD" if result.held else f"NOT HELD ({result.reason}: {result.why})"
+    print(f"simulate: {verdict}: style {result.style or '-'}, lifted "
+          f"{100 * result.lift_m:.1f} cm, {slip}, pose error at the grasp {error}, "
+          f"{result.sim_time_s:.1f} s simulated in {result.wall_time_s:.1f} s (real-time "
+          f"factor {result.real_time_factor:.2f}), last phase {result.phase}")
+    if outputs["json"]:
+        result.to_json(outputs["json"])
+        print(f"simulate: wrote {outputs['json']}")
+    if outputs["plots"]:
+        for plot in save_plots(result, outputs["plots"], title=f"scenario {name}: {obj.name}"):
             print(f"simulate: wrote {plot}")
-    if args.record:
-        print(f"simulate: wrote {args.record} (open it in a browser to replay the grasp)")
+    if outputs["record"]:
+        print(f"simulate: wrote {outputs['record']} (open it in a browser to replay the grasp)")
+    if meshcat is not None:
+        _serve(meshcat, args.wait)
+    if not result.completed:
+        print(f"drake-grasp simulate: error: {result.failure}", file=sys.stderr)
+        return 1
     return 0
+
+
+def _serve(meshcat: Any, wait: float | None) -> None:
+    """Keep the live Meshcat page served: for ``wait`` seconds, or until Ctrl-C."""
+    import time
+
+    if wait is not None:
+        print(f"simulate: serving {meshcat.web_url()} for {wait:g} s", flush=True)
+        time.sleep(wait)
+        return
+    print(f"simulate: serving {meshcat.web_url()}; press Ctrl-C to stop", flush=True)
+    try:
+        while True:
+            time.sleep(1.0)
+    except KeyboardInterrupt:
+        print("simulate: stopped serving", flush=True)
 
 
 def diagram(args: argparse.Namespace) -> int:
     """The closed loop's Drake diagram as a picture, and as Graphviz text beside it."""
     from .closed_loop import build_closed_loop
-    from .drawing import draw_diagram
+    from .drawing import draw_diagram, graphviz_text
 
-    output = Path(args.output)
+    output = check_output(args.output, "--output")
     if output.suffix.lower() not in (".svg", ".png"):
         raise ValueError(f"--output must end in .svg or .png; got {args.output!r}")
     loop = build_closed_loop(_scenario(args))
@@ -133,7 +187,7 @@ def diagram(args: argparse.Namespace) -> int:
     draw_diagram(loop.diagram, output, title=f"build_closed_loop ({name})")
     print(f"diagram: wrote {output}")
     dot = output.with_suffix(".dot")
-    dot.write_text(loop.diagram.GetGraphvizString())
+    dot.write_text(graphviz_text(loop.diagram))
     print(f"diagram: wrote {dot} (Diagram.GetGraphvizString(); `dot -Tsvg` renders it)")
     return 0
 
@@ -162,6 +216,17 @@ def _seed(text: str) -> int:
     return seed
 
 
+def _duration(text: str) -> float:
+    """A duration (s): a number in (0, 3600]."""
+    try:
+        seconds = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be seconds in (0, 3600]; got {text!r}") from None
+    if not 0.0 < seconds <= 3600.0:
+        raise argparse.ArgumentTypeError(f"must be seconds in (0, 3600]; got {text}")
+    return seconds
+
+
 def _friction(text: str) -> float:
     """A --friction: a number in [0, 2] (0 is frictionless)."""
     try:
@@ -178,6 +243,9 @@ def main(argv: list[str] | None = None) -> int:
 
     parser = argparse.ArgumentParser(prog="drake-grasp", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--version", action="version",
+                        version=f"drake-grasp {__version__} "
+                                f"(drake {metadata.version('drake')})")
     commands = parser.add_subparsers(dest="command", required=True)
     planner = commands.add_parser("plan", help="grasp targets of an object (sec. 8)",
                                   description=plan.__doc__)
@@ -200,17 +268,30 @@ def main(argv: list[str] | None = None) -> int:
                                  "(estimator.segmentation)")
     simulation.add_argument("--print-scenario", action="store_true",
                             help="print the whole resolved scenario as YAML and stop")
-    simulation.add_argument("--meshcat", action="store_true", help="serve Meshcat live")
-    simulation.add_argument("--record", help="write a Meshcat HTML recording here")
-    simulation.add_argument("--plots", help="write PNG plots into this folder")
-    simulation.add_argument("--json", help="write the result as JSON here")
+    simulation.add_argument("--duration", type=_duration, metavar="SECONDS",
+                            help="simulate at most this long (the scenario's duration)")
+    simulation.add_argument("--meshcat", action="store_true",
+                            help="serve Meshcat live; after the run its replay stays served "
+                                 "until Ctrl-C (or --wait)")
+    simulation.add_argument("--wait", type=_duration, metavar="SECONDS",
+                            help="with --meshcat: serve this long after the run, then exit")
+    simulation.add_argument("--record", metavar="FILE.html",
+                            help="write a self-contained Meshcat recording of the run here")
+    simulation.add_argument("--plots", metavar="FOLDER",
+                            help="write PNG plots (hand pose error ε, joints, pose error) here")
+    simulation.add_argument("--json", metavar="FILE.json",
+                            help="write the result, its scenario and its logs here (strict JSON)")
     drawing = commands.add_parser("diagram", help="draw the closed loop's Drake diagram",
                                   description=diagram.__doc__)
     _add_scenario_options(drawing)
-    drawing.add_argument("--output", default="docs/diagram.svg", help="an .svg or .png path")
+    drawing.add_argument("--output", default="out/diagram.svg",
+                         help="an .svg or .png path (default out/diagram.svg); the Graphviz "
+                              "text goes beside it as .dot")
     args = parser.parse_args(argv)
     if args.command == "plan" and args.keep < 1:
         parser.error(f"--keep must be >= 1; got {args.keep}")
+    if args.command == "simulate" and args.wait is not None and not args.meshcat:
+        parser.error("--wait is for --meshcat: it serves the live page after the run")
     try:
         return {"plan": plan, "simulate": simulate, "diagram": diagram}[args.command](args)
     except BrokenPipeError:              # piped into `head`: stop quietly

@@ -26,7 +26,6 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from pydrake.common.value import AbstractValue
 from pydrake.geometry import Meshcat, SceneGraph
 from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 from pydrake.multibody.parsing import Parser
@@ -38,12 +37,14 @@ from pydrake.systems.sensors import RgbdSensor
 
 from .config import Scenario, TableConfig
 from .grasping import TargetCatalog, build_target_catalog, support_plane
-from .hand import add_barrett_hand
+from .grasping.target import hand_surface_points
+from .hand import BarrettKinematics, add_barrett_hand
 from .hand.model import ACTUATED_JOINTS
 from .objects import ParametricSurface, object_sdf
+from .objects.mesh import winding_numbers
 from .perception import StereoRigParams
 from .perception.render import add_stereo_rig
-from .systems import (CgaPoseEstimator, ExponentialBlendController, GraspSequencer,
+from .systems import (BodyPose, CgaPoseEstimator, ExponentialBlendController, GraspSequencer,
                       GraspTargetLookup)
 from .wrist import JOINTS, add_wrist, wrist_positions
 
@@ -136,8 +137,42 @@ def check_in_view(obj: ParametricSurface, rig: StereoRigParams, T_WO: np.ndarray
     pixels, depths = rig.project(vertices @ T_WO[:3, :3].T + T_WO[:3, 3])
     if not (np.all(depths > 0) and pixels.min() >= 0 and np.all(pixels[..., 0] < rig.width)
             and np.all(pixels[..., 1] < rig.height)):
-        raise ValueError(f"the {obj.name} at {T_WO[:2, 3].tolist()} is out of the cameras' "
-                         "view (object.position)")
+        raise ValueError(f"object.position: the {obj.name} at {T_WO[:2, 3].round(3).tolist()} m "
+                         "is out of the cameras' view (rig.eye, rig.target)")
+
+
+def check_on_table(obj: ParametricSurface, T_WO: np.ndarray, table: TableConfig) -> None:
+    """Raise ValueError unless the object at T_WO stands wholly on the table's top."""
+    vertices, _ = obj.mesh(24)
+    footprint = vertices @ T_WO[:2, :3].T + T_WO[:2, 3]
+    half = np.asarray(table.size) / 2
+    if np.any(np.abs(footprint) > half):
+        x, y = T_WO[:2, 3]
+        raise ValueError(f"object.position: the {obj.name} at ({x:.3f}, {y:.3f}) m overhangs "
+                         f"the table, whose top spans x in ±{half[0]:g} m and y in "
+                         f"±{half[1]:g} m (table.size)")
+
+
+def check_hand_start(obj: ParametricSurface, T_WO: np.ndarray, scenario: Scenario) -> None:
+    """Raise ValueError unless the open hand at its start is clear of the table's top
+    and of the object at T_WO (every point of its collision geometry outside them)."""
+    wrist = scenario.wrist
+    X_WH = RigidTransform(RollPitchYaw(wrist.start_rpy), np.asarray(wrist.start_position))
+    points = hand_surface_points(BarrettKinematics(), np.zeros(4))
+    points = points @ X_WH.rotation().matrix().T + X_WH.translation()
+    lowest = float(points[:, 2].min())
+    if lowest < 0.0:
+        raise ValueError(f"wrist.start_position: the open hand would start "
+                         f"{1000 * -lowest:.0f} mm below the table's top (z = 0 m); raise "
+                         "it or turn it (wrist.start_rpy)")
+    vertices, triangles = obj.mesh(24)
+    local = (points - T_WO[:3, 3]) @ T_WO[:3, :3]
+    # Only points inside the mesh's bounding box can be inside the mesh.
+    local = local[np.all((local >= vertices.min(axis=0)) & (local <= vertices.max(axis=0)),
+                         axis=1)]
+    if len(local) and np.any(winding_numbers(local, vertices, triangles) > 0.5):
+        raise ValueError(f"wrist.start_position: the open hand would start inside the "
+                         f"{obj.name} (at {(T_WO[:3, 3].round(3) + 0.0).tolist()} m); move it away")
 
 
 def add_plant(builder: DiagramBuilder, scenario: Scenario,
@@ -180,24 +215,6 @@ def add_perception(builder: DiagramBuilder, parts: PlantParts, scenario: Scenari
         if side in estimator.color_inputs:
             builder.Connect(sensor.color_image_output_port(), estimator.color_inputs[side])
     return Perception(rig, (left, right), estimator)
-
-
-class BodyPose(LeafSystem):
-    """The pose of one body of a plant, from its body-poses port.
-
-    Input port ``body_poses`` (abstract list of RigidTransform); output port ``name``
-    (abstract RigidTransform)."""
-
-    def __init__(self, body: Body, name: str) -> None:
-        super().__init__()
-        self._index = int(body.index())
-        self.body_poses_input = self.DeclareAbstractInputPort(
-            name="body_poses", model_value=AbstractValue.Make([RigidTransform()]))
-        self.pose_output = self.DeclareAbstractOutputPort(
-            name=name, alloc=lambda: AbstractValue.Make(RigidTransform()), calc=self.CalcPose)
-
-    def CalcPose(self, context: Context, output: AbstractValue) -> None:
-        output.set_value(self.body_poses_input.Eval(context)[self._index])
 
 
 def _hand_configuration(plant: MultibodyPlant, hand: ModelInstanceIndex) -> np.ndarray:
@@ -284,14 +301,28 @@ def add_logging(builder: DiagramBuilder, perception: Perception, control: Contro
 
 
 def add_visualization(builder: DiagramBuilder, parts: PlantParts, perception: Perception,
-                      meshcat: Meshcat, obj: ParametricSurface) -> Any:
-    """Meshcat: the scene (MeshcatVisualizer) and the estimate as a translucent copy of
-    the object (EstimateVisualizer), the camera framing the hand and the object."""
-    from pydrake.geometry import MeshcatVisualizer
+                      meshcat: Meshcat, obj: ParametricSurface, scenario: Scenario) -> Any:
+    """Meshcat: the scene (MeshcatVisualizer), the estimate as a translucent copy of the
+    object (EstimateVisualizer) and the two cameras (dark boxes with their axes), the
+    view framing the hand's start and the object."""
+    from pydrake.geometry import Box, MeshcatVisualizer, Rgba
 
     from .systems.estimate_visualizer import EstimateVisualizer
 
-    meshcat.SetCameraPose([0.45, -0.25, 0.35], [0.0, 0.15, 0.08])
+    axes = ((Box(0.06, 0.003, 0.003), [0.03, 0.0, 0.0], Rgba(0.9, 0.1, 0.1, 1.0)),
+            (Box(0.003, 0.06, 0.003), [0.0, 0.03, 0.0], Rgba(0.1, 0.8, 0.1, 1.0)),
+            (Box(0.003, 0.003, 0.06), [0.0, 0.0, 0.03], Rgba(0.1, 0.3, 0.9, 1.0)))
+    for side, T_WC in zip(("left", "right"), perception.rig.camera_poses()):
+        path = f"/drake_grasp/cameras/{side}"      # x right, y down, z the view
+        meshcat.SetObject(f"{path}/body", Box(0.03, 0.02, 0.04), Rgba(0.15, 0.15, 0.18, 1.0))
+        for name, (shape, offset, color) in zip("xyz", axes):
+            meshcat.SetObject(f"{path}/{name}", shape, color)
+            meshcat.SetTransform(f"{path}/{name}", RigidTransform(offset))
+        meshcat.SetTransform(path, RigidTransform(T_WC))
+    hand = np.asarray(scenario.wrist.start_position)
+    thing = np.r_[scenario.object.position, 0.5 * obj.size]
+    middle = 0.5 * (hand + thing)
+    meshcat.SetCameraPose(middle + [0.45, -0.4, 0.15], middle)
     visualizer = MeshcatVisualizer.AddToBuilder(builder, parts.scene_graph, meshcat)
     shown = builder.AddNamedSystem("estimate_visualizer", EstimateVisualizer(meshcat, obj))
     builder.Connect(perception.estimator.X_WO_output, shown.X_WO_input)
@@ -311,8 +342,10 @@ def build_closed_loop(scenario: Scenario, meshcat: Meshcat | None = None) -> Clo
     """
     scenario.check()
     obj = scenario.make_object()
-    check_in_view(obj, scenario.rig.params(),
-                  object_start_pose(obj, scenario.object.position, scenario.object.yaw))
+    T_WO = object_start_pose(obj, scenario.object.position, scenario.object.yaw)
+    check_on_table(obj, T_WO, scenario.table)
+    check_in_view(obj, scenario.rig.params(), T_WO)
+    check_hand_start(obj, T_WO, scenario)
     catalog = build_target_catalog(obj, styles=tuple(scenario.lookup.styles))
     if not catalog.targets:
         raise ValueError(f"no feasible grasp of the {obj.name}: {catalog.reasons}")
@@ -321,11 +354,28 @@ def build_closed_loop(scenario: Scenario, meshcat: Meshcat | None = None) -> Clo
     perception = add_perception(builder, parts, scenario, obj)
     control = add_control(builder, parts, perception, scenario, catalog)
     loggers = add_logging(builder, perception, control, scenario.control_period)
-    visualizer = (add_visualization(builder, parts, perception, meshcat, obj)
+    visualizer = (add_visualization(builder, parts, perception, meshcat, obj, scenario)
                   if meshcat is not None else None)
     diagram = builder.Build()
     diagram.set_name("drake_grasp")
     return ClosedLoop(diagram, obj, catalog, parts, perception, control, loggers, visualizer)
+
+
+def release(loop: ClosedLoop) -> None:
+    """Let Python free the diagram of ``loop`` and everything it holds; the loop is
+    unusable afterwards.
+
+    With pydrake 1.51, a diagram that holds systems written in Python is never freed:
+    the collector does not break the cycles that pydrake's bindings make between such
+    a system, its ports and its diagram (measured: 15 MiB kept by every closed-loop run;
+    Drake issues 14387, 22515, 24162). Emptying the attributes of our systems breaks
+    them: the diagram and the systems then go when their last reference does. Their
+    callbacks hold them weakly (:func:`drake_grasp.systems.callbacks.weak`) for the
+    same reason.
+    """
+    for system in loop.diagram.GetSystems():
+        if not type(system).__module__.startswith("pydrake"):
+            vars(system).clear()
 
 
 def set_initial_state(loop: ClosedLoop, context: Context, scenario: Scenario) -> np.ndarray:
@@ -346,7 +396,8 @@ def set_initial_state(loop: ClosedLoop, context: Context, scenario: Scenario) ->
     return T_WO
 
 
-__all__ = ["build_closed_loop", "set_initial_state", "ClosedLoop", "PlantParts",
+__all__ = ["build_closed_loop", "set_initial_state", "release", "ClosedLoop", "PlantParts",
            "Perception", "Control", "add_plant", "add_perception", "add_control",
            "add_logging", "add_visualization", "object_start_pose", "check_in_view",
-           "table_sdf", "BodyPose"]
+           "check_on_table", "check_hand_start",
+           "table_sdf"]

@@ -6,6 +6,7 @@ lines (eqs. 18-19). The fingertip from the CGA chain is checked against the same
 written with numpy rotation matrices (Rodrigues' formula).
 """
 
+import sys
 from collections.abc import Sequence
 
 import numpy as np
@@ -66,3 +67,7 @@ def main() -> int:
     verdict = "agree" if worst < 1e-12 else "DISAGREE"
     print(f"CGA chain and rotation matrices {verdict}: worst difference {worst:.1e} m")
     return 0 if worst < 1e-12 else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -70,6 +70,7 @@ def draw_diagram(diagram: Any, path: str | os.PathLike[str], root: str = "plant"
     """Write a picture (SVG or PNG, by ``path``'s suffix) of ``diagram``'s systems and
     named connections; ``hidden_types`` (the loggers, by default) are left out and
     counted in the caption. Returns the path."""
+    from matplotlib import rc_context
     from matplotlib.figure import Figure        # no pyplot: the caller's backend is kept
     from matplotlib.patches import FancyBboxPatch
 
@@ -161,5 +162,19 @@ def draw_diagram(diagram: Any, path: str | os.PathLike[str], root: str = "plant"
     axes.axis("off")
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    figure.savefig(path, bbox_inches="tight")
+    # The same diagram gives the same file, byte for byte: no date, fixed element ids.
+    metadata = {"Date": None} if path.suffix.lower() == ".svg" else {}
+    with rc_context({"svg.hashsalt": "drake-grasp"}):
+        figure.savefig(path, bbox_inches="tight", metadata=metadata)
     return path
+
+
+def graphviz_text(diagram: Any) -> str:
+    """``diagram.GetGraphvizString()`` with its connection lines sorted: Drake lists them
+    in an order that changes from run to run, so the same diagram gives the same text."""
+    lines = diagram.GetGraphvizString().splitlines()
+    edges = sorted(line for line in lines if "->" in line)
+    others = [line for line in lines if "->" not in line]
+    closing = len(others) - 1 - others[::-1].index("}")
+    return "\n".join(others[:closing] + edges + others[closing:]) + "\n"
+

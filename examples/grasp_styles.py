@@ -78,7 +78,7 @@ def draw_png(path, obj, plan, friction):
         if grasp is None:
             title += ": none\n" + plan.reasons.get(style, "")[:48]
         else:
-            title += f": ε = {grasp.quality.epsilon:.3f}"
+            title += f": epsilon (Ferrari-Canny) {grasp.quality.epsilon:.3f}"
             groups = [(grasp.contacts, grasp.normals, FINGER_LABELS)]
             if grasp.palm is not None:
                 groups.append((grasp.palm.points, grasp.palm.normals, ("palm",) * 3))
@@ -106,8 +106,8 @@ def main(argv=None):
     plan = plan_grasps(obj, friction=args.friction)
     for style in (1, 2, 3):
         best = plan.best(style)
-        print(f"style {style}: " + (f"epsilon {best.quality.epsilon:.4f}, force closure "
-                                    f"{best.quality.force_closure}" if best else
+        print(f"style {style}: " + (f"epsilon (Ferrari-Canny) {best.quality.epsilon:.4f}, "
+                                    f"force closure {best.quality.force_closure}" if best else
                                     f"none: {plan.reasons[style]}"))
     if args.png:
         draw_png(args.png, obj, plan, args.friction)

@@ -9,7 +9,7 @@ from drake_grasp.demo import finger_chain
 
 
 def test_demo_runs_and_reports_agreement():
-    result = subprocess.run([sys.executable, "-m", "drake_grasp"], capture_output=True,
+    result = subprocess.run([sys.executable, "-m", "drake_grasp.demo"], capture_output=True,
                             text=True, timeout=120)
     assert result.returncode == 0, result.stderr
     assert "CGA chain and rotation matrices agree" in result.stdout

@@ -44,7 +44,7 @@ def test_grasp_styles_draws_and_saves_a_png(tmp_path):
         [sys.executable, str(ROOT / "examples" / "grasp_styles.py"), "--object", "box",
          "--png", str(png), "--test"], capture_output=True, text=True, timeout=300)
     assert result.returncode == 0, result.stderr
-    assert "style 1: epsilon" in result.stdout and "style 2: none" in result.stdout
+    assert "style 1: epsilon (Ferrari-Canny)" in result.stdout and "style 2: none" in result.stdout
     assert png.stat().st_size > 10_000
 
 

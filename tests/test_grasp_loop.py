@@ -8,8 +8,9 @@ import pytest
 
 from drake_grasp.closed_loop import build_closed_loop
 from drake_grasp.grasping import build_target_catalog
-from drake_grasp.run import HELD_LIFT, run_grasp
 from drake_grasp.config import load_scenario
+from drake_grasp.result import HELD_LIFT
+from drake_grasp.run import run_grasp
 
 from .test_readme import readme_file
 
@@ -23,8 +24,8 @@ def default_result():
 
 def test_the_default_scenario_grasps_lifts_and_holds(default_result):
     result = default_result
-    assert result.held, result
-    assert result.lift_m >= HELD_LIFT and result.slip_m < 0.01
+    assert result.held and result.reason == "" and result.completed, result
+    assert result.lift_m >= HELD_LIFT and result.slip_m is not None and result.slip_m < 0.01
     assert result.style in (1, 3) and result.contact_force_n > 1.0
     assert result.pose_error_mm < 3.0 and result.pose_error_deg < 1.0
     assert result.logs["epsilon"].shape[1] == 2 and len(result.logs["pose_error"]) > 10
@@ -39,9 +40,11 @@ def test_the_result_records_its_scenario(default_result, tmp_path):
 
     default_result.to_json(tmp_path / "result.json")
     data = json.loads((tmp_path / "result.json").read_text())
-    assert data["held"] is True and data["phase"] == "done"
+    assert data["held"] is True and data["phase"] == "done" and data["reason"] == ""
     assert data["scenario"]["object"]["mass"] == 0.2
     assert data["scenario"]["plant"]["time_step"] == 0.002
+    phases = [row[1] for row in data["logs"]["phase"]["data"]]
+    assert phases[0] == "wait" and phases[-1] == "done" and "close" in phases
 
 
 def test_a_stale_estimate_misses_the_object_and_is_reported_as_a_failure():
@@ -54,6 +57,8 @@ def test_a_stale_estimate_misses_the_object_and_is_reported_as_a_failure():
     # the object's old place push it part of the way back), against < 2 mm when tracked.
     assert result.phase == "done" and result.pose_error_mm > 20.0, result
     assert not result.held and result.lift_m < HELD_LIFT, result
+    # Reaching for where it was, the fingers hit it where it is and tip it 33°.
+    assert result.reason == "knocked over" and "from upright before the grasp" in result.why
 
 
 def test_the_object_moved_during_the_approach_is_tracked_and_still_held():
@@ -104,7 +109,8 @@ def test_the_diagram_is_assembled_from_named_steps():
 def test_simulate_reports_bad_scenarios_in_one_line(tmp_path):
     bad = tmp_path / "bad.yaml"
     for text, message in (("x: {object: {kind: teapot}}", "object.kind must be one of"),
-                          ("x: {object: {position: [0.9, 0.9]}}", "out of the cameras' view"),
+                          ("x: {object: {position: [0.9, 0.9]}}", "overhangs the table"),
+                          ("x: {object: {position: [0.3, -0.35]}}", "out of the cameras' view"),
                           ("x: {object: [", "not YAML")):
         bad.write_text(text)
         result = subprocess.run([sys.executable, "-m", "drake_grasp.cli", "simulate",

@@ -18,9 +18,10 @@ LAYERS = {
     "wrist": 5,
     "systems": 6,
     "config": 7,
-    "closed_loop": 8, "drawing": 8,
-    "run": 9,
-    "cli": 10, "__main__": 10,
+    "closed_loop": 8, "drawing": 8, "result": 8,
+    "run": 9, "plots": 9,
+    "cli": 10,
+    "__main__": 11,
 }
 #: Units that never import pydrake when imported (hand.model and perception.render load
 #: it, and only when asked for).
@@ -60,6 +61,8 @@ def test_imports_point_down_the_layers():
             continue
         for target in imports(path):
             unit = unit_of(target)
+            if unit not in LAYERS and not (PACKAGE / unit).exists():
+                continue                   # a name the package's __init__ defines
             if unit != source and LAYERS[unit] >= LAYERS[source]:
                 wrong.append(f"{path.relative_to(PACKAGE)} imports {target}")
     assert not wrong, wrong

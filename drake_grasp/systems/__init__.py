@@ -1,10 +1,11 @@
 """Drake LeafSystems, one per module: each declares its ports, keeps their handles, and
 makes one call into the math or the policy (:mod:`drake_grasp.policy`)."""
 
+from .body_pose import BodyPose
 from .cga_pose_estimator import CgaPoseEstimator
 from .exponential_blend_controller import ExponentialBlendController
 from .grasp_sequencer import GraspSequencer
 from .grasp_target_lookup import GraspTargetLookup
 
-__all__ = ["CgaPoseEstimator", "ExponentialBlendController", "GraspSequencer",
+__all__ = ["BodyPose", "CgaPoseEstimator", "ExponentialBlendController", "GraspSequencer",
            "GraspTargetLookup"]

@@ -15,6 +15,7 @@ from ..objects.sdf import DEFAULT_COLOR
 from ..perception import (EstimatorConfig, PoseEstimate, PoseEstimator, StereoRigParams,
                           segment_by_color, segment_by_label)
 from ..perception.estimation.views import SIDES
+from .callbacks import weak
 
 
 class CgaPoseEstimator(LeafSystem):
@@ -103,19 +104,19 @@ class CgaPoseEstimator(LeafSystem):
             else None)
         # State: (the last estimate, the last one found), None before the first.
         self._state = self.DeclareAbstractState(AbstractValue.Make((None, None)))
-        self.DeclareInitializationUnrestrictedUpdateEvent(self.Estimate)
-        self.DeclarePeriodicUnrestrictedUpdateEvent(period_sec=self.period,
-                                                    offset_sec=self.period, update=self.Estimate)
+        self.DeclareInitializationUnrestrictedUpdateEvent(weak(self.Estimate))
+        self.DeclarePeriodicUnrestrictedUpdateEvent(
+            period_sec=self.period, offset_sec=self.period, update=weak(self.Estimate))
         ticket = {self.abstract_state_ticket(self._state)}
         self.X_WO_output = self.DeclareAbstractOutputPort(
             name="X_WO", alloc=lambda: AbstractValue.Make(RigidTransform()),
-            calc=self.CalcPose, prerequisites_of_calc=ticket)
+            calc=weak(self.CalcPose), prerequisites_of_calc=ticket)
         self.confidence_output = self.DeclareVectorOutputPort(
-            name="confidence", size=1, calc=self.CalcConfidence, prerequisites_of_calc=ticket)
+            name="confidence", size=1, calc=weak(self.CalcConfidence), prerequisites_of_calc=ticket)
         self.found_output = self.DeclareVectorOutputPort(
-            name="found", size=1, calc=self.CalcFound, prerequisites_of_calc=ticket)
+            name="found", size=1, calc=weak(self.CalcFound), prerequisites_of_calc=ticket)
         self.estimate_output = self.DeclareAbstractOutputPort(
-            name="estimate", alloc=lambda: AbstractValue.Make(None), calc=self.CalcEstimate,
+            name="estimate", alloc=lambda: AbstractValue.Make(None), calc=weak(self.CalcEstimate),
             prerequisites_of_calc=ticket)
 
     def masks(self, context: Context) -> tuple[list, list]:

@@ -7,6 +7,7 @@ from pydrake.math import RigidTransform
 from pydrake.systems.framework import Context, LeafSystem
 
 from ..objects import ParametricSurface, object_sdf
+from .callbacks import weak
 
 #: Meshcat path of the estimate's copy.
 ESTIMATE_PATH = "/drake_grasp/estimate"
@@ -48,7 +49,7 @@ class EstimateVisualizer(LeafSystem):
             name="X_WO", model_value=AbstractValue.Make(RigidTransform()))
         self.found_input = self.DeclareVectorInputPort(name="found", size=1)
         self.DeclarePeriodicPublishEvent(period_sec=period, offset_sec=0.0,
-                                         publish=self.Publish)
+                                         publish=weak(self.Publish))
 
     def Publish(self, context: Context) -> None:
         found = self.found_input.Eval(context)[0] > 0.5

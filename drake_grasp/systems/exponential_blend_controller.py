@@ -7,6 +7,7 @@ from pydrake.systems.framework import BasicVector, Context, DiscreteValues, Leaf
 
 from ..hand import BarrettParams
 from ..policy import FingerConfig, FingerLaw
+from .callbacks import weak
 
 
 class ExponentialBlendController(LeafSystem):
@@ -57,12 +58,12 @@ class ExponentialBlendController(LeafSystem):
         self.latched_input = self.DeclareVectorInputPort(name="latched", size=1)
         # State: the command q_c (4) and its last rate (4).
         self._state = self.DeclareDiscreteState(8)
-        self.DeclareInitializationDiscreteUpdateEvent(self.Initialize)
+        self.DeclareInitializationDiscreteUpdateEvent(weak(self.Initialize))
         self.DeclarePeriodicDiscreteUpdateEvent(period_sec=self.law.period, offset_sec=0.0,
-                                                update=self.Update)
+                                                update=weak(self.Update))
         self.q_desired_output = self.DeclareStateOutputPort("q_desired", self._state)
         self.q_blend_output = self.DeclareVectorOutputPort(name="q_blend", size=4,
-                                                           calc=self.CalcBlend)
+                                                           calc=weak(self.CalcBlend))
 
     def Initialize(self, context: Context, state: DiscreteValues) -> None:
         q = self.law.start(self.q_actual_input.Eval(context))

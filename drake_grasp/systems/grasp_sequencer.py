@@ -8,6 +8,7 @@ from pydrake.systems.framework import BasicVector, Context, LeafSystem, State
 
 from ..policy import GraspPhases, Phase, SequencerConfig, SequencerState
 from ..wrist import wrist_positions
+from .callbacks import weak
 
 
 class GraspSequencer(LeafSystem):
@@ -56,15 +57,15 @@ class GraspSequencer(LeafSystem):
         initial = (self.phases.start(T_WH_start), wrist_positions(T_WH_start), np.zeros(6))
         self._state = self.DeclareAbstractState(AbstractValue.Make(initial))
         self.DeclarePeriodicUnrestrictedUpdateEvent(period_sec=self.phases.period,
-                                                    offset_sec=0.0, update=self.Step)
+                                                    offset_sec=0.0, update=weak(self.Step))
         ticket = {self.abstract_state_ticket(self._state)}
         self.wrist_desired_state_output = self.DeclareVectorOutputPort(
-            name="wrist_desired_state", size=12, calc=self.CalcWrist,
+            name="wrist_desired_state", size=12, calc=weak(self.CalcWrist),
             prerequisites_of_calc=ticket)
         self.latched_output = self.DeclareVectorOutputPort(
-            name="latched", size=1, calc=self.CalcLatched, prerequisites_of_calc=ticket)
+            name="latched", size=1, calc=weak(self.CalcLatched), prerequisites_of_calc=ticket)
         self.phase_output = self.DeclareVectorOutputPort(
-            name="phase", size=1, calc=self.CalcPhase, prerequisites_of_calc=ticket)
+            name="phase", size=1, calc=weak(self.CalcPhase), prerequisites_of_calc=ticket)
 
     def Step(self, context: Context, state: State) -> None:
         grasp, q, _ = context.get_abstract_state(self._state).get_value()

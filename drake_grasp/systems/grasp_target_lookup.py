@@ -8,6 +8,7 @@ from pydrake.systems.framework import BasicVector, Context, LeafSystem, State
 
 from ..grasping import TargetCatalog
 from ..policy import LookupConfig, TargetChoice, TargetChooser
+from .callbacks import weak
 
 
 class GraspTargetLookup(LeafSystem):
@@ -57,27 +58,27 @@ class GraspTargetLookup(LeafSystem):
         self.X_WH_input = self.DeclareAbstractInputPort(
             name="X_WH", model_value=AbstractValue.Make(RigidTransform()))
         self._choice = self.DeclareAbstractState(AbstractValue.Make(None))
-        self.DeclareInitializationUnrestrictedUpdateEvent(self.UpdateChoice)
+        self.DeclareInitializationUnrestrictedUpdateEvent(weak(self.UpdateChoice))
         self.DeclarePeriodicUnrestrictedUpdateEvent(period_sec=period, offset_sec=0.0,
-                                                    update=self.UpdateChoice)
-        self.DeclareForcedUnrestrictedUpdateEvent(self.UpdateChoice)
+                                                    update=weak(self.UpdateChoice))
+        self.DeclareForcedUnrestrictedUpdateEvent(weak(self.UpdateChoice))
         state = {self.abstract_state_ticket(self._choice)}
         object_pose = {self.input_port_ticket(self.X_WO_input.get_index())}
         hand_pose = {self.input_port_ticket(self.X_WH_input.get_index())}
         self.style_output = self.DeclareVectorOutputPort(
-            name="style", size=1, calc=self.CalcStyle, prerequisites_of_calc=state)
+            name="style", size=1, calc=weak(self.CalcStyle), prerequisites_of_calc=state)
         self.X_WH_target_output = self.DeclareAbstractOutputPort(
             name="X_WH_target", alloc=lambda: AbstractValue.Make(RigidTransform()),
-            calc=self.CalcTarget, prerequisites_of_calc=state | object_pose)
+            calc=weak(self.CalcTarget), prerequisites_of_calc=state | object_pose)
         self.X_WH_pregrasp_output = self.DeclareAbstractOutputPort(
             name="X_WH_pregrasp", alloc=lambda: AbstractValue.Make(RigidTransform()),
-            calc=self.CalcPregrasp, prerequisites_of_calc=state | object_pose)
+            calc=weak(self.CalcPregrasp), prerequisites_of_calc=state | object_pose)
         self.q_target_output = self.DeclareVectorOutputPort(
-            name="q_target", size=4, calc=self.CalcQTarget, prerequisites_of_calc=state)
+            name="q_target", size=4, calc=weak(self.CalcQTarget), prerequisites_of_calc=state)
         self.q_preshape_output = self.DeclareVectorOutputPort(
-            name="q_preshape", size=4, calc=self.CalcQPreshape, prerequisites_of_calc=state)
+            name="q_preshape", size=4, calc=weak(self.CalcQPreshape), prerequisites_of_calc=state)
         self.epsilon_output = self.DeclareVectorOutputPort(
-            name="epsilon", size=1, calc=self.CalcEpsilon,
+            name="epsilon", size=1, calc=weak(self.CalcEpsilon),
             prerequisites_of_calc=state | object_pose | hand_pose)
 
     def UpdateChoice(self, context: Context, state: State) -> None:

@@ -1,0 +1,199 @@
+"""The outcome of one grasp (:class:`GraspResult`), how it is judged, and its JSON.
+
+A grasp is held when the hold phase has completed, the object's origin stands at least
+``HELD_LIFT`` above where it stood, and its centre (of its bounding box) moved less than
+``HELD_SLIP`` relative to the palm at every sample (0.1 s) of the hold. A grasp that is
+not held says why (:data:`REASONS`). The JSON is strict (no NaN or Infinity: a value that
+does not exist is null, and a field says why), records the resolved scenario and the
+versions, and names the columns of every log with their units.
+"""
+
+import json
+import math
+from dataclasses import asdict, dataclass, field
+from importlib import metadata
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from .config import Scenario
+from .policy import Phase
+
+#: The lift (m) and the largest slip (m) against the palm of a held object.
+HELD_LIFT = 0.08
+HELD_SLIP = 0.01
+#: The object fell off the table when its origin is this far (m) below where it stood;
+#: it was knocked over when its axis z turned this far (rad) before the grasp latched.
+FALLEN = 0.05
+KNOCKED_OVER = math.radians(30.0)
+
+#: Why a grasp was not held, in the order they are tested.
+REASONS = {
+    "failed": "the simulation stopped on an error",
+    "fell off the table": "the object fell off the table",
+    "never found": "the estimator never trusted a pose of the object",
+    "knocked over": "the object was knocked over before the grasp",
+    "not reached": "the hand did not reach its target within the duration",
+    "not done": "the lift or the hold did not end within the duration",
+    "dropped": "the object was not lifted with the hand",
+    "slipped": "the object moved against the palm during the hold",
+}
+
+#: The columns of each log, with their units.
+LOG_COLUMNS = {
+    "epsilon": ["time (s)", "hand pose error ε (eq. 59)"],
+    "q_actual": ["time (s)", "spread (rad)", "inner 1 (rad)", "inner 2 (rad)",
+                 "inner 3 (rad)"],
+    "q_blend": ["time (s)", "α_d spread (rad)", "α_d inner 1 (rad)", "α_d inner 2 (rad)",
+                "α_d inner 3 (rad)"],
+    "q_target": ["time (s)", "α_t spread (rad)", "α_t inner 1 (rad)", "α_t inner 2 (rad)",
+                 "α_t inner 3 (rad)"],
+    "phase": ["time (s)", "phase"],
+    "found": ["time (s)", "estimate found (0 or 1)"],
+    "pose_error": ["time (s)", "position error (mm)", "orientation error (deg)"],
+    "object_position": ["time (s)", "true x (m)", "true y (m)", "true z (m)",
+                        "estimated x (m)", "estimated y (m)", "estimated z (m)"],
+    "contact_force": ["time (s)", "contact force on the object (N)"],
+}
+
+
+@dataclass
+class GraspResult:
+    """The outcome of one grasp.
+
+    Attributes
+    ----------
+    held : bool
+    reason : str
+        Why it was not held (a key of :data:`REASONS`); "" when held.
+    why : str
+        The reason in a sentence, with its figures.
+    completed : bool
+        False if the simulation stopped on an error (``failure``).
+    failure : str
+        The error, with the phase and the simulated time it stopped at; "" if none.
+    style : int or None
+        The style of the chosen target; None if the object was never found.
+    pose_error_mm, pose_error_deg : float or None
+        The pose estimate's error at the grasp (the last one found before the close);
+        None if the grasp never reached the close (``pose_error_note`` says why).
+    lift_m : float
+        How far the object's origin ended above where it stood.
+    slip_m : float or None
+        The largest movement of the object's centre against the palm during the hold;
+        None if the hold never started.
+    contact_force_n : float
+        The total contact force on the object at the end.
+    sim_time_s, wall_time_s, real_time_factor : float
+    phase : str
+        The last phase (:class:`~drake_grasp.policy.Phase`'s label).
+    scenario : Scenario
+        The resolved scenario the run simulated.
+    logs : dict of name → (n, k) arrays
+        Time series, time first; their columns are :data:`LOG_COLUMNS`. ``phase`` holds
+        :class:`~drake_grasp.policy.Phase` values (names in the JSON); NaN where a value
+        does not exist (the estimate when none is found; null in the JSON).
+    """
+
+    held: bool
+    reason: str
+    why: str
+    completed: bool
+    failure: str
+    style: int | None
+    pose_error_mm: float | None
+    pose_error_deg: float | None
+    pose_error_note: str
+    lift_m: float
+    slip_m: float | None
+    contact_force_n: float
+    sim_time_s: float
+    wall_time_s: float
+    real_time_factor: float
+    phase: str
+    scenario: Scenario | None = field(default=None, repr=False)
+    logs: dict[str, np.ndarray] = field(default_factory=dict, repr=False)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The result as strict JSON data: its fields, the versions, the scenario and the
+        logs (``{"columns": [...], "data": [[...], ...]}`` each)."""
+        data = {k: v for k, v in asdict(self).items() if k not in ("logs", "scenario")}
+        data["versions"] = {"drake_grasp": metadata.version("drake-grasp"),
+                            "drake": metadata.version("drake")}
+        data["scenario"] = (None if self.scenario is None
+                            else yaml.safe_load(self.scenario.to_yaml()))
+        logs = {}
+        for name, values in self.logs.items():
+            rows = [[_finite(v) for v in row] for row in np.asarray(values).tolist()]
+            if name == "phase":
+                rows = [[t, Phase(int(p)).label] for t, p in rows]
+            logs[name] = {"columns": LOG_COLUMNS.get(name, []), "data": rows}
+        data["logs"] = logs
+        return data
+
+    def to_json(self, path: str | Path) -> None:
+        """Write :meth:`to_dict` as strict JSON (no NaN, no Infinity) to ``path``."""
+        text = json.dumps(self.to_dict(), indent=1, allow_nan=False, ensure_ascii=False)
+        Path(path).parent.mkdir(parents=True, exist_ok=True)
+        Path(path).write_text(text + "\n")
+
+
+def _finite(value: Any) -> Any:
+    """``value``, or None for a NaN or an infinity."""
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
+def judge(*, phase: Phase, completed: bool, ever_found: bool, lift: float,
+          slip: float | None, fallen: float, tilt: float) -> tuple[bool, str, str]:
+    """(held, reason, why) of a grasp: held as the module says (whatever happened before
+    the grasp), else the first of :data:`REASONS` that applies.
+
+    Parameters
+    ----------
+    phase : Phase
+        The last phase.
+    completed : bool
+        Whether the simulation ran to its end.
+    ever_found : bool
+        Whether the estimator ever trusted a pose.
+    lift : float
+        The object's origin at the end above where it stood (m).
+    slip : float or None
+        The largest slip (m) during the hold; None if it never started.
+    fallen : float
+        The deepest the object's origin went below where it stood (m).
+    tilt : float
+        The largest turn (rad) of the object's z axis before the grasp latched.
+    """
+    if (completed and phase == Phase.DONE and lift >= HELD_LIFT and slip is not None
+            and slip < HELD_SLIP):
+        return True, "", "held"
+    if not completed:
+        return False, "failed", REASONS["failed"]
+    if fallen > FALLEN:
+        return False, "fell off the table", (f"the object fell {100 * fallen:.0f} cm below "
+                                             "where it stood")
+    if not ever_found:
+        return False, "never found", REASONS["never found"]
+    if tilt > KNOCKED_OVER:
+        return False, "knocked over", (f"the object turned {math.degrees(tilt):.0f}° from "
+                                       "upright before the grasp")
+    if phase < Phase.CLOSE:
+        return False, "not reached", (f"{REASONS['not reached']} (it stopped in the "
+                                      f"{phase.label} phase)")
+    if phase < Phase.DONE:
+        return False, "not done", f"{REASONS['not done']} (the {phase.label} phase)"
+    if lift < HELD_LIFT:
+        return False, "dropped", (f"the object ended {100 * lift:.1f} cm above where it "
+                                  f"stood (held: at least {100 * HELD_LIFT:.0f} cm)")
+    return False, "slipped", (f"the object moved {1000 * (slip or 0.0):.1f} mm against the "
+                              f"palm during the hold (held: less than "
+                              f"{1000 * HELD_SLIP:.0f} mm)")
+
+
+__all__ = ["GraspResult", "judge", "REASONS", "LOG_COLUMNS", "HELD_LIFT", "HELD_SLIP",
+           "FALLEN", "KNOCKED_OVER"]
