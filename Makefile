@@ -26,12 +26,13 @@ test: $(STAMP)
 test-fast: $(STAMP)
 	$(BIN)/python -m pytest -m "not slow"
 
-# Every benchmark runs (about 1.5 hours; bench_grasp is most of it); the target fails if
-# any of them missed a target.
+# Every benchmark runs (about an hour on 2 cores; the closed-loop sweep of bench_grasp
+# runs one trial per core); the target fails if any of them missed a target.
 bench: $(STAMP)
 	$(BIN)/python -m pip install --quiet -e '.[test,bench]'
 	status=0; \
-	for b in bench_cga bench_hand bench_grasp_planning bench_pose bench_memory bench_grasp; do \
+	for b in bench_cga bench_hand bench_grasp_planning bench_pose bench_memory bench_sweep \
+	         bench_grasp; do \
 		$(BIN)/python benchmarks/$$b.py || status=1; \
 	done; \
 	exit $$status

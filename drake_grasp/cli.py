@@ -1,10 +1,12 @@
 """`drake-grasp`: visually guided grasping with a Barrett hand, simulated in Drake.
 
 Subcommands: `plan` (the target catalogue of an object), `simulate` (one closed-loop
-grasp) and `diagram` (a picture of the loop's Drake diagram)."""
+grasp), `sweep` (many, in parallel, with a report) and `diagram` (a picture of the loop's
+Drake diagram)."""
 
 import argparse
 import os
+import signal
 import sys
 from importlib import metadata
 from pathlib import Path
@@ -80,35 +82,67 @@ def plan(args: argparse.Namespace) -> int:
 
 def check_output(path: str, option: str, folder: bool = False) -> Path:
     """``path`` for the output ``option``, checked before anything runs: a file (or, with
-    ``folder``, a folder) that can be written where it is named. Nothing is created."""
+    ``folder``, a folder) that can be written where it is named. Writing is tried (a
+    file made and removed where the output will go); nothing is left behind."""
+    import tempfile
+
+    if not path.strip():
+        raise ValueError(f"{option}: the path is empty")
     target = Path(path)
-    if target.exists() and target.is_dir() != folder:
-        kind = "a folder" if target.is_dir() else "a file"
-        raise ValueError(f"{option}: {target} is {kind}; it must be "
-                         f"{'a folder' if folder else 'a file to write'}")
-    if target.exists() and not os.access(target, os.W_OK):
-        raise ValueError(f"{option}: {target} cannot be written")
-    ancestor = target if folder else target.parent
-    ancestor = ancestor.resolve()
+    if target.exists():
+        if folder and not target.is_dir():
+            raise ValueError(f"{option}: {target} is a file; it must be a folder")
+        if not folder and target.is_dir():
+            raise ValueError(f"{option}: {target} is a folder; it must be a file to write")
+        if not folder and not target.is_file():
+            raise ValueError(f"{option}: {target} is not a regular file")
+    ancestor = (target if folder else target.parent).resolve()
     while not ancestor.exists():
         ancestor = ancestor.parent
     if not ancestor.is_dir():
         raise ValueError(f"{option}: {ancestor} is a file, so {target} cannot be made")
-    if not os.access(ancestor, os.W_OK | os.X_OK):
-        raise ValueError(f"{option}: cannot write in {ancestor}")
+    if target.is_file() and not os.access(target, os.W_OK):
+        raise ValueError(f"{option}: {target} cannot be written")
+    try:
+        with tempfile.NamedTemporaryFile(dir=ancestor, prefix=".drake-grasp-"):
+            pass
+    except OSError as error:
+        raise ValueError(f"{option}: cannot write in {ancestor} ({error.strerror})") from None
     return target
+
+
+def _check_outputs(args: argparse.Namespace) -> dict[str, Path | None]:
+    """The files ``simulate`` writes, each checked, and none where another goes."""
+    from .plots import PLOT_NAMES
+
+    outputs = {option: None if path is None else check_output(path, option,
+                                                               folder=option == "--plots")
+               for option, path in (("--json", args.json), ("--record", args.record),
+                                    ("--plots", args.plots))}
+    files = {option: path.resolve() for option, path in outputs.items()
+             if path is not None and option != "--plots"}
+    if outputs["--plots"]:
+        files.update({f"--plots ({name})": (outputs["--plots"] / name).resolve()
+                      for name in PLOT_NAMES})
+    seen: dict[Path, str] = {}
+    for option, path in files.items():
+        if path in seen:
+            raise ValueError(f"{option}: {path} is also where {seen[path]} goes; give each "
+                             "output its own path")
+        seen[path] = option
+    return {option.removeprefix("--"): path for option, path in outputs.items()}
 
 
 def simulate(args: argparse.Namespace) -> int:
     """One closed-loop grasp: progress lines, a summary, and the files asked for. Exit
     status: 0 when the run completed (held or not), 1 when the simulation stopped on an
-    error (the files are still written, flagged), 2 for a bad scenario or option."""
+    error (the files are still written, flagged), 2 for a bad scenario or option, 130
+    when interrupted (Ctrl-C)."""
+    from .closed_loop import check_scenario
     from .plots import save_plots
     from .run import run_grasp
 
-    outputs = {"json": args.json and check_output(args.json, "--json"),
-               "record": args.record and check_output(args.record, "--record"),
-               "plots": args.plots and check_output(args.plots, "--plots", folder=True)}
+    outputs = _check_outputs(args)
     scenario = _scenario(args)
     if args.seed is not None:                       # a random place on the table
         scenario = scenario.placed_at_random(args.seed)
@@ -116,7 +150,7 @@ def simulate(args: argparse.Namespace) -> int:
         scenario.estimator.segmentation = args.segmentation
     if args.duration is not None:
         scenario.duration = args.duration
-    scenario.check()
+    obj = check_scenario(scenario)
     name = args.scenario or (Path(args.scenario_file).stem if args.scenario_file
                              else "default")
     if args.print_scenario:               # a file that --scenario-file reads back
@@ -129,33 +163,37 @@ def simulate(args: argparse.Namespace) -> int:
         meshcat = StartMeshcat()
         print(f"simulate: open {meshcat.web_url()} (the run plays live, then its replay "
               "stays there)", flush=True)
-    obj = scenario.make_object()
     print(f"simulate: scenario {name}: {obj!r}, {scenario.estimator.segmentation} masks, "
           f"cameras at {scenario.rig.rate:g} Hz", flush=True)
-    result = run_grasp(scenario=scenario, meshcat=meshcat, record=outputs["record"],
-                       progress=lambda line: print(line, flush=True))
-    error = (f"no grasp measured ({result.pose_error_note})" if result.pose_error_mm is None
-             else f"{result.pose_error_mm:.2f} mm / {result.pose_error_deg:.2f} deg")
+    try:
+        result = run_grasp(scenario=scenario, meshcat=meshcat, record=outputs["record"],
+                           progress=lambda line: print(line, flush=True))
+    except KeyboardInterrupt:
+        print("drake-grasp simulate: interrupted; nothing written", file=sys.stderr)
+        return 130
+    if result.pose_error_mm is None:
+        error = f"none ({result.notes['pose_error_mm']})"
+    else:
+        error = f"{result.pose_error_mm:.2f} mm / {result.pose_error_deg:.2f} deg"
     slip = "no hold" if result.slip_m is None else f"slip {1000 * result.slip_m:.1f} mm"
     verdict = "HELD" if result.held else f"NOT HELD ({result.reason}: {result.why})"
     print(f"simulate: {verdict}: style {result.style or '-'}, lifted "
-          f"{100 * result.lift_m:.1f} cm, {slip}, pose error at the grasp {error}, "
+          f"{100 * result.lift_m + 0.0:.1f} cm, {slip}, pose error at the grasp {error}, "
           f"{result.sim_time_s:.1f} s simulated in {result.wall_time_s:.1f} s (real-time "
           f"factor {result.real_time_factor:.2f}), last phase {result.phase}")
     if outputs["json"]:
-        result.to_json(outputs["json"])
+        result.to_json(outputs["json"], scenario_name=name)
         print(f"simulate: wrote {outputs['json']}")
     if outputs["plots"]:
         for plot in save_plots(result, outputs["plots"], title=f"scenario {name}: {obj.name}"):
             print(f"simulate: wrote {plot}")
     if outputs["record"]:
         print(f"simulate: wrote {outputs['record']} (open it in a browser to replay the grasp)")
+    if not result.completed:
+        print(f"drake-grasp simulate: error: {result.failure}", file=sys.stderr, flush=True)
     if meshcat is not None:
         _serve(meshcat, args.wait)
-    if not result.completed:
-        print(f"drake-grasp simulate: error: {result.failure}", file=sys.stderr)
-        return 1
-    return 0
+    return 0 if result.completed else 1
 
 
 def _serve(meshcat: Any, wait: float | None) -> None:
@@ -164,14 +202,69 @@ def _serve(meshcat: Any, wait: float | None) -> None:
 
     if wait is not None:
         print(f"simulate: serving {meshcat.web_url()} for {wait:g} s", flush=True)
-        time.sleep(wait)
-        return
-    print(f"simulate: serving {meshcat.web_url()}; press Ctrl-C to stop", flush=True)
+    else:
+        print(f"simulate: serving {meshcat.web_url()}; press Ctrl-C to stop", flush=True)
     try:
-        while True:
-            time.sleep(1.0)
+        time.sleep(1e9 if wait is None else wait)
     except KeyboardInterrupt:
         print("simulate: stopped serving", flush=True)
+
+
+def sweep(args: argparse.Namespace) -> int:
+    """Many closed-loop grasps, in parallel: the trials of SWEEP.yaml (or of --objects and
+    --seeds over a scenario) not yet in OUT/trials.jsonl, then OUT/summary.md,
+    OUT/summary.json and plots. Rerunning the same command skips the trials done."""
+    from .sweep import load_sweep, make_executor, run_sweep, sweep_from_data
+
+    out = check_output(args.out, "--out", folder=True)
+    if args.definition is not None:
+        if (args.objects or args.seeds or args.scenario or args.scenario_file
+                or args.scenario_text):
+            raise ValueError("give a sweep file or --objects/--seeds with a scenario "
+                             "(--scenario, --scenario-file, --scenario-text), not both")
+        definition = load_sweep(args.definition)
+        title = f"Sweep {Path(args.definition).stem}"
+    else:
+        data: dict[str, Any] = {"scenario": args.scenario, "scenario_file": args.scenario_file,
+                                "scenario_text": args.scenario_text or ""}
+        if args.objects:
+            data["objects"] = args.objects.split(",")
+        if args.seeds:
+            data["seeds"] = args.seeds
+        definition = sweep_from_data(data)
+        title = f"Sweep of {args.scenario or args.scenario_file or 'default'}"
+    from .sweep import TrialStore
+
+    executor = make_executor(args.executor, args.workers, args.scheduler)
+    trials = definition.trials()
+    stored = len(TrialStore(out).done() & {config["key"] for config in trials})
+    print(f"sweep: {len(trials)} trials"
+          + (f" ({stored} already in {out / 'trials.jsonl'})" if stored else "")
+          + f", {args.executor} executor"
+          + (f" at {args.scheduler}" if args.scheduler else
+             f", {executor.workers} workers"), flush=True)
+    # A batch system's SIGTERM stops the sweep as Ctrl-C does: what is stored stays.
+    previous = signal.signal(signal.SIGTERM, _interrupt)
+    try:
+        summary = run_sweep(definition, out, executor, progress=not args.quiet, title=title)
+    except KeyboardInterrupt:
+        stored = len(TrialStore(out).done() & {config["key"] for config in trials})
+        print(f"drake-grasp sweep: interrupted with {stored} of {len(trials)} trials in "
+              f"{out / 'trials.jsonl'}; the same command resumes", file=sys.stderr)
+        return 130
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+    every = summary["all"]
+    low, high = every["interval_95"]
+    print(f"sweep: held {every['held']}/{every['trials']} ({100 * (every['rate'] or 0):.0f}%, "
+          f"Wilson 95% [{100 * low:.0f}, {100 * high:.0f}]); wrote {out / 'trials.jsonl'}, "
+          f"{out / 'summary.md'}, {out / 'summary.json'} and {len(summary['plots'])} plots")
+    return 0
+
+
+def _interrupt(signum: int, frame: Any) -> None:
+    """A signal handler that stops the program as Ctrl-C does."""
+    raise KeyboardInterrupt
 
 
 def diagram(args: argparse.Namespace) -> int:
@@ -281,6 +374,25 @@ def main(argv: list[str] | None = None) -> int:
                             help="write PNG plots (hand pose error ε, joints, pose error) here")
     simulation.add_argument("--json", metavar="FILE.json",
                             help="write the result, its scenario and its logs here (strict JSON)")
+    sweeping = commands.add_parser("sweep", help="many grasps in parallel, with a report",
+                                   description=sweep.__doc__)
+    sweeping.add_argument("definition", nargs="?", metavar="SWEEP.yaml",
+                          help="a sweep file (a mapping under 'sweep:'; docs/sweeps.md)")
+    sweeping.add_argument("--out", required=True, metavar="FOLDER",
+                          help="where trials.jsonl, the summary and the plots go")
+    _add_scenario_options(sweeping)
+    sweeping.add_argument("--objects", metavar="KINDS",
+                          help="without a sweep file: library objects, comma-separated")
+    sweeping.add_argument("--seeds", metavar="A-B",
+                          help="without a sweep file: random places from seeds A to B")
+    sweeping.add_argument("--executor", choices=("process", "dask"), default="process",
+                          help="local processes (default) or a Dask cluster")
+    sweeping.add_argument("--workers", type=int, metavar="N",
+                          help="processes at a time (default: one per core)")
+    sweeping.add_argument("--scheduler", metavar="ADDRESS",
+                          help="with --executor dask: a running scheduler (tcp://host:8786); "
+                               "without it a LocalCluster is started")
+    sweeping.add_argument("--quiet", action="store_true", help="no progress bar")
     drawing = commands.add_parser("diagram", help="draw the closed loop's Drake diagram",
                                   description=diagram.__doc__)
     _add_scenario_options(drawing)
@@ -291,12 +403,16 @@ def main(argv: list[str] | None = None) -> int:
     if args.command == "plan" and args.keep < 1:
         parser.error(f"--keep must be >= 1; got {args.keep}")
     if args.command == "simulate" and args.wait is not None and not args.meshcat:
-        parser.error("--wait is for --meshcat: it serves the live page after the run")
+        simulation.error("--wait is for --meshcat: it serves the live page after the run")
     try:
-        return {"plan": plan, "simulate": simulate, "diagram": diagram}[args.command](args)
+        return {"plan": plan, "simulate": simulate, "sweep": sweep,
+                "diagram": diagram}[args.command](args)
     except BrokenPipeError:              # piped into `head`: stop quietly
         sys.stderr.close()
         return 0
+    except KeyboardInterrupt:
+        print(f"drake-grasp {args.command}: interrupted", file=sys.stderr)
+        return 130
     except (ConfigError, ValueError, RuntimeError, OSError) as error:
         print(f"drake-grasp {args.command}: error: {error}", file=sys.stderr)
         return 2

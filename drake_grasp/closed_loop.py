@@ -35,7 +35,7 @@ from pydrake.systems.framework import Context, Diagram, DiagramBuilder, LeafSyst
 from pydrake.systems.primitives import LogVectorOutput, MatrixGain, VectorLogSink
 from pydrake.systems.sensors import RgbdSensor
 
-from .config import Scenario, TableConfig
+from .config import ConfigError, Scenario, TableConfig
 from .grasping import TargetCatalog, build_target_catalog, support_plane
 from .grasping.target import hand_surface_points
 from .hand import BarrettKinematics, add_barrett_hand
@@ -131,30 +131,36 @@ def object_start_pose(obj: ParametricSurface, position: list[float], yaw: float)
 
 
 def check_in_view(obj: ParametricSurface, rig: StereoRigParams, T_WO: np.ndarray) -> None:
-    """Raise ValueError unless every vertex of the object's mesh at T_WO projects into
-    both images, in front of the cameras."""
+    """Raise ConfigError unless every vertex of the object's mesh at T_WO projects into
+    both images, within the cameras' depth range."""
     vertices, _ = obj.mesh(24)
     pixels, depths = rig.project(vertices @ T_WO[:3, :3].T + T_WO[:3, 3])
+    x, y = T_WO[:2, 3] + 0.0
     if not (np.all(depths > 0) and pixels.min() >= 0 and np.all(pixels[..., 0] < rig.width)
             and np.all(pixels[..., 1] < rig.height)):
-        raise ValueError(f"object.position: the {obj.name} at {T_WO[:2, 3].round(3).tolist()} m "
-                         "is out of the cameras' view (rig.eye, rig.target)")
+        raise ConfigError(f"object.position: the {obj.name} at ({x:.3f}, {y:.3f}) m is out of "
+                          "the cameras' view (rig.eye, rig.target)")
+    near, far = rig.depth_range
+    if depths.min() < near or depths.max() > far:
+        raise ConfigError(f"object.position: the {obj.name} at ({x:.3f}, {y:.3f}) m is "
+                          f"{depths.min():.3f}-{depths.max():.3f} m from the cameras, outside "
+                          f"the depth they render ({near:g}-{far:g} m, rig.depth_range)")
 
 
 def check_on_table(obj: ParametricSurface, T_WO: np.ndarray, table: TableConfig) -> None:
-    """Raise ValueError unless the object at T_WO stands wholly on the table's top."""
+    """Raise ConfigError unless the object at T_WO stands wholly on the table's top."""
     vertices, _ = obj.mesh(24)
     footprint = vertices @ T_WO[:2, :3].T + T_WO[:2, 3]
     half = np.asarray(table.size) / 2
     if np.any(np.abs(footprint) > half):
-        x, y = T_WO[:2, 3]
-        raise ValueError(f"object.position: the {obj.name} at ({x:.3f}, {y:.3f}) m overhangs "
-                         f"the table, whose top spans x in ±{half[0]:g} m and y in "
-                         f"±{half[1]:g} m (table.size)")
+        x, y = T_WO[:2, 3] + 0.0
+        raise ConfigError(f"object.position: the {obj.name} at ({x:.3f}, {y:.3f}) m overhangs "
+                          f"the table, whose top spans x in ±{half[0]:g} m and y in "
+                          f"±{half[1]:g} m (table.size)")
 
 
 def check_hand_start(obj: ParametricSurface, T_WO: np.ndarray, scenario: Scenario) -> None:
-    """Raise ValueError unless the open hand at its start is clear of the table's top
+    """Raise ConfigError unless the open hand at its start is clear of the table's top
     and of the object at T_WO (every point of its collision geometry outside them)."""
     wrist = scenario.wrist
     X_WH = RigidTransform(RollPitchYaw(wrist.start_rpy), np.asarray(wrist.start_position))
@@ -162,17 +168,51 @@ def check_hand_start(obj: ParametricSurface, T_WO: np.ndarray, scenario: Scenari
     points = points @ X_WH.rotation().matrix().T + X_WH.translation()
     lowest = float(points[:, 2].min())
     if lowest < 0.0:
-        raise ValueError(f"wrist.start_position: the open hand would start "
-                         f"{1000 * -lowest:.0f} mm below the table's top (z = 0 m); raise "
-                         "it or turn it (wrist.start_rpy)")
+        raise ConfigError(f"wrist.start_position: the open hand would start "
+                          f"{1000 * -lowest:.0f} mm below the table's top (z = 0 m); raise "
+                          "it or turn it (wrist.start_rpy)")
     vertices, triangles = obj.mesh(24)
     local = (points - T_WO[:3, 3]) @ T_WO[:3, :3]
     # Only points inside the mesh's bounding box can be inside the mesh.
     local = local[np.all((local >= vertices.min(axis=0)) & (local <= vertices.max(axis=0)),
                          axis=1)]
     if len(local) and np.any(winding_numbers(local, vertices, triangles) > 0.5):
-        raise ValueError(f"wrist.start_position: the open hand would start inside the "
-                         f"{obj.name} (at {(T_WO[:3, 3].round(3) + 0.0).tolist()} m); move it away")
+        where = (T_WO[:3, 3].round(3) + 0.0).tolist()
+        raise ConfigError(f"wrist.start_position: the open hand would start inside the "
+                          f"{obj.name} (at {where} m); move it away")
+
+
+def check_scenario(scenario: Scenario) -> ParametricSurface:
+    """Check ``scenario`` whole, before anything is built: its fields
+    (:meth:`Scenario.check`), then that the object stands on the table and in the
+    cameras' view at its start and after each disturbance, and that the hand starts
+    clear of the table and the object. Returns the scenario's object.
+
+    Raises
+    ------
+    ConfigError
+        One line naming the field to change.
+    """
+    scenario.check()
+    obj = scenario.make_object()
+    T_WO = object_start_pose(obj, scenario.object.position, scenario.object.yaw)
+    check_on_table(obj, T_WO, scenario.table)
+    check_in_view(obj, scenario.rig.params(), T_WO)
+    check_hand_start(obj, T_WO, scenario)
+    moved = T_WO.copy()
+    order = sorted(range(len(scenario.disturbances)),
+                   key=lambda i: scenario.disturbances[i].time)
+    for i in order:                   # where each disturbance puts the object, in turn
+        dx, dy, dyaw = scenario.disturbances[i].offset
+        moved[:3, :3] = RotationMatrix.MakeZRotation(dyaw).matrix() @ moved[:3, :3]
+        moved[:2, 3] += [dx, dy]          # as run.py moves it: turned in place, then shifted
+        try:
+            check_on_table(obj, moved, scenario.table)
+            check_in_view(obj, scenario.rig.params(), moved)
+        except ConfigError as error:
+            raise ConfigError(f"disturbances[{i}].offset: after it, "
+                              + str(error).removeprefix("object.position: ")) from None
+    return obj
 
 
 def add_plant(builder: DiagramBuilder, scenario: Scenario,
@@ -336,19 +376,16 @@ def build_closed_loop(scenario: Scenario, meshcat: Meshcat | None = None) -> Clo
 
     Raises
     ------
-    ValueError
+    ConfigError
         For a bad scenario (naming the field), an object with no feasible target, or
         one out of the cameras' view.
     """
-    scenario.check()
-    obj = scenario.make_object()
-    T_WO = object_start_pose(obj, scenario.object.position, scenario.object.yaw)
-    check_on_table(obj, T_WO, scenario.table)
-    check_in_view(obj, scenario.rig.params(), T_WO)
-    check_hand_start(obj, T_WO, scenario)
+    obj = check_scenario(scenario)
     catalog = build_target_catalog(obj, styles=tuple(scenario.lookup.styles))
     if not catalog.targets:
-        raise ValueError(f"no feasible grasp of the {obj.name}: {catalog.reasons}")
+        reasons = "; ".join(f"style {style}: {why}" for style, why in
+                            sorted(catalog.reasons.items()))
+        raise ConfigError(f"no feasible grasp of the {obj.name} ({reasons})")
     builder = DiagramBuilder()
     parts = add_plant(builder, scenario, obj)
     perception = add_perception(builder, parts, scenario, obj)
@@ -399,5 +436,5 @@ def set_initial_state(loop: ClosedLoop, context: Context, scenario: Scenario) ->
 __all__ = ["build_closed_loop", "set_initial_state", "release", "ClosedLoop", "PlantParts",
            "Perception", "Control", "add_plant", "add_perception", "add_control",
            "add_logging", "add_visualization", "object_start_pose", "check_in_view",
-           "check_on_table", "check_hand_start",
+           "check_on_table", "check_hand_start", "check_scenario",
            "table_sdf"]

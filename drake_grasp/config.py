@@ -243,7 +243,7 @@ class Scenario:
     plant: MultibodyPlantConfig = field(default_factory=_plant_config)
     simulator: SimulatorConfig = field(default_factory=SimulatorConfig)
     #: Longest simulated time (s); a run ends earlier once the grasp is done.
-    duration: float = number(30.0, low=0.0, low_open=True, high=3600.0, unit="s")
+    duration: float = number(30.0, low=0.1, high=3600.0, unit="s")
     #: The seed the object was placed at random with (:meth:`placed_at_random`,
     #: ``--seed``), for the record: setting it here does not move the object, and a run
     #: is deterministic whatever it is.
@@ -256,6 +256,10 @@ class Scenario:
             for field_name, (allowed, options, why) in rules.items():
                 check_value(f"{name}.{field_name}", getattr(config, field_name), allowed,
                             options, why=why)
+        for i, disturbance in enumerate(self.disturbances):
+            if disturbance.time > self.duration:
+                raise ConfigError(f"disturbances[{i}].time: {disturbance.time:g} s is after "
+                                  f"the end of the run (duration = {self.duration:g} s)")
 
     def placed_at_random(self, seed: int | np.random.Generator) -> "Scenario":
         """This scenario with the object at a random place in the rig's view (x within

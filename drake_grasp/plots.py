@@ -38,6 +38,20 @@ def _shade(axes: Any, spans: list[tuple[Phase, float, float]], label: bool) -> N
                       fontsize=7, color="0.35")
 
 
+#: The files :func:`save_plots` writes.
+PLOT_NAMES = ("epsilon.png", "joints.png", "pose_error.png")
+
+
+def _with_gaps(log: np.ndarray, step: float = 0.1) -> np.ndarray:
+    """``log`` (time first) with a row of NaN wherever more than ``step`` passed between
+    two samples, so that a line is broken where the values are missing."""
+    if len(log) < 2:
+        return log
+    breaks = np.flatnonzero(np.diff(log[:, 0]) > 1.5 * step) + 1
+    gap = np.full((1, log.shape[1]), np.nan)
+    return np.insert(log, breaks, gap, axis=0) if len(breaks) else log
+
+
 def save_plots(result: GraspResult, folder: str | Path, title: str = "") -> list[Path]:
     """Write ``epsilon.png``, ``joints.png`` and ``pose_error.png`` of ``result`` into
     ``folder`` (made if missing); ``title`` (e.g. the scenario and the object) heads each.
@@ -52,6 +66,8 @@ def save_plots(result: GraspResult, folder: str | Path, title: str = "") -> list
     logs = result.logs
     spans = phase_spans(logs["phase"])
     outcome = "held" if result.held else f"not held: {result.reason}"
+    if result.failure:
+        outcome += f", stopped at t = {result.sim_time_s:.2f} s"
     heading = f"{title} ({outcome})" if title else outcome
     paths = []
 
@@ -65,7 +81,7 @@ def save_plots(result: GraspResult, folder: str | Path, title: str = "") -> list
     figure, (top, bottom) = plt.subplots(2, 1, figsize=(8, 4.6), sharex=True)
     t, epsilon = logs["epsilon"][:, 0], logs["epsilon"][:, 1]
     top.plot(t, epsilon, color="tab:blue")
-    top.set_ylabel("hand pose error ε")
+    top.set_ylabel("hand pose error ε (eq. 59)")
     bottom.plot(t, np.exp(-epsilon ** 2), color="tab:orange")
     bottom.set_ylabel("blend weight e^(−ε²)")
     bottom.set_ylim(-0.05, 1.05)
@@ -92,7 +108,7 @@ def save_plots(result: GraspResult, folder: str | Path, title: str = "") -> list
     save(figure, "joints.png", "Finger angles: measured, commanded by eq. 59, and the target's")
 
     figure, (top, bottom) = plt.subplots(2, 1, figsize=(8, 4.6), sharex=True)
-    error = logs["pose_error"]
+    error = _with_gaps(logs["pose_error"])
     top.plot(error[:, 0], error[:, 1], ".-", ms=3, color="tab:green")
     top.set_ylabel("position error (mm)")
     bottom.plot(error[:, 0], error[:, 2], ".-", ms=3, color="tab:red")
@@ -106,4 +122,4 @@ def save_plots(result: GraspResult, folder: str | Path, title: str = "") -> list
     return paths
 
 
-__all__ = ["save_plots", "phase_spans", "PHASE_COLORS"]
+__all__ = ["save_plots", "phase_spans", "PHASE_COLORS", "PLOT_NAMES"]

@@ -1,8 +1,9 @@
 """The outcome of one grasp (:class:`GraspResult`), how it is judged, and its JSON.
 
 A grasp is held when the hold phase has completed, the object's origin stands at least
-``HELD_LIFT`` above where it stood, and its centre (of its bounding box) moved less than
-``HELD_SLIP`` relative to the palm at every sample (0.1 s) of the hold. A grasp that is
+``HELD_LIFT`` of the sequencer's ``lift_height`` above where it stood (8 cm of the default
+10), and its centre (of its bounding box) moved less than ``HELD_SLIP`` relative to the
+palm at every sample (0.1 s) of the hold. A grasp that is
 not held says why (:data:`REASONS`). The JSON is strict (no NaN or Infinity: a value that
 does not exist is null, and a field says why), records the resolved scenario and the
 versions, and names the columns of every log with their units.
@@ -21,8 +22,9 @@ import yaml
 from .config import Scenario
 from .policy import Phase
 
-#: The lift (m) and the largest slip (m) against the palm of a held object.
-HELD_LIFT = 0.08
+#: The fraction of the commanded lift, and the largest slip (m) against the palm, of a
+#: held object.
+HELD_LIFT = 0.8
 HELD_SLIP = 0.01
 #: The object fell off the table when its origin is this far (m) below where it stood;
 #: it was knocked over when its axis z turned this far (rad) before the grasp latched.
@@ -31,6 +33,7 @@ KNOCKED_OVER = math.radians(30.0)
 
 #: Why a grasp was not held, in the order they are tested.
 REASONS = {
+    "timed out": "the run took longer than its wall-time limit",
     "failed": "the simulation stopped on an error",
     "fell off the table": "the object fell off the table",
     "never found": "the estimator never trusted a pose of the object",
@@ -53,8 +56,9 @@ LOG_COLUMNS = {
     "phase": ["time (s)", "phase"],
     "found": ["time (s)", "estimate found (0 or 1)"],
     "pose_error": ["time (s)", "position error (mm)", "orientation error (deg)"],
-    "object_position": ["time (s)", "true x (m)", "true y (m)", "true z (m)",
-                        "estimated x (m)", "estimated y (m)", "estimated z (m)"],
+    "object_position": ["time (s)", "true centre x (m)", "true centre y (m)",
+                        "true centre z (m)", "estimated centre x (m)", "estimated centre y (m)",
+                        "estimated centre z (m)"],
     "contact_force": ["time (s)", "contact force on the object (N)"],
 }
 
@@ -78,12 +82,14 @@ class GraspResult:
         The style of the chosen target; None if the object was never found.
     pose_error_mm, pose_error_deg : float or None
         The pose estimate's error at the grasp (the last one found before the close);
-        None if the grasp never reached the close (``pose_error_note`` says why).
+        None if there is none (``notes`` says why).
     lift_m : float
         How far the object's origin ended above where it stood.
     slip_m : float or None
         The largest movement of the object's centre against the palm during the hold;
         None if the hold never started.
+    notes : dict of field → str
+        Why a field is None (``style``, ``pose_error_mm``, ``slip_m``).
     contact_force_n : float
         The total contact force on the object at the end.
     sim_time_s, wall_time_s, real_time_factor : float
@@ -91,10 +97,14 @@ class GraspResult:
         The last phase (:class:`~drake_grasp.policy.Phase`'s label).
     scenario : Scenario
         The resolved scenario the run simulated.
+    obj : dict
+        The object it simulated: its name, dimensions and symmetry kind.
     logs : dict of name → (n, k) arrays
-        Time series, time first; their columns are :data:`LOG_COLUMNS`. ``phase`` holds
-        :class:`~drake_grasp.policy.Phase` values (names in the JSON); NaN where a value
-        does not exist (the estimate when none is found; null in the JSON).
+        Time series, time first; their columns are :data:`LOG_COLUMNS` (the object's
+        positions are those of its symmetry centre, which every equivalent pose
+        shares). ``phase`` holds :class:`~drake_grasp.policy.Phase` values (names in the
+        JSON); NaN where a value does not exist (the estimate while none is found; null
+        in the JSON, as :data:`LOG_NULLS` says).
     """
 
     held: bool
@@ -105,50 +115,66 @@ class GraspResult:
     style: int | None
     pose_error_mm: float | None
     pose_error_deg: float | None
-    pose_error_note: str
     lift_m: float
     slip_m: float | None
+    notes: dict[str, str]
     contact_force_n: float
     sim_time_s: float
     wall_time_s: float
     real_time_factor: float
     phase: str
     scenario: Scenario | None = field(default=None, repr=False)
+    obj: dict[str, Any] = field(default_factory=dict)
     logs: dict[str, np.ndarray] = field(default_factory=dict, repr=False)
 
-    def to_dict(self) -> dict[str, Any]:
-        """The result as strict JSON data: its fields, the versions, the scenario and the
-        logs (``{"columns": [...], "data": [[...], ...]}`` each)."""
+    def to_dict(self, scenario_name: str | None = None) -> dict[str, Any]:
+        """The result as strict JSON data: its fields, the scenario (and its name, if
+        given), the versions, and the logs (``{"columns": [...], "data": [[...], ...]}``
+        each, with :data:`LOG_NULLS`)."""
         data = {k: v for k, v in asdict(self).items() if k not in ("logs", "scenario")}
         data["versions"] = {"drake_grasp": metadata.version("drake-grasp"),
                             "drake": metadata.version("drake")}
+        data["scenario_name"] = scenario_name
         data["scenario"] = (None if self.scenario is None
                             else yaml.safe_load(self.scenario.to_yaml()))
         logs = {}
         for name, values in self.logs.items():
-            rows = [[_finite(v) for v in row] for row in np.asarray(values).tolist()]
+            rows = np.asarray(values).tolist()
             if name == "phase":
                 rows = [[t, Phase(int(p)).label] for t, p in rows]
             logs[name] = {"columns": LOG_COLUMNS.get(name, []), "data": rows}
         data["logs"] = logs
-        return data
+        data["log_nulls"] = LOG_NULLS
+        return strict(data)
 
-    def to_json(self, path: str | Path) -> None:
+    def to_json(self, path: str | Path, scenario_name: str | None = None) -> None:
         """Write :meth:`to_dict` as strict JSON (no NaN, no Infinity) to ``path``."""
-        text = json.dumps(self.to_dict(), indent=1, allow_nan=False, ensure_ascii=False)
+        text = json.dumps(self.to_dict(scenario_name), indent=1, allow_nan=False,
+                          ensure_ascii=False)
         Path(path).parent.mkdir(parents=True, exist_ok=True)
         Path(path).write_text(text + "\n")
 
 
-def _finite(value: Any) -> Any:
-    """``value``, or None for a NaN or an infinity."""
+#: What a null in a log means.
+LOG_NULLS = {"object_position": "the estimate: no trusted estimate at that time",
+             "epsilon": "ε is not finite (the hand infinitely far from the target)"}
+
+
+def strict(value: Any) -> Any:
+    """``value`` with every NaN and infinity, however deep in lists and dicts, as None:
+    data that strict JSON takes."""
     if isinstance(value, float) and not math.isfinite(value):
         return None
+    if isinstance(value, dict):
+        return {k: strict(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [strict(v) for v in value]
     return value
 
 
 def judge(*, phase: Phase, completed: bool, ever_found: bool, lift: float,
-          slip: float | None, fallen: float, tilt: float) -> tuple[bool, str, str]:
+          slip: float | None, fallen: float, tilt: float, lift_height: float = 0.1,
+          timed_out: bool = False) -> tuple[bool, str, str]:
     """(held, reason, why) of a grasp: held as the module says (whatever happened before
     the grasp), else the first of :data:`REASONS` that applies.
 
@@ -158,10 +184,14 @@ def judge(*, phase: Phase, completed: bool, ever_found: bool, lift: float,
         The last phase.
     completed : bool
         Whether the simulation ran to its end.
+    timed_out : bool
+        Whether it was stopped for taking longer than its wall-time limit.
     ever_found : bool
         Whether the estimator ever trusted a pose.
     lift : float
         The object's origin at the end above where it stood (m).
+    lift_height : float
+        The lift the sequencer commanded (m): a held object rose ``HELD_LIFT`` of it.
     slip : float or None
         The largest slip (m) during the hold; None if it never started.
     fallen : float
@@ -169,14 +199,17 @@ def judge(*, phase: Phase, completed: bool, ever_found: bool, lift: float,
     tilt : float
         The largest turn (rad) of the object's z axis before the grasp latched.
     """
-    if (completed and phase == Phase.DONE and lift >= HELD_LIFT and slip is not None
+    required = HELD_LIFT * lift_height
+    if (completed and phase == Phase.DONE and lift >= required and slip is not None
             and slip < HELD_SLIP):
         return True, "", "held"
+    if timed_out:
+        return False, "timed out", REASONS["timed out"]
     if not completed:
         return False, "failed", REASONS["failed"]
     if fallen > FALLEN:
-        return False, "fell off the table", (f"the object fell {100 * fallen:.0f} cm below "
-                                             "where it stood")
+        return False, "fell off the table", (f"the object fell off the table: it ended "
+                                             f"{fallen:.2f} m below where it stood")
     if not ever_found:
         return False, "never found", REASONS["never found"]
     if tilt > KNOCKED_OVER:
@@ -187,13 +220,14 @@ def judge(*, phase: Phase, completed: bool, ever_found: bool, lift: float,
                                       f"{phase.label} phase)")
     if phase < Phase.DONE:
         return False, "not done", f"{REASONS['not done']} (the {phase.label} phase)"
-    if lift < HELD_LIFT:
-        return False, "dropped", (f"the object ended {100 * lift:.1f} cm above where it "
-                                  f"stood (held: at least {100 * HELD_LIFT:.0f} cm)")
+    if lift < required:
+        return False, "dropped", (f"the object ended {100 * lift + 0.0:.1f} cm above where "
+                                  f"it stood (held: at least {100 * required:.1f} cm)")
     return False, "slipped", (f"the object moved {1000 * (slip or 0.0):.1f} mm against the "
                               f"palm during the hold (held: less than "
                               f"{1000 * HELD_SLIP:.0f} mm)")
 
 
-__all__ = ["GraspResult", "judge", "REASONS", "LOG_COLUMNS", "HELD_LIFT", "HELD_SLIP",
+__all__ = ["GraspResult", "judge", "strict", "REASONS", "LOG_COLUMNS", "LOG_NULLS",
+           "HELD_LIFT", "HELD_SLIP",
            "FALLEN", "KNOCKED_OVER"]

@@ -45,7 +45,8 @@ def _object_contact_force(loop: ClosedLoop, context: Context) -> float:
 
 def run_grasp(*, scenario: Scenario, meshcat: Meshcat | None = None,
               record: str | Path | None = None,
-              progress: Callable[[str], Any] | None = print, step: float = 0.1) -> GraspResult:
+              progress: Callable[[str], Any] | None = print, step: float = 0.1,
+              max_wall_time: float | None = None) -> GraspResult:
     """Simulate ``scenario`` until the grasp is done (or its ``duration``).
 
     Parameters
@@ -59,6 +60,9 @@ def run_grasp(*, scenario: Scenario, meshcat: Meshcat | None = None,
         Gets a one-line report about once a simulated second.
     step : float
         Seconds of simulated time between the checks of the grasp (and the 0.1 s logs).
+    max_wall_time : float, optional
+        Stop the run once it has taken this many seconds (``completed`` false, reason
+        "timed out"); no limit by default.
 
     Returns
     -------
@@ -70,14 +74,14 @@ def run_grasp(*, scenario: Scenario, meshcat: Meshcat | None = None,
         meshcat = StartMeshcat()
     loop = build_closed_loop(scenario, meshcat)
     try:
-        return _simulate(loop, scenario, meshcat, record, progress, step)
+        return _simulate(loop, scenario, meshcat, record, progress, step, max_wall_time)
     finally:
         release(loop)                       # the diagram is freed with its last reference
 
 
 def _simulate(loop: ClosedLoop, scenario: Scenario, meshcat: Meshcat | None,
               record: str | Path | None, progress: Callable[[str], Any] | None,
-              step: float) -> GraspResult:
+              step: float, max_wall_time: float | None) -> GraspResult:
     """Run the built ``loop`` of ``scenario`` and judge the grasp (see run_grasp)."""
     plant, sequencer, lookup = loop.parts.plant, loop.control.sequencer, loop.control.lookup
     estimator, body = loop.perception.estimator, loop.parts.object_body
@@ -102,13 +106,14 @@ def _simulate(loop: ClosedLoop, scenario: Scenario, meshcat: Meshcat | None,
     errors_over_time: list = []
     poses_over_time: list = []
     forces_over_time: list = []
-    phase, failure = Phase.WAIT, ""
+    phase, failure, timed_out = Phase.WAIT, "", False
     t, next_report = 0.0, 0.0
     try:
         simulator.Initialize()
         while t < scenario.duration - 1e-9:
             t = min(t + step, scenario.duration)
-            while disturbances and disturbances[0].time <= t:
+            while disturbances and disturbances[0].time <= t:   # each at its own time
+                simulator.AdvanceTo(max(disturbances[0].time, context.get_time()))
                 _move_object(loop, plant_context, disturbances.pop(0).offset)
             simulator.AdvanceTo(t)
             phase = sequencer.phase(sequencer_context)
@@ -120,13 +125,14 @@ def _simulate(loop: ClosedLoop, scenario: Scenario, meshcat: Meshcat | None,
                 ever_found = True
                 angle, distance = symmetry.difference(T_WO_estimated, T_WO)
                 errors_over_time.append((t, 1e3 * distance, np.degrees(angle)))
-            poses_over_time.append(np.r_[t, T_WO[:3, 3], np.full(3, np.nan)
-                                         if T_WO_estimated is None else T_WO_estimated[:3, 3]])
+            poses_over_time.append(np.r_[t, _centre(T_WO, symmetry.center), np.full(3, np.nan)
+                                         if T_WO_estimated is None
+                                         else _centre(T_WO_estimated, symmetry.center)])
             forces_over_time.append((t, _object_contact_force(loop, context)))
             fallen = max(fallen, T_WO_start[2, 3] - T_WO[2, 3])
             if phase < Phase.CLOSE:
                 tilt = max(tilt, float(np.arccos(np.clip(T_WO[:3, 2] @ T_WO_start[:3, 2], -1, 1))))
-            if phase == Phase.CLOSE and pose_error is None and errors_over_time:
+            if phase >= Phase.CLOSE and pose_error is None and errors_over_time:
                 pose_error = errors_over_time[-1][1:]    # the last estimate found before it
             if phase >= Phase.HOLD:            # the object's centre in the palm frame
                 in_palm = np.linalg.solve(T_WH, T_WO)
@@ -144,6 +150,11 @@ def _simulate(loop: ClosedLoop, scenario: Scenario, meshcat: Meshcat | None,
                 next_report += 1.0
             if phase == Phase.DONE:
                 break
+            if max_wall_time is not None and time.perf_counter() - start > max_wall_time:
+                timed_out = True
+                failure = (f"timed out after {max_wall_time:g} s of wall time, in the "
+                           f"{phase.label} phase at t = {t:.3f} s")
+                break
     except (RuntimeError, SystemExit) as error:     # pydrake's assertions are SystemExit
         stopped = context.get_time()
         text = str(error).strip().splitlines()[0] if str(error).strip() else type(error).__name__
@@ -154,7 +165,8 @@ def _simulate(loop: ClosedLoop, scenario: Scenario, meshcat: Meshcat | None,
     lift = float(T_WO[2, 3] - T_WO_start[2, 3])
     held, reason, why = judge(phase=phase, completed=not failure, ever_found=ever_found,
                               lift=lift, slip=None if hold_start is None else slip,
-                              fallen=fallen, tilt=tilt)
+                              fallen=fallen, tilt=tilt, timed_out=timed_out,
+                              lift_height=scenario.sequencer.lift_height)
     logs = {name: np.vstack([logger.FindLog(context).sample_times(),
                              logger.FindLog(context).data()]).T
             for name, logger in loop.loggers.items()}
@@ -168,15 +180,29 @@ def _simulate(loop: ClosedLoop, scenario: Scenario, meshcat: Meshcat | None,
             Path(record).parent.mkdir(parents=True, exist_ok=True)
             Path(record).write_text(meshcat.StaticHtml())
     style = int(lookup.style_output.Eval(lookup_context)[0]) if ever_found else None
-    note = ("" if pose_error is not None else "no grasp: the close phase was never reached"
-            if phase < Phase.CLOSE else "no estimate was found before the close")
+    notes = {}
+    if style is None:
+        notes["style"] = "the estimator never trusted a pose, so no target was chosen"
+    if pose_error is None:
+        notes["pose_error_mm"] = ("the close phase was never reached" if phase < Phase.CLOSE
+                                  else "no estimate was trusted before the close")
+    if hold_start is None:
+        notes["slip_m"] = "the hold phase was never reached"
+    obj = {"name": loop.obj.name, "dimensions": loop.obj.dimensions,
+           "symmetry": symmetry.kind}
     return GraspResult(
         held, reason, why, not failure, failure, style,
         None if pose_error is None else float(pose_error[0]),
-        None if pose_error is None else float(pose_error[1]), note, lift,
-        None if hold_start is None else float(slip),
+        None if pose_error is None else float(pose_error[1]), lift,
+        None if hold_start is None else float(slip), notes,
         float(_object_contact_force(loop, context)), float(t), float(wall),
-        float(t / wall) if wall > 0 else 0.0, phase.label, scenario, logs)
+        float(t / wall) if wall > 0 else 0.0, phase.label, scenario, obj, logs)
+
+
+def _centre(T_WO: np.ndarray, centre: np.ndarray) -> np.ndarray:
+    """Where the object's symmetry ``centre`` (in O) is in W, for its pose ``T_WO``: the
+    point that every pose equivalent under its symmetry shares."""
+    return T_WO[:3, :3] @ centre + T_WO[:3, 3]
 
 
 def _move_object(loop: ClosedLoop, plant_context: Context, offset: list[float]) -> None:

@@ -63,6 +63,24 @@ CASES = [
      "argument --duration: must be seconds in (0, 3600]; got -3"),
     ("an unknown shipped scenario", None, ["--scenario", "teapot"],
      "no shipped scenario 'teapot'"),
+    ("a duration under 0.1 s", None, ["--duration", "0.05"],
+     "duration must be in [0.1, 3600] s; got 0.05"),
+    ("a disturbance after the end of the run", None,
+     ["--scenario-text", "disturbances: [{time: 40, offset: [0.01, 0, 0]}]"],
+     "disturbances[0].time: 40 s is after the end of the run (duration = 30 s)"),
+    ("disturbances that push the object out of view in turn", None,
+     ["--scenario-text", "disturbances: [{time: 2, offset: [0.2, 0, 0]}, "
+                         "{time: 1, offset: [0.2, 0, 0]}]"],
+     "disturbances[0].offset: after it, the cylinder at (0.400, 0.150) m is out of the "
+     "cameras' view"),
+    ("the JSON where a plot goes", None, ["--json", "{out}/joints.png"],
+     "--plots (joints.png): "),
+    ("cameras under the table", None, ["--scenario-text", "rig: {eye: [0, -0.45, -0.2]}"],
+     "rig.eye must be above the table's top (z > 0 m); got z = -0.2 m"),
+    ("an object beyond the rendered depth", None,
+     ["--scenario-text", "rig: {depth_range: [0.1, 0.5]}"],
+     "outside the depth they render (0.1-0.5 m, rig.depth_range)"),
+    ("an empty output path", None, ["--json", ""], "--json: the path is empty"),
 ]
 
 
@@ -71,8 +89,9 @@ CASES = [
 def test_simulate_refuses_in_one_line_naming_the_field(tmp_path, capsys, what, file_text,
                                                        arguments, message):
     out = tmp_path / "out"
-    argv = ["simulate", *arguments, "--json", str(out / "r.json"), "--record",
-            str(out / "r.html"), "--plots", str(out)]
+    arguments = [a.replace("{out}", str(out)) for a in arguments]
+    argv = ["simulate", "--json", str(out / "r.json"), "--record", str(out / "r.html"),
+            "--plots", str(out), *arguments]
     if file_text is not None:
         (tmp_path / "bad.yaml").write_text(file_text)
         argv += ["--scenario-file", str(tmp_path / "bad.yaml")]

@@ -9,10 +9,14 @@ import pytest
 from drake_grasp.closed_loop import build_closed_loop
 from drake_grasp.grasping import build_target_catalog
 from drake_grasp.config import load_scenario
+from drake_grasp.policy import Phase
 from drake_grasp.result import HELD_LIFT
 from drake_grasp.run import run_grasp
 
 from .test_readme import readme_file
+
+#: A held object's least lift in the default scenario.
+LIFTED = HELD_LIFT * load_scenario("default").sequencer.lift_height
 
 pytestmark = pytest.mark.slow
 
@@ -25,7 +29,7 @@ def default_result():
 def test_the_default_scenario_grasps_lifts_and_holds(default_result):
     result = default_result
     assert result.held and result.reason == "" and result.completed, result
-    assert result.lift_m >= HELD_LIFT and result.slip_m is not None and result.slip_m < 0.01
+    assert result.lift_m >= LIFTED and result.slip_m is not None and result.slip_m < 0.01
     assert result.style in (1, 3) and result.contact_force_n > 1.0
     assert result.pose_error_mm < 3.0 and result.pose_error_deg < 1.0
     assert result.logs["epsilon"].shape[1] == 2 and len(result.logs["pose_error"]) > 10
@@ -56,15 +60,17 @@ def test_a_stale_estimate_misses_the_object_and_is_reported_as_a_failure():
     # It did grasp, on a stale estimate: 29 mm off when measured (the fingers closing on
     # the object's old place push it part of the way back), against < 2 mm when tracked.
     assert result.phase == "done" and result.pose_error_mm > 20.0, result
-    assert not result.held and result.lift_m < HELD_LIFT, result
+    assert not result.held and result.lift_m < LIFTED, result
     # Reaching for where it was, the fingers hit it where it is and tip it 33°.
     assert result.reason == "knocked over" and "from upright before the grasp" in result.why
 
 
 def test_the_object_moved_during_the_approach_is_tracked_and_still_held():
     """Fig. 17: the estimator follows the object, the lookup re-chooses the target."""
-    scenario = load_scenario(text="disturbances: [{time: 1.5, offset: [0.03, 0.02, 0.5]}]")
+    scenario = load_scenario(text="disturbances: [{time: 0.5, offset: [0.03, 0.02, 0.5]}]")
     result = run_grasp(scenario=scenario, progress=None)
+    phase = result.logs["phase"]
+    assert phase[np.searchsorted(phase[:, 0], 0.5), 1] == Phase.APPROACH   # as it was moved
     assert result.held, result
     # The estimate at the grasp is of where the object went, not where it stood.
     assert result.pose_error_mm < 3.0, result

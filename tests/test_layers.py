@@ -20,8 +20,9 @@ LAYERS = {
     "config": 7,
     "closed_loop": 8, "drawing": 8, "result": 8,
     "run": 9, "plots": 9,
-    "cli": 10,
-    "__main__": 11,
+    "sweep": 10,
+    "cli": 11,
+    "__main__": 12,
 }
 #: Units that never import pydrake when imported (hand.model and perception.render load
 #: it, and only when asked for).

@@ -24,6 +24,11 @@ HELD = dict(phase=Phase.DONE, completed=True, ever_found=True, lift=0.1, slip=0.
     ({"phase": Phase.LIFT, "slip": None}, "not done"),
     ({"lift": 0.02}, "dropped"),
     ({"slip": 0.02}, "slipped"),
+    ({"completed": False, "timed_out": True}, "timed out"),
+    # Held is 80 % of the commanded lift: 8 cm of 10 cm, 4 cm of 5 cm.
+    ({"lift": 0.079}, "dropped"),
+    ({"lift": 0.041, "lift_height": 0.05}, ""),
+    ({"lift": 0.039, "lift_height": 0.05}, "dropped"),
     # What happened before the grasp does not undo a held one.
     ({"tilt": math.radians(80)}, ""),
 ])
@@ -41,13 +46,18 @@ def test_a_run_that_never_finds_its_object_says_so_in_strict_json(tmp_path):
         text="{estimator: {max_rms_px: 0.01}, duration: 1.0}"), progress=None)
     assert (result.held, result.reason, result.phase) == (False, "never found", "wait")
     assert result.style is None and result.pose_error_mm is None and result.slip_m is None
-    assert result.pose_error_note == "no grasp: the close phase was never reached"
-    result.to_json(tmp_path / "r.json")
+    assert result.notes == {"style": "the estimator never trusted a pose, so no target was chosen",
+                            "pose_error_mm": "the close phase was never reached",
+                            "slip_m": "the hold phase was never reached"}
+    assert result.obj == {"name": "cylinder", "dimensions": {"radius": 0.03, "height": 0.12},
+                          "symmetry": "axial"}
+    result.to_json(tmp_path / "r.json", scenario_name="trusts nothing")
     text = (tmp_path / "r.json").read_text()
     assert "NaN" not in text and "Infinity" not in text
     data = json.loads(text, parse_constant=lambda name: pytest.fail(f"{name} in the JSON"))
     assert data["style"] is None and data["slip_m"] is None and data["completed"] is True
     assert set(data["versions"]) == {"drake_grasp", "drake"}
+    assert data["scenario_name"] == "trusts nothing" and data["notes"] == result.notes
     assert data["scenario"]["estimator"]["max_rms_px"] == 0.01
     for name, log in data["logs"].items():
         assert log["columns"] == LOG_COLUMNS[name]

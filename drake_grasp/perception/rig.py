@@ -154,8 +154,8 @@ class RigConfig:
     image_size: list[int] = numbers([640, 480], size=2, low=16, high=4096, integer=True,
                                     unit="px")
     #: Vertical field of view (rad).
-    fov_y: float = number(float(np.radians(45.0)), low=0.0, high=np.pi, low_open=True,
-                          high_open=True, unit="rad")
+    fov_y: float = number(float(np.radians(45.0)), low=float(np.radians(1.0)),
+                          high=float(np.radians(150.0)), unit="rad")
     #: From the left camera to the right one (m), along the image's x.
     baseline: float = number(0.10, low=0.0, low_open=True, high=1.0, unit="m")
     #: Near and far limits (m) of the rendered depth.
@@ -168,6 +168,9 @@ class RigConfig:
         if not self.depth_range[0] < self.depth_range[1]:
             raise ConfigError(f"{path}.depth_range must be (near, far) with near < far; got "
                               f"{self.depth_range!r}")
+        if self.eye[2] <= 0.0:
+            raise ConfigError(f"{path}.eye must be above the table's top (z > 0 m); got "
+                              f"z = {self.eye[2]:g} m")
         view = np.subtract(self.target, self.eye)
         if np.linalg.norm(view) < 1e-3:
             raise ConfigError(f"{path}.eye and {path}.target must differ")

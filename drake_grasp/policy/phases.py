@@ -1,7 +1,8 @@
 """The phases of a grasp (sec. 9) and how the commanded palm pose moves through them.
 
 wait (until the object is found) → approach (to the pre-grasp) → reach (to the target)
-→ close (hold while the fingers close) → lift (by ``lift_height``) → hold → done.
+→ close (hold while the fingers close) → lift (by ``lift_height``) → hold → done; and
+from reach back to approach when the target leaves the reach's corridor.
 
 Every control period the commanded palm pose moves towards the phase's goal by at most
 the phase's speed (m/s) and ``turn_speed`` (rad/s) along the straight screw between
@@ -56,6 +57,14 @@ class SequencerConfig:
     #: A goal counts as reached within this distance (m) and angle (rad).
     reached_distance: float = number(0.002, low=0.0, low_open=True, unit="m")
     reached_angle: float = number(float(np.radians(1.0)), low=0.0, low_open=True, unit="rad")
+    #: During the reach the palm keeps within this distance (m) of the straight line from
+    #: the chosen target's pre-grasp to the target, and within ``corridor_angle`` (rad) of
+    #: its orientation; when the target moves further (the object was moved, or another
+    #: target was chosen), the hand goes back to approach the new pre-grasp instead of
+    #: cutting across to it.
+    corridor: float = number(0.01, low=0.0, low_open=True, high=0.1, unit="m")
+    corridor_angle: float = number(float(np.radians(5.0)), low=0.0, low_open=True,
+                                   high=float(np.pi), unit="rad")
 
 
 @dataclass(frozen=True)
@@ -121,7 +130,10 @@ class GraspPhases:
         ``found``: whether the object's pose estimate is trusted; ``T_WH_pregrasp``,
         ``T_WH_target``: the chosen target's hand poses (4x4) now."""
         config = self.config
-        phase = state.phase
+        phase, since = state.phase, state.since
+        if phase == Phase.REACH and not self.in_corridor(state.T_WH, T_WH_pregrasp,
+                                                         T_WH_target):
+            phase, since = Phase.APPROACH, time       # back to the new pre-grasp
         speed = {Phase.APPROACH: config.approach_speed, Phase.REACH: config.reach_speed,
                  Phase.LIFT: config.reach_speed}.get(phase, 0.0)
         goal = state.T_WH
@@ -138,7 +150,7 @@ class GraspPhases:
         T_WH, reached = screw_step(state.T_WH, goal, speed * self.period,
                                    config.turn_speed * self.period,
                                    (config.reached_distance, config.reached_angle))
-        since, latched = state.since, state.T_WH_latched
+        latched = state.T_WH_latched
         if phase == Phase.WAIT and found:
             phase, since = Phase.APPROACH, time
         elif phase == Phase.APPROACH and reached:
@@ -152,6 +164,19 @@ class GraspPhases:
         elif phase == Phase.HOLD and time - since >= config.hold_time:
             phase, since = Phase.DONE, time
         return SequencerState(phase, since, T_WH, latched)
+
+    def in_corridor(self, T_WH: np.ndarray, T_WH_pregrasp: np.ndarray,
+                    T_WH_target: np.ndarray) -> bool:
+        """Whether the palm pose T_WH is on the reach from the pre-grasp to the target:
+        within ``corridor`` of the segment between them and ``corridor_angle`` of the
+        target's orientation."""
+        start, end, point = T_WH_pregrasp[:3, 3], T_WH_target[:3, 3], T_WH[:3, 3]
+        along = end - start
+        u = float(np.clip((point - start) @ along / max(float(along @ along), 1e-18), 0, 1))
+        off = float(np.linalg.norm(point - (start + u * along)))
+        cosine = (np.trace(T_WH[:3, :3].T @ T_WH_target[:3, :3]) - 1.0) / 2.0
+        angle = float(np.arccos(np.clip(cosine, -1.0, 1.0)))
+        return off <= self.config.corridor and angle <= self.config.corridor_angle
 
 
 __all__ = ["Phase", "SequencerConfig", "SequencerState", "GraspPhases", "screw_step"]

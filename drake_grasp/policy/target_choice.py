@@ -41,8 +41,8 @@ class LookupConfig:
     #: sampled every 360/spins degrees.
     spins: int = number(36, low=1, high=3600, integer=True)
     #: ε² = (Δp / position_scale)² + (Δθ / angle_scale)² (docs/conventions.md).
-    position_scale: float = number(0.05, low=0.0, low_open=True, unit="m")
-    angle_scale: float = number(0.5, low=0.0, low_open=True, unit="rad")
+    position_scale: float = number(0.05, low=1e-3, high=10.0, unit="m")
+    angle_scale: float = number(0.5, low=1e-3, high=10.0, unit="rad")
 
     def check_more(self, path: str) -> None:
         if not self.styles or len(set(self.styles)) != len(self.styles):
@@ -96,9 +96,9 @@ class TargetChooser:
         self.config = check(config if config is not None else LookupConfig(), "lookup")
         targets = [t for t in catalog.targets if t.grasp.style in self.config.styles]
         if not targets:
-            raise ValueError(f"the target catalogue of {catalog.object_name!r} has no "
-                             f"feasible target of the styles {self.config.styles} "
-                             f"(lookup.styles): {catalog.reasons}")
+            raise ConfigError(f"the target catalogue of {catalog.object_name!r} has no "
+                              f"feasible target of the styles {self.config.styles} "
+                              f"(lookup.styles): {catalog.reasons}")
         self.symmetry = catalog.symmetry
         self.styles = np.array([t.grasp.style for t in targets], dtype=int)
         self.T_OH = np.array([t.T_OH for t in targets])

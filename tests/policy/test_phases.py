@@ -70,6 +70,49 @@ def test_the_approach_waits_for_the_object_to_be_found():
     assert states[49].phase == Phase.APPROACH and states[49].since == pytest.approx(0.5)
 
 
+def test_a_target_moved_off_the_reach_sends_the_hand_back_to_its_pre_grasp():
+    """The object moved 3 cm mid-reach: the hand does not cut across to the new target
+    (through where the object may be); it approaches the new pre-grasp, then reaches."""
+    config = SequencerConfig(close_time=0.3, hold_time=0.3)
+    phases = GraspPhases(config, 0.01)
+    shift = np.eye(4)
+    state, trace = phases.start(START), []
+    for k in range(1, 1000):
+        if state.phase == Phase.REACH and state.T_WH[2, 3] < 0.26:
+            shift[0, 3] = 0.03                   # moved halfway down; it stays moved
+        state = phases.step(state, k * 0.01, True, shift @ PREGRASP, shift @ TARGET)
+        trace.append(state)
+        if state.phase == Phase.CLOSE:
+            break
+    labels = [s.phase for k, s in enumerate(trace) if k == 0 or s.phase != trace[k - 1].phase]
+    assert labels == [Phase.APPROACH, Phase.REACH, Phase.APPROACH, Phase.REACH, Phase.CLOSE]
+    back = next(k for k, s in enumerate(trace) if k and s.phase == Phase.APPROACH
+                and trace[k - 1].phase == Phase.REACH)
+    # Until it turned back the palm kept to the first reach's line; it closes at the
+    # moved target.
+    assert all(abs(s.T_WH[0, 3] - PREGRASP[0, 3]) < 1e-9 for s in trace[:back]
+               if s.phase == Phase.REACH)
+    np.testing.assert_allclose(trace[-1].T_WH_latched[:3, 3], TARGET[:3, 3] + [0.03, 0, 0],
+                               atol=0.002)
+
+
+def test_the_reach_corridor():
+    phases = GraspPhases(SequencerConfig(corridor=0.01, corridor_angle=np.radians(5)), 0.01)
+    on_line = 0.5 * (PREGRASP + TARGET)
+    on_line[:3, :3] = TARGET[:3, :3]
+    assert phases.in_corridor(on_line, PREGRASP, TARGET)
+    for offset, inside in ((0.009, True), (0.011, False)):
+        off = on_line.copy()
+        off[0, 3] += offset
+        assert phases.in_corridor(off, PREGRASP, TARGET) == inside
+    above = PREGRASP.copy()
+    above[2, 3] += 0.009                        # past the pre-grasp end, within the corridor
+    assert phases.in_corridor(above, PREGRASP, TARGET)
+    turned = on_line.copy()
+    turned[:3, :3] = TARGET[:3, :3] @ Rotation.from_euler("z", 6, degrees=True).as_matrix()
+    assert not phases.in_corridor(turned, PREGRASP, TARGET)
+
+
 def test_the_screw_step_moves_straight_and_stops_at_the_goal():
     T, reached = screw_step(START, TARGET, 0.01, 10.0, (0.002, np.radians(1)))
     distance = np.linalg.norm(TARGET[:3, 3] - START[:3, 3])
