@@ -22,9 +22,10 @@ test: $(STAMP)
 	$(BIN)/python -m pytest
 
 # The edit-test loop: everything but the tests marked slow (whole closed-loop runs, the
-# examples' subprocesses, the wheel build). CI runs `make test`, slow tests included.
+# examples' subprocesses, the wheel build), on two processes (pytest-xdist); about 40 s
+# on 2 cores. CI runs `make test`, slow tests included, in one process.
 test-fast: $(STAMP)
-	$(BIN)/python -m pytest -m "not slow"
+	$(BIN)/python -m pytest -m "not slow" -n 2
 
 # Every benchmark runs (about an hour on 2 cores; the closed-loop sweep of bench_grasp
 # runs one trial per core); the target fails if any of them missed a target.

@@ -16,7 +16,9 @@ import shutil
 import sys
 from pathlib import Path
 
+from drake_grasp.config import ConfigError
 from drake_grasp.sweep import load_sweep, make_executor, run_sweep
+from drake_grasp.sweep.definition import check_trials, parse_seeds
 from report import write_report
 
 HERE = Path(__file__).parent
@@ -35,6 +37,9 @@ def main(argv=None):
     parser.add_argument("--executor", choices=("process", "dask"), default="process")
     parser.add_argument("--workers", type=int, default=None,
                         help="processes at a time (default: one per core)")
+    parser.add_argument("--seeds", default=None,
+                        help="the places' seeds instead of the sweep file's, as in a sweep "
+                             "file (\"10-19\"); docs/results.md reports 0-9 and 10-19")
     parser.add_argument("--resume", action="store_true",
                         help="keep the trials already in the results folder")
     parser.add_argument("--output", type=Path, default=RESULTS,
@@ -47,6 +52,12 @@ def main(argv=None):
     if folder.exists() and not args.resume:
         shutil.rmtree(folder)
     sweep = load_sweep(args.sweep)
+    if args.seeds is not None:
+        try:
+            sweep.seeds = parse_seeds(args.seeds)
+        except ConfigError as error:
+            parser.error(f"--seeds: {error}")
+        check_trials(sweep)
     executor = make_executor(args.executor, args.workers)
     summary = run_sweep(sweep, folder, executor, title="Closed-loop benchmark")
     print((folder / "summary.md").read_text())
@@ -66,6 +77,7 @@ def main(argv=None):
     for what, goal, measured, met in targets:
         print(f"{what:<60}{goal:<10}{measured:<10}{'met' if met else 'MISSED'}")
     return write_report(args.output, "grasp", targets, sweep=str(args.sweep.name),
+                        seeds=args.seeds or "as in the sweep file",
                         executor=args.executor, workers=workers, summary=summary)
 
 

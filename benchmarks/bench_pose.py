@@ -107,8 +107,13 @@ def summarize(rows):
                 "max": float(values.max())}
 
     worst = int(kept[np.argmax(kept[:, 0]), 5]) if len(kept) else None
+    accepted = rows[found]
     return {
         "rotation_deg": stats(0), "translation_mm": stats(1),
+        # The worst of the estimates the estimator accepted (found = True): what a user
+        # of its output sees; the maxima above also count the ones it refused.
+        "found_max_rotation_deg": float(accepted[:, 0].max()) if len(accepted) else None,
+        "found_max_translation_mm": float(accepted[:, 1].max()) if len(accepted) else None,
         "worst_rotation_pose": worst,
         "degenerate": int(np.count_nonzero(degenerate)),
         "not_found_otherwise": int(np.count_nonzero(~found & ~degenerate)),
@@ -125,7 +130,8 @@ def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--poses", type=int, default=50)
     parser.add_argument("--objects", nargs="+", default=list(OBJECTS), choices=OBJECTS)
-    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--seed", type=int, default=0,
+                        help="seed of the random poses and noise (docs report seeds 0 and 1)")
     parser.add_argument("--output", type=Path, default=RESULTS)
     args = parser.parse_args(argv)
     if args.poses < 1:

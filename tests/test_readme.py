@@ -6,6 +6,8 @@ import io
 import re
 from pathlib import Path
 
+import pytest
+
 README = Path(__file__).parents[1] / "README.md"
 
 
@@ -29,6 +31,7 @@ def readme_file(name):
     raise KeyError(f"README.md has no block for {name}")
 
 
+@pytest.mark.slow                                # one block runs a whole closed loop
 def test_readme_examples_run_and_their_comments_hold(tmp_path, monkeypatch):
     monkeypatch.syspath_prepend(str(README.parent))
     monkeypatch.chdir(tmp_path)                  # the pose example writes ar.png

@@ -197,6 +197,24 @@ def test_a_resumed_sweep_runs_again_the_trials_that_timed_out_or_failed(tmp_path
     assert summary["all"]["ran"] == 2 and summary["all"]["held_of_ran"] == 1.0
 
 
+def test_the_report_gives_each_object_against_each_variable():
+    from drake_grasp.sweep.report import markdown, summarize
+
+    sweep = sweep_from_data({"objects": ["cylinder", "box"], "seeds": "0-1",
+                             "grid": {"estimator.segmentation": ["label", "color"]}})
+    records = []
+    for config in sweep.trials():
+        lost = (config["label"], config["overrides"]["estimator.segmentation"]) == ("box",
+                                                                                   "color")
+        records.append({"key": config["key"], "object": config["label"], "config": config,
+                        "outcome": "not held" if lost else "held", "reason": ""})
+    against = summarize(records, sweep)["objects_against"]["estimator.segmentation"]
+    assert {name: {value: group["held"] for value, group in by_value.items()}
+            for name, by_value in against.items()} == {
+        "cylinder": {"color": 2, "label": 2}, "box": {"color": 0, "label": 2}}
+    assert "| box, color | 0/2 |" in markdown(summarize(records, sweep), "t")
+
+
 def killing_sweep(folder):
     """A sweep of a cylinder and a surface whose function kills its process (the Sweep
     is made directly: its own check would run the function here)."""

@@ -20,11 +20,11 @@ from .library import (
 from .imported import import_surface
 from .mesh import MassProperties, is_closed, mass_properties
 from .sdf import cache_directory, object_sdf
-from .surface import ParametricSurface
+from .surface import ParametricSurface, Primitive
 from .symmetry import Symmetry
 
 __all__ = [
-    "ParametricSurface", "Symmetry", "make_object", "LIBRARY", "GRASPABLE", "cylinder",
+    "ParametricSurface", "Primitive", "Symmetry", "make_object", "LIBRARY", "GRASPABLE", "cylinder",
     "box", "sphere", "disk", "bottle", "cup", "surface_of_revolution", "from_function",
     "particle", "table1_cylinder", "plane_patch", "mass_properties", "MassProperties",
     "is_closed", "object_sdf", "cache_directory", "import_surface",

@@ -14,7 +14,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .mesh import box_mesh, revolution_mesh
-from .surface import ParametricSurface, PartialsFunction, SurfaceFunction
+from .surface import ParametricSurface, PartialsFunction, Primitive, SurfaceFunction
 from .symmetry import Symmetry
 
 
@@ -59,7 +59,8 @@ def _closed_profile(profile: Any) -> np.ndarray:
 
 def surface_of_revolution(profile: ArrayLike, name: str = "surface_of_revolution",
                           dimensions: dict[str, Any] | None = None,
-                          symmetry: Symmetry | None = None) -> ParametricSurface:
+                          symmetry: Symmetry | None = None,
+                          primitive: Primitive | None = None) -> ParametricSurface:
     """The closed solid whose profile (n, 2) of (radius, height) turns about z.
 
     The profile is closed with caps where it does not start or end on the axis. H(s, t)
@@ -101,7 +102,7 @@ def surface_of_revolution(profile: ArrayLike, name: str = "surface_of_revolution
         partials=partials, orientation=_orientation(h, partials, axis_center, True),
         mesher=lambda resolution: revolution_mesh(profile, 2 * resolution),
         symmetry=symmetry or Symmetry("axial", axis=np.array([0.0, 0.0, 1.0])), closed=True,
-        profile=profile, periodic_t=True)
+        profile=profile, periodic_t=True, primitive=primitive)
 
 
 def _turn_over_symmetry(height: float) -> Symmetry:
@@ -115,14 +116,16 @@ def cylinder(radius: float = 0.03, height: float = 0.12) -> ParametricSurface:
     """A closed cylinder (with caps), axis z, base at the origin."""
     r, h = _positive("radius", radius), _positive("height", height)
     return surface_of_revolution([[0.0, 0.0], [r, 0.0], [r, h], [0.0, h]], "cylinder",
-                                 {"radius": r, "height": h}, _turn_over_symmetry(h))
+                                 {"radius": r, "height": h}, _turn_over_symmetry(h),
+                                 Primitive("cylinder", (r, h), (0.0, 0.0, h / 2)))
 
 
 def disk(radius: float = 0.05, thickness: float = 0.01) -> ParametricSurface:
     """A flat cylinder (the paper's disk of fig. 8)."""
     r, h = _positive("radius", radius), _positive("thickness", thickness)
     return surface_of_revolution([[0.0, 0.0], [r, 0.0], [r, h], [0.0, h]], "disk",
-                                 {"radius": r, "thickness": h}, _turn_over_symmetry(h))
+                                 {"radius": r, "thickness": h}, _turn_over_symmetry(h),
+                                 Primitive("cylinder", (r, h), (0.0, 0.0, h / 2)))
 
 
 def cup(bottom_radius: float = 0.028, top_radius: float = 0.038,
@@ -186,7 +189,8 @@ def sphere(radius: float = 0.04) -> ParametricSurface:
 
     return ParametricSurface(h, "sphere", {"radius": r}, partials=partials,
                              orientation=_orientation(h, partials, np.zeros(3), True),
-                             symmetry=Symmetry("spherical"), closed=True, periodic_t=True)
+                             symmetry=Symmetry("spherical"), closed=True, periodic_t=True,
+                             primitive=Primitive("sphere", (r,)))
 
 
 def _box_rotations(size: ArrayLike) -> np.ndarray:
@@ -239,7 +243,8 @@ def box(size: ArrayLike = (0.06, 0.06, 0.12)) -> ParametricSurface:
         h, "box", {"size": tuple(size.tolist())}, partials=partials,
         orientation=_orientation(h, partials, np.zeros(3), True),
         mesher=lambda resolution: box_mesh(size), closed=True, periodic_t=True,
-        symmetry=Symmetry("discrete", rotations=_box_rotations(size)))
+        symmetry=Symmetry("discrete", rotations=_box_rotations(size)),
+        primitive=Primitive("box", tuple(size.tolist())))
 
 
 # ---- the paper's Table 1 and user surfaces ---------------------------------------------

@@ -2,10 +2,11 @@
 
 ``object_sdf(obj)`` writes, into a cache directory keyed by everything that shapes the
 file, an SDF with: a visual mesh (OBJ) in a distinctive colour, collision geometry (the
-exact primitive for cylinders, disks, boxes and spheres; otherwise the convex hull of the
-mesh, declared convex), compliant hydroelastic contact with a resolution hint, friction,
-mass properties from the closed mesh, and a frame ``object_surface`` at the origin of H
-(the object's frame O, which is also the body frame).
+exact primitive its constructor gave, ``obj.primitive``, as the library's cylinders,
+disks, boxes and spheres do; otherwise the convex hull of the mesh, declared convex),
+compliant hydroelastic contact with a resolution hint, friction, mass properties from the
+closed mesh, and a frame ``object_surface`` at the origin of H (the object's frame O,
+which is also the body frame).
 """
 
 import hashlib
@@ -40,18 +41,18 @@ def _n(value: float) -> str:
 
 
 def _primitive(obj: ParametricSurface) -> tuple[str, str] | None:
-    """(SDF geometry text, pose text) of an exact primitive, or None."""
-    d = obj.dimensions
-    if obj.name in ("cylinder", "disk"):
-        height = d["height"] if obj.name == "cylinder" else d["thickness"]
-        return (f"<cylinder><radius>{_n(d['radius'])}</radius><length>{_n(height)}</length>"
-                f"</cylinder>", f"0 0 {_n(height / 2)} 0 0 0")
-    if obj.name == "box":
-        x, y, z = d["size"]
-        return f"<box><size>{_n(x)} {_n(y)} {_n(z)}</size></box>", "0 0 0 0 0 0"
-    if obj.name == "sphere":
-        return f"<sphere><radius>{_n(d['radius'])}</radius></sphere>", "0 0 0 0 0 0"
-    return None
+    """(SDF geometry text, pose text) of the surface's exact primitive, or None."""
+    primitive = obj.primitive
+    if primitive is None:
+        return None
+    pose = " ".join(map(_n, primitive.center)) + " 0 0 0"
+    if primitive.shape == "cylinder":
+        radius, length = primitive.size
+        return (f"<cylinder><radius>{_n(radius)}</radius><length>{_n(length)}</length>"
+                "</cylinder>", pose)
+    if primitive.shape == "box":
+        return f"<box><size>{' '.join(map(_n, primitive.size))}</size></box>", pose
+    return f"<sphere><radius>{_n(primitive.size[0])}</radius></sphere>", pose
 
 
 def object_sdf(obj: ParametricSurface, mass: float | None = None,
@@ -109,7 +110,7 @@ def object_sdf(obj: ParametricSurface, mass: float | None = None,
 
     # The shape enters through its mesh: two user surfaces may share a name.
     shape = hashlib.sha1(np.round(vertices, 9).tobytes() + triangles.tobytes()).hexdigest()
-    key = repr((FORMAT_VERSION, obj.key, shape, float(mass), float(friction),
+    key = repr((FORMAT_VERSION, obj.key, shape, obj.primitive, float(mass), float(friction),
                 float(hydroelastic_modulus), color, int(resolution), RELAXATION_TIME))
     folder = Path(cache_dir or cache_directory()) / (
         f"{obj.name}_{hashlib.sha1(key.encode()).hexdigest()[:16]}")

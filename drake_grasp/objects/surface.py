@@ -6,6 +6,7 @@ object's frame O, with optional analytic partial derivatives, the sign that make
 """
 
 from collections.abc import Callable
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -51,6 +52,26 @@ def _unit_interval(x: ArrayLike, name: str) -> np.ndarray:
     return np.clip(x, 0.0, 1.0)
 
 
+@dataclass(frozen=True)
+class Primitive:
+    """The exact solid a library constructor made, for collision geometry: ``shape`` is
+    "cylinder" (``size`` = (radius, length), axis z), "box" (``size`` = (x, y, z)) or
+    "sphere" (``size`` = (radius,)), centred at ``center`` in the object's frame O."""
+
+    shape: str
+    size: tuple[float, ...]
+    center: tuple[float, float, float] = (0.0, 0.0, 0.0)
+
+    def __post_init__(self) -> None:
+        counts = {"cylinder": 2, "box": 3, "sphere": 1}
+        if self.shape not in counts:
+            raise ValueError(f"primitive shape must be one of {sorted(counts)}; "
+                             f"got {self.shape!r}")
+        if len(self.size) != counts[self.shape] or not all(v > 0 for v in self.size):
+            raise ValueError(f"a {self.shape} primitive takes {counts[self.shape]} sizes > 0; "
+                             f"got {self.size!r}")
+
+
 class ParametricSurface:
     """An object's surface H(s, t) in its frame O, eq. (41).
 
@@ -74,13 +95,16 @@ class ParametricSurface:
         Whether H covers a closed surface (a solid's boundary).
     periodic_t : bool
         Whether H(s, 0) = H(s, 1) (t goes around an axis), so searches wrap t.
+    primitive : Primitive, optional
+        The exact solid H bounds, where its constructor knows one (the library's
+        cylinder, disk, box and sphere); collision models use it instead of the mesh.
     """
 
     def __init__(self, h: SurfaceFunction, name: str, dimensions: dict[str, Any] | None = None,
                  partials: PartialsFunction | None = None, orientation: int = 1,
                  mesher: Mesher | None = None, symmetry: Symmetry = Symmetry(),
                  closed: bool = False, profile: np.ndarray | None = None,
-                 periodic_t: bool = False) -> None:
+                 periodic_t: bool = False, primitive: Primitive | None = None) -> None:
         if not callable(h):
             raise TypeError(f"h must be callable; got {type(h).__name__}")
         if orientation not in (1, -1):
@@ -94,6 +118,7 @@ class ParametricSurface:
         self.symmetry = symmetry
         self.closed = closed
         self.periodic_t = periodic_t
+        self.primitive = primitive
         #: For surfaces of revolution, the closed profile (n, 2) of (radius, height).
         self.profile = profile
         points = self.points(*self.sample(32, 32)).reshape(-1, 3)

@@ -155,7 +155,7 @@ def trial_name(config: dict[str, Any]) -> str:
     return ", ".join(parts)
 
 
-def _seeds(value: Any) -> list[int]:
+def parse_seeds(value: Any) -> list[int]:
     """Seeds from a list of distinct integers or a range "a-b" (both ends included), each
     in [0, 2**32)."""
     what = (f"sweep.seeds must be a list of distinct integers in [0, {MAX_SEED}] or a range "
@@ -259,7 +259,7 @@ def sweep_from_data(data: Any, where: str = "sweep") -> Sweep:
         sweep.scenario_file = str(Path(where).resolve().parent / sweep.scenario_file)
     sweep.objects = _objects(data.get("objects") or [])
     if data.get("seeds") is not None:
-        sweep.seeds = _seeds(data["seeds"])
+        sweep.seeds = parse_seeds(data["seeds"])
     grid = data.get("grid") or {}
     if not isinstance(grid, dict) or not all(isinstance(v, list) and v for v in grid.values()):
         raise ConfigError("sweep.grid must map field paths to non-empty lists of values")
@@ -337,4 +337,5 @@ def load_sweep(path: str | Path) -> Sweep:
 
 
 __all__ = ["Sweep", "load_sweep", "sweep_from_data", "trial_key", "trial_name", "object_name",
-           "object_labels", "check_trials", "FIELDS", "OBJECT_FIELDS", "MAX_TRIALS", "UNKEYED"]
+           "object_labels", "check_trials", "parse_seeds", "FIELDS", "OBJECT_FIELDS",
+           "MAX_TRIALS", "UNKEYED"]

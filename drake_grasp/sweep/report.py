@@ -76,8 +76,10 @@ def summarize(records: list[dict[str, Any]], sweep: Sweep) -> dict[str, Any]:
     by_object: dict[str, list] = {label: [] for label in labels}
     by_style: dict[tuple[str, int], list] = defaultdict(list)
     reasons: dict[str, int] = defaultdict(int)
+    record_names = []
     for record in records:
         name = record.get("object") or record["config"].get("label") or labels[0]
+        record_names.append(name)
         by_object.setdefault(name, []).append(record)
         by_style[name, record.get("style") or 0].append(record)
         if record["outcome"] != "held":
@@ -85,28 +87,33 @@ def summarize(records: list[dict[str, Any]], sweep: Sweep) -> dict[str, Any]:
     names = list(by_object)
     styles = {f"{name}, style {style or '-'}": by_style[name, style]
               for name, style in sorted(by_style, key=lambda k: (names.index(k[0]), k[1]))}
-    variables = {}
+    variables, by_object_and = {}, {}
     for path in sweep.swept():
         values = [_value(r, path) for r in records]
         numeric = all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in values)
-        groups: dict[str, list] = defaultdict(list)
         if values and numeric and len(set(values)) > 6:       # draws: five quantile bins
             edges = np.quantile(values, np.linspace(0, 1, 6))
             bins = np.clip(np.searchsorted(edges, values, side="right") - 1, 0, 4)
-            for record, k in zip(records, bins):
-                groups[f"{edges[k]:.3g}–{edges[k + 1]:.3g}"].append(record)
+            keys = [f"{edges[k]:.3g}–{edges[k + 1]:.3g}" for k in bins]
         else:
-            for record, value in zip(records, values):
-                groups[str(value)].append(record)
+            keys = [str(value) for value in values]
+        groups: dict[str, list] = defaultdict(list)
+        pairs: dict[tuple[str, str], list] = defaultdict(list)
+        for record, name, key in zip(records, record_names, keys):
+            groups[key].append(record)
+            pairs[name, key].append(record)
         order = labels if path == "object" else sorted(groups, key=_order)
         variables[path] = {value: _group(groups[value]) for value in order if value in groups}
+        if path != "object":              # each object's trials against the variable
+            by_object_and[path] = {name: {value: _group(pairs[name, value]) for value in order
+                                          if pairs.get((name, value))} for name in names}
     return {"trials": len(records), "all": _group(records),
             "outcomes": {o: sum(r["outcome"] == o for r in records)
                          for o in ("held", "not held", "refused", "error")},
             "reasons": dict(sorted(reasons.items(), key=lambda item: -item[1])),
             "objects": {k: _group(v) for k, v in by_object.items() if v},
             "styles": {k: _group(v) for k, v in styles.items()},
-            "variables": variables}
+            "variables": variables, "objects_against": by_object_and}
 
 
 def _row(name: str, group: dict[str, Any]) -> str:
@@ -141,6 +148,10 @@ def markdown(summary: dict[str, Any], title: str) -> str:
             continue
         lines += ["", f"## Against {path}", "", head.replace("| |", f"| {path} |", 1)]
         lines += [_row(value, group) for value, group in groups.items()]
+        lines += ["", f"## Per object against {path}", "", head]
+        lines += [_row(f"{name}, {value}", group)
+                  for name, by_value in summary["objects_against"][path].items()
+                  for value, group in by_value.items()]
     return "\n".join(lines) + "\n"
 
 
@@ -191,12 +202,12 @@ def plot(summary: dict[str, Any], records: list[dict[str, Any]], folder: Path) -
 def write_summary(folder: str | Path, records: list[dict[str, Any]], sweep: Sweep,
                   title: str = "Sweep") -> dict[str, Any]:
     """Write ``summary.json``, ``summary.md`` and the plots into ``folder``; returns the
-    summary."""
+    summary, with ``plots``: the plots' file names in ``folder``."""
     folder = Path(folder)
     summary = summarize(records, sweep)
     (folder / "summary.json").write_text(json.dumps(summary, indent=1, allow_nan=False) + "\n")
     (folder / "summary.md").write_text(markdown(summary, title))
-    summary["plots"] = [str(p) for p in plot(summary, records, folder)]
+    summary["plots"] = [p.name for p in plot(summary, records, folder)]
     return summary
 
 

@@ -6,7 +6,6 @@ import pytest
 from drake_grasp.cga import Multivector
 from drake_grasp.grasping import (grasp_quality, hand_reach, object_model, plan_grasps,
                                   refine_style1)
-from drake_grasp.grasping.quality import contact_wrenches
 from drake_grasp.grasping.planner import support_plane
 from drake_grasp.grasping.styles import (HALF_SPACING, PAIR_SPACING, RING_FRICTION_SHARE,
                                      reflect_normal, rings)
@@ -79,7 +78,15 @@ def test_epsilon_of_a_symmetric_sphere_grasp_against_an_independent_oracle():
     contacts = radius * normals
     quality = grasp_quality(contacts, normals, friction, np.zeros(3), radius)
     assert quality.force_closure
-    wrenches = contact_wrenches(contacts, normals, friction, np.zeros(3), radius)
+    # The friction pyramids built here, not with the production contact_wrenches: at each
+    # contact, 8 edges -n + μ (cos φ e_z + sin φ (n × e_z)), φ = 0, 45°, ..., with the
+    # moments about the centre over the torque scale (the sphere's radius).
+    phi = np.radians(45.0 * np.arange(8))
+    up = np.array([0.0, 0.0, 1.0])
+    forces = np.array([-n + friction * (np.cos(f) * up + np.sin(f) * np.cross(n, up))
+                       for n in normals for f in phi])
+    arms = np.repeat(contacts, 8, axis=0)
+    wrenches = np.hstack([forces, np.cross(arms, forces) / radius])
     directions = np.random.default_rng(3).standard_normal((50_000, 6))
     directions /= np.linalg.norm(directions, axis=1, keepdims=True)
     oracle = support_minimum(wrenches, directions)
@@ -91,7 +98,7 @@ def test_epsilon_of_a_symmetric_sphere_grasp_against_an_independent_oracle():
 
 
 def test_frictionless_wrench_spaces_need_enough_contacts():
-    from drake_grasp.grasping.quality import wrench_space_quality
+    from drake_grasp.grasping.quality import contact_wrenches, wrench_space_quality
 
     # Two contacts on each face of a unit cube, off-centre so they resist torques:
     # 12 frictionless contacts can hold it; the six of one half cannot.
@@ -149,7 +156,28 @@ def test_style_3_parallel_grasps(kind):
         assert across(p1, p2) == pytest.approx(PAIR_SPACING, abs=1e-4)
         assert across(p1, p3) == pytest.approx(HALF_SPACING, abs=1e-4)
         assert across(p2, p3) == pytest.approx(HALF_SPACING, abs=1e-4)
-        np.testing.assert_allclose(grasp.forces, [0.25, 0.25, 0.5])  # eq. (50)
+        # Eq. (50)'s forces balance the contacts: no net force and no net moment.
+        forces = grasp.forces[:, None] * grasp.normals
+        np.testing.assert_allclose(forces.sum(axis=0), 0.0, atol=1e-9)
+        moments = np.cross(grasp.contacts - grasp.contacts.mean(axis=0), forces)
+        np.testing.assert_allclose(moments.sum(axis=0), 0.0, atol=1e-9)
+
+
+BULGE = {"bottle": 1.72e-3, "cylinder": 2.02e-3}
+
+
+def cylinder_bulge(points, normal, center, axis, radius, n=300):
+    """The furthest a cylinder's side stands out past the triangle of points along normal:
+    from each point of a fine grid over the triangle, the ray along normal to the side."""
+    u, v = np.meshgrid(np.linspace(0, 1, n), np.linspace(0, 1, n))
+    keep = u + v <= 1
+    a, b, c = points
+    grid = a + u[keep, None] * (b - a) + v[keep, None] * (c - a) - center
+    flat = grid - np.outer(grid @ axis, axis)            # components across the axis
+    dn = normal - (normal @ axis) * axis
+    # |flat + h dn| = radius, the root with h >= 0 (the grid lies inside the side).
+    qa, qb, qc = dn @ dn, 2 * flat @ dn, (flat * flat).sum(axis=1) - radius**2
+    return float(((-qb + np.sqrt(qb**2 - 4 * qa * qc)) / (2 * qa)).max())
 
 
 @pytest.mark.parametrize("kind", ["bottle", "cylinder"])
@@ -163,9 +191,13 @@ def test_style_2_puts_normals_in_pi_b(kind):
         assert np.abs(grasp.palm.normals @ axis).max() < 1e-3        # eq. (48)
         gaps = np.linalg.norm(grasp.palm.points[:, None] - grasp.palm.points[None], axis=-1)
         np.testing.assert_allclose(gaps[np.triu_indices(3, 1)], 0.025, atol=1e-6)
-        # A flat palm on a curved side touches its bulge: reported, a few mm here.
-        radius = obj.dimensions["radius"]
-        assert 0 < grasp.palm.bulge < 0.025**2 / radius
+        # A flat palm on a curved side touches its bulge (docs/results.md: 1.72 mm on the
+        # bottle, 2.02 mm on the cylinder), and against the exact cylindrical side the palm
+        # rests on (the bottle's body is one); 2e-5 m allows for the 25 x 25 samples.
+        assert grasp.palm.bulge == pytest.approx(BULGE[kind], abs=1e-5)
+        exact = cylinder_bulge(grasp.palm.points, grasp.palm.normal,
+                               object_model(obj).center, axis, obj.dimensions["radius"])
+        assert grasp.palm.bulge == pytest.approx(exact, abs=2e-5)
         assert np.abs(grasp.normals @ axis).max() < 1e-6
         assert grasp.net_force < 1e-6 and grasp.net_moment < 1e-6
         assert grasp.palm.normal @ (grasp.palm.center - object_model(obj).center) > 0

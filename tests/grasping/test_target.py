@@ -9,11 +9,13 @@ import pytest
 
 from drake_grasp.cga import to_matrix, translator
 from drake_grasp.grasping import (build_target_catalog, object_model, plan_grasps,
-                                  refine_style1, solve_target, support_plane)
-from drake_grasp.grasping.target import PENETRATION_LIMIT, PREGRASP_DISTANCE, penetration
+                                  refine_style1, solve_target)
+from drake_grasp.grasping.target import PENETRATION_LIMIT, PREGRASP_DISTANCE
 from drake_grasp.hand import BarrettKinematics, BarrettParams
 from drake_grasp.objects import GRASPABLE, Symmetry, make_object
 from drake_grasp.policy import LookupConfig
+
+from .signed_distance import HandAndObject
 
 KINEMATICS = BarrettKinematics()
 
@@ -38,7 +40,8 @@ def test_targets_put_fingertips_on_contacts_within_limits(catalogs, kind):
         T = target.T_OH
         centres_O = centres_W @ T[:3, :3].T + T[:3, 3]
         expected = target.grasp.contacts + params.D3 * target.grasp.normals
-        assert np.linalg.norm(centres_O - expected, axis=-1).max() <= 1e-3
+        # docs/results.md: every feasible target within 0.05 mm (the box's worst, 0.0497 mm).
+        assert np.linalg.norm(centres_O - expected, axis=-1).max() <= 0.05e-3
         assert target.penetration <= 1e-3
         # The pre-grasp pose is 8 cm back from the target, unturned, along the palm's back
         # or straight up, whichever the contact normals gain more along; the pre-shape
@@ -67,21 +70,20 @@ def test_the_preshaped_hand_descends_clear_of_the_object_and_its_table(catalogs,
     """The reach of the closed loop, kinematically: the palm on the straight line from the
     pre-grasp (8 cm back) to the target, the fingers at eq. 59's blend of the pre-shape
     and the target angles for the pose error h / 5 cm of a palm h from the target. The
-    hand never reaches into the object or below its table by more than PENETRATION_LIMIT
-    (backed off along the palm normal instead, the ring grasps of the cylinder and the
-    cup brushed 1.5-1.9 mm into their sides)."""
+    hand never reaches into the object or below its table by more than PENETRATION_LIMIT,
+    by Drake's signed distances (measured deepest: 0.32 mm, the disk's tips into its
+    table at the target; 0.31 mm, the cup, 5 mm before it)."""
     obj = make_object(kind)
-    mesh = obj.mesh(32)
-    support = support_plane(obj)
+    scene = HandAndObject(obj)
     for target in catalogs[kind].targets:
         back = to_matrix(target.M_OH_pregrasp)[:3, 3] - target.T_OH[:3, 3]
         back /= np.linalg.norm(back)
         for h in np.linspace(0.0, PREGRASP_DISTANCE, 17):
             weight = np.exp(-(h / LookupConfig().position_scale) ** 2)
             q = weight * target.q + (1 - weight) * target.q_preshape
-            M = translator(h * back) * target.M_OH
-            depth = penetration(obj, KINEMATICS, M, q, mesh=mesh, support=support)
-            assert depth <= PENETRATION_LIMIT, (kind, target.grasp.style, h, depth)
+            T_OH = to_matrix(translator(h * back) * target.M_OH)
+            nearest = min(scene.distances(T_OH, q).values(), default=np.inf)
+            assert nearest >= -PENETRATION_LIMIT, (kind, target.grasp.style, h, nearest)
 
 
 def test_targets_exist_or_say_why(catalogs):
@@ -96,11 +98,14 @@ def test_targets_exist_or_say_why(catalogs):
 
 
 @pytest.mark.parametrize("kind", ["cylinder", "box"])
-def test_the_papers_closed_form_lands_within_3_cm(catalogs, kind):
-    """Eqs. 52-58 alone, before refinement (docs/results.md gives the figures)."""
+def test_the_papers_closed_form_lands_24_5_mm_off_and_the_refinement_on(catalogs, kind):
+    """Eqs. 52-58 alone, before refinement: at most 24.5 mm from the targets (docs/results.md,
+    the targets table; tests/grasping/test_closed_form.py tests the equations directly),
+    and the refined tips within 0.05 mm."""
+    worst = max(target.closed_form_residuals.max() for target in catalogs[kind].targets)
+    assert worst == pytest.approx(0.0245, abs=1e-4), worst
     for target in catalogs[kind].targets:
-        assert target.closed_form_residuals.max() < 0.03
-        assert target.residuals.max() < 1e-3
+        assert target.residuals.max() < 0.05e-3, target.residuals
 
 
 def test_style_2_puts_the_palm_on_the_object():
@@ -114,8 +119,10 @@ def test_style_2_puts_the_palm_on_the_object():
     np.testing.assert_allclose(surface, palm.touch, atol=1e-9)           # touching it
     assert target.palm_gap < 1e-9
     assert target.residuals.max() < 1e-3                 # every rounded tip on the surface
-    # Measured: the inner links meet the bottle 1.1 mm deep before the tips arrive.
-    assert target.feasible or "inner links" in target.reason
+    # Measured: the inner links meet the bottle 1.1 mm deep (over PENETRATION_LIMIT)
+    # before the tips arrive, so this target is refused with that reason.
+    assert not target.feasible and "inner links" in target.reason, target.reason
+    assert target.penetration == pytest.approx(1.06e-3, abs=0.02e-3)
 
 
 def test_unreachable_grasps_are_infeasible_with_a_reason():

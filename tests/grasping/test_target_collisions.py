@@ -1,53 +1,34 @@
 """Targets against an independent oracle: Drake's signed distances between the hand's
-SDF geometry and the object's, with the hand posed at each target."""
+SDF geometry and the object's and its table's, with the hand posed at each target."""
 
-import numpy as np
 import pytest
-from pydrake.multibody.parsing import Parser
-from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
-from pydrake.systems.framework import DiagramBuilder
 
-from drake_grasp.grasping import build_target_catalog, support_plane
-from drake_grasp.hand import add_barrett_hand, set_hand_positions
-from drake_grasp.objects import GRASPABLE, make_object, object_sdf
+from drake_grasp.grasping import build_target_catalog
+from drake_grasp.objects import GRASPABLE, make_object
 
+from .signed_distance import HandAndObject
 
-def closest_hand_geometry(obj, target):
-    builder = DiagramBuilder()
-    plant, scene_graph = AddMultibodyPlant(MultibodyPlantConfig(
-        time_step=0.001, discrete_contact_approximation="sap"), builder)
-    (instance,) = Parser(plant).AddModels(str(object_sdf(obj)))
-    plant.WeldFrames(plant.world_frame(), plant.GetFrameByName(obj.name, instance))
-    # The table the object stands on: a slab below its lowest point.
-    from pydrake.geometry import Box, ProximityProperties
-    from pydrake.math import RigidTransform
-
-    _, lowest = support_plane(obj)
-    plant.RegisterCollisionGeometry(plant.world_body(), RigidTransform([0, 0, lowest - 0.05]),
-                                    Box(2, 2, 0.1), "table", ProximityProperties())
-    hand = add_barrett_hand(plant, plant.world_frame(), target.X_OH)
-    plant.Finalize()
-    diagram = builder.Build()
-    context = diagram.CreateDefaultContext()
-    set_hand_positions(plant, plant.GetMyMutableContextFromRoot(context), hand, target.q)
-    query = scene_graph.get_query_output_port().Eval(scene_graph.GetMyContextFromRoot(context))
-    inspector = query.inspector()
-    closest = (np.inf, None)
-    for pair in query.ComputeSignedDistancePairwiseClosestPoints(0.05):
-        names = {inspector.GetName(pair.id_A), inspector.GetName(pair.id_B)}
-        hand_names = [n for n in names if n.startswith("barrett_hand::")]
-        # The hand against the object or the table (not against itself).
-        if len(hand_names) == 1 and pair.distance < closest[0]:
-            closest = (pair.distance, hand_names[0])
-    return closest
+#: docs/results.md: the disk's ring sits 0.05 mm above its tips' radius from the table
+#: and the hand leans 2°, so two tips' ends dip 0.32 mm into the table (the limit is
+#: PENETRATION_LIMIT, 1 mm); every other object's hand is clear of its table.
+TABLE_DEPTH = {"disk": 0.33e-3}
 
 
 @pytest.mark.parametrize("kind", GRASPABLE)
 def test_targets_touch_with_the_tips_and_nothing_else(kind):
     obj = make_object(kind)
     catalog = build_target_catalog(obj)
+    scene = HandAndObject(obj)
     assert catalog.targets
     for target in catalog.targets:
-        distance, name = closest_hand_geometry(obj, target)
-        assert distance > -1e-3, (kind, target.grasp.style, distance, name)
-        assert name.endswith("_tip_collision"), name            # the rounded tips touch
+        distances = scene.distances(target.T_OH, target.q)
+        tips = [d for (name, other), d in distances.items()
+                if other == "object" and name.endswith("_tip_collision")]
+        rest = [d for (name, other), d in distances.items()
+                if other == "object" and not name.endswith("_tip_collision")]
+        table = [d for (_, other), d in distances.items() if other == "table"]
+        # Each rounded tip touches: within 0.02 mm (the residuals are below 0.05 mm).
+        assert len(tips) == 3 and max(abs(d) for d in tips) < 2e-5, (kind, tips)
+        # Nothing else touches: the pads come nearest, 0.65 mm (the cup) to 1.8 mm away.
+        assert min(rest, default=1.0) > 0.5e-3, (kind, rest)
+        assert min(table, default=1.0) > -TABLE_DEPTH.get(kind, 0.0), (kind, table)

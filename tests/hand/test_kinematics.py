@@ -87,11 +87,16 @@ def test_jacobian_matches_central_differences():
             np.testing.assert_array_equal(J[:, k, :, 1 + other], 0.0)
 
 
-def test_velocities_are_jacobian_times_rates():
+def test_velocities_are_the_dh_tips_rate_of_change():
+    """Eq. (40) against the D-H table's tips moved along q + t qdot (central differences)."""
     q = np.array([0.4, 0.9, 1.3, 0.2])
     qdot = np.array([0.5, -1.0, 2.0, 0.3])
-    np.testing.assert_allclose(KINEMATICS.fingertip_velocities(q, qdot),
-                               KINEMATICS.fingertip_jacobian(q) @ qdot, atol=1e-15)
+    step = 1e-6
+    numeric = (dh.fingertips(PARAMS, q + step * qdot)
+               - dh.fingertips(PARAMS, q - step * qdot)) / (2 * step)
+    assert np.abs(numeric).max() > 0.05                       # the tips do move, m/s
+    # Central differences of step 1e-6 are exact to about 1e-10 m/s here.
+    np.testing.assert_allclose(KINEMATICS.fingertip_velocities(q, qdot), numeric, atol=1e-8)
     with pytest.raises(ValueError, match="qdot must be"):
         KINEMATICS.fingertip_velocities(q, [np.nan, 0, 0, 0])
 

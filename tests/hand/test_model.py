@@ -154,12 +154,15 @@ def test_simulated_hand_reaches_its_target_with_couplings_held():
                 for name in JOINT_SOURCES}
     q = np.stack([position[n] for n in ("spread_1", "inner_1", "inner_2", "inner_3")])
     error = np.abs(q - target[:, None]).max(axis=0)
-    reached = np.argmax(error < 0.01)
-    assert error[reached] < 0.01 and log.sample_times()[reached] <= 1.5
-    assert np.all(error[reached:] < 0.01)  # and it stays there
+    times = log.sample_times()
+    # docs/results.md: within 0.01 rad from 0.1 s on, 1.4e-3 rad at 1.5 s (the PD's
+    # gravity sag), couplings held to 5e-6 and 1.4e-6 rad; bounds 10-40% above those.
+    assert error[0] > 0.5                                      # it starts far off
+    assert np.all(error[times >= 0.1] < 0.01)
+    assert error[-1] < 1.6e-3
     for k in (1, 2, 3):
-        assert np.abs(position[f"outer_{k}"] - position[f"inner_{k}"] / 3).max() < 1e-4
-    assert np.abs(position["spread_1"] - position["spread_2"]).max() < 1e-4
+        assert np.abs(position[f"outer_{k}"] - position[f"inner_{k}"] / 3).max() < 6e-6
+    assert np.abs(position["spread_1"] - position["spread_2"]).max() < 2e-6
     assert plant.GetJointByName("spread_1", hand).revolute_axis()[2] == -1.0
     assert plant.GetJointByName("spread_2", hand).revolute_axis()[2] == 1.0
 

@@ -95,3 +95,38 @@ def test_object_sdf_rejects_bad_arguments(tmp_path):
         object_sdf(plane_patch(), cache_dir=tmp_path)
     with pytest.raises(ValueError, match="zero size"):
         object_sdf(particle(), cache_dir=tmp_path)
+
+
+def collision_shape(sdf):
+    """The Drake shape of an object model's one collision geometry."""
+    builder = DiagramBuilder()
+    plant, scene_graph = AddMultibodyPlant(MultibodyPlantConfig(time_step=0.001), builder)
+    (instance,) = Parser(plant).AddModels(str(sdf))
+    plant.Finalize()
+    inspector = scene_graph.model_inspector()
+    (geometry,) = plant.GetCollisionGeometriesForBody(plant.GetBodyByName(
+        plant.GetModelInstanceName(instance), instance))
+    return inspector.GetShape(geometry), inspector.GetPoseInFrame(geometry)
+
+
+def test_the_collision_primitive_follows_the_constructor_not_the_name(tmp_path):
+    """The library's box gets Drake's Box; a user's surface named "box" (here a ball)
+    gets the convex hull of its own mesh, and a disk a Cylinder of its thickness."""
+    from pydrake.geometry import Convex, Cylinder
+
+    from drake_grasp.objects import from_function
+
+    shape, _ = collision_shape(object_sdf(make_object("box", size=(0.02, 0.04, 0.06)),
+                                          cache_dir=tmp_path))
+    assert isinstance(shape, Box) and (shape.width(), shape.depth(), shape.height()) == (
+        0.02, 0.04, 0.06)
+    shape, pose = collision_shape(object_sdf(make_object("disk", radius=0.05,
+                                                         thickness=0.01), cache_dir=tmp_path))
+    assert isinstance(shape, Cylinder) and (shape.radius(), shape.length()) == (0.05, 0.01)
+    np.testing.assert_allclose(pose.translation(), [0, 0, 0.005])
+    ball = from_function(lambda s, t: 0.03 * np.stack([
+        np.sin(np.pi * s) * np.cos(2 * np.pi * t), np.sin(np.pi * s) * np.sin(2 * np.pi * t),
+        -np.cos(np.pi * s)], axis=-1), name="box", closed=True, periodic_t=True)
+    assert ball.primitive is None
+    shape, _ = collision_shape(object_sdf(ball, cache_dir=tmp_path))
+    assert isinstance(shape, Convex)

@@ -47,12 +47,26 @@ def test_center_of_mass_is_eq_45(kind):
 
 def test_mass_properties_of_cylinder_and_box_match_closed_forms():
     r, h = 0.03, 0.12
-    properties = mass_properties(*make_object("cylinder", radius=r, height=h).mesh(64))
+    vertices, faces = make_object("cylinder", radius=r, height=h).mesh(64)
+    properties = mass_properties(vertices, faces)
+    # The mesh is a prism on a regular polygon of n sides inscribed in the circle: its
+    # own closed form is exact (area n r² sin θ / 2, polar moment per area r² (2 + cos θ) / 6).
+    n = 128
+    assert len(vertices) == 2 * n + 2                      # two rings and the caps' centres
+    theta = 2 * np.pi / n
+    prism = n * r * r * np.sin(theta) / 2 * h
+    polar = r * r * (2 + np.cos(theta)) / 6
+    assert properties.volume == pytest.approx(prism, rel=1e-12)
+    np.testing.assert_allclose(properties.centroid, [0, 0, h / 2], atol=1e-12)
+    np.testing.assert_allclose(np.diag(properties.inertia),
+                               prism * np.array([polar / 2 + h * h / 12] * 2 + [polar]),
+                               rtol=1e-12)
+    # Against the round cylinder (docs/results.md): volume -0.040%, Ixx -0.046%, Izz -0.080%.
     volume = np.pi * r * r * h
-    assert properties.volume == pytest.approx(volume, rel=0.005)
-    np.testing.assert_allclose(properties.centroid, [0, 0, h / 2], atol=1e-9)
-    expected = volume * np.array([(3 * r * r + h * h) / 12] * 2 + [r * r / 2])
-    np.testing.assert_allclose(np.diag(properties.inertia), expected, rtol=0.005)
+    round_ = volume * np.array([(3 * r * r + h * h) / 12] * 2 + [r * r / 2])
+    assert properties.volume / volume - 1 == pytest.approx(-4.0e-4, abs=0.05e-4)
+    np.testing.assert_allclose(np.diag(properties.inertia) / round_ - 1,
+                               [-4.6e-4, -4.6e-4, -8.0e-4], atol=0.05e-4)
     size = np.array([0.05, 0.07, 0.11])
     properties = mass_properties(*make_object("box", size=size).mesh(8))
     assert properties.volume == pytest.approx(np.prod(size), rel=1e-12)

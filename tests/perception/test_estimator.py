@@ -104,9 +104,10 @@ def test_a_finger_hiding_40_percent_of_the_outline_leaves_the_pose_accurate():
     assert estimate.found, estimate.reason
     rotation, translation = errors(obj, estimate.T_WO, T_WO)
     assert rotation <= 1.0 and translation <= 3.0, (hidden, rotation, translation)
-    # Without being told about the finger, the fit is not trusted rather than wrong.
+    # Without being told about the finger, the fit is not trusted rather than wrong
+    # (measured: 5.2 px RMS, 72% of the outline unexplained).
     blind = estimator.estimate(*label_masks(images))
-    assert not blind.found or max(errors(obj, blind.T_WO, T_WO)) <= 3.0
+    assert not blind.found and "poor fit" in blind.reason, blind.reason
 
 
 def test_a_finger_across_the_object_cuts_its_colour_mask_but_not_the_pose():

@@ -1,0 +1,894 @@
+"""The benchmark figures README.md and docs/results.md quote, and where each comes from.
+
+A row (`Figure`) says where a figure is quoted and how to render it from
+benchmarks/results/:
+
+- doc: "README.md" or "docs/results.md".
+- anchor: a substring that must occur on exactly one line of the doc, or a `Row`: the line
+  of a markdown table (found by a substring of its header line) whose first cell starts
+  with a label. Line numbers are found at run time.
+- quote: the quoted text, which must occur on that line, or a `Cell`: a table column
+  (the row's label is column 1), optionally one " / " part of it. A cell may go on after
+  its figure with words of its own ("6, 0.144 (its ring)", "197 µs¹").
+- source: the results file, relative to benchmarks/results/; a .jsonl file (JSON Lines)
+  is the list of its records.
+- key: a key path into it ("results.all.label.rotation_deg.median", "rss_mib[-1]",
+  "objects[object=cup].median_seconds" for the list item whose "object" is "cup",
+  "summary.variables[estimator.segmentation].label.held" for a key with a dot in it); a
+  tuple of key paths, whose values are rendered together; or a `Derived`: a described
+  function of the whole file (for ranges, sums and other figures computed from it).
+- render: a format string (a tuple of values fills its fields in turn) or a function of
+  the value.
+
+To add a figure, add a row with `add` next to its neighbours in the doc; the test
+(tests/test_doc_figures.py) checks every row against the JSON.
+"""
+
+import math
+import re
+import statistics
+from collections.abc import Callable
+from typing import Any, NamedTuple
+
+README = "README.md"
+RESULTS_MD = "docs/results.md"
+OBJECTS = ("cylinder", "box", "sphere", "disk", "bottle", "cup")   # the library, as tabled
+POSE_OBJECTS = ("cylinder", "bottle", "box", "disk", "cup")        # pose.json's order
+
+
+class Row(NamedTuple):
+    """The line of the table whose header contains `table` and whose first cell starts
+    with `label`."""
+    table: str
+    label: str
+
+
+class Cell(NamedTuple):
+    """Column `col` of a table line (the label is column 1), or its " / " part `part`."""
+    col: int
+    part: int | None = None
+
+
+class Derived(NamedTuple):
+    """A figure computed from a whole results file: `text` says how, `of` computes it."""
+    text: str
+    of: Callable[[Any], Any]
+
+
+class Figure(NamedTuple):
+    """One quoted figure (see the module docstring)."""
+    doc: str
+    anchor: str | Row
+    quote: str | Cell
+    source: str
+    key: str | tuple[str, ...] | Derived
+    render: str | Callable[[Any], str]
+
+
+FIGURES: list[Figure] = []
+
+
+def add(doc, anchor, source, *figures):
+    """Register figures quoted on one doc line from one results file: (quote, key, render)."""
+    FIGURES.extend(Figure(doc, anchor, quote, source, key, render)
+                   for quote, key, render in figures)
+
+
+def lookup(data, path):
+    """The value at a key path: dotted keys, [i] list indices, [key=value] list items,
+    [name] for a key that has dots in it."""
+    for name, index in re.findall(r"([^.\[\]]+)|\[([^\]]+)\]", path):
+        if name:
+            data = data[name]
+        elif "=" in index:
+            key, wanted = index.split("=", 1)
+            items = [item for item in data if str(item[key]) == wanted]
+            if not items:
+                raise KeyError(f"[{index}]")
+            data = items[0]
+        elif re.fullmatch(r"-?\d+", index):
+            data = data[int(index)]
+        else:
+            data = data[index]
+    return data
+
+
+def value(figure, data):
+    """The figure's value in its loaded results file."""
+    if isinstance(figure.key, Derived):
+        return figure.key.of(data)
+    if isinstance(figure.key, tuple):
+        return tuple(lookup(data, path) for path in figure.key)
+    return lookup(data, figure.key)
+
+
+def render(figure, v):
+    """The figure's value as the doc should write it."""
+    if callable(figure.render):
+        return figure.render(v)
+    return figure.render.format(*v) if isinstance(v, tuple) else figure.render.format(v)
+
+
+def describe(key):
+    """A key as a failure message names it."""
+    if isinstance(key, Derived):
+        return key.text
+    return key if isinstance(key, str) else ", ".join(key)
+
+
+# ---------------------------------------------------------------- renderings
+
+
+def milli(fmt):
+    """The value × 1000 (m → mm, s → ms), formatted."""
+    return lambda v: fmt.format(1e3 * v)
+
+
+def tens(n):
+    """10⁶ for 1000000; other numbers as they are."""
+    exponent = len(str(n)) - 1
+    if exponent == 0 or n != 10 ** exponent:
+        return str(n)
+    return "10" + str(exponent).translate(str.maketrans("0123456789", "⁰¹²³⁴⁵⁶⁷⁸⁹"))
+
+
+def word(n):
+    """One for 1, as a sentence starts."""
+    words = ["No", "One", "Two", "Three", "Four", "Five", "Six"]
+    return words[n] if n < len(words) else str(n)
+
+
+def goal(text):
+    """A JSON goal ("<= 0.2 deg", ">= 10x faster per point") as the docs write it ("≤ 0.2°",
+    "≥ 10×")."""
+    text = text.replace("<= ", "≤ ").replace(">= ", "≥ ")
+    text = re.sub(r"(\d)x faster .*", r"\1×", text)
+    return text.replace(" deg", "°").replace(" us", " µs")
+
+
+def verdict(met):
+    return "met" if met else "missed"
+
+
+def yes_no(met):
+    return "yes" if met else "no"
+
+
+def goal_met(v):
+    """(goal, met) as "≤ 200 µs: met"."""
+    return f"{goal(v[0])}: {verdict(v[1])}"
+
+
+def day(date):
+    """The day of an ISO date and time."""
+    return date[:10]
+
+
+def residual_mm(metres):
+    return "< 0.0001 mm" if 1e3 * metres < 1e-4 else f"{1e3 * metres:.2f} mm"
+
+
+def millimetres_in(reason):
+    """The first "N.N mm" figure of a reason string, in mm."""
+    return float(re.search(r"(\d+(?:\.\d+)?) mm", reason).group(1))
+
+
+def reason_mm(reason):
+    return f"{millimetres_in(reason):.1f} mm"
+
+
+def found_best(v):
+    """(found, best epsilon) of a grasp style as "2, 0.129", or "none"."""
+    return "none" if v[0] == 0 else f"{v[0]}, {v[1]:.3f}"
+
+
+def measured_ms(text):
+    """A target's measured "36.1 ms" as "36 ms"."""
+    return f"{float(text.split()[0]):.0f} ms"
+
+
+def pose_views(d):
+    """Objects × poses: the "all" group of pose.json's results is not an object."""
+    return (len(d["results"]) - 1) * d["poses"]
+
+
+def percent(rate):
+    """A rate as a whole percent."""
+    return f"{100 * rate:.0f}%"
+
+
+def rate_wilson(v):
+    """(rate, Wilson 95% interval) as "90% [60, 98]", whole percents."""
+    rate, (low, high) = v
+    return f"{percent(rate)} [{100 * low:.0f}, {100 * high:.0f}]"
+
+
+def held_of(v):
+    """(held, trials) as "59/60"."""
+    return f"{v[0]}/{v[1]}"
+
+
+def degrees_or_dash(degrees):
+    """An orientation error, or "–" where there is none (null, or the sphere's 0 by its
+    symmetry)."""
+    return "–" if not degrees else f"{degrees:.2f}°"
+
+
+def cm(metres):
+    """A coordinate in cm, with the docs' minus sign."""
+    return f"{100 * metres:.1f} cm".replace("-", "−")
+
+
+def yaw_deg(radians):
+    return f"{math.degrees(radians):.0f}°"
+
+
+def turned(why):
+    """The "turned 99°" of a knocked-over trial's why."""
+    return re.search(r"turned \d+°", why).group(0)
+
+
+def objects_listed(names):
+    """"cylinder,box,sphere,disk" as "cylinder, box, sphere and disk"."""
+    *rest, last = names.split(",")
+    return f"{', '.join(rest)} and {last}" if rest else last
+
+
+# trials.jsonl: a list of trial records
+
+def not_held(records):
+    return [r for r in records if r["outcome"] != "held"]
+
+
+def seed_range(records):
+    """The records' seeds as "0-9" (if they run without a gap)."""
+    seeds = sorted({r["config"]["seed"] for r in records})
+    if seeds == list(range(seeds[0], seeds[-1] + 1)):
+        return f"{seeds[0]}-{seeds[-1]}"
+    return ",".join(map(str, seeds))
+
+
+def places_per_object(records):
+    """The number of seeds (places) each object ran at, if it is one number."""
+    counts = {len({r["config"]["seed"] for r in records if r["object"] == obj})
+              for obj in {r["object"] for r in records}}
+    return counts.pop() if len(counts) == 1 else sorted(counts)
+
+
+def failed_places(records):
+    """How many trials were not held, and their places: sorted (object, seed)."""
+    failed = not_held(records)
+    return len(failed), sorted({(r["object"], r["config"]["seed"]) for r in failed})
+
+
+def failed_places_text(v):
+    count, places = v
+    where = ", ".join(f"the {obj} at seed {seed}" for obj, seed in places)
+    return (f"The {word(count).lower()} not held are {word(len(places)).lower()} "
+            f"place{'s' if len(places) != 1 else ''}, {where}")
+
+
+def pose_errors(records, quantity):
+    return [r[quantity] for r in records if r[quantity] is not None]
+
+
+def p90(values):
+    """The 90th percentile, interpolated linearly (numpy's default)."""
+    return statistics.quantiles(values, n=10, method="inclusive")[8]
+
+
+# ================================================================ README.md
+
+SEG = "summary.objects_against[estimator.segmentation]"    # per object and masks
+SEG_ALL = "summary.variables[estimator.segmentation]"      # per masks
+MASKS = (("label", "label"), ("colour", "color"))           # as tabled, as in the JSON
+GRASP_TRIALS = "grasp/trials.jsonl"
+BOTTLE_3 = "[name=bottle, seed 3, estimator.segmentation={}]"   # a record, by its masks
+PLACES = "places/summary.json"
+PLACES_TRIALS = "places/trials.jsonl"
+
+
+def styles_of(obj):
+    """The styles of an object's groups in grasp.json's summary.styles ("bottle, style 3")."""
+    return Derived(f'N of summary.styles\' keys "{obj}, style N"',
+                   lambda d: [key.rsplit(" ", 1)[1] for key in d["summary"]["styles"]
+                              if key.startswith(f"{obj}, style ")])
+
+
+add(README, "seeded random places on the table", GRASP_TRIALS,
+    ("10 seeded random places", Derived("seeds per object", places_per_object),
+     "{} seeded random places"),
+    ("(seeds 0-9)", Derived("the range of config.seed", seed_range), "(seeds {})"))
+add(README, "cameras at 15 Hz, 30 s runs", "grasp.json",
+    ("two trials at a time", "workers", lambda n: f"{word(n).lower()} trials at a time"))
+CLOSED_LOOP = "| object | held, label masks | held, colour masks | style |"
+for obj in OBJECTS:
+    g = f"{SEG}.{obj}"
+    add(README, Row(CLOSED_LOOP, obj), "grasp.json",
+        *((Cell(col), (f"{g}.{mode}.held", f"{g}.{mode}.trials"), held_of)
+          for col, mode in ((2, "label"), (3, "color"))),
+        (Cell(4), styles_of(obj), ", ".join),
+        (Cell(5), (f"{g}.label.pose_error_mm", f"{g}.color.pose_error_mm"), "{:.2f} / {:.2f} mm"),
+        (Cell(6), (f"{g}.label.real_time_factor", f"{g}.color.real_time_factor"),
+         "{:.2f} / {:.2f}"))
+add(README, Row(CLOSED_LOOP, "all"), "grasp.json",
+    *((Cell(col), (f"{SEG_ALL}.{mode}.held", f"{SEG_ALL}.{mode}.trials",
+                   f"targets[{t}].goal", f"targets[{t}].met"),
+       lambda v: f"**{v[0]}/{v[1]}** (target {goal(v[2])}: {verdict(v[3])})")
+      for col, mode, t in ((2, "label", 0), (3, "color", 1))),
+    (Cell(5), (f"{SEG_ALL}.label.pose_error_mm", f"{SEG_ALL}.color.pose_error_mm"),
+     "{:.2f} / {:.2f} mm"),
+    (Cell(6, 0), (f"{SEG_ALL}.label.real_time_factor", "targets[2].goal", "targets[2].met"),
+     lambda v: f"**{v[0]:.2f}** ({goal(v[1])}: {verdict(v[2])})"),
+    (Cell(6, 1), (f"{SEG_ALL}.color.real_time_factor", "targets[3].met"),
+     lambda v: f"**{v[0]:.2f}** ({verdict(v[1])})"))
+add(README, "at the left edge of the places:", GRASP_TRIALS,
+    ("The two not held are one place, the bottle at seed 3",
+     Derived("the not-held records and their object, config.seed", failed_places),
+     failed_places_text))
+add(README, "before the grasp (label)", GRASP_TRIALS,
+    ("knocked over before the grasp (label)", f"{BOTTLE_3.format('label')}.reason",
+     "{} before the grasp (label)"),
+    ("fell off the table (colour)", f"{BOTTLE_3.format('color')}.reason", "{} (colour)"))
+add(README, "before the grasp (label)", PLACES,
+    ("The 204-trial sweep", "trials", "The {}-trial sweep"))
+add(README, 'of docs/results.md ("Sweeps") holds', PLACES,
+    ("202 of 204", ("all.held", "all.trials"), "{} of {}"))
+add(README, 'of docs/results.md ("Sweeps") holds', PLACES_TRIALS,
+    ("seeds 0-33", Derived("the range of config.seed", seed_range), "seeds {}"))
+
+add(README, "0.36° / 0.75 mm over the estimates found", "pose.json",
+    ("0.36° / 0.75 mm", ("results.all.label.found_max_rotation_deg",
+                         "results.all.label.found_max_translation_mm"), "{:.2f}° / {:.2f} mm"))
+add(README, "0.30° / 0.65 mm on another", "pose_seed1.json",
+    ("0.30° / 0.65 mm", ("results.all.label.found_max_rotation_deg",
+                         "results.all.label.found_max_translation_mm"), "{:.2f}° / {:.2f} mm"))
+add(README, "medians 0.038° / 0.078 mm", "pose.json",
+    ("0.038°", "results.all.label.rotation_deg.median", "{:.3f}°"),
+    ("0.078 mm", "results.all.label.translation_mm.median", "{:.3f} mm"))
+add(README, "planning (all three styles)", "grasp_planning.json",
+    ("100–180 ms",
+     Derived("min, max of objects[*].median_seconds, to 10 ms",
+             lambda d: [o["median_seconds"] for o in d["objects"]]),
+     lambda v: f"{10 * round(100 * min(v))}–{10 * round(100 * max(v))} ms"))
+add(README, "faster per point than kingdon's", "cga.json",
+    ("3.3 µs", "results.drake_grasp.geometric_product_us", "{:.1f} µs"),
+    ("10⁶ points", "points", lambda n: f"{tens(n)} points"),
+    ("9.0 ns/point", "results.drake_grasp.motor_on_points_ns_per_point", "{:.1f} ns/point"),
+    ("10.7×", "speedup_vs_kingdon_batched", "{:.1f}×"))
+add(README, "fingertips agree to", "hand.json",
+    ("2e-16 m", "max_deviation_m", "{:.0e} m"),
+    ("10⁴", "configurations", tens))
+add(README, "configurations take", "hand.json",
+    ("0.24 µs", "results.cga_fingertips_batched_us_per_config", "{:.2f} µs"),
+    ("24×", "speedup_batched_vs_plant", "{:.0f}×"))
+
+TARGETS = "| object | catalogue (s) | feasible targets (styles) |"
+for obj in OBJECTS:
+    c = f"catalogues[object={obj}]"
+    add(README, Row(TARGETS, obj), "grasp_planning.json",
+        (Cell(2), f"{c}.median_seconds", "{:.2f}"),
+        (Cell(3), (f"{c}.targets", f"{c}.styles"),
+         lambda v: f"{v[0]} ({', '.join(map(str, v[1]))}"),
+        (Cell(4), f"{c}.residual_max_m", residual_mm),
+        (Cell(5), f"{c}.closed_form_max_m", milli("{:.1f} mm")))
+
+add(README, "Measured with `benchmarks/bench_pose.py`", "pose.json",
+    ("5 objects × 50 random poses", ("results", "poses"),
+     lambda v: f"{len(v[0]) - 1} objects × {v[1]} random poses"))
+POSE = "| masks | median rotation / translation |"
+add(README, POSE, "pose.json", ("(of 250)", Derived("objects × poses", pose_views), "(of {})"))
+for label, mode in (("label, cold start", "label"), ("colour with noise (σ", "color-noise"),
+                    ("colour with noise, tracking", "noise-track")):
+    b = f"results.all.{mode}"
+    add(README, Row(POSE, label), "pose.json",
+        (Cell(2, 0), f"{b}.rotation_deg.median", "{:.3f}°"),
+        (Cell(2, 1), f"{b}.translation_mm.median", "{:.3f} mm"),
+        (Cell(4), (f"{b}.degenerate", f"{b}.not_found_otherwise"), lambda v: str(sum(v))))
+    if mode == "noise-track":
+        add(README, Row(POSE, label), "pose.json",
+            (Cell(3, 0), f"{b}.rotation_deg.max", "{:.2f}°"),
+            (Cell(3, 1), f"{b}.translation_mm.max", "{:.2f} mm"),
+            (Cell(5), (f"{b}.optimisation_ms.median", f"{b}.segmentation_ms"),
+             "{:.0f} ms + {:.1f} ms segmentation"))
+    else:
+        add(README, Row(POSE, label), "pose.json",
+            (Cell(5), f"{b}.optimisation_ms.median", "{:.0f} ms"))
+add(README, Row(POSE, "colour with noise (σ"), "pose.json", ("σ = 2", "noise_sigma", "σ = {:g}"))
+
+LOOP = "rows[executor=one process, one by one]"
+WORKER_1 = "rows[executor=process executor, 1 worker]"
+WORKERS_2 = "rows[executor=process executor, 2 workers]"
+DASK = "rows[executor=Dask LocalCluster, 2 workers]"
+add(README, "the trials per hour of one worker", "sweep.json",
+    ("1.99× the trials per hour of one worker", f"{WORKERS_2}.ratio_to_one_worker",
+     "{:.2f}× the trials per hour of one worker"),
+    ("(2.00× those of one process", f"{WORKERS_2}.ratio", "({:.2f}× those of one process"))
+add(README, "2-worker Dask", "sweep.json",
+    ("`LocalCluster` 1.59×", f"{DASK}.ratio_to_one_worker", "`LocalCluster` {:.2f}×"))
+
+# ================================================================ docs/results.md
+# ---------------------------------------------------------------- CGA core (issue 2)
+
+add(RESULTS_MD, "runs `benchmarks/bench_cga.py`", "cga.json",
+    ("10⁶ points", "points", lambda n: f"{tens(n)} points"),
+    ("21 repeats", "repeats", "{} repeats"))
+add(RESULTS_MD, "writes `benchmarks/results/cga.json`)", "cga.json",
+    ("Python 3.11.7", "machine.python", "Python {}"),
+    ("numpy 2.4.6", "machine.numpy", "numpy {}"),
+    ("kingdon 3.0.0", "results.kingdon.version", "kingdon {}"))
+add(RESULTS_MD, "Latest run of", "cga.json",
+    ("clifford 1.5.1", "results.clifford.version", "clifford {}"),
+    ("2026-12-13", "date", day))
+CGA = "| measurement | drake-grasp | kingdon | clifford |"
+add(RESULTS_MD, Row(CGA, "one dense geometric product"), "cga.json",
+    (Cell(2), "results.drake_grasp.geometric_product_us", "{:.3g} µs"),
+    (Cell(3), "results.kingdon.geometric_product_us", "{:.3g} µs"),
+    (Cell(4), "results.clifford.geometric_product_us", "{:.3g} µs"),
+    (Cell(5), "targets[0].goal", goal),
+    (Cell(6), "targets[0].met", yes_no))
+add(RESULTS_MD, Row(CGA, "one motor on one point (`transform_points`)"), "cga.json",
+    (Cell(2), "results.drake_grasp.motor_on_point_us", "{:.3g} µs"),
+    (Cell(3), "results.kingdon.motor_on_point_us", "{:.3g} µs"),
+    (Cell(4), "results.clifford.motor_on_point_us", "{:.3g} µs"),
+    (Cell(5), "targets[1].goal", goal),
+    (Cell(6), "targets[1].met", yes_no))
+add(RESULTS_MD, Row(CGA, "one motor on one point (`sandwich"), "cga.json",
+    (Cell(2), "results.drake_grasp.motor_sandwich_on_point_us", "{:.3g} µs"))
+add(RESULTS_MD, Row(CGA, "one motor on 10⁶ points"), "cga.json",
+    (Cell(2), "results.drake_grasp.motor_on_points_ns_per_point", "{:.3g} ns/point"),
+    (Cell(3), "results.kingdon.motor_on_points_ns_per_point", "{:.3g} ns/point"),
+    (Cell(5), "targets[2].goal", goal),
+    (Cell(6), ("targets[2].met", "speedup_vs_kingdon_batched"),
+     lambda v: f"{yes_no(v[0])}: {v[1]:.1f}×"))
+add(RESULTS_MD, "of a Motor went from", "cga.json",
+    ("25.8 µs", "results.drake_grasp.motor_sandwich_on_point_us", "{:.1f} µs"))
+add(RESULTS_MD, "its results agree with ours to", "cga.json",
+    ("9e-16 m", "results.kingdon.max_deviation_from_ours_m", "{:.0e} m"))
+
+# ---------------------------------------------------------------- hand (issue 3)
+
+add(RESULTS_MD, "runs `benchmarks/bench_hand.py`", "hand.json",
+    ("10⁴ random configurations", "configurations", lambda n: f"{tens(n)} random configurations"))
+add(RESULTS_MD, "writes `benchmarks/results/hand.json`)", "hand.json",
+    ("drake 1.51.1", "machine.drake", "drake {}"),
+    ("2026-12-13", "date", day))
+HAND = "| measurement | result | target |"
+add(RESULTS_MD, Row(HAND, "CGA fingertips, one configuration"), "hand.json",
+    (Cell(2), "results.cga_fingertips_one_us", "{:.1f} µs"),
+    (Cell(3), ("targets[1].goal", "targets[1].met"), goal_met))
+add(RESULTS_MD, Row(HAND, "CGA `forward`, one configuration"), "hand.json",
+    (Cell(2), "results.cga_forward_one_us", "{:.0f} µs"),
+    (Cell(3), ("targets[2].goal", "targets[2].met"), goal_met))
+add(RESULTS_MD, Row(HAND, "CGA fingertips, 10⁴ configurations batched"), "hand.json",
+    (Cell(2), "results.cga_fingertips_batched_us_per_config", "{:.3f} µs"))
+add(RESULTS_MD, Row(HAND, "MultibodyPlant SetPositions"), "hand.json",
+    (Cell(2), "results.plant_loop_us_per_config", "{:.2f} µs"))
+add(RESULTS_MD, Row(HAND, "ratio plant / batched CGA"), "hand.json",
+    (Cell(2), "speedup_batched_vs_plant", "{:.0f}×"),
+    (Cell(3), ("targets[0].goal", "targets[0].met"), goal_met))
+add(RESULTS_MD, "for four kinematics evaluations", "hand.json",
+    ("5.9 µs", "results.plant_loop_us_per_config", "{:.1f} µs"))
+
+# ---------------------------------------------------------------- grasp planning (issue 4)
+
+add(RESULTS_MD, "all three styles per object", "grasp_planning.json",
+    ("median of 5", "repeats", "median of {}"))
+add(RESULTS_MD, "writes `benchmarks/results/grasp_planning.json`)", "grasp_planning.json",
+    ("2026-12-16", "date", day))
+PLANNING = "| object | time (ms) | style 1: found, best ε |"
+for obj in OBJECTS:
+    o = f"objects[object={obj}]"
+    add(RESULTS_MD, Row(PLANNING, obj), "grasp_planning.json",
+        (Cell(2), f"{o}.median_seconds", milli("{:.0f}")),
+        *((Cell(2 + s), (f"{o}.styles.{s}.found", f"{o}.styles.{s}.best_epsilon"), found_best)
+          for s in (1, 2, 3)))
+add(RESULTS_MD, "the cup's best grasp is its ring", "grasp_planning.json",
+    ("epsilon 0.144", "objects[object=cup].styles.1.best_epsilon", "epsilon {:.3f}"))
+add(RESULTS_MD, "the cylinder took", "grasp_planning.json",
+    ("≤ 200 ms per object: met", ("targets[0].goal", "targets[0].met"),
+     lambda v: f"{goal(v[0])} per object: {verdict(v[1])}"),
+    ("slowest 179 ms (the bottle",
+     Derived("slowest_seconds, the object of the largest objects[*].median_seconds",
+             lambda d: (d["slowest_seconds"],
+                        max(d["objects"], key=lambda o: o["median_seconds"])["object"])),
+     lambda v: f"slowest {1e3 * v[0]:.0f} ms (the {v[1]}"),
+    ("the cylinder took 178 ms", "objects[object=cylinder].median_seconds",
+     milli("the cylinder took {:.0f} ms")))
+
+# ---------------------------------------------------------------- grasp targets (issue 5)
+
+add(RESULTS_MD, "without its cache", "grasp_planning.json",
+    ("median of 2", "repeats", lambda n: f"median of {max(1, n // 2)}"),
+    ("2026-12-16", "date", day))
+CATALOGUE = "| object | catalogue (s) | feasible targets | median / max residual (mm) |"
+for obj in OBJECTS:
+    c = f"catalogues[object={obj}]"
+    add(RESULTS_MD, Row(CATALOGUE, obj), "grasp_planning.json",
+        (Cell(2), f"{c}.median_seconds", "{:.2f}"),
+        (Cell(3), (f"{c}.targets", f"{c}.styles"),
+         lambda v: f"{v[0]} (style{'s' if len(v[1]) > 1 else ''} {', '.join(map(str, v[1]))}"),
+        (Cell(4, 0), f"{c}.residual_median_m", milli("{:.4f}")),
+        (Cell(4, 1), f"{c}.residual_max_m", milli("{:.4f}")),
+        (Cell(5), f"{c}.closed_form_max_m", milli("{:.1f}")))
+add(RESULTS_MD, Row(CATALOGUE, "cylinder"), "grasp_planning.json",
+    ("1.9 mm", "catalogues[object=cylinder].reasons.2", reason_mm))
+add(RESULTS_MD, Row(CATALOGUE, "bottle"), "grasp_planning.json",
+    ("4.9 mm", "catalogues[object=bottle].reasons.1", reason_mm),
+    ("1.1 mm", "catalogues[object=bottle].reasons.2", reason_mm))
+add(RESULTS_MD, "Target ≤ 1 s", "grasp_planning.json",
+    ("≤ 1 s", "targets[1].goal", goal),
+    ("met, slowest 0.91 s (the bottle",
+     Derived("targets[1].met, the largest catalogues[*].median_seconds and its object",
+             lambda d: (d["targets"][1]["met"],
+                        *max((c["median_seconds"], c["object"]) for c in d["catalogues"]))),
+     lambda v: f"{verdict(v[0])}, slowest {v[1]:.2f} s (the {v[2]}"))
+add(RESULTS_MD, "alone lands", "grasp_planning.json",
+    ("15–25 mm",
+     Derived("min, max of catalogues[*].closed_form_max_m",
+             lambda d: [c["closed_form_max_m"] for c in d["catalogues"]]),
+     lambda v: f"{1e3 * min(v):.0f}–{1e3 * max(v):.0f} mm"))
+add(RESULTS_MD, "brings every feasible one", "grasp_planning.json",
+    ("within 0.05 mm",
+     Derived("max of catalogues[*].residual_max_m",
+             lambda d: max(c["residual_max_m"] for c in d["catalogues"])),
+     milli("within {:.2f} mm")))
+add(RESULTS_MD, "inside the neck", "grasp_planning.json",
+    ("4.9 mm", "catalogues[object=bottle].reasons.1", reason_mm))
+add(RESULTS_MD, "the inner links meet the cylinder and the bottle", "grasp_planning.json",
+    ("1–2 mm", ("catalogues[object=cylinder].reasons.2", "catalogues[object=bottle].reasons.2"),
+     lambda v: f"{math.floor(min(map(millimetres_in, v)))}–"
+               f"{math.ceil(max(map(millimetres_in, v)))} mm"))
+
+# ---------------------------------------------------------------- pose estimation (issue 6)
+
+add(RESULTS_MD, "benchmarks/bench_pose.py` (", "pose.json", ("seed 0", "seed", "seed {}"))
+add(RESULTS_MD, "**Poses.**", "pose.json",
+    ("Five objects × 50 random poses", ("results", "poses"),
+     lambda v: f"{word(len(v[0]) - 1)} objects × {v[1]} random poses"))
+add(RESULTS_MD, "adds Gaussian noise of", "pose.json", ("σ = 2", "noise_sigma", "σ = {:g}"))
+ACCURACY = "| masks | rotation median / p95 / max |"
+for label, mode, ms in (("label, cold start", "label", "{:.0f}"),
+                        ("label, tracking", "label-track", "{:.1f}"),
+                        ("colour, cold start", "color", "{:.0f}"),
+                        ("noisy colour, cold start", "color-noise", "{:.0f}"),
+                        ("noisy colour, tracking", "noise-track", "{:.1f}")):
+    b = f"results.all.{mode}"
+    add(RESULTS_MD, Row(ACCURACY, label), "pose.json",
+        (Cell(2, 0), f"{b}.rotation_deg.median", "{:.3f}°"),
+        (Cell(2, 1), f"{b}.rotation_deg.p95", "{:.3f}°"),
+        (Cell(2, 2), f"{b}.rotation_deg.max", "{:.2f}°"),
+        (Cell(3, 0), f"{b}.translation_mm.median", "{:.3f}"),
+        (Cell(3, 1), f"{b}.translation_mm.p95", "{:.3f}"),
+        (Cell(3, 2), f"{b}.translation_mm.max", "{:.2f} mm"),
+        (Cell(4), f"{b}.within_paper", lambda v: f"{100 * v:.0f}%"),
+        (Cell(5, 0), f"{b}.degenerate", "{}"),
+        (Cell(5, 1), f"{b}.not_found_otherwise", "{}"),
+        (Cell(6, 0), f"{b}.optimisation_ms.median", ms),
+        (Cell(6, 1), f"{b}.optimisation_ms.p95", ms + " ms"))
+add(RESULTS_MD, Row(ACCURACY, "label, cold start"), "pose.json",
+    ("of 250", Derived("objects × poses", pose_views), "of {}"))
+SEEDS = "| masks, seed | rotation median / max |"
+for label, mode, ms in (("label, cold start", "label", "{:.0f} ms"),
+                        ("noisy colour, cold start", "color-noise", "{:.0f} ms"),
+                        ("noisy colour, tracking", "noise-track", "{:.1f} ms")):
+    for seed, source in ((0, "pose.json"), (1, "pose_seed1.json")):
+        b = f"results.all.{mode}"
+        add(RESULTS_MD, Row(SEEDS, f"{label}, seed {seed}"), source,
+            (Cell(2, 0), f"{b}.rotation_deg.median", "{:.3f}°"),
+            (Cell(2, 1), f"{b}.rotation_deg.max", "{:.2f}°"),
+            (Cell(3, 0), f"{b}.translation_mm.median", "{:.3f}"),
+            (Cell(3, 1), f"{b}.translation_mm.max", "{:.2f} mm"),
+            (Cell(4, 0), f"{b}.found_max_rotation_deg", "{:.2f}°"),
+            (Cell(4, 1), f"{b}.found_max_translation_mm", "{:.2f} mm"),
+            (Cell(5, 0), f"{b}.not_found_otherwise", "{}"),
+            (Cell(5, 1), f"{b}.degenerate", "{}"),
+            (Cell(6), f"{b}.optimisation_ms.median", ms))
+add(RESULTS_MD, "through. The large maxima", "pose_seed1.json",
+    ("18.04° / 14.17 mm, a cup", ("results.cup.label.rotation_deg.max",
+                                  "results.cup.label.translation_mm.max"),
+     "{:.2f}° / {:.2f} mm, a cup"),
+    ("5.25° / 1.05 mm, a cylinder", ("results.cylinder.label.rotation_deg.max",
+                                     "results.cylinder.label.translation_mm.max"),
+     "{:.2f}° / {:.2f} mm, a cylinder"))
+add(RESULTS_MD, "translation (≤ 2 mm: ", "pose_seed1.json",
+    ("14.17 mm", "results.all.color-noise.translation_mm.max", "{:.2f} mm"))
+PER_OBJECT = "| object | max rotation | max translation | median time |"
+for obj in POSE_OBJECTS:
+    b = f"results.{obj}.label"
+    add(RESULTS_MD, Row(PER_OBJECT, obj), "pose.json",
+        (Cell(2), f"{b}.rotation_deg.max", "{:.2f}°"),
+        (Cell(3), f"{b}.translation_mm.max", "{:.2f} mm"),
+        (Cell(4), f"{b}.optimisation_ms.median", "{:.0f} ms"))
+add(RESULTS_MD, "The box's maximum is one failed search", "pose.json",
+    ("pose 24", "results.box.label.worst_rotation_pose", "pose {}"))
+add(RESULTS_MD, "Segmentation takes", "pose.json",
+    ("0.15 ms", "results.all.label.segmentation_ms", "{:.2f} ms"),
+    ("3.6–4.8 ms", ("results.all.color.segmentation_ms", "results.all.color-noise.segmentation_ms"),
+     lambda v: f"{min(v):.1f}–{max(v):.1f} ms"))
+add(RESULTS_MD, "Rendering a pair in Drake takes", "pose.json",
+    ("12.3 ms", "rendering_ms.label", "{:.1f} ms"),
+    ("40.4 ms", "rendering_ms.color", "{:.1f} ms"))
+ISSUE_6 = "| target (issue 6) | goal | measured |"
+for label, t, quantity in (("label masks, max rotation", 0, "label.rotation_deg"),
+                           ("label masks, max translation", 1, "label.translation_mm"),
+                           ("noisy colour masks, max rotation", 2, "color-noise.rotation_deg"),
+                           ("noisy colour masks, max translation", 3,
+                            "color-noise.translation_mm")):
+    add(RESULTS_MD, Row(ISSUE_6, label), "pose.json",
+        (Cell(2), f"targets[{t}].goal", goal),
+        (Cell(3), f"results.all.{quantity}.max", "{:.2f}°" if t % 2 == 0 else "{:.2f} mm"),
+        (Cell(4), f"targets[{t}].met", verdict))
+for label, t, mode in (("tracked, label masks", 4, "label-track"),
+                       ("tracked, noisy colour", 6, "noise-track")):
+    add(RESULTS_MD, Row(ISSUE_6, label), "pose.json",
+        (Cell(2, 0), f"targets[{t}].goal", goal),
+        (Cell(2, 1), f"targets[{t + 1}].goal", goal),
+        (Cell(3, 0), f"results.all.{mode}.rotation_deg.max", "{:.2f}°"),
+        (Cell(3, 1), f"results.all.{mode}.translation_mm.max", "{:.2f} mm"),
+        (Cell(4, 0), f"targets[{t}].met", verdict),
+        (Cell(4, 1), f"targets[{t + 1}].met", verdict))
+add(RESULTS_MD, Row(ISSUE_6, "tracking, p95 per pair"), "pose.json",
+    (Cell(2), "targets[8].goal", goal),
+    (Cell(3), "targets[8].measured", measured_ms),
+    ("median 22–25 ms",
+     Derived("optimisation_ms.median + segmentation_ms of results.all.{label,noise}-track",
+             lambda d: [d["results"]["all"][m]["optimisation_ms"]["median"]
+                        + d["results"]["all"][m]["segmentation_ms"]
+                        for m in ("label-track", "noise-track")]),
+     lambda v: f"median {min(v):.0f}–{max(v):.0f} ms"),
+    (Cell(4), "targets[8].met", verdict))
+add(RESULTS_MD, Row(ISSUE_6, "cold start, p95 per pair"), "pose.json",
+    (Cell(2), "targets[9].goal", goal),
+    (Cell(3), "targets[9].measured", measured_ms),
+    ("median 206 ms", "results.all.label.optimisation_ms.median", "median {:.0f} ms"),
+    (Cell(4), "targets[9].met", verdict))
+add(RESULTS_MD, "The worst found label case is the disk", "pose.json",
+    ("0.36°", "results.disk.label.rotation_deg.max", "{:.2f}°"))
+add(RESULTS_MD, "**Failed searches.**", "pose.json",
+    ("One box view in 250",
+     Derived("results.box.label.not_found_otherwise, objects × poses",
+             lambda d: (d["results"]["box"]["label"]["not_found_otherwise"], pose_views(d))),
+     lambda v: f"{word(v[0])} box view in {v[1]}"),
+    ("pose 24", "results.box.label.worst_rotation_pose", "pose {}"))
+add(RESULTS_MD, "The worst tracked case", "pose.json",
+    ("1.18°", "results.cylinder.label-track.rotation_deg.max", "{:.2f}°"))
+add(RESULTS_MD, "the cold-start median was", "pose.json",
+    ("206 ms", "results.all.label.optimisation_ms.median", "{:.0f} ms"))
+add(RESULTS_MD, "and 364 ms.", "pose.json", ("364 ms", "targets[9].measured", measured_ms))
+add(RESULTS_MD, "contour samples lie on it", "pose.json",
+    ("32 ms", "results.bottle.label-track.optimisation_ms.median", "{:.0f} ms"),
+    ("306 ms", "results.bottle.label.optimisation_ms.median", "{:.0f} ms"))
+add(RESULTS_MD, "The convex objects track in", "pose.json",
+    ("20–21 ms",
+     Derived("min, max of optimisation_ms.median of results.{cylinder,box,disk,cup}"
+             ".{label,noise}-track",
+             lambda d: [d["results"][o][m]["optimisation_ms"]["median"]
+                        for o in ("cylinder", "box", "disk", "cup")
+                        for m in ("label-track", "noise-track")]),
+     lambda v: f"{min(v):.0f}–{max(v):.0f} ms"))
+
+# ---------------------------------------------------------------- closed loop (issue 7)
+
+add(RESULTS_MD, "Command: `.venv/bin/python benchmarks/bench_grasp.py` (run of", "grasp.json",
+    ("2026-12-16", "date", day))
+add(RESULTS_MD, "and writes `benchmarks/results/grasp.json`", "grasp.json",
+    ("two trials at a time", "workers", lambda n: f"{word(n).lower()} trials at a time"))
+add(RESULTS_MD, "**Trials.**", GRASP_TRIALS,
+    ("10 seeded random places", Derived("seeds per object", places_per_object),
+     "{} seeded random places"),
+    ("(seeds 0-9", Derived("the range of config.seed", seed_range), "(seeds {}"))
+add(RESULTS_MD, "cameras at 15 Hz:", "grasp.json",
+    ("120 trials", "summary.trials", "{} trials"))
+LOOP_TABLE = "| object, masks | held | rate [Wilson 95%] | style |"
+for obj in (*OBJECTS, "all"):
+    for label, mode in MASKS:
+        g = f"{SEG_ALL}.{mode}" if obj == "all" else f"{SEG}.{obj}.{mode}"
+        add(RESULTS_MD, Row(LOOP_TABLE, f"{obj}, {label}"), "grasp.json",
+            (Cell(2), (f"{g}.held", f"{g}.trials"), held_of),
+            (Cell(3), (f"{g}.rate", f"{g}.interval_95"), rate_wilson),
+            (Cell(5, 0), f"{g}.pose_error_mm", "{:.2f} mm"),
+            (Cell(5, 1), f"{g}.pose_error_deg", degrees_or_dash),
+            (Cell(6), f"{g}.real_time_factor", "{:.2f}"))
+        if obj != "all":
+            add(RESULTS_MD, Row(LOOP_TABLE, f"{obj}, {label}"), "grasp.json",
+                (Cell(4), styles_of(obj), ", ".join))
+ISSUE_7 = "| target (issue 7) | goal | measured |"
+for t, label in enumerate(("held, label masks", "held, colour masks",
+                           "real-time factor, label masks", "real-time factor, colour masks")):
+    add(RESULTS_MD, Row(ISSUE_7, label), "grasp.json",
+        (Cell(2), f"targets[{t}].goal", goal),
+        (Cell(3), f"targets[{t}].measured", "{}"),
+        (Cell(4), f"targets[{t}].met", verdict))
+add(RESULTS_MD, "The two not held are one place", GRASP_TRIALS,
+    ("The two not held are one place, the bottle at seed 3",
+     Derived("the not-held records and their object, config.seed", failed_places),
+     failed_places_text),
+    ("x = −5.0 cm", f"{BOTTLE_3.format('label')}.position[0]", lambda x: f"x = {cm(x)}"),
+    ("y = 12.4 cm", f"{BOTTLE_3.format('label')}.position[1]", lambda y: f"y = {cm(y)}"))
+add(RESULTS_MD, "with label masks the hand knocked it over", GRASP_TRIALS,
+    ("108°", f"{BOTTLE_3.format('label')}.yaw", yaw_deg),
+    ("(turned 99°)", f"{BOTTLE_3.format('label')}.why", lambda why: f"({turned(why)})"))
+add(RESULTS_MD, "It is the first of the two failures", GRASP_TRIALS,
+    ("it fell off the table", f"{BOTTLE_3.format('color')}.reason", "it {}"))
+add(RESULTS_MD, "It is the first of the two failures", PLACES,
+    ("two failures of the 204-trial sweep", ("outcomes.not held", "trials"),
+     lambda v: f"{word(v[0]).lower()} failures of the {v[1]}-trial sweep"))
+add(RESULTS_MD, "took 19 s to done", GRASP_TRIALS,
+    ("against 9.0 s now",
+     Derived("the median sim_time_s of the bottle's records",
+             lambda d: statistics.median(r["sim_time_s"] for r in d if r["object"] == "bottle")),
+     "against {:.1f} s now"))
+
+# ---------------------------------------------------------------- memory (issue 13)
+
+add(RESULTS_MD, "benchmarks/bench_memory.py`:", "memory.json", ("20 runs", "runs", "{} runs"))
+add(RESULTS_MD, "with the fix taken out", "memory.json",
+    ("321.5 MiB", "rss_mib[0]", "{:.1f} MiB"),
+    ("324.4 MiB", "rss_mib[-1]", "{:.1f} MiB"),
+    ("2.9 MiB", "growth_mib", "{:.1f} MiB"),
+    ("19 runs", "runs", lambda n: f"{n - 1} runs"),
+    ("0.15 MiB a run", ("growth_mib", "runs"), lambda v: f"{v[0] / (v[1] - 1):.2f} MiB a run"),
+    ("target ≤ 20 MiB: met", ("targets[0].goal", "targets[0].met"),
+     lambda v: f"target {goal_met(v)}"),
+    ("every run held", "held", lambda held: "every run held" if all(held) else "not all held"))
+add(RESULTS_MD, "loads the libraries and the renderer", "memory.json",
+    ("168 → 322 MiB", ("rss_before_mib", "rss_mib[0]"), "{:.0f} → {:.0f} MiB"))
+
+# ---------------------------------------------------------------- sweeps (issue 14)
+
+add(RESULTS_MD, "the same trials through each", "sweep.json",
+    ("16 trials, the cylinder, box, sphere and disk at seeds 0-3", ("trials", "objects", "seeds"),
+     lambda v: f"{v[0]} trials, the {objects_listed(v[1])} at seeds {v[2]}"))
+THROUGHPUT = "| way of running | trials (held) | seconds | trials/hour |"
+for label, row in (("one process, one by one", LOOP), ("process executor, 1 worker", WORKER_1),
+                   ("process executor, 2 workers", WORKERS_2),
+                   ("Dask `LocalCluster`, 2 workers", DASK)):
+    add(RESULTS_MD, Row(THROUGHPUT, label), "sweep.json",
+        (Cell(2), (f"{row}.trials", f"{row}.held"), "{} ({})"),
+        (Cell(3), f"{row}.seconds", "{:.0f}"),
+        (Cell(4), f"{row}.trials_per_hour", "{:.0f}"),
+        (Cell(5), f"{row}.ratio", "{:.2f}"),
+        (Cell(6), f"{row}.ratio_to_one_worker", "{:.2f}"))
+add(RESULTS_MD, "Target: 2 process workers", "sweep.json",
+    ("at least 1.7× one worker: met, 1.99×",
+     ("targets[0].goal", "targets[0].met", f"{WORKERS_2}.ratio_to_one_worker"),
+     lambda v: f"at least {goal(v[0]).removeprefix('≥ ').removesuffix('x')}× one worker: "
+               f"{verdict(v[1])}, {v[2]:.2f}×"))
+add(RESULTS_MD, "nothing measurable against the loop", "sweep.json",
+    ("against the loop (1.00×)", f"{WORKER_1}.ratio", "against the loop ({:.2f}×)"),
+    ("Dask took 1.5 s a trial more", "dask_overhead_per_trial_s",
+     "Dask took {:.1f} s a trial more"))
+add(RESULTS_MD, "interrupted and resumed**", PLACES,
+    ("A 204-trial sweep", "trials", "A {}-trial sweep"))
+add(RESULTS_MD, "interrupted and resumed**", PLACES_TRIALS,
+    ("seeds 0-33", Derived("the range of config.seed", seed_range), "seeds {}"))
+add(RESULTS_MD, "The second run said", PLACES,
+    ('said "204 trials', "trials", 'said "{} trials'))
+add(RESULTS_MD, "distinct keys, so no finished trial ran twice", PLACES_TRIALS,
+    ("has 204 lines with 204 distinct keys",
+     Derived("the records, their distinct keys", lambda d: (len(d), len({r["key"] for r in d}))),
+     "has {} lines with {} distinct keys"))
+add(RESULTS_MD, "the bottles and cups, last, are the slowest", PLACES_TRIALS,
+    ("(50 min of trials", Derived("the sum of wall_time_s, in min",
+                                  lambda d: sum(r["wall_time_s"] for r in d) / 60),
+     "({:.0f} min of trials"))
+PLACES_TABLE = "| object | held | rate [Wilson 95%] | median pose error at the grasp |"
+for obj in (*OBJECTS, "all"):
+    g = "all" if obj == "all" else f"objects.{obj}"
+    add(RESULTS_MD, Row(PLACES_TABLE, obj), PLACES,
+        (Cell(2), (f"{g}.held", f"{g}.trials"), held_of),
+        (Cell(3), (f"{g}.rate", f"{g}.interval_95"), rate_wilson),
+        (Cell(4, 0), f"{g}.pose_error_mm", "{:.2f} mm"),
+        (Cell(4, 1), f"{g}.pose_error_deg", degrees_or_dash),
+        (Cell(5), f"{g}.real_time_factor", "{:.2f}"))
+add(RESULTS_MD, "90th percentile", PLACES_TRIALS,
+    ("over the 204", Derived("the records with a pose_error_mm",
+                             lambda d: len(pose_errors(d, "pose_error_mm"))), "over the {}"),
+    ("median 0.24 mm / 0.11°",
+     Derived("the median pose_error_mm, pose_error_deg of the records",
+             lambda d: tuple(statistics.median(pose_errors(d, q))
+                             for q in ("pose_error_mm", "pose_error_deg"))),
+     "median {:.2f} mm / {:.2f}°"),
+    ("90th percentile 1.12 mm", Derived("the 90th percentile of pose_error_mm of the records",
+                                        lambda d: p90(pose_errors(d, "pose_error_mm"))),
+     "90th percentile {:.2f} mm"))
+add(RESULTS_MD, "largest", PLACES_TRIALS,
+    ("0.45°, largest 6.76 mm / 2.64°",
+     Derived("the 90th percentile of pose_error_deg, the max pose_error_mm, pose_error_deg",
+             lambda d: (p90(pose_errors(d, "pose_error_deg")),
+                        max(pose_errors(d, "pose_error_mm")),
+                        max(pose_errors(d, "pose_error_deg")))),
+     "{:.2f}°, largest {:.2f} mm / {:.2f}°"))
+PLACES_3 = "[name=bottle, seed 3]"
+PLACES_29 = "[name=bottle, seed 29]"
+add(RESULTS_MD, "at seeds never run before", PLACES_TRIALS,
+    ("The two grasps not held are bottles",
+     Derived("the not-held records and their objects",
+             lambda d: (len(not_held(d)), sorted({r["object"] for r in not_held(d)}))),
+     lambda v: f"The {word(v[0]).lower()} grasps not held are "
+               f"{', '.join(obj + 's' for obj in v[1])}"))
+add(RESULTS_MD, "ran seeds drawn from one generator", PLACES_TRIALS,
+    ("not seeds 0-33", Derived("the range of config.seed", seed_range), "not seeds {}"),
+    ("seed 3 (x = −5.0 cm, y = 12.4 cm",
+     (f"{PLACES_3}.config.seed", f"{PLACES_3}.position[0]", f"{PLACES_3}.position[1]"),
+     lambda v: f"seed {v[0]} (x = {cm(v[1])}, y = {cm(v[2])}"))
+add(RESULTS_MD, "knocked over before the grasp", PLACES_TRIALS,
+    ("yaw 108°", f"{PLACES_3}.yaw", lambda yaw: f"yaw {yaw_deg(yaw)}"),
+    ("knocked over before the grasp (turned 99°)", (f"{PLACES_3}.reason", f"{PLACES_3}.why"),
+     lambda v: f"{v[0]} before the grasp ({turned(v[1])})"),
+    ("seed 29 (x = −5.4 cm", (f"{PLACES_29}.config.seed", f"{PLACES_29}.position[0]"),
+     lambda v: f"seed {v[0]} (x = {cm(v[1])}"))
+add(RESULTS_MD, "Both stand at the left edge", PLACES_TRIALS,
+    ("y = 15.1 cm) fell off the table", (f"{PLACES_29}.position[1]", f"{PLACES_29}.reason"),
+     lambda v: f"y = {cm(v[0])}) {v[1]}"))
+add(RESULTS_MD, "(the only style the bottle has)", PLACES_TRIALS,
+    ("chose style 3", Derived("the styles of the not-held records",
+                              lambda d: sorted({r["style"] for r in not_held(d)})),
+     lambda v: f"chose style {', '.join(map(str, v))}"))
+add(RESULTS_MD, "into its neck", "grasp_planning.json",
+    ("4.9 mm", "catalogues[object=bottle].reasons.1", reason_mm))
+
+# ================================================================ not checked
+# Quoted, but no current results file holds them (doc, quoted text, why):
+# README.md        "15 Hz", "30 s runs", "the 2 cores", "8 cm (80% of the lift)", "1 cm",
+#                  "2 s hold" (closed-loop prose)  settings (the sweep file, the scenario's
+#                                                  defaults, the machine), not results
+# README.md        "0.4° / 5 mm" (results prose)   the paper's figure (paper.md, fig. 8)
+# README.md        "11.0–12.9×"                    other runs: cga.json's git history
+# README.md        "0.36° / 0.75 mm" (pose table, label and noisy colour rows)
+#                                                  max over the estimates found: not stored
+# README.md        "0.4° / 5 mm" (pose table)      the paper's figure
+# docs/results.md  "47 µs and 210 µs"              other runs, not committed
+# docs/results.md  "86–104 ns/point"               other runs, not committed
+# docs/results.md  "7.4–10.0 µs"                   other runs, not committed
+# docs/results.md  "10.7×–12.9×"                   cga.json's git history
+# docs/results.md  "95.7 ns/point", "1.1×"         a run on a loaded machine, not committed
+# docs/results.md  "12.2 µs"                       cga.json's git history (9c37d03)
+# docs/results.md  "about 1 µs"                    an estimate, not measured
+# docs/results.md  "max 2e-16 m" (hand accuracy)   a test figure (tests/hand/)
+# docs/results.md  "30.4–32.5 µs", "0.216–0.231 µs", "5.59–5.76 µs", "20×–27×"
+#                                                  other runs: hand.json's git history
+# docs/results.md  "185 µs before the review"      hand.json's git history (2a0175a)
+# docs/results.md  "0.082", "gains two"            grasp_planning.json before the rings
+# docs/results.md  "166 ms before the rings"       grasp_planning.json's git history
+# docs/results.md  "161–197 ms"                    earlier runs, not committed
+# docs/results.md  "0.8 s" (Dex-Net)               a published figure (field-anchors.md)
+# docs/results.md  "about a third"                 a profile, not in the JSON
+# docs/results.md  "0.90 s"                        a run of the older code, not committed
+# docs/results.md  "about 8 minutes"               pose.json stores no wall time
+# docs/results.md  "within 0.4° and 5 mm", "0.4°", "5 mm" (pose table)
+#                                                  the paper's figure
+# docs/results.md  "0.21°" (box without pose 24)   pose.json's git history (f5bea5d)
+# docs/results.md  "0.36° over the estimates found", "0.75 mm found", "0.36° found"
+#                                                  max over the estimates found: not stored
+# docs/results.md  "49 to 26", "0.64° to 0.29°"   a diagnostic of one pose
+# docs/results.md  "0.27 px"                       a diagnostic of one pose
+# docs/results.md  "135 ms", "210 ms" (before the review)
+#                                                  pose.json's git history (f5bea5d)
+# docs/results.md  "a median of 9 mm"              an earlier run, before the lights
+# docs/results.md  "5.4° and 9 mm off"             an earlier run (the review's finding)
+# docs/results.md  "x ±6 cm, y 10–20 cm", "15 Hz", "30 s", "8 cm of the 10 cm", "1 cm",
+#                  "0.1 s", "2 s" (issue 7)        settings (the sweep file, the scenario's
+#                                                  defaults), not results
+# docs/results.md  "60/60", "0.75", "0.43" (2026-12-13)
+#                                                  grasp_label.json, grasp_color.json: removed
+#                                                  (their git history)
+# docs/results.md  "7.8 s simulated in 17.0 s", "5.9 s", "4.7 s", "3.0 s", "26 ms per tick"
+#                                                  a profile, not in the JSON
+# docs/results.md  "40 of 60 each (67%)", "19 s"   the run before the session's changes
+# docs/results.md  "8 cm", "95% 11 mm", "10 mm disk", "20 mm up", "1.5–1.9 mm", "10 ms
+#                  tick", "50 mm", "±90°" (issue 7) diagnostics and geometry, not results
+# docs/results.md  issue 12's figures: "60/60", "0.23 / 1.06 mm", "2e-13 mm", "0.18 mm",
+#                  "56", "2e-12 m", "8e-16", "1e-12", "0.63 / 0.38", "0.58 / 0.42",
+#                  "7.24 s", "7.36 s"; the pebble's "9.8 cm", "0.39 mm / 0.56°", "8.0 s
+#                  simulated in 60 s", "0.13"      before/after and one-off runs, not committed
+# docs/results.md  "15 MiB", "316 → 391 MiB"       the run before the fix
+# docs/results.md  "45 MiB"                        a test figure (tests/test_memory.py)
+# docs/results.md  "2 MiB a run"                   a diagnostic of the start check
+# docs/results.md  "1.86× and 1.62×" (sweeps)     sweep.json's git history (46fd93f: ratio
+#                                                  2.06 and 1.80 over 1.11 for 1 worker)
+# docs/results.md  "104 trials", "(104 already in", "the other 100"
+#                                                  the interrupted run: the records do not say
+#                                                  which run wrote them
+# docs/results.md  "10.5 and 15 min"               the two runs' wall times: not stored

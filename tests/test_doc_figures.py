@@ -1,0 +1,142 @@
+"""Every benchmark figure the docs quote (tests/doc_figures.py) is what its results file
+renders to: a stale figure fails the test (issue 19)."""
+
+import copy
+import json
+import re
+from collections import Counter
+from pathlib import Path
+
+from .doc_figures import FIGURES, Cell, describe, lookup, render, value
+
+ROOT = Path(__file__).parents[1]
+RESULTS = ROOT / "benchmarks" / "results"
+MIN_FIGURES = 8         # per results file covered
+MUTATED = {             # one number per results file, which some figure quotes
+    "cga.json": "results.drake_grasp.geometric_product_us",
+    "hand.json": "results.cga_fingertips_one_us",
+    "grasp_planning.json": "objects[object=cylinder].median_seconds",
+    "pose.json": "results.all.label.rotation_deg.median",
+    "pose_seed1.json": "results.all.label.found_max_rotation_deg",
+    "memory.json": "growth_mib",
+    "grasp.json": "summary.variables[estimator.segmentation].label.pose_error_mm",
+    "grasp/trials.jsonl": "[name=bottle, seed 3, estimator.segmentation=label].yaw",
+    "sweep.json": "dask_overhead_per_trial_s",
+    "places/summary.json": "all.pose_error_mm",
+    "places/trials.jsonl": "[name=bottle, seed 3].yaw",
+}
+
+
+def read(path):
+    """A results file's JSON; a .jsonl file's records (one JSON value a line) as a list."""
+    text = path.read_text()
+    if path.suffix == ".jsonl":
+        return [json.loads(line) for line in text.splitlines() if line.strip()]
+    return json.loads(text)
+
+
+def load():
+    """The docs' texts by name and the results files' JSON by name."""
+    docs = {doc: (ROOT / doc).read_text() for doc in {f.doc for f in FIGURES}}
+    results = {source: read(RESULTS / source) for source in {f.source for f in FIGURES}}
+    return docs, results
+
+
+def cells(line):
+    """A markdown table line's cells: [0] is before the first "|", [1] the label."""
+    return [c.strip() for c in re.split(r"(?<!\\)\|", line)]
+
+
+def find(lines, anchor):
+    """(line number, line) of an anchor; a LookupError unless exactly one line has it."""
+    if isinstance(anchor, str):
+        found = [(n, line) for n, line in enumerate(lines, 1) if anchor in line]
+        if len(found) != 1:
+            raise LookupError(f'anchor "{anchor}" is on {len(found)} lines, not 1')
+        return found[0]
+    header, _ = find(lines, anchor.table)
+    found = []
+    for n in range(header + 1, len(lines) + 1):
+        if not lines[n - 1].startswith("|"):
+            break
+        if cells(lines[n - 1])[1].startswith(anchor.label):
+            found.append((n, lines[n - 1]))
+    if len(found) != 1:
+        raise LookupError(f'table "{anchor.table}" has {len(found)} rows "{anchor.label}", not 1')
+    return found[0]
+
+
+def cell(line, quote):
+    """The text of a Cell of a table line."""
+    row = cells(line)
+    if quote.col >= len(row) - 1:
+        raise LookupError(f"no column {quote.col}")
+    text = row[quote.col]
+    if quote.part is None:
+        return text
+    parts = text.split(" / ")
+    if quote.part >= len(parts):
+        raise LookupError(f'column {quote.col} "{text}" has no part {quote.part}')
+    return parts[quote.part].strip()
+
+
+def agrees(cell_text, rendered):
+    """A cell agrees with a rendering that it is, or that it starts with and then goes on
+    with words of its own (not with more of a number)."""
+    rest = cell_text.removeprefix(rendered)
+    return cell_text.startswith(rendered) and (not rest or rest[0] not in "0123456789.,")
+
+
+def mismatches(docs_text, results, figures=FIGURES):
+    """One line per figure the docs quote that its results file does not render to."""
+    lines = {doc: text.splitlines() for doc, text in docs_text.items()}
+    found = []
+    for figure in figures:
+        source = f"{figure.source} {describe(figure.key)}"
+        try:
+            n, line = find(lines[figure.doc], figure.anchor)
+        except LookupError as error:
+            found.append(f"{figure.doc}: {error} (for {source})")
+            continue
+        where = f"{figure.doc}:{n}"
+        try:
+            rendered = render(figure, value(figure, results[figure.source]))
+        except Exception as error:      # a key or a file that changed: report, go on
+            found.append(f"{where}: {source} does not render: {error!r}")
+            continue
+        if isinstance(figure.quote, Cell):
+            try:
+                quoted = cell(line, figure.quote)
+            except LookupError as error:
+                found.append(f"{where}: {error} (for {source})")
+                continue
+            ok = agrees(quoted, rendered)
+        else:
+            quoted = figure.quote
+            if quoted not in line:
+                found.append(f'{where} does not quote "{quoted}"; {source} renders "{rendered}"')
+                continue
+            ok = quoted == rendered
+        if not ok:
+            found.append(f'{where} quotes "{quoted}"; {source} renders "{rendered}"')
+    return found
+
+
+def test_every_quoted_figure_is_what_its_results_file_renders():
+    docs, results = load()
+    found = mismatches(docs, results)
+    assert not found, "stale figures in the docs:\n" + "\n".join(found)
+
+
+def test_the_check_covers_every_results_file_and_sees_a_changed_value():
+    docs, results = load()
+    per_file = Counter(f.source for f in FIGURES)
+    assert set(per_file) == set(MUTATED), per_file
+    assert all(count >= MIN_FIGURES for count in per_file.values()), per_file
+    before = set(mismatches(docs, results))
+    for source, path in MUTATED.items():
+        changed = copy.deepcopy(results)
+        parent, _, last = path.rpartition(".")
+        lookup(changed[source], parent)[last] *= 1.1
+        new = set(mismatches(docs, changed)) - before
+        assert any(f"{source} {path} renders" in line for line in new), (source, path, new)
