@@ -5,6 +5,7 @@ grasp), `sweep` (many, in parallel, with a report) and `diagram` (a picture of t
 Drake diagram)."""
 
 import argparse
+import dataclasses
 import os
 import signal
 import sys
@@ -18,10 +19,10 @@ from scipy.spatial.transform import Rotation
 from . import __version__
 from .grasping import GraspTarget
 from .hand import to_counts
-from .objects import GRASPABLE, make_object
+from .objects import GRASPABLE
 
 if TYPE_CHECKING:
-    from .config import Scenario
+    from .config import ObjectConfig, Scenario
 
 
 def _format_target(target: GraspTarget) -> str:
@@ -62,7 +63,7 @@ def plan(args: argparse.Namespace) -> int:
         if args.scenario or args.scenario_file or args.scenario_text:
             raise ValueError("give --object or a scenario (--scenario, --scenario-file, "
                              "--scenario-text), not both")
-        obj = make_object(args.object)
+        obj = args.object.make()
     else:
         obj = _scenario(args).make_object()
     catalog = build_target_catalog(obj, styles=tuple(args.style), friction=args.friction,
@@ -144,6 +145,11 @@ def simulate(args: argparse.Namespace) -> int:
 
     outputs = _check_outputs(args)
     scenario = _scenario(args)
+    if args.object is not None:       # another shape, where it stood, of its mass and friction
+        before = scenario.object
+        scenario.object = dataclasses.replace(args.object, position=before.position,
+                                              yaw=before.yaw, mass=before.mass,
+                                              friction=before.friction)
     if args.seed is not None:                       # a random place on the table
         scenario = scenario.placed_at_random(args.seed)
     if args.segmentation:
@@ -309,6 +315,25 @@ def _seed(text: str) -> int:
     return seed
 
 
+def _object(text: str) -> "ObjectConfig":
+    """An --object: a library object by name, or a family's object as FAMILY:SEED."""
+    from .config import ConfigError, ObjectConfig
+    from .fields import check
+    from .objects import FAMILIES
+
+    family, colon, seed = text.partition(":")
+    if not colon:
+        if text not in GRASPABLE:
+            raise argparse.ArgumentTypeError(
+                f"must be a library object ({', '.join(GRASPABLE)}) or FAMILY:SEED with a "
+                f"family of {', '.join(FAMILIES)}; got {text!r}")
+        return ObjectConfig(kind=text)
+    try:
+        return check(ObjectConfig(family=family, seed=_seed(seed)), "--object")
+    except (argparse.ArgumentTypeError, ConfigError) as error:
+        raise argparse.ArgumentTypeError(f"FAMILY:SEED: {error}") from None
+
+
 def _duration(text: str) -> float:
     """A duration (s): a number in (0, 3600]."""
     try:
@@ -342,8 +367,9 @@ def main(argv: list[str] | None = None) -> int:
     commands = parser.add_subparsers(dest="command", required=True)
     planner = commands.add_parser("plan", help="grasp targets of an object (sec. 8)",
                                   description=plan.__doc__)
-    planner.add_argument("--object", choices=GRASPABLE,
-                         help="a library object (else the scenario's object)")
+    planner.add_argument("--object", type=_object,
+                         help="a library object, or a family's as FAMILY:SEED (e.g. "
+                              "revolution:12); else the scenario's object")
     _add_scenario_options(planner)
     planner.add_argument("--style", type=int, nargs="+", default=[1, 2, 3], choices=[1, 2, 3],
                          help="the styles to plan (default: all three)")
@@ -354,6 +380,9 @@ def main(argv: list[str] | None = None) -> int:
     simulation = commands.add_parser("simulate", help="one closed-loop grasp (sec. 9)",
                                      description=simulate.__doc__)
     _add_scenario_options(simulation)
+    simulation.add_argument("--object", type=_object,
+                            help="the scenario's object replaced by a library object or a "
+                                 "family's, FAMILY:SEED (e.g. revolution:12), where it stood")
     simulation.add_argument("--seed", type=_seed,
                             help="put the object at a random place in view, from this seed")
     simulation.add_argument("--segmentation", choices=("label", "color"),

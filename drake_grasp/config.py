@@ -27,8 +27,9 @@ from pydrake.systems.analysis import GetIntegrationSchemes, SimulatorConfig
 
 from .cga import rotation_matrix
 from .fields import ConfigError, Range, check, check_value, choice, number, numbers
-from .objects import (GRASPABLE, LIBRARY, ParametricSurface, Symmetry, import_surface,
-                      make_object, surface_of_revolution)
+from .objects import (FAMILIES, GRASPABLE, LIBRARY, ParametricSurface, Symmetry,
+                      check_symmetry, find_symmetry, import_surface, make_object,
+                      random_object, surface_of_revolution)
 from .perception import EstimatorConfig
 from .perception.rig import RigConfig
 from .policy import FingerConfig, LookupConfig, SequencerConfig
@@ -75,12 +76,17 @@ class SymmetryConfig:
 @dataclass
 class ObjectConfig:
     """The object to grasp and where it stands. Its shape is one of: a library ``kind``
-    (with its ``dimensions``, a box's ``size``), a surface-of-revolution ``profile``, or
-    a user's ``function`` (``"package.module:callable"`` or ``"path/to/file.py:callable"``
-    returning a ParametricSurface, called with ``arguments``). With none, the library's
-    cylinder."""
+    (with its ``dimensions``, a box's ``size``), a surface-of-revolution ``profile``, a
+    user's ``function`` (``"package.module:callable"`` or ``"path/to/file.py:callable"``
+    returning a ParametricSurface, called with ``arguments``), or one of a ``family`` of
+    random solids by its ``seed`` (:func:`drake_grasp.objects.random_object`). With none,
+    the library's cylinder."""
 
     kind: str = choice("", ("",) + GRASPABLE)
+    #: A family of random solids (drake_grasp.objects.FAMILIES) ...
+    family: str = choice("", ("",) + FAMILIES)
+    #: ... and the seed of its object (the same seed, the same solid).
+    seed: int = number(0, low=0, high=2**32 - 1, integer=True)
     #: The library constructor's keyword dimensions (m), e.g. {radius: 0.03}.
     dimensions: dict[str, float] = field(default_factory=dict)
     #: A box's edge lengths (m).
@@ -102,11 +108,15 @@ class ObjectConfig:
 
     def check_more(self, path: str) -> None:
         given = [name for name, value in (("kind", self.kind), ("profile", self.profile),
-                                          ("function", self.function)) if value]
+                                          ("function", self.function),
+                                          ("family", self.family)) if value]
         if len(given) > 1:
             raise ConfigError(f"{' and '.join(f'{path}.{g}' for g in given)} are both set: "
-                              "the object is one of a library kind, a profile or a "
-                              "function (set the others to \"\" or [])")
+                              "the object is one of a library kind, a profile, a function "
+                              "or a family (set the others to \"\" or [])")
+        if self.seed and not self.family:
+            raise ConfigError(f"{path}.seed is the seed of a family's object; no "
+                              f"{path}.family is given ({', '.join(FAMILIES)})")
         if (self.dimensions or self.size) and given and given[0] != "kind":
             raise ConfigError(f"{path}.dimensions and {path}.size are for a library kind; "
                               f"this object is a {given[0]}")
@@ -144,8 +154,13 @@ class ObjectConfig:
                               f"'file.py:callable'; got {self.function!r}")
 
     def make(self) -> ParametricSurface:
-        """The object's ParametricSurface (its declared symmetry in place of its own)."""
-        if self.function:
+        """The object's ParametricSurface. A declared ``symmetry`` replaces its own once
+        checked on the surface (:func:`~drake_grasp.objects.check_symmetry`); a closed
+        surface that comes with none gets the one :func:`~drake_grasp.objects.find_symmetry`
+        finds."""
+        if self.family:
+            surface = random_object(self.family, self.seed)
+        elif self.function:
             try:
                 surface = import_surface(self.function, self.arguments)
             except ValueError as error:
@@ -157,9 +172,17 @@ class ObjectConfig:
             if self.size:
                 dimensions["size"] = tuple(self.size)
             surface = make_object(self.kind or "cylinder", **dimensions)
-        if self.symmetry is not None:
+        if self.symmetry is not None:                  # declared: checked on the surface
+            declared = self.symmetry.make()
+            try:
+                check_symmetry(surface, declared)
+            except ValueError as error:
+                raise ConfigError(f"object.symmetry: {error}") from None
             surface = copy.copy(surface)
-            surface.symmetry = self.symmetry.make()
+            surface.symmetry = declared
+        elif surface.symmetry.kind == "none" and surface.closed:   # found, where it has one
+            surface = copy.copy(surface)
+            surface.symmetry = find_symmetry(surface)
         return surface
 
 

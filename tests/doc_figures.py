@@ -829,6 +829,80 @@ add(RESULTS_MD, "(the only style the bottle has)", PLACES_TRIALS,
 add(RESULTS_MD, "into its neck", "grasp_planning.json",
     ("4.9 mm", "catalogues[object=bottle].reasons.1", reason_mm))
 
+# ---------------------------------------------------------------- generality (issue 15)
+
+def styles_text(styles):
+    """{"1": 6, "3": 19} as "1: 6, 3: 19"."""
+    return ", ".join(f"{k}: {v}" for k, v in sorted(styles.items())) or "–"
+
+
+def signed_mm(metres):
+    """A depth in mm with the docs' minus sign: "−3.12 mm"."""
+    return f"{1e3 * metres:.2f} mm".replace("-", "−")
+
+
+PLANNING = "| family | objects with a feasible target |"
+LOOP = "| family | held | refused (no feasible target) |"
+for family in ("superellipsoid", "revolution", "box", "extrusion"):
+    f = f"families.{family}"
+    add(RESULTS_MD, Row(PLANNING, family), "generality.json",
+        (Cell(2), (f"{f}.feasible", f"{f}.objects"), held_of),
+        (Cell(3), f"{f}.styles", styles_text),
+        (Cell(4, 0), f"{f}.median_seconds", "{:.2f}"),
+        (Cell(4, 1), f"{f}.max_seconds", "{:.2f} s"),
+        (Cell(5), f"{f}.deepest_m", signed_mm))
+    add(RESULTS_MD, Row(LOOP, family), "generality.json",
+        (Cell(2), (f"loop.families.{family}.held", f"loop.families.{family}.trials"),
+         held_of))
+    add(RESULTS_MD, Row(LOOP, family), "generality.json",
+        (Cell(3), Derived(f"trials of the {family} family that did not run",
+                          lambda d, family=family: sum(
+                              g["trials"] - g["ran"] for name, g in
+                              d["loop"]["summary"]["objects"].items()
+                              if name.rsplit("_", 1)[0] == family)), "{}"))
+add(RESULTS_MD, Row(LOOP, "all"), "generality.json",
+    (Cell(2), ("loop.summary.all.held", "loop.summary.all.trials"), held_of),
+    (Cell(3), "loop.summary.outcomes.refused", "{}"),
+    (Cell(4), Derived("trials not held that ran", lambda d: d["loop"]["summary"]["all"]["ran"]
+                      - d["loop"]["summary"]["all"]["held"]), "{}"))
+add(RESULTS_MD, "Of the 23 objects that ran, 19 were held", "generality.json",
+    ("23 objects", "loop.summary.all.ran", "{} objects"),
+    ("19 were held (83%)", ("loop.summary.all.held", "loop.summary.all.held_of_ran"),
+     lambda v: f"{v[0]} were held ({percent(v[1])})"))
+add(RESULTS_MD, "0.28 mm / 0.28°. The median real-time", "generality.json",
+    ("0.28 mm / 0.28°", ("loop.summary.all.pose_error_mm", "loop.summary.all.pose_error_deg"),
+     "{:.2f} mm / {:.2f}°"))
+add(RESULTS_MD, "The median real-time factor was 0.24", "generality.json",
+    ("0.24", "loop.summary.all.real_time_factor", "{:.2f}"))
+add(README, "progress): 52 of 100 get a feasible target", "generality.json",
+    ("52 of 100", Derived("objects with a feasible target, of all", lambda d: (
+        sum(f["feasible"] for f in d["families"].values()), len(d["objects"]))),
+     "{} of {}"))
+add(README, "are held in the closed loop (the", "generality.json",
+    ("19 of 40", ("loop.summary.all.held", "loop.summary.all.trials"), "{} of {}"))
+add(README, "it held 9/10 with label masks and 10/10", "grasp_bottle.json",
+    ("9/10", ("summary.objects_against[estimator.segmentation].bottle.label.held",
+              "summary.objects_against[estimator.segmentation].bottle.label.trials"), held_of),
+    ("10/10", ("summary.objects_against[estimator.segmentation].bottle.color.held",
+               "summary.objects_against[estimator.segmentation].bottle.color.trials"), held_of))
+BOTTLE = "| bottle, masks | held | rate [Wilson 95%] |"
+for label, mask in (("as its convex pieces, label", "label"),
+                    ("as its convex pieces, colour", "color")):
+    g = f"summary.objects_against[estimator.segmentation].bottle.{mask}"
+    add(RESULTS_MD, Row(BOTTLE, label), "grasp_bottle.json",
+        (Cell(2), (f"{g}.held", f"{g}.trials"), held_of),
+        (Cell(3), (f"{g}.rate", f"{g}.interval_95"), rate_wilson),
+        (Cell(4, 0), f"{g}.pose_error_mm", "{:.2f} mm"),
+        (Cell(4, 1), f"{g}.pose_error_deg", "{:.2f}°"),
+        (Cell(5), f"{g}.real_time_factor", "{:.2f}"))
+GENERALITY_TARGETS = "| target (issue 15) | goal | measured | |"
+for k, label in enumerate(("objects with a feasible target", "planning + targets",
+                           "deepest kept target", "held in the closed loop")):
+    add(RESULTS_MD, Row(GENERALITY_TARGETS, label), "generality.json",
+        (Cell(2), f"targets[{k}].goal", lambda g: goal(g).replace("-", "−")),
+        (Cell(3), f"targets[{k}].measured", lambda m: m.replace("-", "−")),
+        (Cell(4), f"targets[{k}].met", verdict))
+
 # ================================================================ not checked
 # Quoted, but no current results file holds them (doc, quoted text, why):
 # README.md        "15 Hz", "30 s runs", "the 2 cores", "8 cm (80% of the lift)", "1 cm",
@@ -885,6 +959,10 @@ add(RESULTS_MD, "into its neck", "grasp_planning.json",
 #                  simulated in 60 s", "0.13"      before/after and one-off runs, not committed
 # docs/results.md  "15 MiB", "316 → 391 MiB"       the run before the fix
 # docs/results.md  "45 MiB"                        a test figure (tests/test_memory.py)
+# docs/results.md  "0.38", "0.24", "0.06", "0.20" (generality's real-time factor by family)
+#                                                  medians over generality/trials.jsonl
+# docs/results.md  "14–86% larger", "17.8 mm", "9 pieces", "2.8–4.7 mm", "12.0 mm"
+#                                                  diagnostics of the generality run
 # docs/results.md  "2 MiB a run"                   a diagnostic of the start check
 # docs/results.md  "1.86× and 1.62×" (sweeps)     sweep.json's git history (46fd93f: ratio
 #                                                  2.06 and 1.80 over 1.11 for 1 worker)

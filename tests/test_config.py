@@ -148,7 +148,9 @@ def test_a_users_own_surface_is_imported_with_its_declared_symmetry(tmp_path, mo
     np.testing.assert_allclose(pebble.symmetry.rotations[1], np.diag([1.0, -1.0, -1.0]),
                                atol=1e-15)
     by_file = load_scenario(text=f"object: {{function: '{tmp_path / 'user_shapes.py'}:pebble'}}")
-    assert by_file.make_object().symmetry.kind == "none"            # as the function made it
+    # The function declared none: the surface's own, found (objects/symmetry_search.py).
+    found = by_file.make_object().symmetry
+    assert found.kind == "axial" and len(found.rotations) == 2      # with its turn-over
     for text, message in (
             ("object: {function: 'no_such_module:pebble'}", "cannot import 'no_such_module'"),
             ("object: {function: 'user_shapes:egg'}", "has no callable 'egg'"),

@@ -215,6 +215,21 @@ def test_the_report_gives_each_object_against_each_variable():
     assert "| box, color | 0/2 |" in markdown(summarize(records, sweep), "t")
 
 
+def test_paired_seeds_put_each_object_at_its_own_place():
+    from drake_grasp.sweep import trial_scenario
+
+    objects = [{"family": "revolution", "seed": 1}, {"family": "box", "seed": 2}]
+    sweep = sweep_from_data({"objects": objects, "seeds": [5, 6], "pair_seeds": True})
+    assert [t["name"] for t in sweep.trials()] == ["revolution_1, seed 5", "box_2, seed 6"]
+    scenarios = [trial_scenario(t) for t in sweep.trials()]        # each its own shape
+    assert [s.object.make().name for s in scenarios] == ["revolution_1", "box_2"]
+    assert scenarios[0].object.position != scenarios[1].object.position
+    with pytest.raises(ConfigError, match="needs as many seeds as objects; has 3 seeds"):
+        sweep_from_data({"objects": objects, "seeds": "0-2", "pair_seeds": True})
+    with pytest.raises(ConfigError, match="sweep.pair_seeds must be true or false"):
+        sweep_from_data({"objects": objects, "seeds": [5, 6], "pair_seeds": "yes"})
+
+
 def killing_sweep(folder):
     """A sweep of a cylinder and a surface whose function kills its process (the Sweep
     is made directly: its own check would run the function here)."""

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .mesh import hull_mesh, is_closed, mass_properties, write_obj
+from .mesh import hull_mesh, is_closed, mass_properties, revolution_mesh, write_obj
 from .surface import ParametricSurface
 
 #: Default contact and look of objects (docs/conventions.md).
@@ -26,7 +26,7 @@ DEFAULT_MODULUS = 1.0e6          # Pa: a firm rubbery/plastic surface
 DEFAULT_COLOR = (0.95, 0.45, 0.05, 1.0)   # a saturated orange, easy to segment
 RELAXATION_TIME = 0.1
 #: Bump when the generated files change, so old cache entries are not reused.
-FORMAT_VERSION = 3
+FORMAT_VERSION = 4
 
 
 def cache_directory() -> Path:
@@ -53,6 +53,48 @@ def _primitive(obj: ParametricSurface) -> tuple[str, str] | None:
     if primitive.shape == "box":
         return f"<box><size>{' '.join(map(_n, primitive.size))}</size></box>", pose
     return f"<sphere><radius>{_n(primitive.size[0])}</radius></sphere>", pose
+
+
+def convex_pieces(profile: np.ndarray, tolerance: float = 1e-9) -> list[np.ndarray]:
+    """A solid of revolution's closed profile (from the axis to the axis, z rising along
+    its side) cut into profiles of convex solids: a solid of revolution is convex where
+    its radius r(z) is concave, so each piece is a longest run of the side whose slopes
+    dr/dz do not rise, closed by the axis. One piece if the solid is convex; none (use
+    the hull) if the side does not rise monotonically in z."""
+    side = profile[1:-1]
+    if len(side) < 2 or not np.all(np.diff(side[:, 1]) > 0):
+        return []
+    slopes = np.diff(side[:, 0]) / np.diff(side[:, 1])
+    cuts = [0] + [k for k in range(1, len(slopes)) if slopes[k] > slopes[k - 1] + tolerance]
+    cuts.append(len(side) - 1)
+    pieces = []
+    for start, end in zip(cuts[:-1], cuts[1:]):
+        run = side[start:end + 1]
+        pieces.append(np.concatenate([[[0.0, run[0, 1]]], run, [[0.0, run[-1, 1]]]]))
+    return pieces
+
+
+def _collision(obj: ParametricSurface, vertices: np.ndarray,
+               folder: Path) -> list[tuple[str, str]]:
+    """The collision geometries ((SDF geometry text, pose text), ...) of ``obj``: its
+    primitive; or the convex pieces of a solid of revolution that is not convex (its
+    hull would fill its necks and waists, so the hand could not reach them); or the
+    convex hull of its mesh. The meshes are written into ``folder``."""
+    primitive = _primitive(obj)
+    if primitive is not None:
+        return [primitive]
+    pieces = convex_pieces(obj.profile) if obj.profile is not None else []
+    if len(pieces) < 2:
+        hull_vertices, hull_triangles = hull_mesh(vertices)
+        write_obj(folder / "collision.obj", hull_vertices, hull_triangles)
+        return [("<mesh><uri>collision.obj</uri><drake:declare_convex/></mesh>",
+                 "0 0 0 0 0 0")]
+    geometries = []
+    for k, piece in enumerate(pieces):
+        write_obj(folder / f"collision_{k}.obj", *revolution_mesh(piece, 128))
+        geometries.append((f"<mesh><uri>collision_{k}.obj</uri><drake:declare_convex/></mesh>",
+                           "0 0 0 0 0 0"))
+    return geometries
 
 
 def object_sdf(obj: ParametricSurface, mass: float | None = None,
@@ -119,15 +161,19 @@ def object_sdf(obj: ParametricSurface, mass: float | None = None,
         return sdf_path
     folder.mkdir(parents=True, exist_ok=True)
     write_obj(folder / "visual.obj", vertices, triangles)
-    primitive = _primitive(obj)
-    if primitive is None:
-        hull_vertices, hull_triangles = hull_mesh(vertices)
-        write_obj(folder / "collision.obj", hull_vertices, hull_triangles)
-        geometry = ("<mesh><uri>collision.obj</uri><drake:declare_convex/></mesh>",
-                    "0 0 0 0 0 0")
-    else:
-        geometry = primitive
     hint = max(obj.size / 10.0, 1e-3)
+    collisions = "".join(f"""
+    <collision name="collision{'' if k == 0 else f'_{k}'}">
+      <pose>{pose}</pose>
+      <geometry>{geometry}</geometry>
+      <drake:proximity_properties>
+        <drake:compliant_hydroelastic/>
+        <drake:hydroelastic_modulus>{_n(hydroelastic_modulus)}</drake:hydroelastic_modulus>
+        <drake:mesh_resolution_hint>{_n(hint)}</drake:mesh_resolution_hint>
+        <drake:mu_dynamic>{_n(friction)}</drake:mu_dynamic>
+        <drake:relaxation_time>{RELAXATION_TIME}</drake:relaxation_time>
+      </drake:proximity_properties>
+    </collision>""" for k, (geometry, pose) in enumerate(_collision(obj, vertices, folder)))
     ixx, iyy, izz = np.diag(inertia)
     ixy, ixz, iyz = inertia[0, 1], inertia[0, 2], inertia[1, 2]
     c = properties.centroid
@@ -145,18 +191,7 @@ def object_sdf(obj: ParametricSurface, mass: float | None = None,
     <visual name="visual">
       <geometry><mesh><uri>visual.obj</uri></mesh></geometry>
       <material><diffuse>{" ".join(map(_n, color))}</diffuse></material>
-    </visual>
-    <collision name="collision">
-      <pose>{geometry[1]}</pose>
-      <geometry>{geometry[0]}</geometry>
-      <drake:proximity_properties>
-        <drake:compliant_hydroelastic/>
-        <drake:hydroelastic_modulus>{_n(hydroelastic_modulus)}</drake:hydroelastic_modulus>
-        <drake:mesh_resolution_hint>{_n(hint)}</drake:mesh_resolution_hint>
-        <drake:mu_dynamic>{_n(friction)}</drake:mu_dynamic>
-        <drake:relaxation_time>{RELAXATION_TIME}</drake:relaxation_time>
-      </drake:proximity_properties>
-    </collision>
+    </visual>{collisions}
   </link>
   <frame name="object_surface" attached_to="{obj.name}">
     <pose>0 0 0 0 0 0</pose>

@@ -7,6 +7,7 @@ A sweep file holds one mapping under ``sweep:``::
       scenario_text: "rig: {rate: 10.0}"     # overrides for every trial
       objects: [cylinder, box, {profile: [[0, 0], [0.03, 0], [0.03, 0.1], [0, 0.1]]}]
       seeds: 0-9                   # each trial's object placed at random from its seed
+      pair_seeds: false            # true: the i-th object at the i-th seed only
       grid:                        # every combination of these field values
         estimator.segmentation: [label, color]
         object.friction: [0.5, 0.8]
@@ -16,7 +17,8 @@ A sweep file holds one mapping under ``sweep:``::
         uniform: {object.mass: [0.1, 0.4]}
       timeout: 600                 # wall-time limit (s) of one trial
 
-The trials are every object × seed × grid point × draw. Each is plain data (it pickles
+The trials are every object × seed × grid point × draw (each object at its own seed
+with ``pair_seeds``). Each is plain data (it pickles
 and it is JSON), and its ``key`` is a digest of what it simulates: a trial already in a
 sweep's results is not run again (but for one that timed out or failed in error).
 """
@@ -34,12 +36,12 @@ from ..config import ConfigError
 from ..strict_yaml import read_yaml
 
 #: The fields of a sweep mapping.
-FIELDS = ("scenario", "scenario_file", "scenario_text", "objects", "seeds", "grid",
-          "random", "timeout")
+FIELDS = ("scenario", "scenario_file", "scenario_text", "objects", "seeds", "pair_seeds",
+          "grid", "random", "timeout")
 #: The fields of an entry of ``objects``: its shape (the rest of ``object:`` is the
 #: base scenario's, or the grid's), and the ``name`` it is reported under.
 OBJECT_FIELDS = ("kind", "dimensions", "size", "profile", "function", "arguments",
-                 "symmetry", "name")
+                 "family", "seed", "symmetry", "name")
 #: The most trials a sweep may have.
 MAX_TRIALS = 1_000_000
 #: Seeds are those of ``--seed``: integers in [0, 2**32).
@@ -61,6 +63,9 @@ class Sweep:
         ``function`` with its ``symmetry``...); empty: the base scenario's object.
     seeds : list of int
         Seeds of the objects' random places; empty: where the scenario puts it.
+    pair_seeds : bool
+        The i-th object at the i-th seed only (as many seeds as objects), instead of
+        every object at every seed.
     grid : dict of field path → list of values
     random_count, random_seed : int
     random_uniform : dict of field path → (low, high)
@@ -73,6 +78,7 @@ class Sweep:
     scenario_text: str = ""
     objects: list[Any] = field(default_factory=list)
     seeds: list[int] = field(default_factory=list)
+    pair_seeds: bool = False
     grid: dict[str, list[Any]] = field(default_factory=dict)
     random_count: int = 0
     random_seed: int = 0
@@ -94,8 +100,8 @@ class Sweep:
         trials = []
         seeds: list[int | None] = list(self.seeds) or [None]
         objects = self.objects or [None]
-        for obj, label in zip(objects, object_labels(objects)):
-            for seed in seeds:
+        for k, (obj, label) in enumerate(zip(objects, object_labels(objects))):
+            for seed in ([seeds[k]] if self.pair_seeds else seeds):
                 for point in points:
                     for draw in draws:
                         config = dict(base, object=obj, seed=seed,
@@ -124,14 +130,16 @@ def trial_key(config: dict[str, Any]) -> str:
 
 
 def object_name(obj: Any) -> str:
-    """A short name of a sweep's object entry: its ``name``, its kind, "profile", or its
-    function's name."""
+    """A short name of a sweep's object entry: its ``name``, its kind, its family's
+    object ("revolution_12"), "profile", or its function's name."""
     if obj is None:
         return "scenario's object"
     if isinstance(obj, str):
         return obj
     if obj.get("name") or obj.get("kind"):
         return str(obj.get("name") or obj.get("kind"))
+    if obj.get("family"):
+        return f"{obj['family']}_{obj.get('seed', 0)}"
     if obj.get("profile"):
         return "profile"
     return str(obj.get("function", "?")).rpartition(":")[2].rpartition(".")[2] or "?"
@@ -260,6 +268,14 @@ def sweep_from_data(data: Any, where: str = "sweep") -> Sweep:
     sweep.objects = _objects(data.get("objects") or [])
     if data.get("seeds") is not None:
         sweep.seeds = parse_seeds(data["seeds"])
+    pair = data.get("pair_seeds", False)
+    if not isinstance(pair, bool):
+        raise ConfigError(f"sweep.pair_seeds must be true or false; got {pair!r}")
+    if pair and len(sweep.seeds) != len(sweep.objects):
+        raise ConfigError(f"sweep.pair_seeds puts the i-th object at the i-th seed: it needs "
+                          f"as many seeds as objects; has {len(sweep.seeds)} seeds and "
+                          f"{len(sweep.objects)} objects")
+    sweep.pair_seeds = pair
     grid = data.get("grid") or {}
     if not isinstance(grid, dict) or not all(isinstance(v, list) and v for v in grid.values()):
         raise ConfigError("sweep.grid must map field paths to non-empty lists of values")
@@ -294,7 +310,7 @@ def sweep_from_data(data: Any, where: str = "sweep") -> Sweep:
         raise ConfigError(f"sweep.timeout must be seconds > 0; got {timeout!r}")
     sweep.timeout = float(timeout)
     _check_paths(sweep)
-    count = (max(len(sweep.objects), 1) * max(len(sweep.seeds), 1)
+    count = (max(len(sweep.objects), 1) * (1 if pair else max(len(sweep.seeds), 1))
              * int(np.prod([len(v) for v in sweep.grid.values()])) * max(sweep.random_count, 1))
     if count > MAX_TRIALS:
         raise ConfigError(f"sweep: {count} trials; at most {MAX_TRIALS}")

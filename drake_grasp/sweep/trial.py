@@ -18,6 +18,7 @@ from pydrake.common.yaml import yaml_load_typed
 
 from ..config import ConfigError, ObjectConfig, Scenario, load_scenario
 from ..strict_yaml import check_types
+from .definition import OBJECT_FIELDS
 
 #: What a trial's ``outcome`` can be.
 OUTCOMES = ("held", "not held", "refused", "error")
@@ -58,12 +59,10 @@ def trial_scenario(config: dict[str, Any]) -> Scenario:
     """
     scenario = load_scenario(config.get("scenario"), filename=config.get("scenario_file"),
                              text=config.get("scenario_text") or "")
-    if config.get("object") is not None:
+    if config.get("object") is not None:              # the shape whole, the rest the base's
         shape = _object(config["object"])
-        scenario.object = replace(
-            scenario.object, kind=shape.kind, dimensions=shape.dimensions, size=shape.size,
-            profile=shape.profile, function=shape.function, arguments=shape.arguments,
-            symmetry=shape.symmetry)
+        scenario.object = replace(scenario.object, **{
+            name: getattr(shape, name) for name in OBJECT_FIELDS if name != "name"})
     overrides = _nested(config.get("overrides") or {})
     if overrides:
         check_types(overrides, Scenario, "")

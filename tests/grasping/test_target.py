@@ -15,7 +15,7 @@ from drake_grasp.hand import BarrettKinematics, BarrettParams
 from drake_grasp.objects import GRASPABLE, Symmetry, make_object
 from drake_grasp.policy import LookupConfig
 
-from .signed_distance import HandAndObject
+from drake_grasp.grasping.clearance import HandAndObject
 
 KINEMATICS = BarrettKinematics()
 
@@ -162,7 +162,8 @@ def test_cli_plan_prints_every_style():
         assert text in result.stdout
     bad = subprocess.run([sys.executable, "-m", "drake_grasp.cli", "plan", "--object",
                           "teapot"], capture_output=True, text=True, timeout=300)
-    assert bad.returncode == 2 and "invalid choice: 'teapot'" in bad.stderr
+    assert bad.returncode == 2 and "must be a library object" in bad.stderr
+    assert "'teapot'" in bad.stderr
     vase = subprocess.run([sys.executable, "-m", "drake_grasp.cli", "plan", "--scenario",
                            "vase", "--style", "1"], capture_output=True, text=True, timeout=300)
     assert vase.returncode == 0, vase.stderr

@@ -6,7 +6,7 @@ import pytest
 from drake_grasp.grasping import build_target_catalog
 from drake_grasp.objects import GRASPABLE, make_object
 
-from .signed_distance import HandAndObject
+from drake_grasp.grasping.clearance import HandAndObject
 
 #: docs/results.md: the disk's ring sits 0.05 mm above its tips' radius from the table
 #: and the hand leans 2°, so two tips' ends dip 0.32 mm into the table (the limit is

@@ -130,3 +130,35 @@ def test_the_collision_primitive_follows_the_constructor_not_the_name(tmp_path):
     assert ball.primitive is None
     shape, _ = collision_shape(object_sdf(ball, cache_dir=tmp_path))
     assert isinstance(shape, Convex)
+
+
+def test_a_solid_of_revolution_with_a_neck_collides_as_its_convex_pieces(tmp_path):
+    """The bottle's hull would fill its neck's waist; its collision geometry is the
+    convex solids between the profile's inflections instead, which together are the
+    solid: a point in the waist is outside every piece, as it is outside the bottle."""
+    from drake_grasp.objects.sdf import convex_pieces
+
+    bottle = make_object("bottle")
+    pieces = convex_pieces(bottle.profile)
+    assert len(pieces) > 1
+    for piece in pieces:                       # each piece's radius is concave in z
+        r, z = piece[1:-1].T
+        slopes = np.diff(r) / np.diff(z)
+        assert np.all(np.diff(slopes) <= 1e-9)
+    side = bottle.profile[1:-1]
+    assert sum(len(p) - 2 for p in pieces) == len(side) + len(pieces) - 1   # shared ends
+    builder = DiagramBuilder()
+    plant, scene_graph = AddMultibodyPlant(MultibodyPlantConfig(time_step=0.001), builder)
+    (instance,) = Parser(plant).AddModels(str(object_sdf(bottle, cache_dir=tmp_path)))
+    plant.Finalize()
+    body = plant.GetBodyByName("bottle", instance)
+    assert len(plant.GetCollisionGeometriesForBody(body)) == len(pieces)
+    diagram = builder.Build()
+    context = diagram.CreateDefaultContext()
+    query = scene_graph.get_query_output_port().Eval(
+        scene_graph.GetMyContextFromRoot(context))
+    # Just outside the narrowest radius of the side, at its height: outside the bottle.
+    k = np.argmin(side[1:-1, 0]) + 1
+    waist = np.array([side[k, 0] + 0.002, 0.0, side[k, 1]])
+    distances = [d.distance for d in query.ComputeSignedDistanceToPoint(waist)]
+    assert min(distances) == pytest.approx(0.002, abs=2e-4)

@@ -1,0 +1,147 @@
+"""Generality: grasp targets for 100 objects of four families, and closed-loop grasps of 40.
+
+Part 1: 25 objects per family (drake_grasp.objects.random_object, seeds 0-24), each
+planned and its target catalogue built afresh (planning + targets timed), and every
+target it keeps checked with Drake's signed distances between the hand's collision
+geometry and the object and its table (drake_grasp.grasping.clearance).
+Part 2: the closed loop on 40 of them (seeds 0-9 of each family), label masks, each object
+at its own random place (the place's seed is the object's), run as a sweep
+(drake_grasp.sweep, one process per core) into benchmarks/results/generality/.
+
+Prints the tables and writes benchmarks/results/generality.json. The seeds and the
+families are fixed here, before any result is looked at; nothing is tuned per object.
+Targets (issue 15): a feasible target for >= 97% of the 100; held for >= 90% of the 40;
+planning plus targets <= 1 s median per object; no kept target's hand more than 1 mm
+inside its object or table by Drake's query.
+"""
+
+import argparse
+import shutil
+import statistics
+import sys
+import time
+from collections import Counter
+from pathlib import Path
+
+from drake_grasp.grasping import build_target_catalog
+from drake_grasp.grasping.clearance import HandAndObject, deepest
+from drake_grasp.objects import FAMILIES, random_object
+from drake_grasp.sweep import Sweep, make_executor, run_sweep
+from report import write_report
+
+HERE = Path(__file__).parent
+RESULTS = HERE / "results" / "generality.json"
+PLANNED = range(25)              # seeds of part 1, per family
+SIMULATED = range(10)            # seeds of part 2, per family (a subset of part 1's)
+
+
+def plan_one(family, seed):
+    """Part 1 for one object: its catalogue's figures and every kept target's depth."""
+    obj = random_object(family, seed)
+    start = time.perf_counter()
+    catalog = build_target_catalog(obj, use_cache=False)
+    seconds = time.perf_counter() - start
+    depths = []
+    if catalog.targets:
+        scene = HandAndObject(obj)
+        for target in catalog.targets:
+            depth, pair = deepest(scene, target.T_OH, target.q)
+            depths.append({"style": target.grasp.style, "depth_m": depth,
+                           "where": None if pair is None else list(pair)})
+    return {"family": family, "seed": seed, "name": obj.name, "seconds": seconds,
+            "targets": len(catalog.targets),
+            "styles": sorted({t.grasp.style for t in catalog.targets}),
+            "reasons": {str(k): v for k, v in catalog.reasons.items() if v},
+            "depths": depths}
+
+
+def cause(reason):
+    """A short cause of a style's failure, from its reason (the text before a colon or a
+    figure)."""
+    text = reason.removeprefix("no feasible target: ")
+    for mark in (":", " (", ";", " 0.", " 1", " 2", " 3", " 4", " 5", " 6", " 7", " 8", " 9"):
+        text = text.split(mark)[0]
+    return text.strip()
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--workers", type=int, default=None,
+                        help="closed-loop trials at a time (default: one per core)")
+    parser.add_argument("--skip-loop", action="store_true", help="part 1 only")
+    parser.add_argument("--output", type=Path, default=RESULTS)
+    args = parser.parse_args(argv)
+
+    rows = []
+    for family in FAMILIES:
+        for seed in PLANNED:
+            rows.append(plan_one(family, seed))
+            row = rows[-1]
+            print(f"  {row['name']:<20} {row['seconds']:6.2f} s  targets {row['targets']} "
+                  f"styles {row['styles']}", flush=True)
+    families = {}
+    for family in FAMILIES:
+        mine = [r for r in rows if r["family"] == family]
+        failed = [r for r in mine if not r["targets"]]
+        causes = Counter(cause(reason) for r in failed for reason in r["reasons"].values())
+        families[family] = {
+            "objects": len(mine), "feasible": len(mine) - len(failed),
+            "styles": dict(Counter(s for r in mine for s in r["styles"])),
+            "median_seconds": statistics.median(r["seconds"] for r in mine),
+            "max_seconds": max(r["seconds"] for r in mine),
+            "deepest_m": min((d["depth_m"] for r in mine for d in r["depths"]), default=0.0),
+            "without_target": [r["name"] for r in failed],
+            "causes": dict(causes.most_common())}
+    feasible = sum(f["feasible"] for f in families.values())
+    median_s = statistics.median(r["seconds"] for r in rows)
+    deepest_m = min(f["deepest_m"] for f in families.values())
+
+    print(f"\n{'family':<16}{'feasible':>9}{'styles (objects)':>22}{'median s':>10}"
+          f"{'max s':>8}{'deepest mm':>12}")
+    for family, f in families.items():
+        styles = ", ".join(f"{s}: {n}" for s, n in sorted(f["styles"].items()))
+        print(f"{family:<16}{f['feasible']:>5}/{f['objects']:<3}{styles:>22}"
+              f"{f['median_seconds']:>10.2f}{f['max_seconds']:>8.2f}{1e3 * f['deepest_m']:>12.2f}")
+    for family, f in families.items():
+        for text, count in f["causes"].items():
+            print(f"  {family}: {count} x {text}")
+
+    loop = None
+    if not args.skip_loop:
+        objects = [{"family": family, "seed": seed} for family in FAMILIES for seed in SIMULATED]
+        sweep = Sweep(objects=objects, seeds=[o["seed"] for o in objects], pair_seeds=True)
+        folder = args.output.with_suffix("")
+        if folder.exists():
+            shutil.rmtree(folder)
+        summary = run_sweep(sweep, folder, make_executor("process", args.workers),
+                            title="Generality: the closed loop on 40 objects")
+        per_family = {}
+        for family in FAMILIES:
+            groups = [g for name, g in summary["objects"].items() if name.startswith(family)]
+            per_family[family] = {"trials": sum(g["trials"] for g in groups),
+                                  "held": sum(g["held"] for g in groups)}
+        loop = {"summary": summary, "families": per_family}
+        print((folder / "summary.md").read_text())
+    held = None if loop is None else sum(f["held"] for f in loop["families"].values())
+    trials = None if loop is None else sum(f["trials"] for f in loop["families"].values())
+
+    targets = [
+        ("objects with a feasible target", ">= 97%", f"{feasible}/{len(rows)}",
+         feasible >= 0.97 * len(rows)),
+        ("planning + targets per object (median)", "<= 1 s", f"{median_s:.2f} s",
+         median_s <= 1.0),
+        ("deepest kept target (Drake's signed distance)", ">= -1 mm",
+         f"{1e3 * deepest_m:.2f} mm", deepest_m >= -1e-3),
+    ]
+    if loop is not None:
+        targets.append(("held in the closed loop", ">= 90%", f"{held}/{trials}",
+                        held >= 0.9 * trials))
+    print(f"\n{'target':<50}{'goal':<10}{'measured':<12}result")
+    for what, goal, measured, met in targets:
+        print(f"{what:<50}{goal:<10}{measured:<12}{'met' if met else 'MISSED'}")
+    return write_report(args.output, "generality", targets, families=families, objects=rows,
+                        loop=loop)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
