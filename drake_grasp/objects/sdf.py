@@ -56,12 +56,19 @@ def _primitive(obj: ParametricSurface) -> tuple[str, str] | None:
 
 
 def convex_pieces(profile: np.ndarray, tolerance: float = 1e-9) -> list[np.ndarray]:
-    """A solid of revolution's closed profile (from the axis to the axis, z rising along
-    its side) cut into profiles of convex solids: a solid of revolution is convex where
-    its radius r(z) is concave, so each piece is a longest run of the side whose slopes
-    dr/dz do not rise, closed by the axis. One piece if the solid is convex; none (use
-    the hull) if the side does not rise monotonically in z."""
-    side = profile[1:-1]
+    """A solid of revolution's closed profile (from the axis to the axis) cut into the
+    profiles of convex solids: a solid of revolution is convex where its radius r(z) is
+    concave, so each piece is a longest run of the side whose slopes dr/dz do not rise,
+    closed by the axis. The side is the profile but for flat caps (a first or last
+    segment at one height); it may run up or down in z. One piece if the solid is convex;
+    none (then its hull is used) if the side does not run monotonically in z."""
+    side = np.asarray(profile, dtype=float)
+    if side[0, 1] == side[1, 1]:                  # a flat bottom cap: not part of the side
+        side = side[1:]
+    if side[-1, 1] == side[-2, 1]:                # a flat top cap
+        side = side[:-1]
+    if len(side) >= 2 and np.all(np.diff(side[:, 1]) < 0):
+        side = side[::-1]                         # listed from the top down
     if len(side) < 2 or not np.all(np.diff(side[:, 1]) > 0):
         return []
     slopes = np.diff(side[:, 0]) / np.diff(side[:, 1])
@@ -70,7 +77,9 @@ def convex_pieces(profile: np.ndarray, tolerance: float = 1e-9) -> list[np.ndarr
     pieces = []
     for start, end in zip(cuts[:-1], cuts[1:]):
         run = side[start:end + 1]
-        pieces.append(np.concatenate([[[0.0, run[0, 1]]], run, [[0.0, run[-1, 1]]]]))
+        ends = [[[0.0, run[0, 1]]]] if run[0, 0] > 0 else [np.empty((0, 2))]
+        tops = [[[0.0, run[-1, 1]]]] if run[-1, 0] > 0 else [np.empty((0, 2))]
+        pieces.append(np.concatenate(ends + [run] + tops))
     return pieces
 
 

@@ -60,15 +60,19 @@ def _turn(axis: np.ndarray, fraction: float) -> np.ndarray:
     return rotation_matrix(np.asarray(axis, dtype=float), 2 * np.pi * fraction)
 
 
-def _group(generators: list[np.ndarray]) -> np.ndarray:
-    """The finite group the rotations generate (the identity first)."""
+def _group(generators: list[np.ndarray]) -> np.ndarray | None:
+    """The finite group the rotations generate (the identity first), or None if they
+    generate more than 120 rotations (no finite group of turns that near-symmetries
+    of a solid would give)."""
     group = [np.eye(3)]
     frontier = list(generators)
-    while frontier and len(group) <= 120:
+    while frontier:
         rotation = frontier.pop()
         if any(np.allclose(rotation, g, atol=1e-6) for g in group):
             continue
         group.append(rotation)
+        if len(group) > 120:
+            return None
         frontier += [rotation @ g for g in group] + [g @ rotation for g in group]
     return np.array(group)
 
@@ -105,9 +109,12 @@ def find_symmetry(obj: ParametricSurface, tolerance: float = TOLERANCE) -> Symme
                             center=center)
     generators = [_turn(axis, 1 / n) for axis in axes for n in DISCRETE
                   if surface.holds(_turn(axis, 1 / n), center)]
-    if not generators:
+    group = _group(generators) if generators else None
+    # Each composed turn must hold too (two turns within the tolerance can make a third
+    # beyond it); otherwise the search claims none, smaller but never wrong.
+    if group is None or not all(surface.holds(rotation, center) for rotation in group):
         return Symmetry(center=center)
-    return Symmetry("discrete", rotations=_group(generators), center=center)
+    return Symmetry("discrete", rotations=group, center=center)
 
 
 def check_symmetry(obj: ParametricSurface, symmetry: Symmetry,

@@ -162,3 +162,15 @@ def test_a_solid_of_revolution_with_a_neck_collides_as_its_convex_pieces(tmp_pat
     waist = np.array([side[k, 0] + 0.002, 0.0, side[k, 1]])
     distances = [d.distance for d in query.ComputeSignedDistanceToPoint(waist)]
     assert min(distances) == pytest.approx(0.002, abs=2e-4)
+
+
+def test_convex_pieces_keep_pointed_ends_and_read_a_profile_either_way():
+    from drake_grasp.objects.sdf import convex_pieces
+
+    cones = np.array([[0, 0], [0.03, 0.03], [0.01, 0.06], [0.03, 0.09], [0, 0.12]])
+    pieces = convex_pieces(cones)                   # two cones tip to tip, then back out
+    assert [(p[0, 1], p[-1, 1]) for p in pieces] == [(0.0, 0.06), (0.06, 0.12)]
+    assert [len(p) for p in convex_pieces(cones[::-1])] == [len(p) for p in pieces]
+    stepped = np.array([[0, 0], [0.03, 0], [0.03, 0.05], [0.015, 0.05], [0.015, 0.1],
+                        [0, 0.1]])
+    assert convex_pieces(stepped) == []             # a flat step: the hull is used
