@@ -214,9 +214,14 @@ def degrees_or_dash(degrees):
     return "–" if not degrees else f"{degrees:.2f}°"
 
 
+def minus(text):
+    """A rendering with the docs' minus sign (−, not -)."""
+    return text.replace("-", "−")
+
+
 def cm(metres):
     """A coordinate in cm, with the docs' minus sign."""
-    return f"{100 * metres:.1f} cm".replace("-", "−")
+    return minus(f"{100 * metres:.1f} cm")
 
 
 def yaw_deg(radians):
@@ -838,7 +843,7 @@ def styles_text(styles):
 
 def signed_mm(metres):
     """A depth in mm with the docs' minus sign: "−3.12 mm"."""
-    return f"{1e3 * metres:.2f} mm".replace("-", "−")
+    return minus(f"{1e3 * metres:.2f} mm")
 
 
 PLANNING = "| family | objects with a feasible target |"
@@ -899,8 +904,8 @@ GENERALITY_TARGETS = "| target (issue 15) | goal | measured | |"
 for k, label in enumerate(("objects with a feasible target", "planning + targets",
                            "deepest kept target", "held in the closed loop")):
     add(RESULTS_MD, Row(GENERALITY_TARGETS, label), "generality.json",
-        (Cell(2), f"targets[{k}].goal", lambda g: goal(g).replace("-", "−")),
-        (Cell(3), f"targets[{k}].measured", lambda m: m.replace("-", "−")),
+        (Cell(2), f"targets[{k}].goal", lambda g: minus(goal(g))),
+        (Cell(3), f"targets[{k}].measured", minus),
         (Cell(4), f"targets[{k}].met", verdict))
 
 # ================================================================ not checked

@@ -21,12 +21,11 @@ Normals are eq. (42) of the partials (analytic for the extrusion and the revolut
 fourth-order differences of the exact H otherwise).
 """
 
-from typing import Any
 
 import numpy as np
 from scipy.interpolate import PchipInterpolator
 
-from .library import _box_rotations, _orientation, _sphere_directions, surface_of_revolution
+from .library import _box_rotations, _sphere_directions, from_function, surface_of_revolution
 from .surface import ParametricSurface
 from .symmetry import Symmetry
 
@@ -69,8 +68,9 @@ def superellipsoid(rng: np.random.Generator, name: str) -> ParametricSurface:
         inside = (x ** (2 / e2) + y ** (2 / e2)) ** (e2 / e1) + z ** (2 / e1)
         return d * inside[..., None] ** (-e1 / 2)
 
-    return _closed(h, name, {"a": a, "b": b, "c": c, "e1": float(e1), "e2": float(e2)},
-                   np.zeros(3), _discrete(np.array([a, b, c])))
+    return from_function(h, name, closed=True, periodic_t=True,
+                         symmetry=_discrete(np.array([a, b, c])),
+                         dimensions={"a": a, "b": b, "c": c, "e1": float(e1), "e2": float(e2)})
 
 
 def revolution(rng: np.random.Generator, name: str) -> ParametricSurface:
@@ -118,8 +118,8 @@ def rounded_box(rng: np.random.Generator, name: str) -> ParametricSurface:
             r = r - distance(p) / np.sum(gradient * d, axis=-1)
         return d * r[..., None]
 
-    return _closed(h, name, {"size": (2 * half).tolist(), "rounding": float(rounding)},
-                   np.zeros(3), _discrete(half))
+    return from_function(h, name, closed=True, periodic_t=True, symmetry=_discrete(half),
+                         dimensions={"size": (2 * half).tolist(), "rounding": float(rounding)})
 
 
 def extrusion(rng: np.random.Generator, name: str) -> ParametricSurface:
@@ -169,17 +169,8 @@ def extrusion(rng: np.random.Generator, name: str) -> ParametricSurface:
 
     dimensions = {"height": height, "r0": r0, "amplitude": amplitude.tolist(),
                   "phase": phase.tolist()}
-    center = np.array([0.0, 0.0, height / 2])
-    return ParametricSurface(h, name, dimensions, partials=partials,
-                             orientation=_orientation(h, partials, center, True),
-                             symmetry=Symmetry(), closed=True, periodic_t=True)
-
-
-def _closed(h: Any, name: str, dimensions: dict[str, Any], center: np.ndarray,
-            symmetry: Symmetry) -> ParametricSurface:
-    """A closed surface parametrised by the sphere's directions (numeric partials)."""
-    return ParametricSurface(h, name, dimensions, orientation=_orientation(h, None, center, True),
-                             symmetry=symmetry, closed=True, periodic_t=True)
+    return from_function(h, name, partials=partials, closed=True, periodic_t=True,
+                         dimensions=dimensions)
 
 
 _MAKERS = {"superellipsoid": superellipsoid, "revolution": revolution, "box": rounded_box,

@@ -14,6 +14,8 @@ equal moments (a square prism) the principal axes in that plane are arbitrary an
 discrete turn about them may be missed, which leaves the symmetry smaller, never wrong.
 """
 
+import hashlib
+
 import numpy as np
 from scipy.spatial import cKDTree
 
@@ -56,6 +58,18 @@ class _Surface:
         return self.off(rotation, center) <= self.limit
 
 
+#: Searches already made, by the surface's fingerprint and the tolerance: a scenario
+#: makes its object several times (checks, then the build) and each gets the same answer.
+_FOUND: dict[tuple[str, float], Symmetry] = {}
+
+
+def _fingerprint(obj: ParametricSurface) -> str:
+    """A digest of the surface's shape: its key and its points on a coarse grid (two user
+    surfaces may share a name)."""
+    points = np.round(obj.points(*obj.sample(12, 12)), 12)
+    return hashlib.sha1(obj.key.encode() + points.tobytes()).hexdigest()
+
+
 def _turn(axis: np.ndarray, fraction: float) -> np.ndarray:
     return rotation_matrix(np.asarray(axis, dtype=float), 2 * np.pi * fraction)
 
@@ -94,6 +108,14 @@ def find_symmetry(obj: ParametricSurface, tolerance: float = TOLERANCE) -> Symme
     >>> symmetry.kind, np.round(np.abs(symmetry.axis), 6).tolist()
     ('axial', [0.0, 0.0, 1.0])
     """
+    key = (_fingerprint(obj), tolerance)
+    if key not in _FOUND:
+        _FOUND[key] = _search(obj, tolerance)
+    return _FOUND[key]
+
+
+def _search(obj: ParametricSurface, tolerance: float) -> Symmetry:
+    """:func:`find_symmetry` itself, uncached."""
     surface = _Surface(obj, tolerance)
     properties = mass_properties(*obj.mesh(48))
     center = properties.centroid
