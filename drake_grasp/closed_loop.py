@@ -164,7 +164,7 @@ def check_hand_start(obj: ParametricSurface, T_WO: np.ndarray, scenario: Scenari
     and of the object at T_WO (every point of its collision geometry outside them)."""
     wrist = scenario.wrist
     X_WH = RigidTransform(RollPitchYaw(wrist.start_rpy), np.asarray(wrist.start_position))
-    points = hand_surface_points(BarrettKinematics(), np.zeros(4))
+    points, _ = hand_surface_points(BarrettKinematics(), np.zeros(4))
     points = points @ X_WH.rotation().matrix().T + X_WH.translation()
     lowest = float(points[:, 2].min())
     if lowest < 0.0:

@@ -12,11 +12,12 @@ from collections.abc import Iterable
 
 from ..hand import BarrettKinematics, BarrettParams
 from ..objects import ParametricSurface, Symmetry, cache_directory
+from ..objects.distance import SurfaceDistance
 from .planner import object_model, plan_grasps, support_plane
 from .target import GraspTarget, solve_target
 
 #: Bump when targets are computed differently, so old cache entries are not reused.
-CATALOG_VERSION = 13
+CATALOG_VERSION = 14
 
 
 @dataclass(frozen=True)
@@ -101,13 +102,13 @@ def build_target_catalog(obj: ParametricSurface, styles: Iterable[int] = (1, 2, 
     plan = plan_grasps(obj, styles=styles, hand=hand, friction=friction,
                        support=support_plane(obj))
     kinematics = BarrettKinematics(hand)
-    mesh = obj.mesh(32) if obj.closed else None
+    distance = SurfaceDistance(obj) if obj.closed else None
     model = object_model(obj)
     targets, reasons = [], dict(plan.reasons)
     for style in styles:
         found, first_reason = [], None
         for grasp in [g for g in plan if g.style == style][:attempts]:
-            target = solve_target(obj, grasp, kinematics, pregrasp_distance, mesh=mesh,
+            target = solve_target(obj, grasp, kinematics, pregrasp_distance, distance=distance,
                                   friction=friction, model=model)
             if target.feasible:
                 found.append(target)

@@ -123,7 +123,7 @@ def plan_grasps(obj: ParametricSurface, styles: Iterable[int] = (1, 2, 3),
     candidates: list[GraspCandidate] = []
     searches = {1: lambda: style1(model, friction, reach, tip_support),
                 2: lambda: style2(model, friction, reach, 2 * hand.Aw),
-                3: lambda: style3(model, friction, reach)}
+                3: lambda: style3(model, friction, reach, tip_support)}
     for style in styles:
         found, reason = searches[style]()
         if tip_support is not None and found:

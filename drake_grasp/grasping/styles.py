@@ -223,7 +223,7 @@ def style1(model: ObjectModel, friction: float, reach: HandReach | None,
 
     Returns (candidates, reason): the reason says why there are none.
     """
-    found, reason = _style1_frictionless(model, friction, reach)
+    found, reason = _style1_frictionless(model, friction, reach, support)
     if support is not None:
         found = [c for c in found if tip_above_support(c.contacts, c.normals, support).all()]
         if not found and not reason:
@@ -239,12 +239,14 @@ def style1(model: ObjectModel, friction: float, reach: HandReach | None,
     return [], reason
 
 
-def _style1_frictionless(model: ObjectModel, friction: float,
-                         reach: HandReach | None) -> tuple[list[GraspCandidate], str]:
-    """The paper's style 1: equal forces through the centre of mass, else eq. (47)."""
+def _style1_frictionless(model: ObjectModel, friction: float, reach: HandReach | None,
+                         support: TipSupport | None = None) -> tuple[list[GraspCandidate], str]:
+    """The paper's style 1: equal forces through the centre of mass, else eq. (47); the
+    searches start from samples a fingertip touches above ``support``."""
     size = model.surface.size
     arm = model.surface.moment_arm(model.params[:, 0], model.params[:, 1], model.center)
-    critical = np.flatnonzero(arm < 0.05 * model.torque_scale)         # near eq. (46)
+    touchable = _touchable(model, support)
+    critical = np.flatnonzero((arm < 0.05 * model.torque_scale) & touchable)   # near eq. (46)
     if len(critical) >= 3:
         pool = _spread_subset(critical, model.points, 40)
         triples = np.array(list(combinations(range(len(pool)), 3)))
@@ -256,7 +258,9 @@ def _style1_frictionless(model: ObjectModel, friction: float,
             if found:
                 return found, ""
     # Relaxed (eq. 47): N2 = N3 N1 N3⁻¹, forces (f, f, -2 f N1·N3).
-    pool = _spread_subset(np.arange(len(model.points)), model.points, 48)
+    pool = _spread_subset(np.flatnonzero(touchable), model.points, 48)
+    if len(pool) < 3:
+        return [], "fewer than three surface points can be touched above the support"
     triples = np.array(list(combinations(range(len(pool)), 3)))
     triples = np.concatenate([triples, triples[:, [1, 2, 0]], triples[:, [2, 0, 1]]])
     n1, n2, n3 = (model.normals[pool][triples[:, i]] for i in range(3))
@@ -367,6 +371,14 @@ def rings(model: ObjectModel, friction: float, reach: HandReach | None,
                 + (" and above the support" if support is not None else ""))
 
 
+def _touchable(model: ObjectModel, support: TipSupport | None) -> np.ndarray:
+    """Which surface samples (M,) a rounded fingertip touches above ``support`` (all of
+    them without one)."""
+    if support is None:
+        return np.ones(len(model.points), dtype=bool)
+    return tip_above_support(model.points, model.normals, support)
+
+
 def tip_above_support(points: np.ndarray, normals: np.ndarray,
                       support: TipSupport) -> np.ndarray:
     """Whether a rounded fingertip of radius r touching points (..., 3) of outward normals
@@ -378,14 +390,20 @@ def tip_above_support(points: np.ndarray, normals: np.ndarray,
 
 # ---- style 3 ---------------------------------------------------------------------------
 
-def style3(model: ObjectModel, friction: float,
-           reach: HandReach | None) -> tuple[list[GraspCandidate], str]:
+def style3(model: ObjectModel, friction: float, reach: HandReach | None,
+           support: TipSupport | None = None) -> tuple[list[GraspCandidate], str]:
     """Style 3 (sec. 7.3): parallel forces F3 = 2 F1 = 2 F2, N1 = N2 = -N3 (eqs. 49-51),
     in the plane π_b = L_p · N through the principal axis, orthogonal to L_p, with the
-    F1 and F2 lines of action 50 mm apart and F3's midway (25 mm from each)."""
+    F1 and F2 lines of action 50 mm apart and F3's midway (25 mm from each); the search
+    starts from samples a fingertip touches above ``support``.
+
+    A strictly convex surface has no two points of one normal, so where no grasp meets
+    N1 = N2 = -N3 the lines of action alone are solved for (F1 and F2 where the lines
+    parallel to N3, 25 mm either side of F3's, leave the surface), and a grasp is kept
+    if friction closes it (its quality's force closure): a pinch across an ellipsoid."""
     u = model.principal_axis
     size = model.surface.size
-    side = np.flatnonzero(np.abs(model.normals @ u) < 0.1)
+    side = np.flatnonzero((np.abs(model.normals @ u) < 0.1) & _touchable(model, support))
     if len(side) == 0:
         return [], "no surface normal is orthogonal to the principal axis L_p"
     third = _spread_subset(side, model.points, 48)
@@ -424,9 +442,17 @@ def style3(model: ObjectModel, friction: float,
         return np.concatenate([N1 - N2, N1 + N3, (N3 @ u)[:, None], in_plane, *lines],
                               axis=-1)
 
+    def lines_only(points, normals, rows):
+        return residual(points, normals, rows)[:, 6:]
+
+    forces = np.tile([0.25, 0.25, 0.5], (len(initial), 1))                 # eq. (50)
     params, costs = _refine(model, initial, residual)
-    forces = np.tile([0.25, 0.25, 0.5], (len(params), 1))                  # eq. (50)
     found = _accept(model, 3, params, costs, forces, friction, reach)
+    if found:
+        return found, ""
+    params, costs = _refine(model, initial, lines_only)
+    found = [c for c in _accept(model, 3, params, costs, forces, friction, reach)
+             if c.quality.force_closure]
     if found:
         return found, ""
     return [], ("no parallel grasp N1 = N2 = -N3 with lines of action 50 mm / 25 mm apart "

@@ -15,6 +15,7 @@ touches a contact P of outward normal N when x3' = P + D3 N, with the touching d
 D-H tip) is where the tip touches a contact facing the pad squarely.
 """
 
+import functools
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from typing import Any
@@ -29,7 +30,7 @@ from ..cga.kernels import EUCLIDEAN_BIVECTOR, INFINITY_VECTOR, bivector_from_vec
 from ..cga.multivector import Multivector
 from ..hand import BarrettKinematics, BarrettParams
 from ..hand.params import SPREAD_SIGNS
-from ..objects.mesh import distance_to_mesh, winding_numbers
+from ..objects.distance import SurfaceDistance
 from ..objects.surface import ParametricSurface
 from .candidates import GraspCandidate, ObjectModel
 from .planner import object_model, support_plane, unit_up
@@ -53,6 +54,21 @@ PRESHAPE_CLEARANCE = 0.02
 #: Weight (per radian, relative to the object's size) of the pads' alignment with the
 #: contact normals in the first refinement stage.
 NORMAL_WEIGHT = 0.01
+#: Weight (over the object's size) of each hand point's depth inside the object or below
+#: its support in :func:`refine_with_clearance`.
+CLEARANCE_WEIGHT = 3.0
+#: How far (m) :func:`refine_with_clearance` holds the palm and the links off the object,
+#: and the whole hand off its support (the rounded tips touch the object).
+LINK_CLEARANCE = 0.5e-3
+#: Weight (over the object's size) of the contacts' drift from where the planner put them,
+#: in :func:`refine_with_clearance`.
+DRIFT_WEIGHT = 0.05
+#: :func:`refine_with_clearance` turns each pad to face its contact within this angle
+#: (rad), with weight PAD_WEIGHT per unit of cosine.
+PAD_FACING = np.radians(80.0)
+PAD_WEIGHT = 0.1
+#: Most residual evaluations of :func:`refine_with_clearance`.
+CLEARANCE_EVALUATIONS = 60
 #: Weight of each contact normal's component along its finger's joint axis in the exact
 #: stage (the tips' positions have weight 1 / size).
 PLANE_WEIGHT = 1.0
@@ -93,6 +109,9 @@ class GraspTarget:
         PAD_ALIGNMENT_LIMIT of facing its contact.
     reason : str
         Why the target is not feasible ("" if it is).
+    contacts_moved : float
+        How far (m) :func:`refine_with_clearance` slid the contacts from where the planner
+        put them (0 where the hand takes the planner's contacts as they are).
     """
 
     grasp: GraspCandidate
@@ -107,6 +126,7 @@ class GraspTarget:
     palm_gap: float
     feasible: bool
     reason: str
+    contacts_moved: float = 0.0
 
     @property
     def T_OH(self) -> np.ndarray:
@@ -287,6 +307,112 @@ def refine(kinematics: BarrettKinematics, contacts: np.ndarray, normals: np.ndar
     return _pose_update(x[:6]) * M0, x[6:]
 
 
+def refine_with_clearance(kinematics: BarrettKinematics, surface: ParametricSurface,
+                          distance: SurfaceDistance | None, params0: np.ndarray, M0: Motor,
+                          q0: np.ndarray, support: tuple[np.ndarray, float] | None = None,
+                          step: float = 1e-7) -> tuple[Motor, np.ndarray, np.ndarray]:
+    """Least squares on (pose, q, the contacts' (s, t)) that brings the rounded tips onto
+    contacts free to slide on the surface while it keeps the hand out of the object and
+    above its support.
+
+    The residuals: each rounded tip's centre on H(s, t) + D3 N(s, t) (N of eq. 42), each
+    contact normal in its finger's closing plane, each pad facing its contact within
+    PAD_FACING, and, weighted by CLEARANCE_WEIGHT, how deep each point of
+    :func:`hand_surface_points` lies inside the object (by its signed ``distance``) or
+    below ``support`` - the palm and the links held LINK_CLEARANCE off the object, the
+    rounded tips touching it, the whole hand LINK_CLEARANCE above the support - plus a
+    weak pull (DRIFT_WEIGHT) of the contacts towards where ``params0`` put them. The pose is exp(δ) M0; the Jacobian takes forward differences of every
+    residual but the depths, whose rows are the distance's gradient (the surface normal)
+    times the hand points' differences.
+
+    Returns (M_OH, q, params (3, 2)).
+    """
+    p = kinematics.params
+    size = surface.size
+    periodic = surface.periodic_t
+    start = surface.points(params0[:, 0], params0[:, 1])
+    open_t = -np.inf if periodic else 0.0
+    low = np.concatenate([np.full(6, -np.inf), p.lower_limits, np.tile([0.0, open_t], 3)])
+    high = np.concatenate([np.full(6, np.inf), p.upper_limits,
+                           np.tile([1.0, -open_t if periodic else 1.0], 3)])
+    facing_floor = np.cos(PAD_FACING)
+
+    def contacts_at(U: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        u = U.reshape(U.shape[:-1] + (3, 2))
+        s, t = u[..., 0], (u[..., 1] % 1.0 if periodic else u[..., 1])
+        return surface.points(s, t), surface.normals(s, t)
+
+    def fitted(X: np.ndarray) -> np.ndarray:
+        """The residuals other than the depths, for rows X (R, 16); the surface is
+        evaluated once per distinct row of contact parameters."""
+        M = _pose_update(X[:, :6]) * M0
+        q = X[:, 6:10]
+        distinct, row = np.unique(X[:, 10:], axis=0, return_inverse=True)
+        contacts, normals = (values[row.ravel()] for values in contacts_at(distinct))
+        tips, pads = _fingertips_in_object(kinematics, M, q)
+        rotation = to_matrix(M)[..., None, :3, :3]
+        axes = np.einsum("...ij,...j->...i", rotation, joint_axes(q, p))
+        facing = np.sum(-pads * normals, axis=-1)
+        return np.concatenate([
+            (tips - contacts - p.D3 * normals).reshape(len(X), -1) / size,
+            PLANE_WEIGHT * np.sum(axes * normals, axis=-1),
+            PAD_WEIGHT * np.maximum(facing_floor - facing, 0.0),
+            DRIFT_WEIGHT * (contacts - start).reshape(len(X), -1) / size], axis=1)
+
+    def hand_points(x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Hand points (n, 3) in O at x, their margins (n,), and their differences
+        (10, n, 3) over the pose and joint columns (the contacts do not move them)."""
+        configurations = x[6:10] + np.vstack([np.zeros(4), step * np.eye(4)])
+        local, on_tip = hand_surface_points(kinematics, configurations)
+        T = to_matrix(_pose_update(x[:6]) * M0)
+        placed = local @ T[:3, :3].T + T[:3, 3]
+        points = placed[0]
+        T_turned = to_matrix(_pose_update(x[:6] + step * np.eye(6)) * M0)
+        turned = (np.einsum("kij,nj->kni", T_turned[:, :3, :3], local[0])
+                  + T_turned[:, None, :3, 3])
+        margins = np.where(on_tip, 0.0, LINK_CLEARANCE)
+        return points, margins, (np.concatenate([turned, placed[1:]]) - points) / step
+
+    def depths(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The depth residuals (m,) and their Jacobian (m, 16)."""
+        points, margins, differences = hand_points(x)
+        rows, gradients = [], []
+        if distance is not None:
+            phi, normal = distance(points)
+            rows.append(np.maximum(margins - phi, 0.0))
+            gradients.append(np.where((margins > phi)[:, None], -normal, 0.0))
+        if support is not None:
+            up, height = support
+            below = height + LINK_CLEARANCE - points @ up          # the tips too
+            rows.append(np.maximum(below, 0.0))
+            gradients.append(np.where((below > 0)[:, None], -up, 0.0))
+        if not rows:
+            return np.zeros(0), np.zeros((0, 16))
+        gradient = np.concatenate(gradients)
+        tiled = np.concatenate([differences] * len(rows), axis=1)            # (10, m, 3)
+        J = np.zeros((len(gradient), 16))
+        J[:, :10] = np.einsum("mi,kmi->mk", gradient, tiled)
+        return CLEARANCE_WEIGHT * np.concatenate(rows) / size, CLEARANCE_WEIGHT * J / size
+
+    def residuals(x: np.ndarray) -> np.ndarray:
+        return np.concatenate([fitted(x[None])[0], depths(x)[0]])
+
+    def jacobian(x: np.ndarray) -> np.ndarray:
+        h = np.where(x + step <= high, step, -step)
+        J_fitted = ((fitted(x + np.diag(h)) - fitted(x[None])) / h[:, None]).T
+        return np.vstack([J_fitted, depths(x)[1]])
+
+    x = np.concatenate([np.zeros(6), np.clip(q0, p.lower_limits, p.upper_limits),
+                        np.asarray(params0, dtype=float).ravel()])
+    result = least_squares(residuals, np.clip(x, low, high), jac=jacobian, bounds=(low, high),
+                           xtol=1e-10, ftol=1e-10, gtol=1e-10, max_nfev=CLEARANCE_EVALUATIONS)
+    x = result.x
+    params = x[10:].reshape(3, 2).copy()
+    if periodic:
+        params[:, 1] %= 1.0
+    return _pose_update(x[:6]) * M0, x[6:10], params
+
+
 def approach_direction(M_OH: Motor, normals: np.ndarray, up: ArrayLike) -> np.ndarray:
     """The unit direction the hand backs off along from the target to its pre-grasp: of
     the palm's back (−z_H) and ``up`` (in the object frame O: a tipped object would be
@@ -327,7 +453,7 @@ def preshape(kinematics: BarrettKinematics, M_OH: Motor, q: np.ndarray, contacts
 # ---- penetration ------------------------------------------------------------------------
 
 def _box_surface(extents: Sequence[tuple[float, float]], frame: np.ndarray,
-                 count: tuple[int, int, int] = (5, 3, 3)) -> np.ndarray:
+                 count: tuple[int, int, int] = (29, 3, 9)) -> np.ndarray:
     """Points (n, 3) on the six faces of a box given by extents ((x0, x1), (y0, y1),
     (z0, z1)) in a frame (origin, x, y, z axes as a (4, 3) array), ``count`` per axis."""
     axes = [np.linspace(low, high, n) for (low, high), n in zip(extents, count)]
@@ -344,68 +470,114 @@ def _box_surface(extents: Sequence[tuple[float, float]], frame: np.ndarray,
     return frame[0] + local @ frame[1:]
 
 
-def hand_surface_points(kinematics: BarrettKinematics, q: ArrayLike) -> np.ndarray:
-    """Points (n, 3) in H on the hand's collision geometry as the SDF builds it: the palm
-    plate and the palm body's cylinder, every face of each finger link's box (body and
-    pad), and the rounded tips (the knuckles, below the palm's top, are left out), so that
-    a part reaching into an object shows, wherever on it it does."""
+@functools.lru_cache(maxsize=8)
+def _hand_surface_local(params: BarrettParams) -> tuple[np.ndarray, list[np.ndarray], np.ndarray]:
+    """The points of :func:`hand_surface_points` in their parts' own frames: the palm's
+    (in H), one link box's (in its link frame, for the inner and the outer link), the
+    rounded tip's (in the outer link's frame, about x3')."""
     from ..hand.sdf import finger_link_extents
 
-    p = kinematics.params
-    hand = kinematics.forward(q)
+    p = params
     top = p.palm_top
-    # The palm plate (its top and sides) and the palm body's cylinder.
     length, width, depth = p.palm_plate_size
     plate = ((-length / 2, length / 2), (-width / 2, width / 2), (top - depth, top))
-    points = [_box_surface(plate, np.vstack([np.zeros(3), np.eye(3)]), count=(7, 5, 2))]
     angle, height = np.meshgrid(np.linspace(0, 2 * np.pi, 16, endpoint=False),
                                 np.linspace(0.0, top - depth, 4))
-    points.append(np.stack([p.palm_radius * np.cos(angle.ravel()),
-                            p.palm_radius * np.sin(angle.ravel()), height.ravel()], axis=-1))
+    palm = np.concatenate([
+        _box_surface(plate, np.vstack([np.zeros(3), np.eye(3)]), count=(13, 9, 2)),
+        np.stack([p.palm_radius * np.cos(angle.ravel()), p.palm_radius * np.sin(angle.ravel()),
+                  height.ravel()], axis=-1)])
+    identity = np.vstack([np.zeros(3), np.eye(3)])
     extents = finger_link_extents(p)
+    links = [_box_surface(extents[name], identity) for name in ("inner", "outer")]
+    angle, height = np.meshgrid(np.linspace(-np.pi / 2, np.pi / 2, 9),
+                                np.linspace(-0.5, 0.5, 3) * p.finger_width)
+    tip = np.stack([p.D3 * np.cos(angle.ravel()), p.D3 * np.sin(angle.ravel()), height.ravel()],
+                   axis=-1)
+    return palm, links, tip
+
+
+def hand_surface_points(kinematics: BarrettKinematics,
+                        q: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+    """Points (..., n, 3) in H on the hand's collision geometry as the SDF builds it, for
+    configurations q (..., 4): the palm plate and the palm body's cylinder, every face of
+    each finger link's box (body and pad, 2.5-3 mm apart), and the rounded tips (the
+    knuckles, below the palm's top, are left out), so that a part reaching into an
+    object shows, wherever on it it does; and (n,) whether each point is on a rounded tip
+    (the parts meant to touch)."""
+    p = kinematics.params
+    q = np.asarray(q, dtype=float)
+    palm, links, tip = _hand_surface_local(p)
+    hand = kinematics.forward(q)
+
+    def unit(v: np.ndarray) -> np.ndarray:
+        return v / np.linalg.norm(v, axis=-1, keepdims=True)
+
+    def placed(local: np.ndarray, origin: np.ndarray, frame: list[np.ndarray]) -> np.ndarray:
+        return origin[..., None, :] + sum(local[:, i, None] * frame[i][..., None, :]
+                                          for i in range(3))
+
+    points = [np.broadcast_to(palm, q.shape[:-1] + palm.shape)]
+    on_tip = [np.zeros(len(palm), dtype=bool)]
     for k in range(3):
-        x1, x2, x3 = hand.joint_points[k]
-        pad = (hand.fingertips[k] - x3) / p.D3            # the outer link's inner normal
-        z = hand.axes.direction[k, 1]
-        for origin, end, name in ((x1, x2, "inner"), (x2, x3, "outer")):
-            x = (end - origin) / np.linalg.norm(end - origin)
-            y = np.cross(z, x)
-            if np.cross(z, (x3 - x2) / np.linalg.norm(x3 - x2)) @ pad < 0:
-                y = -y                                    # the pad side is +y
-            frame = np.stack([origin, x, y, np.cross(x, y)])
-            points.append(_box_surface(extents[name], frame))
+        x1, x2, x3 = (hand.joint_points[..., k, j, :] for j in range(3))
+        pad = (hand.fingertips[..., k, :] - x3) / p.D3     # the outer link's inner normal
+        z = hand.axes.direction[..., k, 1, :]
+        # The pad side is +y of each link's frame.
+        flip = np.where(np.sum(np.cross(z, unit(x3 - x2)) * pad, axis=-1) < 0, -1.0, 1.0)
+        for (origin, end), local in zip(((x1, x2), (x2, x3)), links):
+            x = unit(end - origin)
+            y = flip[..., None] * np.cross(z, x)
+            frame = [x, y, np.cross(x, y)]
+            points.append(placed(local, origin, frame))
+            on_tip.append(np.zeros(len(local), dtype=bool))
         # The rounded tip: the half cylinder of radius D3 about the joint axis at x3'.
-        angle, height = np.meshgrid(np.linspace(-np.pi / 2, np.pi / 2, 9),
-                                    np.linspace(-0.5, 0.5, 3) * p.finger_width)
-        local = np.stack([p.D3 * np.cos(angle.ravel()), p.D3 * np.sin(angle.ravel()),
-                          height.ravel()], axis=-1)
-        points.append(x3 + local @ frame[1:])
-    return np.concatenate(points)
+        points.append(placed(tip, x3, frame))
+        on_tip.append(np.ones(len(tip), dtype=bool))
+    return np.concatenate(points, axis=-2), np.concatenate(on_tip)
 
 
-def penetration(obj: ParametricSurface, kinematics: BarrettKinematics, M_OH: Motor,
-                q: ArrayLike, mesh: tuple[np.ndarray, np.ndarray] | None = None,
-                support: tuple[np.ndarray, float] | None = None) -> float:
+def penetration(distance: SurfaceDistance | None, kinematics: BarrettKinematics, M_OH: Motor,
+                q: ArrayLike, support: tuple[np.ndarray, float] | None = None) -> float:
     """The deepest (m) any hand surface point of :func:`hand_surface_points` lies inside
-    the object's closed mesh (its distance to the mesh; ``mesh`` defaults to
-    ``obj.mesh(32)``), or below the support plane ``support = (up, height)`` (points p
-    with p·up < height); 0 if none."""
-    points = transform_points(M_OH, hand_surface_points(kinematics, q))
+    the object (by its signed ``distance``; None for an open surface, which has no
+    inside), or below the support plane ``support = (up, height)`` (points p with
+    p·up < height); 0 if none."""
+    points = transform_points(M_OH, hand_surface_points(kinematics, q)[0])
     depth = 0.0
     if support is not None:
         up, height = support
         depth = max(depth, float(np.max(height - points @ up, initial=0.0)))
-    if obj.closed:
-        vertices, triangles = mesh if mesh is not None else obj.mesh(32)
-        # Only points inside the mesh's bounding box can be inside the mesh.
-        near = np.all((points >= vertices.min(axis=0)) & (points <= vertices.max(axis=0)),
-                      axis=1)
-        candidates = points[near]
-        inside = winding_numbers(candidates, vertices, triangles) > 0.5
-        if inside.any():
-            depth = max(depth, float(distance_to_mesh(candidates[inside], vertices,
-                                                      triangles).max()))
+    if distance is not None:
+        depth = max(depth, float(np.max(-distance(points)[0], initial=0.0)))
     return depth
+
+
+@dataclass(frozen=True)
+class _Fit:
+    """How well a hand configuration takes a grasp's contacts."""
+
+    residuals: np.ndarray          # (3,) rounded tip to contact, m
+    depth: float                   # deepest hand point in the object or below its support
+    misalignment: np.ndarray       # (3,) pad normal to inward contact normal, rad
+    off_plane: float               # largest |N·a_k|
+    score: float                   # 0 when every limit is met
+
+
+def _measure(kinematics: BarrettKinematics, M: Motor, q: np.ndarray, contacts: np.ndarray,
+             normals: np.ndarray, distance: SurfaceDistance | None,
+             support: tuple[np.ndarray, float] | None) -> _Fit:
+    centres = contacts + kinematics.params.D3 * normals
+    tips, pads = _fingertips_in_object(kinematics, M, q)
+    residuals = np.linalg.norm(tips - centres, axis=-1)
+    depth = penetration(distance, kinematics, M, q, support=support)
+    misalignment = np.arccos(np.clip(np.sum(-pads * normals, axis=-1), -1, 1))
+    axes = joint_axes(q, kinematics.params) @ to_matrix(M)[:3, :3].T
+    off_plane = float(np.abs(np.sum(axes * normals, axis=-1)).max())
+    score = (max(residuals.max() - RESIDUAL_LIMIT, 0) + max(depth - PENETRATION_LIMIT, 0)
+             + 0.01 * max(misalignment.max() - PAD_ALIGNMENT_LIMIT, 0)
+             + 0.01 * max(off_plane - PLANE_LIMIT, 0))
+    return _Fit(residuals, depth, misalignment, off_plane, score)
 
 
 # ---- the target -------------------------------------------------------------------------
@@ -421,7 +593,7 @@ def _palm_sides(grasp: GraspCandidate, up: np.ndarray) -> list[np.ndarray]:
     return [normal, -normal] if normal @ up >= 0 else [-normal, normal]
 
 
-def _palm_on_object(obj, kinematics, grasp, mesh, support):
+def _palm_on_object(kinematics, grasp, distance, support):
     """Style 2's target (sec. 7.2): the palm on the object, aligned with the three points'
     plane π1 (z_H = -n(π1), the palm surface's centre on ``palm.touch``, x_H along the
     F1-F2 pair), then each finger closes (spread 0) until its pad point meets the surface.
@@ -439,13 +611,10 @@ def _palm_on_object(obj, kinematics, grasp, mesh, support):
     T[:3, :3] = np.stack([x, np.cross(z, x), z], axis=1)
     T[:3, 3] = palm.touch - p.palm_top * z
     M = from_matrix(T)
-    vertices, triangles = mesh
 
     def clearance(points):
         """Signed distance of rounded-tip centres to the surface, less the tip radius."""
-        distance = distance_to_mesh(points, vertices, triangles)
-        inside = winding_numbers(points, vertices, triangles) > 0.5
-        return np.where(inside, -distance, distance) - p.D3
+        return distance(points)[0] - p.D3
 
     angles = np.linspace(p.inner_range[0], p.inner_range[1], 71)
     q = np.zeros(4)
@@ -467,7 +636,7 @@ def _palm_on_object(obj, kinematics, grasp, mesh, support):
                 low = middle
         q[1 + k] = low
     landed, _ = _fingertips_in_object(kinematics, M, q)
-    return M, q, landed, penetration(obj, kinematics, M, q, mesh=mesh, support=support)
+    return M, q, landed, penetration(distance, kinematics, M, q, support=support)
 
 
 def _landed_grasp(model, grasp, landed, friction):
@@ -492,7 +661,7 @@ def _landed_grasp(model, grasp, landed, friction):
 def solve_target(obj: ParametricSurface, grasp: GraspCandidate,
                  hand: BarrettKinematics | None = None,
                  pregrasp_distance: float = PREGRASP_DISTANCE, up: ArrayLike = (0.0, 0.0, 1.0),
-                 on_table: bool = True, mesh: tuple[np.ndarray, np.ndarray] | None = None,
+                 on_table: bool = True, distance: SurfaceDistance | None = None,
                  friction: float = 0.5, model: ObjectModel | None = None) -> GraspTarget:
     """The :class:`GraspTarget` of ``grasp`` on ``obj``.
 
@@ -509,8 +678,9 @@ def solve_target(obj: ParametricSurface, grasp: GraspCandidate,
     on_table : bool
         The object stands on a support plane through its lowest point (along ``up``):
         the hand must not reach below it.
-    mesh : (vertices, triangles), optional
-        The object's mesh for the penetration check (``obj.mesh(32)`` by default).
+    distance : SurfaceDistance, optional
+        The object's signed distance, for the refinement's clearance and the penetration
+        check (``SurfaceDistance(obj)`` by default for a closed surface).
     friction : float
         For the quality of a style-2 grasp, whose finger contacts are where the fingers
         land (the palm is placed first).
@@ -531,10 +701,10 @@ def solve_target(obj: ParametricSurface, grasp: GraspCandidate,
         raise ValueError(f"pregrasp_distance must be finite and >= 0; got {pregrasp_distance!r}")
     up = unit_up(up)
     support = support_plane(obj, up) if on_table else None
-    if mesh is None and obj.closed:
-        mesh = obj.mesh(32)
+    if distance is None and obj.closed:
+        distance = SurfaceDistance(obj)
     if grasp.palm is not None:
-        return _palm_target(obj, kinematics, grasp, mesh, support, pregrasp_distance, friction,
+        return _palm_target(obj, kinematics, grasp, distance, support, pregrasp_distance, friction,
                             model)
     best = None
     for side in _palm_sides(grasp, up):
@@ -555,29 +725,45 @@ def solve_target(obj: ParametricSurface, grasp: GraspCandidate,
             contacts, normals = grasp.contacts[order], grasp.normals[order]
             centres = contacts + kinematics.params.D3 * normals
             M, q = refine(kinematics, centres, normals, M0, q0, obj.size)
-            tips, pads = _fingertips_in_object(kinematics, M, q)
-            residuals = np.linalg.norm(tips - centres, axis=-1)
-            depth = penetration(obj, kinematics, M, q, mesh=mesh, support=support)
-            misalignment = np.arccos(np.clip(np.sum(-pads * normals, axis=-1), -1, 1))
-            axes = joint_axes(q, kinematics.params) @ to_matrix(M)[:3, :3].T
-            off_plane = float(np.abs(np.sum(axes * normals, axis=-1)).max())
-            score = (max(residuals.max() - RESIDUAL_LIMIT, 0) + max(depth - PENETRATION_LIMIT, 0)
-                     + 0.01 * max(misalignment.max() - PAD_ALIGNMENT_LIMIT, 0)
-                     + 0.01 * max(off_plane - PLANE_LIMIT, 0))
-            candidate = (score, order, M, q, residuals, closed_residuals, depth, misalignment,
-                         off_plane)
-            if best is None or candidate[0] < best[0]:
+            fit = _measure(kinematics, M, q, contacts, normals, distance, support)
+            candidate = (fit, order, M, q, closed_residuals, grasp)
+            if best is None or fit.score < best[0].score:
                 best = candidate
             # Try the other F1/F2 assignment only when a fingertip misses (a heuristic to
             # save time: when the tips reach, the other assignment was not seen to help).
-            if best[0] == 0 or residuals.max() <= RESIDUAL_LIMIT:
+            if fit.score == 0 or fit.residuals.max() <= RESIDUAL_LIMIT:
                 break
         assert best is not None              # every side tries at least one start
-        if best[0] == 0:
+        if best[0].score == 0:
             break
     assert best is not None                  # the first side is never skipped
-    _, order, M, q, residuals, closed_residuals, depth, misalignment, off_plane = best
-    reasons = []
+    fit, order, M, q, closed_residuals, grasp = best
+    grasp = replace(grasp, params=grasp.params[order], contacts=grasp.contacts[order],
+                    normals=grasp.normals[order], forces=grasp.forces[order])
+    reasons, moved = [], 0.0
+    if fit.score > 0 or fit.depth > 0:
+        # The planner's contacts cannot be taken as they are, or only with the hand in
+        # the object or its support: let them slide on the surface while the hand keeps
+        # clear of both.
+        M_slid, q_slid, params = refine_with_clearance(kinematics, obj, distance, grasp.params,
+                                                       M, q, support)
+        contacts, normals = obj.points(*params.T), obj.normals(*params.T)
+        slid = _measure(kinematics, M_slid, q_slid, contacts, normals, distance, support)
+        if slid.score < fit.score or (slid.score == 0 and slid.depth < fit.depth):
+            from .styles import _balance, _candidate
+
+            model = model or object_model(obj)
+            held = _candidate(model, grasp.style, params, _balance(model, contacts, normals),
+                              friction)
+            if held.quality.force_closure:
+                moved = float(np.linalg.norm(contacts - grasp.contacts, axis=-1).max())
+                fit, M, q, grasp = slid, M_slid, q_slid, held
+            elif slid.score == 0:
+                far = np.linalg.norm(contacts - grasp.contacts, axis=-1).max()
+                reasons.append(f"the contacts the hand reaches clear of the object (moved up "
+                               f"to {1000 * far:.0f} mm) lose force closure")
+    residuals, depth, misalignment, off_plane = (fit.residuals, fit.depth, fit.misalignment,
+                                                 fit.off_plane)
     if residuals.max() > RESIDUAL_LIMIT:
         reasons.append(f"a fingertip stays {1000 * residuals.max():.1f} mm from its contact "
                        f"(limit {1000 * RESIDUAL_LIMIT:.0f} mm): the hand cannot reach it")
@@ -593,19 +779,17 @@ def solve_target(obj: ParametricSurface, grasp: GraspCandidate,
                        f"{off_plane:.2f}, limit {PLANE_LIMIT})")
     back = approach_direction(M, grasp.normals, up)
     M_pregrasp = translator(pregrasp_distance * back) * M
-    q_preshape = preshape(kinematics, M, q, grasp.contacts[order], grasp.normals[order])
-    ordered = replace(grasp, params=grasp.params[order], contacts=grasp.contacts[order],
-                      normals=grasp.normals[order], forces=grasp.forces[order])
-    return GraspTarget(ordered, M, q, M_pregrasp, q_preshape, residuals, closed_residuals,
-                       misalignment, depth, np.nan, not reasons, "; ".join(reasons))
+    q_preshape = preshape(kinematics, M, q, grasp.contacts, grasp.normals)
+    return GraspTarget(grasp, M, q, M_pregrasp, q_preshape, residuals, closed_residuals,
+                       misalignment, depth, np.nan, not reasons, "; ".join(reasons), moved)
 
 
-def _palm_target(obj, kinematics, grasp, mesh, support, pregrasp_distance, friction,
+def _palm_target(obj, kinematics, grasp, distance, support, pregrasp_distance, friction,
                  model=None):
     """Style 2: the palm on the object first, the fingers closed onto it."""
-    if mesh is None:
-        raise ValueError("a style-2 target needs a closed object (its mesh)")
-    landing = _palm_on_object(obj, kinematics, grasp, mesh, support)
+    if distance is None:
+        raise ValueError("a style-2 target needs a closed object (its inside)")
+    landing = _palm_on_object(kinematics, grasp, distance, support)
     palm_normal = -grasp.palm.normal
     if landing is None:
         return GraspTarget(grasp, translator(np.zeros(3)), np.zeros(4), translator(

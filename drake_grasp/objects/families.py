@@ -17,15 +17,17 @@ and mass properties, so it plans, simulates and estimates like them:
 - ``extrusion``: a star-shaped cross-section R(θ) = R0 (1 + Σ a_k cos(kθ + φ_k)),
   k = 2..4, swept along z, with flat caps; its partials are analytic.
 
-Normals are eq. (42) of the partials (analytic for the extrusion and the revolution,
-fourth-order differences of the exact H otherwise).
+Normals are eq. (42) of the partials (analytic for the extrusion, the revolution and the
+box, whose partials follow from its distance's gradient; fourth-order differences of the
+exact H for the superellipsoid).
 """
 
 
 import numpy as np
 from scipy.interpolate import PchipInterpolator
 
-from .library import _box_rotations, _sphere_directions, from_function, surface_of_revolution
+from .library import (_box_rotations, _sphere_direction_partials, _sphere_directions,
+                      from_function, surface_of_revolution)
 from .surface import ParametricSurface
 from .symmetry import Symmetry
 
@@ -101,6 +103,14 @@ def rounded_box(rng: np.random.Generator, name: str) -> ParametricSurface:
         outside = np.linalg.norm(np.maximum(q, 0.0), axis=-1)
         return outside + np.minimum(q.max(axis=-1), 0.0) - rounding
 
+    def gradient(p: np.ndarray) -> np.ndarray:
+        """The distance's gradient: the unit outward normal of the level set through p."""
+        q = np.abs(p) - core
+        outside = np.maximum(q, 0.0)
+        length = np.linalg.norm(outside, axis=-1, keepdims=True)
+        inward = np.eye(3)[np.argmax(q, axis=-1)]
+        return np.sign(p) * np.where(length > 0, outside / np.maximum(length, 1e-300), inward)
+
     def h(s: np.ndarray, t: np.ndarray) -> np.ndarray:
         d = _sphere_directions(s, t)
         # Newton on the distance along each ray, from where it leaves the unrounded box:
@@ -109,16 +119,22 @@ def rounded_box(rng: np.random.Generator, name: str) -> ParametricSurface:
             r = np.min(half / np.abs(d), axis=-1)
         for _ in range(12):
             p = d * r[..., None]
-            q = np.abs(p) - core
-            outside = np.maximum(q, 0.0)
-            length = np.linalg.norm(outside, axis=-1, keepdims=True)
-            inward = np.eye(3)[np.argmax(q, axis=-1)]
-            gradient = np.sign(p) * np.where(length > 0, outside / np.maximum(length, 1e-300),
-                                             inward)
-            r = r - distance(p) / np.sum(gradient * d, axis=-1)
+            r = r - distance(p) / np.sum(gradient(p) * d, axis=-1)
         return d * r[..., None]
 
-    return from_function(h, name, closed=True, periodic_t=True, symmetry=_discrete(half),
+    def partials(s: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """H = d r with distance(H) = 0: r's partials follow from the gradient g,
+        ∂r = -r (g · ∂d) / (g · d)."""
+        point = h(s, t)
+        d = _sphere_directions(s, t)
+        r = np.linalg.norm(point, axis=-1, keepdims=True)
+        g = gradient(point)
+        along = np.sum(g * d, axis=-1, keepdims=True)
+        return tuple(r * (dd - d * np.sum(g * dd, axis=-1, keepdims=True) / along)
+                     for dd in _sphere_direction_partials(s, t))
+
+    return from_function(h, name, partials=partials, closed=True, periodic_t=True,
+                         symmetry=_discrete(half),
                          dimensions={"size": (2 * half).tolist(), "rounding": float(rounding)})
 
 

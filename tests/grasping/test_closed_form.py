@@ -23,7 +23,7 @@ PARAMS = KINEMATICS.params
 #: solution the D-H chain reaches from it; checked to 0.1 mm and 0.01 rad.
 CASES = {("cylinder", 1): (16.5, 0.11, 37.4), ("cylinder", 3): (24.5, 0.37, 81.8),
          ("box", 1): (24.5, 0.37, 81.8), ("box", 3): (24.5, 0.37, 81.8),
-         ("bottle", 2): (132.3, 1.23, 255.6)}
+         ("bottle", 2): (132.7, 1.23, 256.1)}
 
 
 def dh_tip_centres(q, T_OH=np.eye(4)):

@@ -274,9 +274,14 @@ def test_a_support_must_be_a_plane():
 
 
 def test_plans_say_why_a_style_has_no_grasp():
-    plan = plan_grasps(make_object("sphere"))
-    assert plan.best(1) is not None
-    assert 3 in plan.reasons and "parallel" in plan.reasons[3]
+    # A sphere has no two points of one normal: no exact style 3 grasp, and without
+    # friction none at all; with friction its pinch closes (the lines of action alone).
+    sphere = make_object("sphere")
+    frictionless = plan_grasps(sphere, styles=(3,), friction=0.0)
+    assert not frictionless and "parallel" in frictionless.reasons[3]
+    pinch = plan_grasps(sphere, styles=(3,)).best(3)
+    assert pinch is not None and pinch.quality.force_closure
+    assert np.degrees(np.arccos(-pinch.normals[0] @ pinch.normals[2])) > 1.0   # not parallel
     cup = plan_grasps(make_object("cup"), styles=(3,))
     assert not cup and "orthogonal to the principal axis" in cup.reasons[3]
 

@@ -10,7 +10,7 @@ import pytest
 from drake_grasp.cga import to_matrix, translator
 from drake_grasp.grasping import (build_target_catalog, object_model, plan_grasps,
                                   refine_style1, solve_target)
-from drake_grasp.grasping.target import PENETRATION_LIMIT, PREGRASP_DISTANCE
+from drake_grasp.grasping.target import PENETRATION_LIMIT, PREGRASP_DISTANCE, RESIDUAL_LIMIT
 from drake_grasp.hand import BarrettKinematics, BarrettParams
 from drake_grasp.objects import GRASPABLE, Symmetry, make_object
 from drake_grasp.policy import LookupConfig
@@ -40,8 +40,10 @@ def test_targets_put_fingertips_on_contacts_within_limits(catalogs, kind):
         T = target.T_OH
         centres_O = centres_W @ T[:3, :3].T + T[:3, 3]
         expected = target.grasp.contacts + params.D3 * target.grasp.normals
-        # docs/results.md: every feasible target within 0.05 mm (the box's worst, 0.0497 mm).
-        assert np.linalg.norm(centres_O - expected, axis=-1).max() <= 0.05e-3
+        # docs/results.md: every feasible target on the planner's contacts within 0.05 mm;
+        # one whose contacts slid clear of the object and table within RESIDUAL_LIMIT.
+        bound = 0.05e-3 if target.contacts_moved == 0 else RESIDUAL_LIMIT
+        assert np.linalg.norm(centres_O - expected, axis=-1).max() <= bound
         assert target.penetration <= 1e-3
         # The pre-grasp pose is 8 cm back from the target, unturned, along the palm's back
         # or straight up, whichever the contact normals gain more along; the pre-shape
@@ -119,10 +121,10 @@ def test_style_2_puts_the_palm_on_the_object():
     np.testing.assert_allclose(surface, palm.touch, atol=1e-9)           # touching it
     assert target.palm_gap < 1e-9
     assert target.residuals.max() < 1e-3                 # every rounded tip on the surface
-    # Measured: the inner links meet the bottle 1.1 mm deep (over PENETRATION_LIMIT)
+    # Measured: the inner links meet the bottle 1.2 mm deep (over PENETRATION_LIMIT)
     # before the tips arrive, so this target is refused with that reason.
     assert not target.feasible and "inner links" in target.reason, target.reason
-    assert target.penetration == pytest.approx(1.06e-3, abs=0.02e-3)
+    assert target.penetration == pytest.approx(1.22e-3, abs=0.02e-3)
 
 
 def test_unreachable_grasps_are_infeasible_with_a_reason():

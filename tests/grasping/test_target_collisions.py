@@ -8,10 +8,6 @@ from drake_grasp.objects import GRASPABLE, make_object
 
 from drake_grasp.grasping.clearance import HandAndObject
 
-#: docs/results.md: the disk's ring sits 0.05 mm above its tips' radius from the table
-#: and the hand leans 2°, so two tips' ends dip 0.32 mm into the table (the limit is
-#: PENETRATION_LIMIT, 1 mm); every other object's hand is clear of its table.
-TABLE_DEPTH = {"disk": 0.33e-3}
 
 
 @pytest.mark.parametrize("kind", GRASPABLE)
@@ -31,4 +27,5 @@ def test_targets_touch_with_the_tips_and_nothing_else(kind):
         assert len(tips) == 3 and max(abs(d) for d in tips) < 2e-5, (kind, tips)
         # Nothing else touches: the pads come nearest, 0.65 mm (the cup) to 1.8 mm away.
         assert min(rest, default=1.0) > 0.5e-3, (kind, rest)
-        assert min(table, default=1.0) > -TABLE_DEPTH.get(kind, 0.0), (kind, table)
+        # The table is clear of the whole hand (the disk's nearest, 0.32 mm).
+        assert min(table, default=1.0) > 0.0, (kind, table)

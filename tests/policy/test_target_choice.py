@@ -1,12 +1,14 @@
 """The choice of grasp target alone: ε, the nearest target, hysteresis, re-planning and
 the symmetry copies (no pydrake)."""
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation, Slerp
 
 from drake_grasp.grasping import TargetCatalog, build_target_catalog
-from drake_grasp.objects import make_object
+from drake_grasp.objects import make_object, random_object
 from drake_grasp.policy import LookupConfig, TargetChooser, hand_pose_error
 
 
@@ -18,8 +20,13 @@ def pose(xyz, rpy_deg=(0, 0, 0)):
 
 
 @pytest.fixture(scope="module")
-def box(tmp_path_factory):
-    return build_target_catalog(make_object("box"), cache_dir=tmp_path_factory.mktemp("box"))
+def two_targets(tmp_path_factory):
+    """The first target of styles 1 and 3 of an extrusion without symmetry: two targets
+    that no copy of one brings near the other (the box's two pinches are near copies
+    under its quarter turn, and the cylinder's rings under its turns)."""
+    catalog = build_target_catalog(random_object("extrusion", 1000),
+                                   cache_dir=tmp_path_factory.mktemp("extrusion"))
+    return replace(catalog, targets=[catalog.for_style(1)[0], catalog.for_style(3)[0]])
 
 
 @pytest.fixture(scope="module")
@@ -40,10 +47,10 @@ def test_epsilon_scales():
                            chooser_scales.angle_scale) == pytest.approx(np.sqrt(0.5))
 
 
-def test_the_choice_is_the_nearest_target_and_moves_with_the_object(box):
-    chooser = TargetChooser(box)
+def test_the_choice_is_the_nearest_target_and_moves_with_the_object(two_targets):
+    chooser = TargetChooser(two_targets)
     T_WO = pose([0.4, 0.1, 0.0], (0, 0, 30))
-    for index, target in enumerate(box.targets):
+    for index, target in enumerate(two_targets.targets):
         T_WH = T_WO @ target.T_OH @ pose([0.02, -0.02, 0.01], (3, 0, 4))
         choice = chooser.choose(T_WO, T_WH)
         assert choice.index == index
@@ -72,10 +79,10 @@ def near_tie(T_a, T_b, margin):
 
 
 @pytest.mark.parametrize("hysteresis", [0.25, 0.0])
-def test_hysteresis_holds_the_choice_under_noise(box, hysteresis):
-    chooser = TargetChooser(box, LookupConfig(hysteresis=hysteresis))
+def test_hysteresis_holds_the_choice_under_noise(two_targets, hysteresis):
+    chooser = TargetChooser(two_targets, LookupConfig(hysteresis=hysteresis))
     T_WO = pose([0.5, 0.0, 0.0])
-    a, b = (T_WO @ t.T_OH for t in box.targets[:2])
+    a, b = (T_WO @ t.T_OH for t in two_targets.targets[:2])
     T_WH = near_tie(a, b, margin=0.02)                   # a nearer, by 0.02 in ε
     choice = chooser.choose(T_WO, T_WH)
     assert choice.index == 0
@@ -91,16 +98,16 @@ def test_hysteresis_holds_the_choice_under_noise(box, hysteresis):
 
 
 @pytest.mark.parametrize("replan_distance, switches", [(0.02, True), (10.0, False)])
-def test_a_moved_object_is_planned_afresh(box, replan_distance, switches):
-    chooser = TargetChooser(box, LookupConfig(
+def test_a_moved_object_is_planned_afresh(two_targets, replan_distance, switches):
+    chooser = TargetChooser(two_targets, LookupConfig(
         replan_distance=replan_distance, replan_angle=np.radians(10) if switches else 10.0))
     T_WO = pose([0.5, 0.0, 0.0])
-    choice = chooser.choose(T_WO, T_WO @ box.targets[0].T_OH)
+    choice = chooser.choose(T_WO, T_WO @ two_targets.targets[0].T_OH)
     assert choice.index == 0
     # The object moves 10 cm; the hand is where target 1 is now nearer, but by less than
     # the hysteresis: only a fresh plan takes it.
     moved = pose([0.6, 0.0, 0.0])
-    a2, b2 = (moved @ t.T_OH for t in box.targets[:2])
+    a2, b2 = (moved @ t.T_OH for t in two_targets.targets[:2])
     choice = chooser.choose(moved, near_tie(b2, a2, margin=0.1), choice)
     assert choice.index == (1 if switches else 0)
     assert np.array_equal(choice.T_WO, moved) == switches
@@ -129,13 +136,13 @@ def test_an_empty_catalogue_is_refused():
         TargetChooser(TargetCatalog("nothing", [], {1: "why"}, 0.0))
 
 
-def test_the_styles_the_lookup_may_choose(box):
-    only_parallel = TargetChooser(box, LookupConfig(styles=[3]))
-    assert set(only_parallel.styles) == {3} and len(only_parallel.styles) < len(box.targets)
+def test_the_styles_the_lookup_may_choose(two_targets):
+    only_parallel = TargetChooser(two_targets, LookupConfig(styles=[3]))
+    assert set(only_parallel.styles) == {3} and len(only_parallel.styles) < len(two_targets.targets)
     T_WO = pose([0.4, 0.1, 0.0])
-    first = next(t for t in box.targets if t.grasp.style == 1)
+    first = next(t for t in two_targets.targets if t.grasp.style == 1)
     choice = only_parallel.choose(T_WO, T_WO @ first.T_OH)      # the hand at a style-1 target
     assert only_parallel.styles[choice.index] == 3
     with pytest.raises(ValueError, match=r"no feasible target of the styles \[2\] "
                                          r"\(lookup.styles\)"):
-        TargetChooser(box, LookupConfig(styles=[2]))
+        TargetChooser(two_targets, LookupConfig(styles=[2]))
