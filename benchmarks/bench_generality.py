@@ -5,7 +5,8 @@ planned and its target catalogue built afresh (planning + targets timed), and ev
 target it keeps checked with Drake's signed distances between the hand's collision
 geometry and the object and its table (drake_grasp.grasping.clearance).
 Part 2: the closed loop on 40 of them (seeds 0-9 of each family), label masks, each object
-at its own random place (the place's seed is the object's), run as a sweep
+at its own random place (the place's seed is the object's), its mass from a density of
+500 kg/m³ (the objects weigh DENSITY × their volume), run as a sweep
 (drake_grasp.sweep, one process per core) into benchmarks/results/generality/.
 
 Prints the tables and writes benchmarks/results/generality.json. The seeds and the
@@ -33,6 +34,7 @@ HERE = Path(__file__).parent
 RESULTS = HERE / "results" / "generality.json"
 PLANNED = range(25)              # seeds of part 1, per family
 SIMULATED = range(10)            # seeds of part 2, per family (a subset of part 1's)
+DENSITY = 500.0                  # kg/m³ of part 2's objects
 
 
 def plan_one(family, seed):
@@ -109,7 +111,8 @@ def main(argv=None):
     loop = None
     if not args.skip_loop:
         objects = [{"family": family, "seed": seed} for family in FAMILIES for seed in SIMULATED]
-        sweep = Sweep(objects=objects, seeds=[o["seed"] for o in objects], pair_seeds=True)
+        sweep = Sweep(scenario_text=f"object: {{density: {DENSITY}}}", objects=objects,
+                      seeds=[o["seed"] for o in objects], pair_seeds=True)
         folder = args.output.with_suffix("")
         if folder.exists():
             shutil.rmtree(folder)

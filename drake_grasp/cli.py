@@ -149,7 +149,7 @@ def simulate(args: argparse.Namespace) -> int:
         before = scenario.object
         scenario.object = dataclasses.replace(args.object, position=before.position,
                                               yaw=before.yaw, mass=before.mass,
-                                              friction=before.friction)
+                                              density=before.density, friction=before.friction)
     if args.seed is not None:                       # a random place on the table
         scenario = scenario.placed_at_random(args.seed)
     if args.segmentation:

@@ -226,7 +226,9 @@ def add_plant(builder: DiagramBuilder, scenario: Scenario,
     table_friction = spec.friction if scenario.table.friction is None else scenario.table.friction
     (table,) = parser.AddModelsFromString(table_sdf(scenario.table, table_friction), "sdf")
     plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("table", table))
-    (instance,) = parser.AddModels(str(object_sdf(obj, mass=spec.mass, friction=spec.friction)))
+    mass, density = (None, spec.density) if spec.density > 0 else (spec.mass, None)
+    (instance,) = parser.AddModels(str(object_sdf(obj, mass=mass, density=density,
+                                                  friction=spec.friction)))
     object_body = plant.GetBodyByName(obj.name, instance)
     wrist, wrist_frame = add_wrist(plant, scenario.wrist)
     hand = add_barrett_hand(plant, wrist_frame)

@@ -99,6 +99,9 @@ class ObjectConfig:
     #: Declares the object's symmetry (the shape's own when null).
     symmetry: SymmetryConfig | None = None
     mass: float = number(0.2, low=0.005, high=6.0, unit="kg")
+    #: A density (kg/m³) instead of ``mass``: when > 0 the mass is density × the solid's
+    #: volume (water 1000, pine 500), and ``mass`` is not used.
+    density: float = number(0.0, low=0.0, high=20000.0, unit="kg/m³")
     #: Coulomb friction of the object, and of the table unless ``table.friction`` says.
     friction: float = number(0.8, low=0.05, high=2.0)
     #: Where it stands on the table (x, y in m, world frame) ...

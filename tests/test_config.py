@@ -196,3 +196,23 @@ def test_a_function_file_is_found_beside_its_scenario_and_leaves_the_path_alone(
     path_before = list(sys.path)
     assert load_scenario(filename="mine/pebble.yaml").make_object().name == "pebble"
     assert sys.path == path_before
+
+
+def test_an_objects_mass_comes_from_its_density():
+    """object.density (kg/m³), when given, sets the simulated mass: density × the volume of
+    the solid's mesh (an independent figure: the revolution family's mesh volume)."""
+    from pydrake.systems.framework import DiagramBuilder
+
+    from drake_grasp.closed_loop import add_plant, check_scenario
+    from drake_grasp.objects.mesh import mass_properties
+
+    scenario = load_scenario(text="object: {family: revolution, seed: 3, density: 700}")
+    obj = check_scenario(scenario)
+    parts = add_plant(DiagramBuilder(), scenario, obj)
+    volume = mass_properties(*obj.mesh(48)).volume
+    body = parts.plant.GetBodyByName(obj.name)
+    mass = body.default_mass()
+    assert mass == pytest.approx(700 * volume, rel=0.01)
+    light = load_scenario(text="object: {family: revolution, seed: 3, mass: 0.05}")
+    assert add_plant(DiagramBuilder(), light, obj).plant.GetBodyByName(
+        obj.name).default_mass() == pytest.approx(0.05)
