@@ -5,8 +5,13 @@ the fingertips on the contacts.
 finger's opening from eqs. 53-57, the hand pose M = M3 M2 M1 of eq. 58 aligning the
 fingertip circle with the contact circle) and refines it by least squares on the CGA
 forward kinematics within the joint limits, trying both ways of giving the two contacts
-of the F1/F2 pair to F1 and F2. The pose is a CGA motor M_OH (palm frame H → object
-frame O); the math here never imports pydrake (``GraspTarget.X_OH`` converts on demand).
+of the F1/F2 pair to F1 and F2. Where that leaves a fingertip off its contact, a pad
+facing away, or any part of the hand in the object or below its table,
+``refine_with_clearance`` solves again with the contacts free to slide on the surface and
+the hand's depth in the object (by its signed distance) and below the table as residuals;
+the grasp is kept if friction still closes it. The pose is a CGA motor M_OH (palm frame
+H → object frame O); the math here never imports pydrake (``GraspTarget.X_OH`` converts
+on demand).
 
 Contact model: the outer link ends in a rounded tip, a cylinder of radius D3 about the
 link's joint axis centred on x3' (the paper's x3, the end of the link axis). A fingertip
@@ -321,9 +326,10 @@ def refine_with_clearance(kinematics: BarrettKinematics, surface: ParametricSurf
     :func:`hand_surface_points` lies inside the object (by its signed ``distance``) or
     below ``support`` - the palm and the links held LINK_CLEARANCE off the object, the
     rounded tips touching it, the whole hand LINK_CLEARANCE above the support - plus a
-    weak pull (DRIFT_WEIGHT) of the contacts towards where ``params0`` put them. The pose is exp(δ) M0; the Jacobian takes forward differences of every
-    residual but the depths, whose rows are the distance's gradient (the surface normal)
-    times the hand points' differences.
+    weak pull (DRIFT_WEIGHT) of the contacts towards where ``params0`` put them. The pose
+    is exp(δ) M0; the Jacobian takes forward differences of every residual but the
+    depths, whose rows are the distance's gradient (the surface normal) times the hand
+    points' differences.
 
     Returns (M_OH, q, params (3, 2)).
     """
@@ -363,14 +369,14 @@ def refine_with_clearance(kinematics: BarrettKinematics, surface: ParametricSurf
         """Hand points (n, 3) in O at x, their margins (n,), and their differences
         (10, n, 3) over the pose and joint columns (the contacts do not move them)."""
         configurations = x[6:10] + np.vstack([np.zeros(4), step * np.eye(4)])
-        local, on_tip = hand_surface_points(kinematics, configurations)
+        local, parts = hand_surface_points(kinematics, configurations)
         T = to_matrix(_pose_update(x[:6]) * M0)
         placed = local @ T[:3, :3].T + T[:3, 3]
         points = placed[0]
         T_turned = to_matrix(_pose_update(x[:6] + step * np.eye(6)) * M0)
         turned = (np.einsum("kij,nj->kni", T_turned[:, :3, :3], local[0])
                   + T_turned[:, None, :3, 3])
-        margins = np.where(on_tip, 0.0, LINK_CLEARANCE)
+        margins = np.where(parts == "tip", 0.0, LINK_CLEARANCE)
         return points, margins, (np.concatenate([turned, placed[1:]]) - points) / step
 
     def depths(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -471,11 +477,13 @@ def _box_surface(extents: Sequence[tuple[float, float]], frame: np.ndarray,
 
 
 @functools.lru_cache(maxsize=8)
-def _hand_surface_local(params: BarrettParams) -> tuple[np.ndarray, list[np.ndarray], np.ndarray]:
+def _hand_surface_local(
+        params: BarrettParams) -> tuple[np.ndarray, np.ndarray, list[np.ndarray], np.ndarray]:
     """The points of :func:`hand_surface_points` in their parts' own frames: the palm's
-    (in H), one link box's (in its link frame, for the inner and the outer link), the
+    (in H), a knuckle's (from its spread axis at z_H = Dw, x towards the inner joint, z
+    along z_H), one link box's (in its link frame, for the inner and the outer link), the
     rounded tip's (in the outer link's frame, about x3')."""
-    from ..hand.sdf import finger_link_extents
+    from ..hand.sdf import finger_link_extents, knuckle_size
 
     p = params
     top = p.palm_top
@@ -488,26 +496,30 @@ def _hand_surface_local(params: BarrettParams) -> tuple[np.ndarray, list[np.ndar
         np.stack([p.palm_radius * np.cos(angle.ravel()), p.palm_radius * np.sin(angle.ravel()),
                   height.ravel()], axis=-1)])
     identity = np.vstack([np.zeros(3), np.eye(3)])
+    along, across, down = knuckle_size(p)
+    knuckle = _box_surface(((0.0, along), (-across / 2, across / 2), (-down, 0.0)), identity,
+                           count=(9, 9, 9))
     extents = finger_link_extents(p)
     links = [_box_surface(extents[name], identity) for name in ("inner", "outer")]
     angle, height = np.meshgrid(np.linspace(-np.pi / 2, np.pi / 2, 9),
                                 np.linspace(-0.5, 0.5, 3) * p.finger_width)
     tip = np.stack([p.D3 * np.cos(angle.ravel()), p.D3 * np.sin(angle.ravel()), height.ravel()],
                    axis=-1)
-    return palm, links, tip
+    return palm, knuckle, links, tip
 
 
 def hand_surface_points(kinematics: BarrettKinematics,
                         q: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
     """Points (..., n, 3) in H on the hand's collision geometry as the SDF builds it, for
-    configurations q (..., 4): the palm plate and the palm body's cylinder, every face of
-    each finger link's box (body and pad, 2.5-3 mm apart), and the rounded tips (the
-    knuckles, below the palm's top, are left out), so that a part reaching into an
-    object shows, wherever on it it does; and (n,) whether each point is on a rounded tip
-    (the parts meant to touch)."""
+    configurations q (..., 4): the palm plate and the palm body's cylinder, the knuckles
+    of F1 and F2 (they stand 12 mm proud of the palm's surface), every face of each finger
+    link's box (body and pad, 2.5-3 mm apart), and the rounded tips, so that a part
+    reaching into an object shows, wherever on it it does; and (n,) the part each point is
+    on: "palm", "knuckle", "inner link", "outer link" or "tip" (the parts meant to
+    touch)."""
     p = kinematics.params
     q = np.asarray(q, dtype=float)
-    palm, links, tip = _hand_surface_local(p)
+    palm, knuckle, links, tip = _hand_surface_local(p)
     hand = kinematics.forward(q)
 
     def unit(v: np.ndarray) -> np.ndarray:
@@ -518,23 +530,31 @@ def hand_surface_points(kinematics: BarrettKinematics,
                                           for i in range(3))
 
     points = [np.broadcast_to(palm, q.shape[:-1] + palm.shape)]
-    on_tip = [np.zeros(len(palm), dtype=bool)]
+    parts = [np.full(len(palm), "palm")]
+    up = np.broadcast_to([0.0, 0.0, 1.0], q.shape[:-1] + (3,))
     for k in range(3):
         x1, x2, x3 = (hand.joint_points[..., k, j, :] for j in range(3))
+        if SPREAD_SIGNS[k]:
+            # The knuckle turns with the spread about its axis, at (±Aw, 0) in H.
+            axis = np.array([SPREAD_SIGNS[k] * p.Aw, 0.0, p.Dw])
+            along = unit((x1 - axis) * [1.0, 1.0, 0.0])
+            points.append(placed(knuckle, np.broadcast_to(axis, along.shape),
+                                 [along, np.cross(up, along), up]))
+            parts.append(np.full(len(knuckle), "knuckle"))
         pad = (hand.fingertips[..., k, :] - x3) / p.D3     # the outer link's inner normal
         z = hand.axes.direction[..., k, 1, :]
         # The pad side is +y of each link's frame.
         flip = np.where(np.sum(np.cross(z, unit(x3 - x2)) * pad, axis=-1) < 0, -1.0, 1.0)
-        for (origin, end), local in zip(((x1, x2), (x2, x3)), links):
+        for (origin, end), local, name in zip(((x1, x2), (x2, x3)), links, ("inner", "outer")):
             x = unit(end - origin)
             y = flip[..., None] * np.cross(z, x)
             frame = [x, y, np.cross(x, y)]
             points.append(placed(local, origin, frame))
-            on_tip.append(np.zeros(len(local), dtype=bool))
+            parts.append(np.full(len(local), f"{name} link"))
         # The rounded tip: the half cylinder of radius D3 about the joint axis at x3'.
         points.append(placed(tip, x3, frame))
-        on_tip.append(np.ones(len(tip), dtype=bool))
-    return np.concatenate(points, axis=-2), np.concatenate(on_tip)
+        parts.append(np.full(len(tip), "tip"))
+    return np.concatenate(points, axis=-2), np.concatenate(parts)
 
 
 def penetration(distance: SurfaceDistance | None, kinematics: BarrettKinematics, M_OH: Motor,
@@ -543,14 +563,29 @@ def penetration(distance: SurfaceDistance | None, kinematics: BarrettKinematics,
     the object (by its signed ``distance``; None for an open surface, which has no
     inside), or below the support plane ``support = (up, height)`` (points p with
     p·up < height); 0 if none."""
-    points = transform_points(M_OH, hand_surface_points(kinematics, q)[0])
-    depth = 0.0
+    return deepest_part(distance, kinematics, M_OH, q, support)[0]
+
+
+def deepest_part(distance: SurfaceDistance | None, kinematics: BarrettKinematics, M_OH: Motor,
+                 q: ArrayLike, support: tuple[np.ndarray, float] | None = None
+                 ) -> tuple[float, str]:
+    """(depth, where) of :func:`penetration`: where the deepest point is, e.g. "a knuckle
+    into the object", "a tip below the table" ("" when nothing is inside)."""
+    points, parts = hand_surface_points(kinematics, q)
+    points = transform_points(M_OH, points)
+    depths = {}
     if support is not None:
         up, height = support
-        depth = max(depth, float(np.max(height - points @ up, initial=0.0)))
+        depths["table"] = height - points @ up
     if distance is not None:
-        depth = max(depth, float(np.max(-distance(points)[0], initial=0.0)))
-    return depth
+        depths["object"] = -distance(points)[0]
+    depth, where = 0.0, ""
+    for other, values in depths.items():
+        if len(values) and values.max() > depth:
+            part = parts[np.argmax(values)]
+            into = "into the object" if other == "object" else "below the table"
+            depth, where = float(values.max()), f"{'an' if part[0] in 'io' else 'a'} {part} {into}"
+    return depth, where
 
 
 @dataclass(frozen=True)
@@ -559,6 +594,7 @@ class _Fit:
 
     residuals: np.ndarray          # (3,) rounded tip to contact, m
     depth: float                   # deepest hand point in the object or below its support
+    where: str                     # which part, into what (see deepest_part)
     misalignment: np.ndarray       # (3,) pad normal to inward contact normal, rad
     off_plane: float               # largest |N·a_k|
     score: float                   # 0 when every limit is met
@@ -570,14 +606,14 @@ def _measure(kinematics: BarrettKinematics, M: Motor, q: np.ndarray, contacts: n
     centres = contacts + kinematics.params.D3 * normals
     tips, pads = _fingertips_in_object(kinematics, M, q)
     residuals = np.linalg.norm(tips - centres, axis=-1)
-    depth = penetration(distance, kinematics, M, q, support=support)
+    depth, where = deepest_part(distance, kinematics, M, q, support)
     misalignment = np.arccos(np.clip(np.sum(-pads * normals, axis=-1), -1, 1))
     axes = joint_axes(q, kinematics.params) @ to_matrix(M)[:3, :3].T
     off_plane = float(np.abs(np.sum(axes * normals, axis=-1)).max())
     score = (max(residuals.max() - RESIDUAL_LIMIT, 0) + max(depth - PENETRATION_LIMIT, 0)
              + 0.01 * max(misalignment.max() - PAD_ALIGNMENT_LIMIT, 0)
              + 0.01 * max(off_plane - PLANE_LIMIT, 0))
-    return _Fit(residuals, depth, misalignment, off_plane, score)
+    return _Fit(residuals, depth, where, misalignment, off_plane, score)
 
 
 # ---- the target -------------------------------------------------------------------------
@@ -598,7 +634,8 @@ def _palm_on_object(kinematics, grasp, distance, support):
     plane π1 (z_H = -n(π1), the palm surface's centre on ``palm.touch``, x_H along the
     F1-F2 pair), then each finger closes (spread 0) until its pad point meets the surface.
 
-    Returns (M_OH, q, landed (3, 3), depth), or None if a finger closes on nothing."""
+    Returns (M_OH, q, landed (3, 3), (depth, where) of :func:`deepest_part`), or None if a
+    finger closes on nothing."""
     from ..cga import from_matrix
 
     p = kinematics.params
@@ -636,7 +673,7 @@ def _palm_on_object(kinematics, grasp, distance, support):
                 low = middle
         q[1 + k] = low
     landed, _ = _fingertips_in_object(kinematics, M, q)
-    return M, q, landed, penetration(distance, kinematics, M, q, support=support)
+    return M, q, landed, deepest_part(distance, kinematics, M, q, support)
 
 
 def _landed_grasp(model, grasp, landed, friction):
@@ -768,8 +805,8 @@ def solve_target(obj: ParametricSurface, grasp: GraspCandidate,
         reasons.append(f"a fingertip stays {1000 * residuals.max():.1f} mm from its contact "
                        f"(limit {1000 * RESIDUAL_LIMIT:.0f} mm): the hand cannot reach it")
     if depth > PENETRATION_LIMIT:
-        reasons.append(f"the hand reaches {1000 * depth:.1f} mm into the object or below "
-                       "its support")
+        reasons.append(f"{fit.where} reaches {1000 * depth:.1f} mm deep (limit "
+                       f"{1000 * PENETRATION_LIMIT:.0f} mm)")
     if misalignment.max() > PAD_ALIGNMENT_LIMIT:
         reasons.append(f"a pad meets its contact at {np.degrees(misalignment.max()):.0f}° "
                        f"(limit {np.degrees(PAD_ALIGNMENT_LIMIT):.0f}°): the finger's back "
@@ -796,7 +833,7 @@ def _palm_target(obj, kinematics, grasp, distance, support, pregrasp_distance, f
             np.zeros(3)), np.zeros(4), np.full(3, np.inf), np.full(3, np.nan),
             np.full(3, np.nan), 0.0, np.nan, False,
             "with the palm on the object, a finger closes without touching it")
-    M, q, landed, depth = landing
+    M, q, landed, (depth, where) = landing
     landed_grasp = _landed_grasp(model or object_model(obj), grasp, landed, friction)
     tips, pads = _fingertips_in_object(kinematics, M, q)
     centres = landed_grasp.contacts + kinematics.params.D3 * landed_grasp.normals
@@ -811,9 +848,8 @@ def _palm_target(obj, kinematics, grasp, distance, support, pregrasp_distance, f
     if residuals.max() > RESIDUAL_LIMIT:
         reasons.append(f"a fingertip stays {1000 * residuals.max():.1f} mm from the surface")
     if depth > PENETRATION_LIMIT:
-        reasons.append(f"closing on the object, the hand reaches {1000 * depth:.1f} mm into "
-                       "it (the inner links meet it before the pads: the real hand's "
-                       "TorqueSwitch would stop them)")
+        reasons.append(f"with the palm on the object, {where} reaches {1000 * depth:.1f} mm "
+                       f"deep (limit {1000 * PENETRATION_LIMIT:.0f} mm)")
     if misalignment.max() > PAD_ALIGNMENT_LIMIT:
         reasons.append(f"a pad meets the object at {np.degrees(misalignment.max()):.0f}°")
     M_pregrasp = translator(pregrasp_distance * (-palm_normal)) * M
@@ -823,6 +859,6 @@ def _palm_target(obj, kinematics, grasp, distance, support, pregrasp_distance, f
                        misalignment, depth, palm_gap, not reasons, "; ".join(reasons))
 
 
-__all__ = ["GraspTarget", "solve_target", "closed_form", "refine", "finger_reach",
-           "penetration", "hand_surface_points", "preshape", "approach_direction",
+__all__ = ["GraspTarget", "solve_target", "closed_form", "refine", "refine_with_clearance",
+           "finger_reach", "penetration", "hand_surface_points", "preshape", "approach_direction",
            "RESIDUAL_LIMIT", "PENETRATION_LIMIT", "PREGRASP_DISTANCE", "PRESHAPE_CLEARANCE"]

@@ -177,6 +177,13 @@ def finger_link_extents(
     return extents
 
 
+def knuckle_size(params: BarrettParams = BarrettParams()) -> tuple[float, float, float]:
+    """The collision box of the knuckles of F1 and F2 (m): its length from the spread axis
+    towards the inner joint, its width across, its height down from the spread joint's
+    plane (z_H = Dw)."""
+    return (0.76 * params.A1, params.finger_width, 2 * params.D3)
+
+
 def barrett_hand_sdf(params: BarrettParams = BarrettParams()) -> str:
     """The SDFormat text of the hand for ``params``.
 
@@ -208,7 +215,7 @@ def barrett_hand_sdf(params: BarrettParams = BarrettParams()) -> str:
         T_34 = _dh(-np.pi / 2, p.A3, 0.0, p.D3)
         if r != 0:
             knuckle = f"knuckle_{n}"
-            size = (0.76 * p.A1, p.finger_width, 2 * p.D3)
+            size = knuckle_size(p)
             center = (size[0] / 2, 0.0, -p.D3)
             parts.append(_link(knuckle, "palm", T_W1, _inertial(
                 KNUCKLE_MASS, center, _box_inertia(KNUCKLE_MASS, size)),

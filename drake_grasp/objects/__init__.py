@@ -17,6 +17,7 @@ from .library import (
     surface_of_revolution,
     table1_cylinder,
 )
+from .distance import SurfaceDistance
 from .families import FAMILIES, random_object
 from .imported import import_surface
 from .mesh import MassProperties, is_closed, mass_properties
@@ -30,5 +31,5 @@ __all__ = [
     "box", "sphere", "disk", "bottle", "cup", "surface_of_revolution", "from_function",
     "particle", "table1_cylinder", "plane_patch", "mass_properties", "MassProperties",
     "is_closed", "object_sdf", "cache_directory", "import_surface", "FAMILIES",
-    "random_object", "find_symmetry", "check_symmetry",
+    "random_object", "find_symmetry", "check_symmetry", "SurfaceDistance",
 ]

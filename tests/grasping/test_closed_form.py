@@ -60,7 +60,7 @@ def exact_solution(centres, q0, T0):
 
 def case_centres(kind, style):
     """Reachable targets for the tips: the D-H tips' centres at the first target of that
-    style (the bottle's style 2 is refused for its inner links, but its tips reach), and
+    style (the bottle's style 2 is refused for its knuckles, but its tips reach), and
     the palm's side of their plane (a style-2 grasp's palm normal, as the solve uses)."""
     obj = make_object(kind)
     grasp = plan_grasps(obj, styles=(style,))[0]

@@ -121,10 +121,10 @@ def test_style_2_puts_the_palm_on_the_object():
     np.testing.assert_allclose(surface, palm.touch, atol=1e-9)           # touching it
     assert target.palm_gap < 1e-9
     assert target.residuals.max() < 1e-3                 # every rounded tip on the surface
-    # Measured: the inner links meet the bottle 1.2 mm deep (over PENETRATION_LIMIT)
-    # before the tips arrive, so this target is refused with that reason.
-    assert not target.feasible and "inner links" in target.reason, target.reason
-    assert target.penetration == pytest.approx(1.22e-3, abs=0.02e-3)
+    # Measured: with the palm on the bottle, the knuckles (12 mm proud of the palm's
+    # surface) are 12 mm inside it, so this target is refused, naming them.
+    assert not target.feasible and "a knuckle into the object reaches 12.0 mm" in target.reason
+    assert target.penetration == pytest.approx(12.0e-3, abs=0.02e-3)
 
 
 def test_unreachable_grasps_are_infeasible_with_a_reason():

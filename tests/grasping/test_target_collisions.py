@@ -1,6 +1,7 @@
 """Targets against an independent oracle: Drake's signed distances between the hand's
 SDF geometry and the object's and its table's, with the hand posed at each target."""
 
+import numpy as np
 import pytest
 
 from drake_grasp.grasping import build_target_catalog
@@ -29,3 +30,34 @@ def test_targets_touch_with_the_tips_and_nothing_else(kind):
         assert min(rest, default=1.0) > 0.5e-3, (kind, rest)
         # The table is clear of the whole hand (the disk's nearest, 0.32 mm).
         assert min(table, default=1.0) > 0.0, (kind, table)
+
+
+#: Family objects outside the benchmark's seeds (0-24) whose planned contacts the hand
+#: cannot take clear of the object: their targets come from the clearance-aware
+#: refinement (contacts moved 6-12 mm when measured).
+SLID = [("superellipsoid", 1000), ("superellipsoid", 1003), ("superellipsoid", 1005)]
+
+
+@pytest.mark.parametrize("family, seed", SLID)
+def test_slid_contacts_keep_the_hand_out_and_still_hold(family, seed):
+    from drake_grasp.grasping.target import PENETRATION_LIMIT, RESIDUAL_LIMIT
+    from drake_grasp.objects import random_object
+
+    obj = random_object(family, seed)
+    catalog = build_target_catalog(obj)
+    slid = [t for t in catalog.targets if t.contacts_moved > 0]
+    assert slid, [t.contacts_moved for t in catalog.targets]
+    scene = HandAndObject(obj)
+    for target in slid:
+        assert target.residuals.max() <= RESIDUAL_LIMIT
+        # The new contacts are on the surface, and friction closes the grasp on them.
+        np.testing.assert_allclose(target.grasp.contacts,
+                                   obj.points(*target.grasp.params.T), atol=1e-12)
+        assert target.grasp.quality.force_closure
+        # Drake: nothing but the tips deeper than PENETRATION_LIMIT in the object, and the
+        # whole hand above the table.
+        distances = scene.distances(target.T_OH, target.q)
+        assert min(d for (_, other), d in distances.items() if other == "object") \
+            > -PENETRATION_LIMIT, distances
+        assert min((d for (_, other), d in distances.items() if other == "table"),
+                   default=1.0) > 0.0, distances
