@@ -65,6 +65,9 @@ def draw(meshcat, grasps, spacing=0.3):
     for hand, target in hands:
         set_hand_positions(plant, plant_context, hand, target.q)
     meshcat.SetProperty("/Grid", "visible", False)
+    meshcat.SetProperty("/Axes", "visible", False)
+    width = spacing * len(grasps)
+    meshcat.SetCameraPose([0.0, -0.5 * width, 0.22 * width], [0.0, 0.0, 0.05])
     diagram.ForcedPublish(context)
 
 

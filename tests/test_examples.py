@@ -95,3 +95,15 @@ def test_pose_tracking_rejects_a_bad_rate():
         [sys.executable, str(ROOT / "examples" / "pose_tracking.py"), "--rate", "0"],
         capture_output=True, text=True, timeout=300)
     assert result.returncode == 2 and "--duration and --rate must be positive" in result.stderr
+
+
+def test_family_grasps_draws_one_grasp_per_family(tmp_path):
+    html = tmp_path / "families.html"
+    result = subprocess.run(
+        [sys.executable, str(ROOT / "examples" / "family_grasps.py"), "--html", str(html),
+         "--test"], capture_output=True, text=True, timeout=600)
+    assert result.returncode == 0, result.stderr
+    for family in ("superellipsoid", "revolution", "box", "extrusion"):
+        assert re.search(rf"^{family}_\d+: style [123], q \(deg\)", result.stdout, re.M), \
+            result.stdout
+    assert html.stat().st_size > 100_000
