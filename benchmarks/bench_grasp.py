@@ -63,12 +63,16 @@ def main(argv=None):
     print((folder / "summary.md").read_text())
     workers = getattr(executor, "workers", None)
     targets = []
+    ran = [s for s in ("label", "color")
+           if s in summary["variables"].get("estimator.segmentation", {})]
     for segmentation, goal in (("label", 0.9), ("color", 0.8)):
+        if segmentation not in ran:         # a sweep of one segmentation
+            continue
         group = by_segmentation(summary, segmentation)
         targets.append((f"held, {segmentation} masks", f">= {100 * goal:.0f}%",
                         f"{group['held']}/{group['trials']}",
                         group["held"] >= goal * group["trials"]))
-    for segmentation in ("label", "color"):
+    for segmentation in ran:
         factor = by_segmentation(summary, segmentation)["real_time_factor"]
         targets.append((f"real-time factor, {segmentation} masks (median; {workers} trials "
                         "at once)", ">= 0.5", "-" if factor is None else f"{factor:.2f}",

@@ -72,6 +72,11 @@ DRIFT_WEIGHT = 0.05
 #: (rad), with weight PAD_WEIGHT per unit of cosine.
 PAD_FACING = np.radians(80.0)
 PAD_WEIGHT = 0.1
+#: Deeper (m) than this in the object or below its table, a target that meets every limit
+#: is solved again by :func:`refine_with_clearance` (shallower is the refinement's own
+#: rounding: the cylinder's style-3 targets end 2e-9 m in, and sliding them took 3 s for
+#: 0.6 µm).
+SLIDE_DEPTH = 1e-5
 #: Most residual evaluations of :func:`refine_with_clearance`.
 CLEARANCE_EVALUATIONS = 60
 #: Weight of each contact normal's component along its finger's joint axis in the exact
@@ -778,7 +783,7 @@ def solve_target(obj: ParametricSurface, grasp: GraspCandidate,
     grasp = replace(grasp, params=grasp.params[order], contacts=grasp.contacts[order],
                     normals=grasp.normals[order], forces=grasp.forces[order])
     reasons, moved = [], 0.0
-    if fit.score > 0 or fit.depth > 0:
+    if fit.score > 0 or fit.depth > SLIDE_DEPTH:
         # The planner's contacts cannot be taken as they are, or only with the hand in
         # the object or its support: let them slide on the surface while the hand keeps
         # clear of both.

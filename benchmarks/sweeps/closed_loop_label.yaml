@@ -1,0 +1,7 @@
+# The closed-loop benchmark's label-mask half (benchmarks/bench_grasp.py --sweep this):
+# every library object at ten seeded random places on the table; 30 s runs.
+sweep:
+  objects: [cylinder, box, sphere, disk, bottle, cup]
+  seeds: 0-9
+  grid:
+    estimator.segmentation: [label]
