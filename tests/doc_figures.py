@@ -352,7 +352,7 @@ add(README, "medians 0.038° / 0.078 mm", "pose.json",
     ("0.038°", "results.all.label.rotation_deg.median", "{:.3f}°"),
     ("0.078 mm", "results.all.label.translation_mm.median", "{:.3f} mm"))
 add(README, "planning (all three styles)", "grasp_planning.json",
-    ("100–180 ms",
+    ("170–230 ms",
      Derived("min, max of objects[*].median_seconds, to 10 ms",
              lambda d: [o["median_seconds"] for o in d["objects"]]),
      lambda v: f"{10 * round(100 * min(v))}–{10 * round(100 * max(v))} ms"))
@@ -491,14 +491,14 @@ for obj in OBJECTS:
 add(RESULTS_MD, "the cup's best grasp is its ring", "grasp_planning.json",
     ("epsilon 0.144", "objects[object=cup].styles.1.best_epsilon", "epsilon {:.3f}"))
 add(RESULTS_MD, "the cylinder took", "grasp_planning.json",
-    ("≤ 200 ms per object: met", ("targets[0].goal", "targets[0].met"),
+    ("≤ 200 ms per object: missed", ("targets[0].goal", "targets[0].met"),
      lambda v: f"{goal(v[0])} per object: {verdict(v[1])}"),
-    ("slowest 179 ms (the bottle",
+    ("slowest 226 ms (the cylinder",
      Derived("slowest_seconds, the object of the largest objects[*].median_seconds",
              lambda d: (d["slowest_seconds"],
                         max(d["objects"], key=lambda o: o["median_seconds"])["object"])),
      lambda v: f"slowest {1e3 * v[0]:.0f} ms (the {v[1]}"),
-    ("the cylinder took 178 ms", "objects[object=cylinder].median_seconds",
+    ("the cylinder took 226 ms", "objects[object=cylinder].median_seconds",
      milli("the cylinder took {:.0f} ms")))
 
 # ---------------------------------------------------------------- grasp targets (issue 5)
@@ -517,13 +517,13 @@ for obj in OBJECTS:
         (Cell(4, 1), f"{c}.residual_max_m", milli("{:.4f}")),
         (Cell(5), f"{c}.closed_form_max_m", milli("{:.1f}")))
 add(RESULTS_MD, Row(CATALOGUE, "cylinder"), "grasp_planning.json",
-    ("1.9 mm", "catalogues[object=cylinder].reasons.2", reason_mm))
+    ("12.0 mm", "catalogues[object=cylinder].reasons.2", reason_mm))
 add(RESULTS_MD, Row(CATALOGUE, "bottle"), "grasp_planning.json",
     ("4.9 mm", "catalogues[object=bottle].reasons.1", reason_mm),
-    ("1.1 mm", "catalogues[object=bottle].reasons.2", reason_mm))
+    ("12.0 mm", "catalogues[object=bottle].reasons.2", reason_mm))
 add(RESULTS_MD, "Target ≤ 1 s", "grasp_planning.json",
     ("≤ 1 s", "targets[1].goal", goal),
-    ("met, slowest 0.91 s (the bottle",
+    ("missed, slowest 12.11 s (the bottle",
      Derived("targets[1].met, the largest catalogues[*].median_seconds and its object",
              lambda d: (d["targets"][1]["met"],
                         *max((c["median_seconds"], c["object"]) for c in d["catalogues"]))),
@@ -534,14 +534,14 @@ add(RESULTS_MD, "alone lands", "grasp_planning.json",
              lambda d: [c["closed_form_max_m"] for c in d["catalogues"]]),
      lambda v: f"{1e3 * min(v):.0f}–{1e3 * max(v):.0f} mm"))
 add(RESULTS_MD, "brings every feasible one", "grasp_planning.json",
-    ("within 0.05 mm",
+    ("within 0.17 mm",
      Derived("max of catalogues[*].residual_max_m",
              lambda d: max(c["residual_max_m"] for c in d["catalogues"])),
      milli("within {:.2f} mm")))
 add(RESULTS_MD, "inside the neck", "grasp_planning.json",
     ("4.9 mm", "catalogues[object=bottle].reasons.1", reason_mm))
-add(RESULTS_MD, "the inner links meet the cylinder and the bottle", "grasp_planning.json",
-    ("1–2 mm", ("catalogues[object=cylinder].reasons.2", "catalogues[object=bottle].reasons.2"),
+add(RESULTS_MD, "inside the cylinder and the bottle", "grasp_planning.json",
+    ("12–12 mm", ("catalogues[object=cylinder].reasons.2", "catalogues[object=bottle].reasons.2"),
      lambda v: f"{math.floor(min(map(millimetres_in, v)))}–"
                f"{math.ceil(max(map(millimetres_in, v)))} mm"))
 
@@ -798,7 +798,7 @@ add(RESULTS_MD, "90th percentile", PLACES_TRIALS,
     ("90th percentile 1.12 mm", Derived("the 90th percentile of pose_error_mm of the records",
                                         lambda d: p90(pose_errors(d, "pose_error_mm"))),
      "90th percentile {:.2f} mm"))
-add(RESULTS_MD, "largest", PLACES_TRIALS,
+add(RESULTS_MD, "0.45°, largest", PLACES_TRIALS,
     ("0.45°, largest 6.76 mm / 2.64°",
      Derived("the 90th percentile of pose_error_deg, the max pose_error_mm, pose_error_deg",
              lambda d: (p90(pose_errors(d, "pose_error_deg")),
@@ -850,7 +850,7 @@ PLANNING = "| family | objects with a feasible target |"
 LOOP = "| family | held | refused (no feasible target) |"
 for family in ("superellipsoid", "revolution", "box", "extrusion"):
     f = f"families.{family}"
-    add(RESULTS_MD, Row(PLANNING, family), "generality.json",
+    add(RESULTS_MD, Row(PLANNING, family), "generality_targets.json",
         (Cell(2), (f"{f}.feasible", f"{f}.objects"), held_of),
         (Cell(3), f"{f}.styles", styles_text),
         (Cell(4, 0), f"{f}.median_seconds", "{:.2f}"),
@@ -870,21 +870,22 @@ add(RESULTS_MD, Row(LOOP, "all"), "generality.json",
     (Cell(3), "loop.summary.outcomes.refused", "{}"),
     (Cell(4), Derived("trials not held that ran", lambda d: d["loop"]["summary"]["all"]["ran"]
                       - d["loop"]["summary"]["all"]["held"]), "{}"))
-add(RESULTS_MD, "Of the 23 objects that ran, 19 were held", "generality.json",
-    ("23 objects", "loop.summary.all.ran", "{} objects"),
-    ("19 were held (83%)", ("loop.summary.all.held", "loop.summary.all.held_of_ran"),
+add(RESULTS_MD, "Of the 32 objects that ran, 28 were held", "generality.json",
+    ("32 objects", "loop.summary.all.ran", "{} objects"),
+    ("28 were held (88%)", ("loop.summary.all.held", "loop.summary.all.held_of_ran"),
      lambda v: f"{v[0]} were held ({percent(v[1])})"))
-add(RESULTS_MD, "0.28 mm / 0.28°. The median real-time", "generality.json",
-    ("0.28 mm / 0.28°", ("loop.summary.all.pose_error_mm", "loop.summary.all.pose_error_deg"),
+add(RESULTS_MD, "0.28 mm / 0.25°. The median real-time", "generality.json",
+    ("0.28 mm / 0.25°", ("loop.summary.all.pose_error_mm", "loop.summary.all.pose_error_deg"),
      "{:.2f} mm / {:.2f}°"))
-add(RESULTS_MD, "The median real-time factor was 0.24", "generality.json",
-    ("0.24", "loop.summary.all.real_time_factor", "{:.2f}"))
-add(README, "progress): 52 of 100 get a feasible target", "generality.json",
-    ("52 of 100", Derived("objects with a feasible target, of all", lambda d: (
+add(RESULTS_MD, "The median real-time factor was 0.18", "generality.json",
+    ("0.18", "loop.summary.all.real_time_factor", "{:.2f}"))
+add(README, "83 of 100 get a feasible target", "generality_targets.json",
+    ("83 of 100", Derived("objects with a feasible target, of all", lambda d: (
         sum(f["feasible"] for f in d["families"].values()), len(d["objects"]))),
      "{} of {}"))
-add(README, "are held in the closed loop (the", "generality.json",
-    ("19 of 40", ("loop.summary.all.held", "loop.summary.all.trials"), "{} of {}"))
+add(README, "are held in the closed loop, 28 of the 32", "generality.json",
+    ("28 of 40", ("loop.summary.all.held", "loop.summary.all.trials"), "{} of {}"),
+    ("28 of the 32", ("loop.summary.all.held", "loop.summary.all.ran"), "{} of the {}"))
 add(README, "it held 9/10 with label masks and 10/10", "grasp_bottle.json",
     ("9/10", ("summary.objects_against[estimator.segmentation].bottle.label.held",
               "summary.objects_against[estimator.segmentation].bottle.label.trials"), held_of),
@@ -900,10 +901,21 @@ for label, mask in (("as its convex pieces, label", "label"),
         (Cell(4, 0), f"{g}.pose_error_mm", "{:.2f} mm"),
         (Cell(4, 1), f"{g}.pose_error_deg", "{:.2f}°"),
         (Cell(5), f"{g}.real_time_factor", "{:.2f}"))
+LIBRARY_LABEL = "| object, label masks | held | median pose error at the grasp |"
+for name in ("cylinder", "box", "sphere", "disk", "bottle", "cup", "all"):
+    g = "summary.all" if name == "all" else f"summary.objects.{name}"
+    add(RESULTS_MD, Row(LIBRARY_LABEL, name), "grasp_label.json",
+        (Cell(2), (f"{g}.held", f"{g}.trials"), held_of),
+        (Cell(3, 0), f"{g}.pose_error_mm", "{:.2f} mm"),
+        (Cell(3, 1), f"{g}.pose_error_deg", "{:.2f}°"),
+        (Cell(4), f"{g}.real_time_factor", "{:.2f}"))
+add(README, "The six library objects were held 60/60", "grasp_label.json",
+    ("60/60", ("summary.all.held", "summary.all.trials"), held_of))
 GENERALITY_TARGETS = "| target (issue 15) | goal | measured | |"
 for k, label in enumerate(("objects with a feasible target", "planning + targets",
                            "deepest kept target", "held in the closed loop")):
-    add(RESULTS_MD, Row(GENERALITY_TARGETS, label), "generality.json",
+    source = "generality.json" if label.startswith("held") else "generality_targets.json"
+    add(RESULTS_MD, Row(GENERALITY_TARGETS, label), source,
         (Cell(2), f"targets[{k}].goal", lambda g: minus(goal(g))),
         (Cell(3), f"targets[{k}].measured", minus),
         (Cell(4), f"targets[{k}].met", verdict))
@@ -964,10 +976,19 @@ for k, label in enumerate(("objects with a feasible target", "planning + targets
 #                  simulated in 60 s", "0.13"      before/after and one-off runs, not committed
 # docs/results.md  "15 MiB", "316 → 391 MiB"       the run before the fix
 # docs/results.md  "45 MiB"                        a test figure (tests/test_memory.py)
-# docs/results.md  "0.38", "0.24", "0.06", "0.20" (generality's real-time factor by family)
+# docs/results.md  "0.34", "0.15", "0.07", "0.18" (generality's real-time factor by family)
 #                                                  medians over generality/trials.jsonl
-# docs/results.md  "14–86% larger", "17.8 mm", "9 pieces", "2.8–4.7 mm", "12.0 mm"
-#                                                  diagnostics of the generality run
+# docs/results.md  "14–86% larger", "17.8 mm", "9 pieces" diagnostics of an earlier
+#                                                  generality run
+# docs/results.md  "52/100", "19/40" (generality's first run), "2.4 mm inside a ridge",
+#                  "8-17 mm apart", "54% of a profiled box's catalogue", "0.1 mm",
+#                  "1.1 mm less", "0.06 mm" (the sampled distance), "12 mm proud", the
+#                  reasons' "27-36 mm", "16.5 mm", "2.4 mm", "24.8 mm", "43-64 mm",
+#                  "1.2 mm" (generality.json's reasons, free text), the disk's "0.32 mm",
+#                  "1.5 mm", "0.17 mm" and the sphere's "0.5 mm"
+#                                                  diagnostics, a profile, test figures
+#                                                  (tests/objects/test_distance.py) and
+#                                                  the reasons' prose
 # docs/results.md  "2 MiB a run"                   a diagnostic of the start check
 # docs/results.md  "1.86× and 1.62×" (sweeps)     sweep.json's git history (46fd93f: ratio
 #                                                  2.06 and 1.80 over 1.11 for 1 worker)
