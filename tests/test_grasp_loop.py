@@ -79,12 +79,13 @@ def test_the_object_moved_during_the_approach_is_tracked_and_still_held():
 
 
 def test_a_users_own_solid_of_revolution_is_held():
-    """The shipped vase: a profile, not a library kind; its sides all slope, so the
-    grasp is a frictional ring (style 1)."""
+    """The shipped vase: a profile, not a library kind; its sides all slope, so its
+    grasps are style 1, one of them a frictional ring."""
     scenario = load_scenario("vase")
-    (target,) = build_target_catalog(scenario.make_object()).targets
-    assert target.grasp.net_force > 0.1          # friction carries 12% of the normal force
-    assert np.ptp(target.grasp.contacts[:, 2]) < 1e-9                   # one cross-section
+    targets = build_target_catalog(scenario.make_object()).targets
+    assert {target.grasp.style for target in targets} == {1}
+    ring = next(t for t in targets if np.ptp(t.grasp.contacts[:, 2]) < 1e-9)   # one section
+    assert ring.grasp.net_force > 0.1          # friction carries 12% of the normal force
     result = run_grasp(scenario=scenario, progress=None)
     assert result.held and result.style == 1, result
 
