@@ -16,6 +16,7 @@ import numpy as np
 
 from drake_grasp.grasping import build_target_catalog
 from drake_grasp.objects import FAMILIES, random_object
+from grasp_targets import draw_meshcat
 from serving import serve
 
 #: The seeds tried per family, lowest first.
@@ -36,39 +37,12 @@ def first_grasps(seeds=SEEDS):
 
 
 def draw(meshcat, grasps, spacing=0.3):
-    """The objects in a row along x, each with a Barrett hand at its target."""
-    from pydrake.geometry import MeshcatVisualizer
-    from pydrake.math import RigidTransform
-    from pydrake.multibody.parsing import Parser
-    from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
-    from pydrake.systems.framework import DiagramBuilder
-
-    from drake_grasp.hand import add_barrett_hand, set_hand_positions
-    from drake_grasp.objects import object_sdf
-
-    builder = DiagramBuilder()
-    plant, scene_graph = AddMultibodyPlant(MultibodyPlantConfig(
-        time_step=0.001, discrete_contact_approximation="sap"), builder)
-    hands = []
-    for column, (obj, target) in enumerate(grasps):
-        X_WO = RigidTransform([(column - (len(grasps) - 1) / 2) * spacing, 0.0, 0.0])
-        (instance,) = Parser(plant, obj.name).AddModels(str(object_sdf(obj)))
-        plant.WeldFrames(plant.world_frame(), plant.GetFrameByName(obj.name, instance), X_WO)
-        hand = add_barrett_hand(plant, plant.world_frame(), X_WO @ target.X_OH,
-                                name=f"hand_{obj.name}")
-        hands.append((hand, target))
-    plant.Finalize()
-    MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat)
-    diagram = builder.Build()
-    context = diagram.CreateDefaultContext()
-    plant_context = plant.GetMyMutableContextFromRoot(context)
-    for hand, target in hands:
-        set_hand_positions(plant, plant_context, hand, target.q)
-    meshcat.SetProperty("/Grid", "visible", False)
+    """The objects in a row along x, each with a Barrett hand at its target, seen from
+    the front."""
+    draw_meshcat(meshcat, grasps, spacing)
     meshcat.SetProperty("/Axes", "visible", False)
     width = spacing * len(grasps)
     meshcat.SetCameraPose([0.0, -0.5 * width, 0.22 * width], [0.0, 0.0, 0.05])
-    diagram.ForcedPublish(context)
 
 
 def main(argv=None):

@@ -66,7 +66,9 @@ def draw_png(path, obj, targets, catalog):
     plt.close(figure)
 
 
-def draw_meshcat(meshcat, obj, targets, spacing):
+def draw_meshcat(meshcat, grasps, spacing):
+    """[(object, target)] in a row along x, each object with a Barrett hand at its target
+    (the Drake models)."""
     from pydrake.math import RigidTransform
     from pydrake.multibody.parsing import Parser
     from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
@@ -79,14 +81,13 @@ def draw_meshcat(meshcat, obj, targets, spacing):
     builder = DiagramBuilder()
     plant, scene_graph = AddMultibodyPlant(MultibodyPlantConfig(
         time_step=0.001, discrete_contact_approximation="sap"), builder)
-    sdf = object_sdf(obj)
     hands = []
-    for column, target in enumerate(targets):
-        X_WO = RigidTransform([(column - (len(targets) - 1) / 2) * spacing, 0.0, 0.0])
-        (instance,) = Parser(plant, f"object_{column}").AddModels(str(sdf))
+    for column, (obj, target) in enumerate(grasps):
+        X_WO = RigidTransform([(column - (len(grasps) - 1) / 2) * spacing, 0.0, 0.0])
+        (instance,) = Parser(plant, f"object_{column}").AddModels(str(object_sdf(obj)))
         plant.WeldFrames(plant.world_frame(), plant.GetFrameByName(obj.name, instance), X_WO)
         hand = add_barrett_hand(plant, plant.world_frame(), X_WO @ target.X_OH,
-                                name=f"style_{target.grasp.style}")
+                                name=f"hand_{column}_style_{target.grasp.style}")
         hands.append((hand, target))
     plant.Finalize()
     MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat)
@@ -115,7 +116,7 @@ def main(argv=None):
     from pydrake.geometry import StartMeshcat
 
     meshcat = StartMeshcat()
-    draw_meshcat(meshcat, obj, targets, spacing=0.45)
+    draw_meshcat(meshcat, [(obj, target) for target in targets], spacing=0.45)
     if args.test:
         return 0
     return serve(meshcat, "grasp_targets", args.duration)
