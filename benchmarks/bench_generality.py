@@ -1,7 +1,9 @@
 """Generality: grasp targets for 100 objects of four families, and closed-loop grasps of 40.
 
 Part 1: 25 objects per family (drake_grasp.objects.random_object, seeds 0-24), each
-planned and its target catalogue built afresh (planning + targets timed), and every
+planned and its target catalogue built afresh (planning + targets timed; "hand first"
+counts the objects whose every target came from closing the hand on it,
+drake_grasp.grasping.closing), and every
 target it keeps checked with Drake's signed distances between the hand's collision
 geometry and the object and its table (drake_grasp.grasping.clearance).
 Part 2: the closed loop on 40 of them (seeds 0-9 of each family), label masks, each object
@@ -53,6 +55,7 @@ def plan_one(family, seed):
     return {"family": family, "seed": seed, "name": obj.name, "seconds": seconds,
             "targets": len(catalog.targets),
             "styles": sorted({t.grasp.style for t in catalog.targets}),
+            "hand_first": sum(t.hand_first for t in catalog.targets),
             "reasons": {str(k): v for k, v in catalog.reasons.items() if v},
             "depths": depths}
 
@@ -89,6 +92,7 @@ def main(argv=None):
         families[family] = {
             "objects": len(mine), "feasible": len(mine) - len(failed),
             "styles": dict(Counter(s for r in mine for s in r["styles"])),
+            "hand_first": sum(1 for r in mine if r["targets"] and r["targets"] == r["hand_first"]),
             "median_seconds": statistics.median(r["seconds"] for r in mine),
             "max_seconds": max(r["seconds"] for r in mine),
             "deepest_m": min((d["depth_m"] for r in mine for d in r["depths"]), default=0.0),
@@ -98,11 +102,11 @@ def main(argv=None):
     median_s = statistics.median(r["seconds"] for r in rows)
     deepest_m = min(f["deepest_m"] for f in families.values())
 
-    print(f"\n{'family':<16}{'feasible':>9}{'styles (objects)':>22}{'median s':>10}"
-          f"{'max s':>8}{'deepest mm':>12}")
+    print(f"\n{'family':<16}{'feasible':>9}{'hand first':>11}{'styles (objects)':>22}"
+          f"{'median s':>10}{'max s':>8}{'deepest mm':>12}")
     for family, f in families.items():
         styles = ", ".join(f"{s}: {n}" for s, n in sorted(f["styles"].items()))
-        print(f"{family:<16}{f['feasible']:>5}/{f['objects']:<3}{styles:>22}"
+        print(f"{family:<16}{f['feasible']:>5}/{f['objects']:<3}{f['hand_first']:>11}{styles:>22}"
               f"{f['median_seconds']:>10.2f}{f['max_seconds']:>8.2f}{1e3 * f['deepest_m']:>12.2f}")
     for family, f in families.items():
         for text, count in f["causes"].items():

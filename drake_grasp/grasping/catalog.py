@@ -10,14 +10,17 @@ from pathlib import Path
 
 from collections.abc import Iterable
 
+import numpy as np
+
 from ..hand import BarrettKinematics, BarrettParams
 from ..objects import ParametricSurface, Symmetry, cache_directory
 from ..objects.distance import SurfaceDistance
+from .closing import SPREADS, closing_targets
 from .planner import object_model, plan_grasps, support_plane
 from .target import GraspTarget, solve_target
 
 #: Bump when targets are computed differently, so old cache entries are not reused.
-CATALOG_VERSION = 14
+CATALOG_VERSION = 15
 
 
 @dataclass(frozen=True)
@@ -81,7 +84,9 @@ def build_target_catalog(obj: ParametricSurface, styles: Iterable[int] = (1, 2, 
                          cache_dir: str | os.PathLike[str] | None = None,
                          use_cache: bool = True, attempts: int = 2) -> TargetCatalog:
     """Plan grasps, solve their targets, keep the feasible ones (``keep`` per style, from
-    at most ``attempts`` candidates per style, best first).
+    at most ``attempts`` candidates per style, best first). When no style has one, the
+    hand is closed on the object (:func:`~drake_grasp.grasping.closing.closing_targets`:
+    style 1's hand shape, then style 3's).
 
     The catalogue is cached under ``cache_dir`` (default: the objects' cache directory's
     sibling ``targets``), keyed by the object's shape and parameters, the hand's
@@ -99,8 +104,9 @@ def build_target_catalog(obj: ParametricSurface, styles: Iterable[int] = (1, 2, 
         except (pickle.UnpicklingError, EOFError, AttributeError, TypeError, ImportError):
             path.unlink()                       # unreadable: build it again
     start = time.perf_counter()
-    plan = plan_grasps(obj, styles=styles, hand=hand, friction=friction,
-                       support=support_plane(obj))
+    support = support_plane(obj)
+    up = np.array([0.0, 0.0, 1.0])
+    plan = plan_grasps(obj, styles=styles, hand=hand, friction=friction, support=support)
     kinematics = BarrettKinematics(hand)
     distance = SurfaceDistance(obj) if obj.closed else None
     model = object_model(obj)
@@ -119,6 +125,18 @@ def build_target_catalog(obj: ParametricSurface, styles: Iterable[int] = (1, 2, 
         targets.extend(found)
         if not found and style not in reasons:
             reasons[style] = f"no feasible target: {first_reason}"
+    # No style found a target from the planner's contacts: close the hand on the object.
+    for style in [s for s in styles if s in SPREADS]:
+        if targets or distance is None:
+            break
+        found, closing_reason = closing_targets(obj, style, kinematics, model, distance,
+                                                support, friction, pregrasp_distance, up, keep)
+        targets.extend(found)
+        if found:
+            del reasons[style]
+        elif closing_reason:
+            reasons[style] += (f"; closing the hand on it from above and the sides, most "
+                               f"often {closing_reason}")
     catalog = TargetCatalog(obj.name, targets, reasons, time.perf_counter() - start,
                             obj.symmetry)
     if use_cache:

@@ -77,8 +77,14 @@ PAD_WEIGHT = 0.1
 #: rounding: the cylinder's style-3 targets end 2e-9 m in, and sliding them took 3 s for
 #: 0.6 µm).
 SLIDE_DEPTH = 1e-5
-#: Most residual evaluations of :func:`refine_with_clearance`.
+#: Most residual evaluations of each round of :func:`refine_with_clearance`.
 CLEARANCE_EVALUATIONS = 60
+#: The hand points a round of :func:`refine_with_clearance` watches: those nearer (m) than
+#: this to the object or the support where the round starts (beyond their margins).
+WATCH_DISTANCE = 0.005
+#: Most rounds of :func:`refine_with_clearance`: a round ends by solving; the next one
+#: starts only if a point it did not watch ended inside, and watches it too.
+CLEARANCE_ROUNDS = 4
 #: Weight of each contact normal's component along its finger's joint axis in the exact
 #: stage (the tips' positions have weight 1 / size).
 PLANE_WEIGHT = 1.0
@@ -122,6 +128,9 @@ class GraspTarget:
     contacts_moved : float
         How far (m) :func:`refine_with_clearance` slid the contacts from where the planner
         put them (0 where the hand takes the planner's contacts as they are).
+    hand_first : bool
+        Found by closing the hand on the object (:mod:`drake_grasp.grasping.closing`)
+        rather than from the planner's contacts.
     """
 
     grasp: GraspCandidate
@@ -137,6 +146,7 @@ class GraspTarget:
     feasible: bool
     reason: str
     contacts_moved: float = 0.0
+    hand_first: bool = False
 
     @property
     def T_OH(self) -> np.ndarray:
@@ -336,6 +346,10 @@ def refine_with_clearance(kinematics: BarrettKinematics, surface: ParametricSurf
     depths, whose rows are the distance's gradient (the surface normal) times the hand
     points' differences.
 
+    Only the hand points within WATCH_DISTANCE of the object or the support where a round
+    starts are residuals of that round; a round that ends with a point it did not watch
+    inside is followed by one that watches it too (at most CLEARANCE_ROUNDS).
+
     Returns (M_OH, q, params (3, 2)).
     """
     p = kinematics.params
@@ -370,40 +384,48 @@ def refine_with_clearance(kinematics: BarrettKinematics, surface: ParametricSurf
             PAD_WEIGHT * np.maximum(facing_floor - facing, 0.0),
             DRIFT_WEIGHT * (contacts - start).reshape(len(X), -1) / size], axis=1)
 
-    def hand_points(x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Hand points (n, 3) in O at x, their margins (n,), and their differences
-        (10, n, 3) over the pose and joint columns (the contacts do not move them)."""
-        configurations = x[6:10] + np.vstack([np.zeros(4), step * np.eye(4)])
-        local, parts = hand_surface_points(kinematics, configurations)
+    local, frame, parts = _hand_surface_table(p)
+    margins = np.where(parts == "tip", 0.0, LINK_CLEARANCE)
+
+    def frames_at(x: np.ndarray) -> np.ndarray:
+        """The hand's part frames (11, F, 4, 4) in O at x and at x plus a step along each
+        pose and joint coordinate (the contacts do not move the hand)."""
+        F = _hand_frames(kinematics, x[6:10] + np.vstack([np.zeros(4), step * np.eye(4)]))
         T = to_matrix(_pose_update(x[:6]) * M0)
-        placed = local @ T[:3, :3].T + T[:3, 3]
-        points = placed[0]
-        T_turned = to_matrix(_pose_update(x[:6] + step * np.eye(6)) * M0)
-        turned = (np.einsum("kij,nj->kni", T_turned[:, :3, :3], local[0])
-                  + T_turned[:, None, :3, 3])
-        margins = np.where(parts == "tip", 0.0, LINK_CLEARANCE)
-        return points, margins, (np.concatenate([turned, placed[1:]]) - points) / step
+        turned = to_matrix(_pose_update(x[:6] + step * np.eye(6)) * M0)
+        return np.concatenate([T @ F[:1], turned[:, None] @ F[0], T @ F[1:]])
+
+    def object_gap(points: np.ndarray, chosen: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The chosen hand points' clearance from the object beyond their margins
+        (negative: too deep) and its gradient."""
+        assert distance is not None
+        phi, normal = distance(points)
+        return phi - margins[chosen], normal
+
+    def support_gap(points: np.ndarray, chosen: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The same above the support (the tips too are held LINK_CLEARANCE above it)."""
+        assert support is not None
+        up, height = support
+        return points @ up - height - LINK_CLEARANCE, np.broadcast_to(up, points.shape)
+
+    obstacles = [gap for gap, present in ((object_gap, distance is not None),
+                                          (support_gap, support is not None)) if present]
 
     def depths(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """The depth residuals (m,) and their Jacobian (m, 16)."""
-        points, margins, differences = hand_points(x)
-        rows, gradients = [], []
-        if distance is not None:
-            phi, normal = distance(points)
-            rows.append(np.maximum(margins - phi, 0.0))
-            gradients.append(np.where((margins > phi)[:, None], -normal, 0.0))
-        if support is not None:
-            up, height = support
-            below = height + LINK_CLEARANCE - points @ up          # the tips too
-            rows.append(np.maximum(below, 0.0))
-            gradients.append(np.where((below > 0)[:, None], -up, 0.0))
-        if not rows:
-            return np.zeros(0), np.zeros((0, 16))
-        gradient = np.concatenate(gradients)
-        tiled = np.concatenate([differences] * len(rows), axis=1)            # (10, m, 3)
-        J = np.zeros((len(gradient), 16))
-        J[:, :10] = np.einsum("mi,kmi->mk", gradient, tiled)
-        return CLEARANCE_WEIGHT * np.concatenate(rows) / size, CLEARANCE_WEIGHT * J / size
+        """The depth residuals of the watched points and their Jacobian (m, 16)."""
+        frames = frames_at(x)
+        rows, J = [np.zeros(0)], [np.zeros((0, 16))]
+        for gap_of, chosen in zip(obstacles, watched):
+            moved = _placed(frames, local[chosen], frame[chosen])       # (11, m, 3)
+            gap, gradient = gap_of(moved[0], chosen)
+            inside = gap < 0
+            J_rows = np.zeros((len(gap), 16))
+            J_rows[:, :10] = -np.einsum("mi,kmi->mk", np.where(inside[:, None], gradient, 0.0),
+                                        (moved[1:] - moved[0]) / step)
+            rows.append(np.maximum(-gap, 0.0))
+            J.append(J_rows)
+        return (CLEARANCE_WEIGHT * np.concatenate(rows) / size,
+                CLEARANCE_WEIGHT * np.concatenate(J) / size)
 
     def residuals(x: np.ndarray) -> np.ndarray:
         return np.concatenate([fitted(x[None])[0], depths(x)[0]])
@@ -415,9 +437,19 @@ def refine_with_clearance(kinematics: BarrettKinematics, surface: ParametricSurf
 
     x = np.concatenate([np.zeros(6), np.clip(q0, p.lower_limits, p.upper_limits),
                         np.asarray(params0, dtype=float).ravel()])
-    result = least_squares(residuals, np.clip(x, low, high), jac=jacobian, bounds=(low, high),
-                           xtol=1e-10, ftol=1e-10, gtol=1e-10, max_nfev=CLEARANCE_EVALUATIONS)
-    x = result.x
+    x = np.clip(x, low, high)
+    everything = np.arange(len(local))
+    watched = [np.zeros(0, dtype=int)] * len(obstacles)
+    for attempt in range(CLEARANCE_ROUNDS):
+        points = _placed(frames_at(x)[:1], local, frame)[0]
+        clearance = [gap_of(points, everything)[0] for gap_of in obstacles]
+        if attempt and all(np.isin(np.flatnonzero(c < 0), w).all()
+                           for c, w in zip(clearance, watched)):
+            break                  # nothing left out of the last round is inside
+        watched = [np.union1d(w, np.flatnonzero(c < WATCH_DISTANCE))
+                   for c, w in zip(clearance, watched)]
+        x = least_squares(residuals, x, jac=jacobian, bounds=(low, high), xtol=1e-10,
+                          ftol=1e-10, gtol=1e-10, max_nfev=CLEARANCE_EVALUATIONS).x
     params = x[10:].reshape(3, 2).copy()
     if periodic:
         params[:, 1] %= 1.0
@@ -482,12 +514,12 @@ def _box_surface(extents: Sequence[tuple[float, float]], frame: np.ndarray,
 
 
 @functools.lru_cache(maxsize=8)
-def _hand_surface_local(
-        params: BarrettParams) -> tuple[np.ndarray, np.ndarray, list[np.ndarray], np.ndarray]:
-    """The points of :func:`hand_surface_points` in their parts' own frames: the palm's
-    (in H), a knuckle's (from its spread axis at z_H = Dw, x towards the inner joint, z
-    along z_H), one link box's (in its link frame, for the inner and the outer link), the
-    rounded tip's (in the outer link's frame, about x3')."""
+def _hand_surface_table(params: BarrettParams) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The points of :func:`hand_surface_points` in their parts' own frames (n, 3), the
+    frame of :func:`_hand_frames` each is in (n,), and the part it is on (n,). The frames:
+    the palm's (H), a knuckle's (from its spread axis at z_H = Dw, x towards the inner
+    joint, z along z_H), one link box's (for the inner and the outer link), and the
+    rounded tip's (the outer link's axes at x3')."""
     from ..hand.sdf import finger_link_extents, knuckle_size
 
     p = params
@@ -505,12 +537,70 @@ def _hand_surface_local(
     knuckle = _box_surface(((0.0, along), (-across / 2, across / 2), (-down, 0.0)), identity,
                            count=(9, 9, 9))
     extents = finger_link_extents(p)
-    links = [_box_surface(extents[name], identity) for name in ("inner", "outer")]
+    inner, outer = (_box_surface(extents[name], identity) for name in ("inner", "outer"))
     angle, height = np.meshgrid(np.linspace(-np.pi / 2, np.pi / 2, 9),
                                 np.linspace(-0.5, 0.5, 3) * p.finger_width)
     tip = np.stack([p.D3 * np.cos(angle.ravel()), p.D3 * np.sin(angle.ravel()), height.ravel()],
                    axis=-1)
-    return palm, knuckle, links, tip
+    pieces = [(palm, "palm")]
+    for k in range(3):
+        if SPREAD_SIGNS[k]:
+            pieces.append((knuckle, "knuckle"))
+        pieces += [(inner, "inner link"), (outer, "outer link"), (tip, "tip")]
+    local = np.concatenate([points for points, _ in pieces])
+    frame = np.concatenate([np.full(len(points), i) for i, (points, _) in enumerate(pieces)])
+    parts = np.concatenate([np.full(len(points), name) for points, name in pieces])
+    return local, frame, parts
+
+
+def _hand_frames(kinematics: BarrettKinematics, q: ArrayLike) -> np.ndarray:
+    """The frames (..., F, 4, 4) in H of the parts of :func:`_hand_surface_table` for
+    configurations q (..., 4), in its order: the palm, then per finger its knuckle (F1
+    and F2: it turns with the spread about its axis at (±Aw, 0, Dw)), its inner and outer
+    link boxes (x along the link, +y the pad side) and its rounded tip (the outer link's
+    axes at x3')."""
+    p = kinematics.params
+    q = np.asarray(q, dtype=float)
+    hand = kinematics.forward(q)
+
+    def unit(v: np.ndarray) -> np.ndarray:
+        return v / np.linalg.norm(v, axis=-1, keepdims=True)
+
+    def frame(origin: np.ndarray, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        T = np.zeros(origin.shape[:-1] + (4, 4))
+        T[..., :3, 0], T[..., :3, 1], T[..., :3, 2] = x, y, np.cross(x, y)
+        T[..., :3, 3], T[..., 3, 3] = origin, 1.0
+        return T
+
+    frames = [np.broadcast_to(np.eye(4), q.shape[:-1] + (4, 4))]
+    up = np.broadcast_to([0.0, 0.0, 1.0], q.shape[:-1] + (3,))
+    for k in range(3):
+        x1, x2, x3 = (hand.joint_points[..., k, j, :] for j in range(3))
+        if SPREAD_SIGNS[k]:
+            axis = np.array([SPREAD_SIGNS[k] * p.Aw, 0.0, p.Dw])
+            along = unit((x1 - axis) * [1.0, 1.0, 0.0])
+            frames.append(frame(np.broadcast_to(axis, along.shape), along, np.cross(up, along)))
+        pad = (hand.fingertips[..., k, :] - x3) / p.D3     # the outer link's inner normal
+        z = hand.axes.direction[..., k, 1, :]
+        flip = np.where(np.sum(np.cross(z, unit(x3 - x2)) * pad, axis=-1) < 0, -1.0, 1.0)
+        for origin, end in ((x1, x2), (x2, x3)):
+            x = unit(end - origin)
+            frames.append(frame(origin, x, flip[..., None] * np.cross(z, x)))
+        frames.append(frame(x3, frames[-1][..., :3, 0], frames[-1][..., :3, 1]))
+    return np.stack(frames, axis=-3)
+
+
+def _placed(frames: np.ndarray, local: np.ndarray, frame: np.ndarray) -> np.ndarray:
+    """Points (..., n, 3): each local point (n, 3) in its frame of frames (..., F, 4, 4),
+    ``frame`` (n,) sorted (as :func:`_hand_surface_table` gives it); one matrix product
+    per frame."""
+    placed = np.empty(frames.shape[:-3] + local.shape)
+    bounds = np.searchsorted(frame, np.arange(frames.shape[-3] + 1))
+    for f, (first, end) in enumerate(zip(bounds[:-1], bounds[1:])):
+        T = frames[..., f, :, :]
+        placed[..., first:end, :] = (local[first:end] @ np.swapaxes(T[..., :3, :3], -1, -2)
+                                     + T[..., None, :3, 3])
+    return placed
 
 
 def hand_surface_points(kinematics: BarrettKinematics,
@@ -522,44 +612,8 @@ def hand_surface_points(kinematics: BarrettKinematics,
     reaching into an object shows, wherever on it it does; and (n,) the part each point is
     on: "palm", "knuckle", "inner link", "outer link" or "tip" (the parts meant to
     touch)."""
-    p = kinematics.params
-    q = np.asarray(q, dtype=float)
-    palm, knuckle, links, tip = _hand_surface_local(p)
-    hand = kinematics.forward(q)
-
-    def unit(v: np.ndarray) -> np.ndarray:
-        return v / np.linalg.norm(v, axis=-1, keepdims=True)
-
-    def placed(local: np.ndarray, origin: np.ndarray, frame: list[np.ndarray]) -> np.ndarray:
-        return origin[..., None, :] + sum(local[:, i, None] * frame[i][..., None, :]
-                                          for i in range(3))
-
-    points = [np.broadcast_to(palm, q.shape[:-1] + palm.shape)]
-    parts = [np.full(len(palm), "palm")]
-    up = np.broadcast_to([0.0, 0.0, 1.0], q.shape[:-1] + (3,))
-    for k in range(3):
-        x1, x2, x3 = (hand.joint_points[..., k, j, :] for j in range(3))
-        if SPREAD_SIGNS[k]:
-            # The knuckle turns with the spread about its axis, at (±Aw, 0) in H.
-            axis = np.array([SPREAD_SIGNS[k] * p.Aw, 0.0, p.Dw])
-            along = unit((x1 - axis) * [1.0, 1.0, 0.0])
-            points.append(placed(knuckle, np.broadcast_to(axis, along.shape),
-                                 [along, np.cross(up, along), up]))
-            parts.append(np.full(len(knuckle), "knuckle"))
-        pad = (hand.fingertips[..., k, :] - x3) / p.D3     # the outer link's inner normal
-        z = hand.axes.direction[..., k, 1, :]
-        # The pad side is +y of each link's frame.
-        flip = np.where(np.sum(np.cross(z, unit(x3 - x2)) * pad, axis=-1) < 0, -1.0, 1.0)
-        for (origin, end), local, name in zip(((x1, x2), (x2, x3)), links, ("inner", "outer")):
-            x = unit(end - origin)
-            y = flip[..., None] * np.cross(z, x)
-            frame = [x, y, np.cross(x, y)]
-            points.append(placed(local, origin, frame))
-            parts.append(np.full(len(local), f"{name} link"))
-        # The rounded tip: the half cylinder of radius D3 about the joint axis at x3'.
-        points.append(placed(tip, x3, frame))
-        parts.append(np.full(len(tip), "tip"))
-    return np.concatenate(points, axis=-2), np.concatenate(parts)
+    local, frame, parts = _hand_surface_table(kinematics.params)
+    return _placed(_hand_frames(kinematics, q), local, frame), parts
 
 
 def penetration(distance: SurfaceDistance | None, kinematics: BarrettKinematics, M_OH: Motor,
@@ -804,8 +858,18 @@ def solve_target(obj: ParametricSurface, grasp: GraspCandidate,
                 far = np.linalg.norm(contacts - grasp.contacts, axis=-1).max()
                 reasons.append(f"the contacts the hand reaches clear of the object (moved up "
                                f"to {1000 * far:.0f} mm) lose force closure")
+    return _assembled(kinematics, grasp, fit, M, q, closed_residuals, pregrasp_distance, up,
+                      reasons, moved)
+
+
+def _assembled(kinematics: BarrettKinematics, grasp: GraspCandidate, fit: _Fit, M: Motor,
+               q: np.ndarray, closed_residuals: np.ndarray, pregrasp_distance: float,
+               up: np.ndarray, reasons: list[str], moved: float = 0.0) -> GraspTarget:
+    """The GraspTarget of a hand configuration (M, q) measured as ``fit``: feasible when
+    ``fit`` meets every limit and ``reasons`` is empty, with its pre-grasp and pre-shape."""
     residuals, depth, misalignment, off_plane = (fit.residuals, fit.depth, fit.misalignment,
                                                  fit.off_plane)
+    reasons = list(reasons)
     if residuals.max() > RESIDUAL_LIMIT:
         reasons.append(f"a fingertip stays {1000 * residuals.max():.1f} mm from its contact "
                        f"(limit {1000 * RESIDUAL_LIMIT:.0f} mm): the hand cannot reach it")
