@@ -183,7 +183,8 @@ class _Closing:
 
 
 def closing_targets(obj: ParametricSurface, style: int, kinematics: BarrettKinematics,
-                    model: ObjectModel, distance: SurfaceDistance, support: tuple[np.ndarray, float] | None,
+                    model: ObjectModel, distance: SurfaceDistance,
+                    support: tuple[np.ndarray, float] | None,
                     friction: float, pregrasp_distance: float, up: np.ndarray,
                     keep: int) -> tuple[list[GraspTarget], str]:
     """Up to ``keep`` feasible targets of ``style`` (1 or 3) found hand first (at most
