@@ -94,6 +94,7 @@ def build_target_catalog(obj: ParametricSurface, styles: Iterable[int] = (1, 2, 
     """
     if not (isinstance(keep, int) and keep >= 1):
         raise ValueError(f"keep must be a positive integer; got {keep!r}")
+    styles = tuple(styles)                      # read more than once
     folder = Path(cache_dir or cache_directory().parent / "targets")
     key = _key(obj, styles, hand, friction, keep, pregrasp_distance, attempts)
     path = folder / f"{obj.name}_{key}.pkl"

@@ -37,6 +37,8 @@ WIDTH = (0.03, 0.12)
 HEIGHT = (0.04, 0.25)
 #: The largest seed (as sweep and scenario seeds).
 MAX_SEED = 2**32 - 1
+#: Corners of an extrusion's cross-section as its collision model is built (2° apart).
+SECTION_POINTS = 180
 
 
 def _distinct(rng: np.random.Generator, low: float, high: float, others: list[float],
@@ -119,7 +121,10 @@ def rounded_box(rng: np.random.Generator, name: str) -> ParametricSurface:
             r = np.min(half / np.abs(d), axis=-1)
         for _ in range(12):
             p = d * r[..., None]
-            r = r - distance(p) / np.sum(gradient(p) * d, axis=-1)
+            gap = distance(p)
+            if np.all(np.abs(gap) < 1e-15):
+                break
+            r = r - gap / np.sum(gradient(p) * d, axis=-1)
         return d * r[..., None]
 
     def partials(s: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -185,8 +190,11 @@ def extrusion(rng: np.random.Generator, name: str) -> ParametricSurface:
 
     dimensions = {"height": height, "r0": r0, "amplitude": amplitude.tolist(),
                   "phase": phase.tolist()}
+    angles = np.linspace(0, 2 * np.pi, SECTION_POINTS, endpoint=False)
+    radii = section(angles)[0]
+    polygon = np.stack([radii * np.cos(angles), radii * np.sin(angles)], axis=-1)
     return from_function(h, name, partials=partials, closed=True, periodic_t=True,
-                         dimensions=dimensions)
+                         dimensions=dimensions, section=(polygon, 0.0, height))
 
 
 _MAKERS = {"superellipsoid": superellipsoid, "revolution": revolution, "box": rounded_box,

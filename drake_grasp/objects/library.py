@@ -291,7 +291,8 @@ def from_function(h: SurfaceFunction, name: str = "user_surface",
                   partials: PartialsFunction | None = None, closed: bool = False,
                   orientation: int | None = None, symmetry: Symmetry = Symmetry(),
                   dimensions: dict[str, Any] | None = None,
-                  periodic_t: bool = False) -> ParametricSurface:
+                  periodic_t: bool = False,
+                  section: tuple[np.ndarray, float, float] | None = None) -> ParametricSurface:
     """A user's own surface H(s, t).
 
     Parameters
@@ -307,6 +308,10 @@ def from_function(h: SurfaceFunction, name: str = "user_surface",
         solid's. An open surface keeps eq. (42)'s sign unless ``orientation = -1``.
     periodic_t : bool
         Whether H(s, 0) = H(s, 1), so that grasp searches may wrap t.
+    section : ((n, 2) array, float, float), optional
+        For a solid swept along z: its cross-section (counter-clockwise, star-shaped about
+        the z axis) and the heights it is swept between; its collision model is then the
+        exact union of convex prisms rather than the hull.
 
     Examples
     --------
@@ -325,7 +330,7 @@ def from_function(h: SurfaceFunction, name: str = "user_surface",
         orientation = _orientation(h, partials, center, closed) if closed else 1
     return ParametricSurface(h, name, dimensions or {}, partials=partials,
                              orientation=orientation, symmetry=symmetry, closed=closed,
-                             periodic_t=periodic_t)
+                             periodic_t=periodic_t, section=section)
 
 
 LIBRARY: dict[str, Callable[..., ParametricSurface]] = {

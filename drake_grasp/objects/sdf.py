@@ -3,7 +3,8 @@
 ``object_sdf(obj)`` writes, into a cache directory keyed by everything that shapes the
 file, an SDF with: a visual mesh (OBJ) in a distinctive colour, collision geometry (the
 exact primitive its constructor gave, ``obj.primitive``, as the library's cylinders,
-disks, boxes and spheres do; otherwise the convex hull of the mesh, declared convex),
+disks, boxes and spheres do; the convex pieces of a solid of revolution or of an
+extrusion that is not convex; otherwise the convex hull of the mesh, declared convex),
 compliant hydroelastic contact with a resolution hint, friction, mass properties from the
 closed mesh, and a frame ``object_surface`` at the origin of H (the object's frame O,
 which is also the body frame).
@@ -26,7 +27,7 @@ DEFAULT_MODULUS = 1.0e6          # Pa: a firm rubbery/plastic surface
 DEFAULT_COLOR = (0.95, 0.45, 0.05, 1.0)   # a saturated orange, easy to segment
 RELAXATION_TIME = 0.1
 #: Bump when the generated files change, so old cache entries are not reused.
-FORMAT_VERSION = 4
+FORMAT_VERSION = 5
 
 
 def cache_directory() -> Path:
@@ -83,6 +84,37 @@ def convex_pieces(profile: np.ndarray, tolerance: float = 1e-9) -> list[np.ndarr
     return pieces
 
 
+def section_pieces(polygon: np.ndarray, tolerance: float = 1e-12) -> list[np.ndarray]:
+    """A cross-section (n, 2), counter-clockwise and star-shaped about the origin, cut into
+    convex polygons that meet along rays from the origin and together are the section:
+    each is the origin and a longest run of corners that turns left all along, spanning
+    less than 180° about the origin. One piece if the section is convex."""
+    polygon = np.asarray(polygon, dtype=float)
+    n = len(polygon)
+
+    def cross(u: np.ndarray, v: np.ndarray) -> float:
+        return float(u[0] * v[1] - u[1] * v[0])
+
+    def turn(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> float:
+        return cross(b - a, c - b)
+
+    reflex = [i for i in range(n)
+              if turn(polygon[i - 1], polygon[i], polygon[(i + 1) % n]) < -tolerance]
+    if not reflex:
+        return [polygon]
+    ring = np.roll(polygon, -reflex[0], axis=0)          # start at a reflex corner
+    ring = np.vstack([ring, ring[:1]])
+    pieces, start = [], 0
+    while start < n:
+        end = start + 1
+        while (end < n and turn(ring[end - 1], ring[end], ring[end + 1]) >= -tolerance
+               and cross(ring[start], ring[end + 1]) > tolerance):
+            end += 1
+        pieces.append(np.vstack([[0.0, 0.0], ring[start:end + 1]]))
+        start = end
+    return pieces
+
+
 def _collision(obj: ParametricSurface, vertices: np.ndarray,
                folder: Path) -> list[tuple[str, str]]:
     """The collision geometries ((SDF geometry text, pose text), ...) of ``obj``: its
@@ -92,6 +124,16 @@ def _collision(obj: ParametricSurface, vertices: np.ndarray,
     primitive = _primitive(obj)
     if primitive is not None:
         return [primitive]
+    if obj.section is not None and len(section_pieces(obj.section[0])) > 1:
+        polygon, z0, z1 = obj.section
+        geometries = []
+        for k, piece in enumerate(section_pieces(polygon)):
+            prism = np.vstack([np.column_stack([piece, np.full(len(piece), z)])
+                               for z in (z0, z1)])
+            write_obj(folder / f"collision_{k}.obj", *hull_mesh(prism))
+            geometries.append((f"<mesh><uri>collision_{k}.obj</uri><drake:declare_convex/>"
+                               "</mesh>", "0 0 0 0 0 0"))
+        return geometries
     pieces = convex_pieces(obj.profile) if obj.profile is not None else []
     if len(pieces) < 2:
         hull_vertices, hull_triangles = hull_mesh(vertices)

@@ -104,7 +104,8 @@ class ParametricSurface:
                  partials: PartialsFunction | None = None, orientation: int = 1,
                  mesher: Mesher | None = None, symmetry: Symmetry = Symmetry(),
                  closed: bool = False, profile: np.ndarray | None = None,
-                 periodic_t: bool = False, primitive: Primitive | None = None) -> None:
+                 periodic_t: bool = False, primitive: Primitive | None = None,
+                 section: tuple[np.ndarray, float, float] | None = None) -> None:
         if not callable(h):
             raise TypeError(f"h must be callable; got {type(h).__name__}")
         if orientation not in (1, -1):
@@ -121,6 +122,9 @@ class ParametricSurface:
         self.primitive = primitive
         #: For surfaces of revolution, the closed profile (n, 2) of (radius, height).
         self.profile = profile
+        #: For extrusions along z: the cross-section (n, 2), counter-clockwise and
+        #: star-shaped about the z axis, and the heights (z0, z1) it is swept between.
+        self.section = section
         points = self.points(*self.sample(32, 32)).reshape(-1, 3)
         #: A characteristic length: the largest extent of the object's bounding box.
         self.size = float(np.max(points.max(axis=0) - points.min(axis=0)))

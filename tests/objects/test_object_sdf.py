@@ -174,3 +174,52 @@ def test_convex_pieces_keep_pointed_ends_and_read_a_profile_either_way():
     stepped = np.array([[0, 0], [0.03, 0], [0.03, 0.05], [0.015, 0.05], [0.015, 0.1],
                         [0, 0.1]])
     assert convex_pieces(stepped) == []             # a flat step: the hull is used
+
+
+def _polygon_area(polygon):
+    x, y = np.asarray(polygon).T
+    return 0.5 * float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))
+
+
+def test_a_star_shaped_section_is_cut_into_convex_pieces_that_are_the_section():
+    from drake_grasp.objects.sdf import section_pieces
+
+    angles = np.linspace(0, 2 * np.pi, 180, endpoint=False)
+    radii = 0.04 * (1 + 0.3 * np.cos(3 * angles))         # three lobes, three valleys
+    star = np.stack([radii * np.cos(angles), radii * np.sin(angles)], axis=-1)
+    pieces = section_pieces(star)
+    assert len(pieces) > 3
+    for piece in pieces:                         # each turns left at every corner
+        edges = np.diff(np.vstack([piece, piece[:1]]), axis=0)
+        after = np.roll(edges, -1, axis=0)
+        assert np.all(edges[:, 0] * after[:, 1] - edges[:, 1] * after[:, 0] >= -1e-12)
+    assert sum(_polygon_area(p) for p in pieces) == pytest.approx(_polygon_area(star),
+                                                                  rel=1e-12)
+    circle = np.stack([np.cos(angles), np.sin(angles)], axis=-1)
+    assert len(section_pieces(circle)) == 1
+
+
+def test_a_star_shaped_extrusion_collides_as_its_pieces_not_its_hull(tmp_path):
+    """In a valley of the section, a point just outside the surface is outside the
+    collision geometry too (the hull would hold it inside)."""
+    from drake_grasp.objects import random_object
+    from drake_grasp.objects.sdf import section_pieces
+
+    obj = next(o for o in (random_object("extrusion", seed) for seed in range(1000, 1010))
+               if len(section_pieces(o.section[0])) > 1)
+    builder = DiagramBuilder()
+    plant, scene_graph = AddMultibodyPlant(MultibodyPlantConfig(time_step=0.001), builder)
+    (instance,) = Parser(plant).AddModels(str(object_sdf(obj, cache_dir=tmp_path)))
+    plant.Finalize()
+    body = plant.GetBodyByName(obj.name, instance)
+    assert len(plant.GetCollisionGeometriesForBody(body)) == len(section_pieces(obj.section[0]))
+    diagram = builder.Build()
+    context = diagram.CreateDefaultContext()
+    query = scene_graph.get_query_output_port().Eval(
+        scene_graph.GetMyContextFromRoot(context))
+    polygon, z0, z1 = obj.section
+    k = int(np.argmin(np.linalg.norm(polygon, axis=-1)))         # the deepest valley
+    outward = polygon[k] / np.linalg.norm(polygon[k])
+    point = np.append(polygon[k] + 0.001 * outward, 0.5 * (z0 + z1))
+    distances = [d.distance for d in query.ComputeSignedDistanceToPoint(point)]
+    assert min(distances) == pytest.approx(0.001, abs=3e-4)
