@@ -625,24 +625,68 @@ def penetration(distance: SurfaceDistance | None, kinematics: BarrettKinematics,
     return deepest_part(distance, kinematics, M_OH, q, support)[0]
 
 
+@functools.lru_cache(maxsize=8)
+def _hand_boxes(params: BarrettParams) -> list[tuple[int, np.ndarray, np.ndarray, str]]:
+    """(frame of :func:`_hand_frames`, low corner, high corner, part) of each box of the
+    hand's collision geometry: the palm plate, the knuckles and the link boxes."""
+    from ..hand.sdf import finger_link_extents, knuckle_size
+
+    _, frame, parts = _hand_surface_table(params)
+    length, width, depth = params.palm_plate_size
+    top = params.palm_top
+    along, across, down = knuckle_size(params)
+    extents = finger_link_extents(params)
+    corners = {"palm": ((-length / 2, -width / 2, top - depth), (length / 2, width / 2, top)),
+               "knuckle": ((0.0, -across / 2, -down), (along, across / 2, 0.0)),
+               "inner link": tuple(zip(*extents["inner"])),
+               "outer link": tuple(zip(*extents["outer"]))}
+    return [(int(f), np.array(corners[part][0]), np.array(corners[part][1]), part)
+            for part in corners for f in np.unique(frame[parts == part])]
+
+
+def _object_in_boxes(distance: SurfaceDistance, kinematics: BarrettKinematics, M_OH: Motor,
+                     q: ArrayLike) -> tuple[float, str]:
+    """How deep the object's surface (its samples and its mesh's vertices: see
+    :meth:`SurfaceDistance.near`) lies inside the boxes of :func:`_hand_boxes` at (M_OH, q),
+    and in which part: the other side of the check, for the object's rims and corners that
+    reach between the hand's own samples."""
+    frames = to_matrix(M_OH) @ _hand_frames(kinematics, q)
+    deepest, part = 0.0, ""
+    for f, low, high, name in _hand_boxes(kinematics.params):
+        T = frames[f]
+        centre, half = (low + high) / 2, (high - low) / 2
+        nearby = distance.near(T[:3, :3] @ centre + T[:3, 3], float(np.linalg.norm(half)))
+        if not len(nearby):
+            continue
+        local = (nearby - T[:3, 3]) @ T[:3, :3]
+        inside = float(-(np.abs(local - centre) - half).max(axis=-1).min())
+        if inside > deepest:                          # > 0: inside the box, this deep
+            deepest, part = inside, name
+    return deepest, part
+
+
 def deepest_part(distance: SurfaceDistance | None, kinematics: BarrettKinematics, M_OH: Motor,
                  q: ArrayLike, support: tuple[np.ndarray, float] | None = None
                  ) -> tuple[float, str]:
     """(depth, where) of :func:`penetration`: where the deepest point is, e.g. "a knuckle
-    into the object", "a tip below the table" ("" when nothing is inside)."""
+    into the object", "a tip below the table" ("" when nothing is inside). Both sides are
+    checked: the hand's surface points in the object, and the object's surface samples in
+    the hand's boxes (an edge of the object can reach between the hand's points)."""
     points, parts = hand_surface_points(kinematics, q)
     points = transform_points(M_OH, points)
     depths = {}
     if support is not None:
         up, height = support
-        depths["table"] = height - points @ up
+        depths["table"] = (height - points @ up, parts)
     if distance is not None:
-        depths["object"] = -distance(points)[0]
+        depths["object"] = (-distance(points)[0], parts)
+        inside, part = _object_in_boxes(distance, kinematics, M_OH, q)
+        depths["object's edge"] = (np.array([inside]), np.array([part or "palm"]))
     depth, where = 0.0, ""
-    for other, values in depths.items():
+    for other, (values, names) in depths.items():
         if len(values) and values.max() > depth:
-            part = parts[np.argmax(values)]
-            into = "into the object" if other == "object" else "below the table"
+            part = names[np.argmax(values)]
+            into = "below the table" if other == "table" else "into the object"
             depth, where = float(values.max()), f"{'an' if part[0] in 'io' else 'a'} {part} {into}"
     return depth, where
 

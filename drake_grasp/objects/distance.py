@@ -22,6 +22,8 @@ SAMPLES = (128, 256)
 NEIGHBOURS = 4
 #: Points farther (m) than this outside the samples' bounding box are not searched for.
 FAR = 0.02
+#: The resolution of the mesh whose vertices SurfaceDistance.near also returns.
+MESH_RESOLUTION = 64
 
 
 class SurfaceDistance:
@@ -43,8 +45,17 @@ class SurfaceDistance:
         points, normals = obj.points(s, t), obj.normals(s, t)
         keep = np.all(np.isfinite(normals), axis=-1) & (np.linalg.norm(normals, axis=-1) > 0.5)
         self.points, self.normals = points[keep], normals[keep]
+        # The samples and the vertices of the object's mesh (its rims and corners, exactly
+        # where its profile has them), for checks from the other side: see near().
+        self._surface = np.vstack([self.points, obj.mesh(MESH_RESOLUTION)[0]])
+        self._surface_tree = cKDTree(self._surface)
         self._tree = cKDTree(self.points, leafsize=64, balanced_tree=False)
         self._low, self._high = self.points.min(axis=0), self.points.max(axis=0)
+
+    def near(self, centre: np.ndarray, radius: float) -> np.ndarray:
+        """The points on the surface (its samples and its mesh's vertices, which hold its
+        rims and corners) within ``radius`` of ``centre`` (3,), as (k, 3)."""
+        return self._surface[self._surface_tree.query_ball_point(centre, radius)]
 
     def __call__(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(φ (...,), N (..., 3)): the signed distance of points (..., 3) and the outward

@@ -61,3 +61,39 @@ def test_slid_contacts_keep_the_hand_out_and_still_hold(family, seed):
             > -PENETRATION_LIMIT, distances
         assert min((d for (_, other), d in distances.items() if other == "table"),
                    default=1.0) > 0.0, distances
+
+
+def test_a_rim_between_the_hands_samples_is_found_from_the_objects_side():
+    """F3's inner pad laid at 45° across the cylinder's top rim, midway between two rows
+    of the pad's samples: the hand's samples are at most 0.2 mm inside the cylinder, but
+    the rim is 1.5 mm inside the pad. deepest_part finds it, as Drake does."""
+    from drake_grasp.cga import from_matrix, transform_points
+    from drake_grasp.grasping.target import _hand_frames, deepest_part, hand_surface_points
+    from drake_grasp.hand import BarrettKinematics
+    from drake_grasp.hand.sdf import finger_link_extents
+    from drake_grasp.objects import SurfaceDistance
+
+    cylinder = make_object("cylinder")                 # radius 30 mm, its top at 120 mm
+    kinematics = BarrettKinematics()
+    p = kinematics.params
+    q = np.zeros(4)
+    (x0, x1), _, _ = finger_link_extents(p)["inner"]
+    spacing = (x1 - x0) / 28                          # the pad's 29 samples along it
+    rim = np.array([0.03, 0.0, 0.12])
+    z = np.array([0.0, 1.0, 0.0])                     # along the rim
+    y = np.array([-1.0, 0.0, -1.0]) / np.sqrt(2)      # the pad's normal, into the corner
+    x = np.cross(y, z)
+    along = (x0 + x1) / 2 + spacing / 2               # between two rows of samples
+    W = np.eye(4)
+    W[:3, :3] = np.stack([x, y, z], axis=1)
+    W[:3, 3] = rim - along * x - (p.D3 - 1.5e-3) * y
+    inner_3 = 9                                       # F3's inner link frame
+    T_OH = W @ np.linalg.inv(_hand_frames(kinematics, q)[inner_3])
+    M = from_matrix(T_OH)
+    distance = SurfaceDistance(cylinder)
+    points, parts = hand_surface_points(kinematics, q)
+    assert distance(transform_points(M, points))[0].min() > -0.2e-3
+    depth, where = deepest_part(distance, kinematics, M, q)
+    assert depth == pytest.approx(1.5e-3, abs=0.2e-3) and where == "an inner link into the object"
+    drake = HandAndObject(cylinder).distances(T_OH, q)
+    assert drake[("inner_link_3_pad_collision", "object")] == pytest.approx(-1.5e-3, abs=0.2e-3)
