@@ -850,12 +850,13 @@ PLANNING = "| family | objects with a feasible target |"
 LOOP = "| family | held | refused (no feasible target) |"
 for family in ("superellipsoid", "revolution", "box", "extrusion"):
     f = f"families.{family}"
-    add(RESULTS_MD, Row(PLANNING, family), "generality_targets.json",
+    add(RESULTS_MD, Row(PLANNING, family), "generality.json",
         (Cell(2), (f"{f}.feasible", f"{f}.objects"), held_of),
-        (Cell(3), f"{f}.styles", styles_text),
-        (Cell(4, 0), f"{f}.median_seconds", "{:.2f}"),
-        (Cell(4, 1), f"{f}.max_seconds", "{:.2f} s"),
-        (Cell(5), f"{f}.deepest_m", signed_mm))
+        (Cell(3), f"{f}.hand_first", "{}"),
+        (Cell(4), f"{f}.styles", styles_text),
+        (Cell(5, 0), f"{f}.median_seconds", "{:.2f}"),
+        (Cell(5, 1), f"{f}.max_seconds", "{:.2f} s"),
+        (Cell(6), f"{f}.deepest_m", signed_mm))
     add(RESULTS_MD, Row(LOOP, family), "generality.json",
         (Cell(2), (f"loop.families.{family}.held", f"loop.families.{family}.trials"),
          held_of))
@@ -879,8 +880,8 @@ add(RESULTS_MD, "0.28 mm / 0.25°. The median real-time", "generality.json",
      "{:.2f} mm / {:.2f}°"))
 add(RESULTS_MD, "The median real-time factor was 0.18", "generality.json",
     ("0.18", "loop.summary.all.real_time_factor", "{:.2f}"))
-add(README, "83 of 100 get a feasible target", "generality_targets.json",
-    ("83 of 100", Derived("objects with a feasible target, of all", lambda d: (
+add(README, "97 of 100 get a feasible target", "generality.json",
+    ("97 of 100", Derived("objects with a feasible target, of all", lambda d: (
         sum(f["feasible"] for f in d["families"].values()), len(d["objects"]))),
      "{} of {}"))
 add(README, "are held in the closed loop, 28 of the 32", "generality.json",
@@ -914,8 +915,7 @@ add(README, "The six library objects were held 60/60", "grasp_label.json",
 GENERALITY_TARGETS = "| target (issue 15) | goal | measured | |"
 for k, label in enumerate(("objects with a feasible target", "planning + targets",
                            "deepest kept target", "held in the closed loop")):
-    source = "generality.json" if label.startswith("held") else "generality_targets.json"
-    add(RESULTS_MD, Row(GENERALITY_TARGETS, label), source,
+    add(RESULTS_MD, Row(GENERALITY_TARGETS, label), "generality.json",
         (Cell(2), f"targets[{k}].goal", lambda g: minus(goal(g))),
         (Cell(3), f"targets[{k}].measured", minus),
         (Cell(4), f"targets[{k}].met", verdict))

@@ -19,7 +19,6 @@ MUTATED = {             # one number per results file, which some figure quotes
     "pose.json": "results.all.label.rotation_deg.median",
     "pose_seed1.json": "results.all.label.found_max_rotation_deg",
     "generality.json": "loop.summary.all.real_time_factor",
-    "generality_targets.json": "families.box.median_seconds",
     "grasp_bottle.json":
         "summary.objects_against[estimator.segmentation].bottle.label.pose_error_mm",
     "memory.json": "growth_mib",

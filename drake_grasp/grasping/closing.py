@@ -39,13 +39,14 @@ SIDE_HEIGHTS = (0.5, 0.75)
 #: Every how many of the palm's surface points place it (2.5-3 mm apart: 8-9 mm then);
 #: a target found is checked on all of the hand's.
 STRIDE = 3
-#: Inner-joint angles scanned while a finger closes, before the bisection onto the first
-#: touch.
+#: Inner-joint angles scanned while a finger closes (then FINGER_BISECTIONS onto its
+#: first touch).
 CLOSING_STEPS = 24
+FINGER_BISECTIONS = 8
+#: Bisections of the palm's standoff (over 0.3 m: 0.3 mm).
 BISECTIONS = 10
 #: Most landings solved (each by refine_with_clearance, 0.2-1.5 s) per style.
 LANDINGS = 4
-FINGER_BISECTIONS = 8
 
 
 def _basis(d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -92,7 +93,7 @@ class _Closing:
         width = kinematics.params.finger_width
         pad = ((parts == "tip") | (np.isin(parts, ("inner link", "outer link"))
                & np.isclose(local[:, 1], kinematics.params.D3)
-               & np.isclose(np.abs(local[:, 2]) % (width / 2), 0.0)))
+               & (np.isclose(local[:, 2], 0.0) | np.isclose(np.abs(local[:, 2]), width / 2))))
         self.fingers = [np.flatnonzero(np.isin(frame, moving[3 * k:3 * k + 3]) & pad)
                         for k in range(3)]
 
@@ -109,11 +110,11 @@ class _Closing:
         return _placed(frames, self.local[chosen], self.frame[chosen])
 
     def palm_pose(self, aim: np.ndarray, z: np.ndarray, x: np.ndarray, spread: float,
-                  standoff: float) -> np.ndarray | None:
+                  standoff: float) -> tuple[np.ndarray | None, str]:
         """The hand pose T_OH with its palm facing along z towards ``aim``, x_H along x,
         backed off until the open hand's palm and knuckles clear the object by
-        ``standoff``, and raised where they would reach below the table (None if they
-        cannot clear the object)."""
+        ``standoff``, and raised where they would reach below the table; or None and why
+        not."""
         R = np.stack([x, np.cross(z, x), z], axis=1)
         palm = self.placed(np.eye(4), np.array([spread, 0.0, 0.0, 0.0]), self.palm)
         top = self.kinematics.params.palm_top
@@ -131,7 +132,7 @@ class _Closing:
         for _ in range(2):                  # raised at most once: the sides are level
             low, high = 0.0, 0.3
             if gaps(aim, high)[0] < standoff:
-                return None
+                return None, "the open hand's palm cannot clear the object"
             for _ in range(BISECTIONS):
                 middle = 0.5 * (low + high)
                 if gaps(aim, middle)[0] < standoff:
@@ -140,9 +141,9 @@ class _Closing:
                     high = middle
             below = gaps(aim, high)[1]
             if below >= 0 or self.support is None:
-                return pose(aim, high)
+                return pose(aim, high), ""
             aim = aim - below * self.support[0]
-        return None
+        return None, "the open hand's palm would be below the table"
 
     def close(self, T: np.ndarray, spread: float) -> tuple[np.ndarray | None, str]:
         """The joint angles at which each finger's rounded tip first touches the object,
@@ -200,10 +201,10 @@ def closing_targets(obj: ParametricSurface, style: int, kinematics: BarrettKinem
     for aim, z, x in _approaches(model, up):
         for standoff in STANDOFFS:
             if landings == LANDINGS:
-                break
-            T = closing.palm_pose(aim, z, x, spread, standoff)
+                return found, causes.most_common(1)[0][0] if causes else ""
+            T, cause = closing.palm_pose(aim, z, x, spread, standoff)
             if T is None:
-                causes["the open hand's palm would be below the table"] += 1
+                causes[cause] += 1
                 continue
             q, cause = closing.close(T, spread)
             if q is None:
@@ -227,16 +228,15 @@ def closing_targets(obj: ParametricSurface, style: int, kinematics: BarrettKinem
                 causes["the contacts the closed fingers reach do not close by friction"] += 1
                 continue
             fit = _measure(kinematics, M, q, contacts, normals, distance, support)
-            closed = fit.residuals
-            target = _assembled(kinematics, grasp, fit, M, q, closed, pregrasp_distance, up,
-                                [])
+            target = _assembled(kinematics, grasp, fit, M, q, np.full(3, np.nan),
+                                pregrasp_distance, up, [])
             if not target.feasible:
                 causes[target.reason] += 1
                 continue
             found.append(replace(target, hand_first=True))
             if len(found) == keep:
                 return found, ""
-            break                                  # the next approach, not a closer palm
+            break                                  # the next approach, not a farther palm
     return found, causes.most_common(1)[0][0] if causes else ""
 
 

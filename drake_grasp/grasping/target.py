@@ -127,10 +127,11 @@ class GraspTarget:
         Why the target is not feasible ("" if it is).
     contacts_moved : float
         How far (m) :func:`refine_with_clearance` slid the contacts from where the planner
-        put them (0 where the hand takes the planner's contacts as they are).
+        put them (0 where the hand takes the planner's contacts as they are, and for a
+        target found hand first, which has no planner's contacts).
     hand_first : bool
         Found by closing the hand on the object (:mod:`drake_grasp.grasping.closing`)
-        rather than from the planner's contacts.
+        rather than from the planner's contacts; its ``closed_form_residuals`` are NaN.
     """
 
     grasp: GraspCandidate
@@ -348,7 +349,10 @@ def refine_with_clearance(kinematics: BarrettKinematics, surface: ParametricSurf
 
     Only the hand points within WATCH_DISTANCE of the object or the support where a round
     starts are residuals of that round; a round that ends with a point it did not watch
-    inside is followed by one that watches it too (at most CLEARANCE_ROUNDS).
+    inside is followed by one that watches it too (at most CLEARANCE_ROUNDS). The object's
+    own points in the hand's boxes (the other side of :func:`deepest_part`) are not
+    residuals: a rim that reaches between the hand's points is found by the check, not
+    pushed out here.
 
     Returns (M_OH, q, params (3, 2)).
     """
@@ -441,7 +445,8 @@ def refine_with_clearance(kinematics: BarrettKinematics, surface: ParametricSurf
     everything = np.arange(len(local))
     watched = [np.zeros(0, dtype=int)] * len(obstacles)
     for attempt in range(CLEARANCE_ROUNDS):
-        points = _placed(frames_at(x)[:1], local, frame)[0]
+        T = to_matrix(_pose_update(x[:6]) * M0)
+        points = _placed(T @ _hand_frames(kinematics, x[6:10]), local, frame)
         clearance = [gap_of(points, everything)[0] for gap_of in obstacles]
         if attempt and all(np.isin(np.flatnonzero(c < 0), w).all()
                            for c, w in zip(clearance, watched)):
@@ -620,8 +625,9 @@ def penetration(distance: SurfaceDistance | None, kinematics: BarrettKinematics,
                 q: ArrayLike, support: tuple[np.ndarray, float] | None = None) -> float:
     """The deepest (m) any hand surface point of :func:`hand_surface_points` lies inside
     the object (by its signed ``distance``; None for an open surface, which has no
-    inside), or below the support plane ``support = (up, height)`` (points p with
-    p·up < height); 0 if none."""
+    inside) or below the support plane ``support = (up, height)`` (points p with
+    p·up < height), or any point of the object's surface inside one of the hand's boxes
+    (see :func:`deepest_part`); 0 if none."""
     return deepest_part(distance, kinematics, M_OH, q, support)[0]
 
 
@@ -681,7 +687,8 @@ def deepest_part(distance: SurfaceDistance | None, kinematics: BarrettKinematics
     if distance is not None:
         depths["object"] = (-distance(points)[0], parts)
         inside, part = _object_in_boxes(distance, kinematics, M_OH, q)
-        depths["object's edge"] = (np.array([inside]), np.array([part or "palm"]))
+        if inside > 0:
+            depths["object's edge"] = (np.array([inside]), np.array([part]))
     depth, where = 0.0, ""
     for other, (values, names) in depths.items():
         if len(values) and values.max() > depth:

@@ -124,10 +124,11 @@ def _collision(obj: ParametricSurface, vertices: np.ndarray,
     primitive = _primitive(obj)
     if primitive is not None:
         return [primitive]
-    if obj.section is not None and len(section_pieces(obj.section[0])) > 1:
-        polygon, z0, z1 = obj.section
+    pieces = [] if obj.section is None else section_pieces(obj.section[0])
+    if len(pieces) > 1:
+        _, z0, z1 = obj.section
         geometries = []
-        for k, piece in enumerate(section_pieces(polygon)):
+        for k, piece in enumerate(pieces):
             prism = np.vstack([np.column_stack([piece, np.full(len(piece), z)])
                                for z in (z0, z1)])
             write_obj(folder / f"collision_{k}.obj", *hull_mesh(prism))
@@ -203,8 +204,11 @@ def object_sdf(obj: ParametricSurface, mass: float | None = None,
 
     # The shape enters through its mesh: two user surfaces may share a name.
     shape = hashlib.sha1(np.round(vertices, 9).tobytes() + triangles.tobytes()).hexdigest()
-    key = repr((FORMAT_VERSION, obj.key, shape, obj.primitive, float(mass), float(friction),
-                float(hydroelastic_modulus), color, int(resolution), RELAXATION_TIME))
+    section = None if obj.section is None else (np.round(obj.section[0], 9).tolist(),
+                                                 *obj.section[1:])
+    key = repr((FORMAT_VERSION, obj.key, shape, obj.primitive, section, float(mass),
+                float(friction), float(hydroelastic_modulus), color, int(resolution),
+                RELAXATION_TIME))
     folder = Path(cache_dir or cache_directory()) / (
         f"{obj.name}_{hashlib.sha1(key.encode()).hexdigest()[:16]}")
     sdf_path = folder / f"{obj.name}.sdf"

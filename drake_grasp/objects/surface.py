@@ -72,6 +72,23 @@ class Primitive:
                              f"got {self.size!r}")
 
 
+def _checked_section(section: tuple[np.ndarray, float, float]) -> tuple[np.ndarray, float,
+                                                                         float]:
+    """``section`` as (polygon (n, 2), z0, z1), or a ValueError naming what is wrong."""
+    polygon, z0, z1 = section
+    polygon = np.asarray(polygon, dtype=float)
+    if polygon.ndim != 2 or polygon.shape[1] != 2 or len(polygon) < 3:
+        raise ValueError(f"section's polygon must be an (n, 2) array, n >= 3; got shape "
+                         f"{polygon.shape}")
+    if not (np.isfinite(polygon).all() and np.isfinite([z0, z1]).all() and z0 < z1):
+        raise ValueError(f"section must be finite with z0 < z1; got z0 = {z0}, z1 = {z1}")
+    angles = np.unwrap(np.arctan2(polygon[:, 1], polygon[:, 0]))
+    if not np.all(np.diff(angles) > 0) or angles[-1] - angles[0] >= 2 * np.pi:
+        raise ValueError("section's polygon must go counter-clockwise once around the z "
+                         "axis (star-shaped about it)")
+    return polygon, float(z0), float(z1)
+
+
 class ParametricSurface:
     """An object's surface H(s, t) in its frame O, eq. (41).
 
@@ -124,7 +141,7 @@ class ParametricSurface:
         self.profile = profile
         #: For extrusions along z: the cross-section (n, 2), counter-clockwise and
         #: star-shaped about the z axis, and the heights (z0, z1) it is swept between.
-        self.section = section
+        self.section = None if section is None else _checked_section(section)
         points = self.points(*self.sample(32, 32)).reshape(-1, 3)
         #: A characteristic length: the largest extent of the object's bounding box.
         self.size = float(np.max(points.max(axis=0) - points.min(axis=0)))

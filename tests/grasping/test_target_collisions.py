@@ -68,7 +68,8 @@ def test_a_rim_between_the_hands_samples_is_found_from_the_objects_side():
     of the pad's samples: the hand's samples are at most 0.2 mm inside the cylinder, but
     the rim is 1.5 mm inside the pad. deepest_part finds it, as Drake does."""
     from drake_grasp.cga import from_matrix, transform_points
-    from drake_grasp.grasping.target import _hand_frames, deepest_part, hand_surface_points
+    from drake_grasp.grasping.target import (_hand_frames, _hand_surface_table, deepest_part,
+                                             hand_surface_points)
     from drake_grasp.hand import BarrettKinematics
     from drake_grasp.hand.sdf import finger_link_extents
     from drake_grasp.objects import SurfaceDistance
@@ -87,7 +88,8 @@ def test_a_rim_between_the_hands_samples_is_found_from_the_objects_side():
     W = np.eye(4)
     W[:3, :3] = np.stack([x, y, z], axis=1)
     W[:3, 3] = rim - along * x - (p.D3 - 1.5e-3) * y
-    inner_3 = 9                                       # F3's inner link frame
+    _, frame, parts = _hand_surface_table(p)
+    inner_3 = np.unique(frame[parts == "inner link"])[2]        # F3's inner link frame
     T_OH = W @ np.linalg.inv(_hand_frames(kinematics, q)[inner_3])
     M = from_matrix(T_OH)
     distance = SurfaceDistance(cylinder)

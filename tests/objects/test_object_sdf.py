@@ -223,3 +223,19 @@ def test_a_star_shaped_extrusion_collides_as_its_pieces_not_its_hull(tmp_path):
     point = np.append(polygon[k] + 0.001 * outward, 0.5 * (z0 + z1))
     distances = [d.distance for d in query.ComputeSignedDistanceToPoint(point)]
     assert min(distances) == pytest.approx(0.001, abs=3e-4)
+
+
+@pytest.mark.parametrize("section, message", [
+    ((np.zeros((2, 2)), 0.0, 0.1), "n >= 3"),
+    ((np.array([[1.0, 0.0], [0.0, -1.0], [-1.0, 0.0], [0.0, 1.0]]), 0.0, 0.1),
+     "counter-clockwise"),
+    ((np.array([[1.0, 0.0], [0.0, 1.0], [-1.0, 0.0], [0.0, -1.0]]), 0.1, 0.0), "z0 < z1"),
+])
+def test_a_bad_section_is_refused_with_what_is_wrong(section, message):
+    from drake_grasp.objects import from_function
+
+    def h(s, t):
+        return np.stack([np.cos(2 * np.pi * t), np.sin(2 * np.pi * t), s], axis=-1)
+
+    with pytest.raises(ValueError, match=message):
+        from_function(h, "bad", section=section)
