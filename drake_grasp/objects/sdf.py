@@ -125,7 +125,7 @@ def _collision(obj: ParametricSurface, vertices: np.ndarray,
     if primitive is not None:
         return [primitive]
     pieces = [] if obj.section is None else section_pieces(obj.section[0])
-    if len(pieces) > 1:
+    if obj.section is not None and len(pieces) > 1:
         _, z0, z1 = obj.section
         geometries = []
         for k, piece in enumerate(pieces):
