@@ -352,7 +352,7 @@ add(README, "medians 0.038° / 0.078 mm", "pose.json",
     ("0.038°", "results.all.label.rotation_deg.median", "{:.3f}°"),
     ("0.078 mm", "results.all.label.translation_mm.median", "{:.3f} mm"))
 add(README, "planning (all three styles)", "grasp_planning.json",
-    ("170–230 ms",
+    ("150–450 ms",
      Derived("min, max of objects[*].median_seconds, to 10 ms",
              lambda d: [o["median_seconds"] for o in d["objects"]]),
      lambda v: f"{10 * round(100 * min(v))}–{10 * round(100 * max(v))} ms"))
@@ -480,7 +480,7 @@ add(RESULTS_MD, "for four kinematics evaluations", "hand.json",
 add(RESULTS_MD, "all three styles per object", "grasp_planning.json",
     ("median of 5", "repeats", "median of {}"))
 add(RESULTS_MD, "writes `benchmarks/results/grasp_planning.json`)", "grasp_planning.json",
-    ("2026-12-16", "date", day))
+    ("2026-12-21", "date", day))
 PLANNING = "| object | time (ms) | style 1: found, best ε |"
 for obj in OBJECTS:
     o = f"objects[object={obj}]"
@@ -493,19 +493,19 @@ add(RESULTS_MD, "the cup's best grasp is its ring", "grasp_planning.json",
 add(RESULTS_MD, "the cylinder took", "grasp_planning.json",
     ("≤ 200 ms per object: missed", ("targets[0].goal", "targets[0].met"),
      lambda v: f"{goal(v[0])} per object: {verdict(v[1])}"),
-    ("slowest 226 ms (the cylinder",
+    ("slowest 454 ms (the cylinder",
      Derived("slowest_seconds, the object of the largest objects[*].median_seconds",
              lambda d: (d["slowest_seconds"],
                         max(d["objects"], key=lambda o: o["median_seconds"])["object"])),
      lambda v: f"slowest {1e3 * v[0]:.0f} ms (the {v[1]}"),
-    ("the cylinder took 226 ms", "objects[object=cylinder].median_seconds",
+    ("the cylinder took 454 ms", "objects[object=cylinder].median_seconds",
      milli("the cylinder took {:.0f} ms")))
 
 # ---------------------------------------------------------------- grasp targets (issue 5)
 
 add(RESULTS_MD, "without its cache", "grasp_planning.json",
     ("median of 2", "repeats", lambda n: f"median of {max(1, n // 2)}"),
-    ("2026-12-16", "date", day))
+    ("2026-12-21", "date", day))
 CATALOGUE = "| object | catalogue (s) | feasible targets | median / max residual (mm) |"
 for obj in OBJECTS:
     c = f"catalogues[object={obj}]"
@@ -523,7 +523,7 @@ add(RESULTS_MD, Row(CATALOGUE, "bottle"), "grasp_planning.json",
     ("12.0 mm", "catalogues[object=bottle].reasons.2", reason_mm))
 add(RESULTS_MD, "Target ≤ 1 s", "grasp_planning.json",
     ("≤ 1 s", "targets[1].goal", goal),
-    ("missed, slowest 12.11 s (the bottle",
+    ("missed, slowest 3.13 s (the box",
      Derived("targets[1].met, the largest catalogues[*].median_seconds and its object",
              lambda d: (d["targets"][1]["met"],
                         *max((c["median_seconds"], c["object"]) for c in d["catalogues"]))),
@@ -871,22 +871,26 @@ add(RESULTS_MD, Row(LOOP, "all"), "generality.json",
     (Cell(3), "loop.summary.outcomes.refused", "{}"),
     (Cell(4), Derived("trials not held that ran", lambda d: d["loop"]["summary"]["all"]["ran"]
                       - d["loop"]["summary"]["all"]["held"]), "{}"))
-add(RESULTS_MD, "Of the 32 objects that ran, 28 were held", "generality.json",
-    ("32 objects", "loop.summary.all.ran", "{} objects"),
-    ("28 were held (88%)", ("loop.summary.all.held", "loop.summary.all.held_of_ran"),
+add(RESULTS_MD, "Of the 38 objects that ran, 35 were held", "generality.json",
+    ("38 objects", "loop.summary.all.ran", "{} objects"),
+    ("35 were held (92%)", ("loop.summary.all.held", "loop.summary.all.held_of_ran"),
      lambda v: f"{v[0]} were held ({percent(v[1])})"))
-add(RESULTS_MD, "0.28 mm / 0.25°. The median real-time", "generality.json",
-    ("0.28 mm / 0.25°", ("loop.summary.all.pose_error_mm", "loop.summary.all.pose_error_deg"),
+add(RESULTS_MD, "0.33 mm / 0.34°. The median real-time", "generality.json",
+    ("0.33 mm / 0.34°", ("loop.summary.all.pose_error_mm", "loop.summary.all.pose_error_deg"),
      "{:.2f} mm / {:.2f}°"))
-add(RESULTS_MD, "The median real-time factor was 0.18", "generality.json",
-    ("0.18", "loop.summary.all.real_time_factor", "{:.2f}"))
+add(RESULTS_MD, "factor was 0.09 (0.18 in the previous run", "generality.json",
+    ("0.09", "loop.summary.all.real_time_factor", "{:.2f}"))
 add(README, "97 of 100 get a feasible target", "generality.json",
     ("97 of 100", Derived("objects with a feasible target, of all", lambda d: (
         sum(f["feasible"] for f in d["families"].values()), len(d["objects"]))),
      "{} of {}"))
-add(README, "are held in the closed loop, 28 of the 32", "generality.json",
-    ("28 of 40", ("loop.summary.all.held", "loop.summary.all.trials"), "{} of {}"),
-    ("28 of the 32", ("loop.summary.all.held", "loop.summary.all.ran"), "{} of the {}"))
+add(README, "the object where the planner's contacts gave none, and 35 of 40", "generality.json",
+    ("35 of 40", ("loop.summary.all.held", "loop.summary.all.trials"), "{} of {}"))
+add(README, "are held in the closed loop, 35 of the 38", "generality.json",
+    ("35 of the 38", ("loop.summary.all.held", "loop.summary.all.ran"), "{} of the {}"))
+add(README, "14 of them by closing the hand", "generality.json",
+    ("14 of them", Derived("objects whose every target was found hand first", lambda d: sum(
+        f["hand_first"] for f in d["families"].values())), "{} of them"))
 add(README, "it held 9/10 with label masks and 10/10", "grasp_bottle.json",
     ("9/10", ("summary.objects_against[estimator.segmentation].bottle.label.held",
               "summary.objects_against[estimator.segmentation].bottle.label.trials"), held_of),
@@ -989,6 +993,15 @@ for k, label in enumerate(("objects with a feasible target", "planning + targets
 #                                                  diagnostics, a profile, test figures
 #                                                  (tests/objects/test_distance.py) and
 #                                                  the reasons' prose
+# docs/results.md  "83/100", "28/40", "5.47 s", "−2.79 mm", "0.18" (generality's run of
+#                  2026-12-16), "10.86, 12.11, 6.34 and 4.29 s", "226 ms" (grasp_planning's
+#                  run of 2026-12-16)                 their git history
+# docs/results.md  "282 ms", "272 ms" (the planner timed back to back), "3.2 s", "1.45 s",
+#                  "2.5 s" (a profile of superellipsoid_4), revolution 20's "1.5 mm" and
+#                  "0.5 mm", "84 × 54 × 46 mm", "e1 = 0.31", the reasons' "5.7 mm" and
+#                  "3.2 mm", "20-26 s", "4×", "5e-16", "3e-9"
+#                                                  one-off timings, diagnostics and the
+#                                                  reasons' prose, not in the results files
 # docs/results.md  "2 MiB a run"                   a diagnostic of the start check
 # docs/results.md  "1.86× and 1.62×" (sweeps)     sweep.json's git history (46fd93f: ratio
 #                                                  2.06 and 1.80 over 1.11 for 1 worker)
