@@ -22,7 +22,7 @@ test: $(STAMP)
 	$(BIN)/python -m pytest
 
 # The edit-test loop: everything but the tests marked slow (whole closed-loop runs, the
-# examples' subprocesses, the wheel build), on two processes (pytest-xdist); about 3 min
+# examples' subprocesses, the wheel build), on two processes (pytest-xdist); about 1.5 min
 # on 2 cores. CI runs `make test`, slow tests included, in one process.
 test-fast: $(STAMP)
 	$(BIN)/python -m pytest -m "not slow" -n 2
