@@ -10,7 +10,6 @@ from pathlib import Path
 
 from collections.abc import Iterable
 
-import numpy as np
 
 from ..hand import BarrettKinematics, BarrettParams
 from ..objects import ParametricSurface, Symmetry, cache_directory
@@ -106,7 +105,7 @@ def build_target_catalog(obj: ParametricSurface, styles: Iterable[int] = (1, 2, 
             path.unlink()                       # unreadable: build it again
     start = time.perf_counter()
     support = support_plane(obj)
-    up = np.array([0.0, 0.0, 1.0])
+    up = support[0]
     plan = plan_grasps(obj, styles=styles, hand=hand, friction=friction, support=support)
     kinematics = BarrettKinematics(hand)
     distance = SurfaceDistance(obj) if obj.closed else None

@@ -21,9 +21,10 @@ from ..hand import BarrettKinematics
 from ..objects.distance import SurfaceDistance
 from ..objects.surface import ParametricSurface
 from .candidates import ObjectModel
-from .target import (LINK_CLEARANCE, GraspTarget, _assembled, _fingertips_in_object,
-                     _hand_frames, _hand_surface_table, _measure, _placed,
-                     refine_with_clearance)
+from .target import (GraspTarget, _assembled, _fingertips_in_object, _hand_frames,
+                     _hand_surface_table, _margins, _measure, _named, _object_gap,
+                     _perpendicular, _placed, _support_gap, refine_with_clearance,
+                     _surface_params_near)
 
 #: The spread of each style's hand shape (rad).
 SPREADS = {1: float(np.radians(60.0)), 3: 0.0}
@@ -49,20 +50,14 @@ BISECTIONS = 10
 LANDINGS = 4
 
 
-def _basis(d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    helper = np.array([1.0, 0.0, 0.0]) if abs(d[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-    e1 = np.cross(d, helper)
-    e1 /= np.linalg.norm(e1)
-    return e1, np.cross(d, e1)
-
-
 def _approaches(model: ObjectModel, up: np.ndarray) -> Iterator[tuple[np.ndarray, np.ndarray,
                                                                         np.ndarray]]:
     """(aim point, approach direction z_H, x_H) in O, from above first, then the sides."""
     heights = model.points @ up
     low, high = heights.min(), heights.max()
     centre = model.center - (model.center @ up) * up
-    e1, e2 = _basis(up)
+    e1 = _perpendicular(up)
+    e2 = np.cross(up, e1)
     for roll in TOP_ROLLS:
         yield centre + high * up, -up, np.cos(roll) * e1 + np.sin(roll) * e2
     for fraction in SIDE_HEIGHTS:
@@ -82,8 +77,7 @@ class _Closing:
         self.kinematics, self.distance, self.support = kinematics, distance, support
         local, frame, parts = _hand_surface_table(kinematics.params)
         self.local, self.frame, self.parts = local, frame, parts
-        margins = np.where(parts == "tip", 0.0, LINK_CLEARANCE)
-        self.margins = margins
+        self.margins = _margins(parts)
         # The palm and the knuckles, every STRIDE-th point, for placing the palm.
         self.palm = np.flatnonzero(np.isin(parts, ("palm", "knuckle")))[::STRIDE]
         # Each finger's moving parts: its inner and outer link and its tip, in order.
@@ -99,11 +93,10 @@ class _Closing:
 
     def gaps(self, points: np.ndarray, chosen: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Clearance (…, m) beyond each point's margin from the object and from the table."""
-        phi = self.distance(points)[0] - self.margins[chosen]
+        phi = _object_gap(self.distance, points, self.margins[chosen])[0]
         if self.support is None:
             return phi, np.full_like(phi, np.inf)
-        up, height = self.support
-        return phi, points @ up - height - LINK_CLEARANCE
+        return phi, _support_gap(self.support, points)[0]
 
     def placed(self, T: np.ndarray, q: np.ndarray, chosen: np.ndarray) -> np.ndarray:
         frames = T @ _hand_frames(self.kinematics, q)
@@ -178,7 +171,7 @@ class _Closing:
             part = self.parts[chosen][nearest]
             if part != "tip" or table[nearest] < gap[nearest]:
                 where = "the table" if table[nearest] < gap[nearest] else "the object"
-                return None, f"{'an' if part[0] in 'io' else 'a'} {part} meets {where} first"
+                return None, f"{_named(part)} meets {where} first"
             q[1 + k] = low
         return q, ""
 
@@ -191,7 +184,7 @@ def closing_targets(obj: ParametricSurface, style: int, kinematics: BarrettKinem
     """Up to ``keep`` feasible targets of ``style`` (1 or 3) found hand first (at most
     LANDINGS hand poses whose fingers all land on their tips are solved), and, when fewer
     are found, the commonest reason the poses failed."""
-    from .styles import _balance, _candidate, _refine
+    from .styles import _balance, _candidate
 
     closing = _Closing(kinematics, distance, support)
     spread = SPREADS[style]
@@ -214,11 +207,7 @@ def closing_targets(obj: ParametricSurface, style: int, kinematics: BarrettKinem
             M: Motor = from_matrix(T)
             tips, _ = _fingertips_in_object(kinematics, M, q)
             phi, normal = distance(tips)
-            feet = tips - phi[:, None] * normal
-            start = model.params[np.argmin(np.linalg.norm(model.points[None] - feet[:, None],
-                                                          axis=-1), axis=1)][None]
-            params = _refine(model, start, lambda pts, nrm, rows: (
-                (pts - feet) / obj.size).reshape(len(pts), -1))[0][0]
+            params = _surface_params_near(model, tips - phi[:, None] * normal)   # the feet
             M, q, params = refine_with_clearance(kinematics, obj, distance, params, M, q,
                                                  support)
             contacts, normals = obj.points(*params.T), obj.normals(*params.T)

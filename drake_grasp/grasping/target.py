@@ -240,6 +240,45 @@ def closed_form(kinematics: BarrettKinematics, centres: np.ndarray,
     return q, M3 * M2 * M1
 
 
+def _margins(parts: np.ndarray) -> np.ndarray:
+    """How far (m) each hand point is held off the object: the rounded tips touch it,
+    every other part keeps LINK_CLEARANCE."""
+    return np.where(parts == "tip", 0.0, LINK_CLEARANCE)
+
+
+def _object_gap(distance: SurfaceDistance, points: np.ndarray,
+                margins: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Hand points' clearance (m) from the object beyond their margins (negative: too
+    deep), and its gradient (the surface's normal)."""
+    phi, normal = distance(points)
+    return phi - margins, normal
+
+
+def _support_gap(support: tuple[np.ndarray, float],
+                 points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Hand points' clearance (m) above the support beyond LINK_CLEARANCE (the tips too
+    are held off it), and its gradient (up)."""
+    up, height = support
+    return points @ up - height - LINK_CLEARANCE, np.broadcast_to(up, points.shape)
+
+
+def _named(part: str) -> str:
+    """A hand part with its article: "an inner link", "a tip"."""
+    return f"{'an' if part[0] in 'io' else 'a'} {part}"
+
+
+def _surface_params_near(model: ObjectModel, points: np.ndarray) -> np.ndarray:
+    """The (s, t) (k, 2) of the surface points nearest ``points`` (k, 3): from the nearest
+    of the model's samples, by the planner's Levenberg-Marquardt."""
+    from .styles import _refine
+
+    start = model.params[np.argmin(np.linalg.norm(model.points[None] - points[:, None],
+                                                  axis=-1), axis=1)][None]
+    params, _ = _refine(model, start, lambda pts, nrm, rows: (
+        (pts - points) / model.surface.size).reshape(len(pts), -1))
+    return params[0]
+
+
 def _perpendicular(v: np.ndarray) -> np.ndarray:
     helper = np.array([1.0, 0, 0]) if abs(v[0]) < 0.9 else np.array([0, 1.0, 0])
     w = np.cross(v, helper)
@@ -389,7 +428,7 @@ def refine_with_clearance(kinematics: BarrettKinematics, surface: ParametricSurf
             DRIFT_WEIGHT * (contacts - start).reshape(len(X), -1) / size], axis=1)
 
     local, frame, parts = _hand_surface_table(p)
-    margins = np.where(parts == "tip", 0.0, LINK_CLEARANCE)
+    margins = _margins(parts)
 
     def frames_at(x: np.ndarray) -> np.ndarray:
         """The hand's part frames (11, F, 4, 4) in O at x and at x plus a step along each
@@ -400,17 +439,12 @@ def refine_with_clearance(kinematics: BarrettKinematics, surface: ParametricSurf
         return np.concatenate([T @ F[:1], turned[:, None] @ F[0], T @ F[1:]])
 
     def object_gap(points: np.ndarray, chosen: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """The chosen hand points' clearance from the object beyond their margins
-        (negative: too deep) and its gradient."""
         assert distance is not None
-        phi, normal = distance(points)
-        return phi - margins[chosen], normal
+        return _object_gap(distance, points, margins[chosen])
 
     def support_gap(points: np.ndarray, chosen: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """The same above the support (the tips too are held LINK_CLEARANCE above it)."""
         assert support is not None
-        up, height = support
-        return points @ up - height - LINK_CLEARANCE, np.broadcast_to(up, points.shape)
+        return _support_gap(support, points)
 
     obstacles = [gap for gap, present in ((object_gap, distance is not None),
                                           (support_gap, support is not None)) if present]
@@ -694,7 +728,7 @@ def deepest_part(distance: SurfaceDistance | None, kinematics: BarrettKinematics
         if len(values) and values.max() > depth:
             part = names[np.argmax(values)]
             into = "below the table" if other == "table" else "into the object"
-            depth, where = float(values.max()), f"{'an' if part[0] in 'io' else 'a'} {part} {into}"
+            depth, where = float(values.max()), f"{_named(part)} {into}"
     return depth, where
 
 
@@ -788,14 +822,9 @@ def _palm_on_object(kinematics, grasp, distance, support):
 
 def _landed_grasp(model, grasp, landed, friction):
     """The style-2 grasp with its finger contacts where the fingers landed."""
-    from .styles import _balance, _evaluate, _refine
+    from .styles import _balance, _evaluate
 
-    obj = model.surface
-    start = model.params[np.argmin(np.linalg.norm(model.points[None] - landed[:, None],
-                                                  axis=-1), axis=1)][None]
-    params, _ = _refine(model, start, lambda pts, nrm, rows: ((pts - landed) /
-                                                              obj.size).reshape(len(pts), -1))
-    params = params[0]
+    params = _surface_params_near(model, landed)
     contacts, normals = _evaluate(model, params)
     palm = grasp.palm
     forces = _balance(model, np.vstack([contacts, palm.points]),

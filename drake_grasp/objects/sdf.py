@@ -118,17 +118,17 @@ def section_pieces(polygon: np.ndarray, tolerance: float = 1e-12) -> list[np.nda
 def _collision(obj: ParametricSurface, vertices: np.ndarray,
                folder: Path) -> list[tuple[str, str]]:
     """The collision geometries ((SDF geometry text, pose text), ...) of ``obj``: its
-    primitive; or the convex pieces of a solid of revolution that is not convex (its
-    hull would fill its necks and waists, so the hand could not reach them); or the
-    convex hull of its mesh. The meshes are written into ``folder``."""
+    primitive; or the convex pieces of an extrusion or of a solid of revolution that is
+    not convex (its hull would fill its valleys, necks and waists, so the hand could not
+    reach them); or the convex hull of its mesh. The meshes are written into ``folder``."""
     primitive = _primitive(obj)
     if primitive is not None:
         return [primitive]
-    pieces = [] if obj.section is None else section_pieces(obj.section[0])
-    if obj.section is not None and len(pieces) > 1:
+    sections = [] if obj.section is None else section_pieces(obj.section[0])
+    if obj.section is not None and len(sections) > 1:
         _, z0, z1 = obj.section
         geometries = []
-        for k, piece in enumerate(pieces):
+        for k, piece in enumerate(sections):
             prism = np.vstack([np.column_stack([piece, np.full(len(piece), z)])
                                for z in (z0, z1)])
             write_obj(folder / f"collision_{k}.obj", *hull_mesh(prism))
