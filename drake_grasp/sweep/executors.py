@@ -132,7 +132,8 @@ class ProcessExecutor:
 
 def _stop(pool: ProcessPoolExecutor) -> None:
     """Shut ``pool`` down now, stopping the process of a trial it is running (the
-    standard shutdown would wait for the trial to end)."""
+    standard shutdown would wait for the trial to end): terminated, and killed if it is
+    still alive 10 s later."""
     processes = list((getattr(pool, "_processes", None) or {}).values())
     for process in processes:
         if process.is_alive():
@@ -140,6 +141,9 @@ def _stop(pool: ProcessPoolExecutor) -> None:
     pool.shutdown(wait=False, cancel_futures=True)
     for process in processes:
         process.join(timeout=10)
+        if process.is_alive():
+            process.kill()
+            process.join(timeout=10)
 
 
 class DaskExecutor:
