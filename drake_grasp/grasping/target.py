@@ -21,13 +21,13 @@ D-H tip) is where the tip touches a contact facing the pad squarely.
 """
 
 import functools
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
-from scipy.optimize import brentq, least_squares
+from scipy.optimize import OptimizeResult, brentq, least_squares
 
 from ..cga import (Motor, circle_through, line, motor, motor_exp, to_matrix,
                    transform_points, translator)
@@ -82,6 +82,18 @@ CLEARANCE_EVALUATIONS = 60
 #: The hand points a round of :func:`refine_with_clearance` watches: those nearer (m) than
 #: this to the object or the support where the round starts (beyond their margins).
 WATCH_DISTANCE = 0.005
+#: A round of :func:`refine_with_clearance` stops once the hand is placed: every rounded
+#: tip within PLACED_TIPS (m) of its contact, every contact normal within PLACED_PLANE of
+#: its finger's closing plane, every pad facing its contact, and no watched point more
+#: than PLACED_DEPTH (m) inside its margin; further steps would only trade the contacts'
+#: drift against the rest.
+PLACED_TIPS = 1e-4
+PLACED_PLANE = 0.01
+PLACED_DEPTH = 0.25e-3
+#: ... or once it stalls: its cost fell by less than STALL_DECREASE (relative) over its
+#: last STALL_ITERATIONS iterations.
+STALL_ITERATIONS = 8
+STALL_DECREASE = 0.01
 #: Most rounds of :func:`refine_with_clearance`: a round ends by solving; the next one
 #: starts only if a point it did not watch ended inside, and watches it too.
 CLEARANCE_ROUNDS = 4
@@ -465,13 +477,25 @@ def refine_with_clearance(kinematics: BarrettKinematics, surface: ParametricSurf
         return (CLEARANCE_WEIGHT * np.concatenate(rows) / size,
                 CLEARANCE_WEIGHT * np.concatenate(J) / size)
 
+    last_depths: dict[bytes, tuple[np.ndarray, np.ndarray]] = {}
+
+    def depths_at(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """depths(x), computed once: least_squares asks for the residuals at x and then
+        for the Jacobian at the same x."""
+        key = x.tobytes()
+        if key not in last_depths:
+            last_depths.clear()
+            last_depths[key] = depths(x)
+        return last_depths[key]
+
     def residuals(x: np.ndarray) -> np.ndarray:
-        return np.concatenate([fitted(x[None])[0], depths(x)[0]])
+        return np.concatenate([fitted(x[None])[0], depths_at(x)[0]])
 
     def jacobian(x: np.ndarray) -> np.ndarray:
         h = np.where(x + step <= high, step, -step)
-        J_fitted = ((fitted(x + np.diag(h)) - fitted(x[None])) / h[:, None]).T
-        return np.vstack([J_fitted, depths(x)[1]])
+        at_x, *stepped = fitted(np.vstack([x, x + np.diag(h)]))
+        J_fitted = ((np.array(stepped) - at_x) / h[:, None]).T
+        return np.vstack([J_fitted, depths_at(x)[1]])
 
     x = np.concatenate([np.zeros(6), np.clip(q0, p.lower_limits, p.upper_limits),
                         np.asarray(params0, dtype=float).ravel()])
@@ -487,12 +511,42 @@ def refine_with_clearance(kinematics: BarrettKinematics, surface: ParametricSurf
             break                  # nothing left out of the last round is inside
         watched = [np.union1d(w, np.flatnonzero(c < WATCH_DISTANCE))
                    for c, w in zip(clearance, watched)]
+        last_depths.clear()                 # they were of the points watched before
         x = least_squares(residuals, x, jac=jacobian, bounds=(low, high), xtol=1e-10,
-                          ftol=1e-10, gtol=1e-10, max_nfev=CLEARANCE_EVALUATIONS).x
+                          ftol=1e-10, gtol=1e-10, max_nfev=CLEARANCE_EVALUATIONS,
+                          callback=_placed_or_stalled(size)).x
     params = x[10:].reshape(3, 2).copy()
     if periodic:
         params[:, 1] %= 1.0
     return _pose_update(x[:6]) * M0, x[6:10], params
+
+
+#: The rows of refine_with_clearance's residuals: the tips (9), the closing planes (3),
+#: the pads' facing (3), the contacts' drift (9), then the depths.
+_TIP_ROWS, _PLANE_ROWS, _PAD_ROWS, _DEPTH_ROWS = (slice(0, 9), slice(9, 12), slice(12, 15),
+                                                  slice(24, None))
+
+
+def _placed_or_stalled(size: float) -> Callable[[OptimizeResult], None]:
+    """A least_squares callback for :func:`refine_with_clearance` (residuals in its
+    order) that stops the solve once the hand is placed or the solve stalls (see
+    PLACED_TIPS and STALL_ITERATIONS)."""
+    costs: list[float] = []
+
+    def callback(intermediate_result: OptimizeResult) -> None:
+        r = intermediate_result.fun
+        tips = np.linalg.norm(r[_TIP_ROWS].reshape(3, 3), axis=1) * size
+        deepest = r[_DEPTH_ROWS].max(initial=0.0) * size / CLEARANCE_WEIGHT
+        if (tips.max() <= PLACED_TIPS and np.abs(r[_PLANE_ROWS]).max() <= PLACED_PLANE
+                and r[_PAD_ROWS].max() <= 0.0 and deepest <= PLACED_DEPTH):
+            raise StopIteration
+        costs.append(float(intermediate_result.cost))
+        if (len(costs) > STALL_ITERATIONS
+                and costs[-1 - STALL_ITERATIONS] - costs[-1]
+                < STALL_DECREASE * costs[-1 - STALL_ITERATIONS]):
+            raise StopIteration
+
+    return callback
 
 
 def approach_direction(M_OH: Motor, normals: np.ndarray, up: ArrayLike) -> np.ndarray:

@@ -24,8 +24,14 @@ from ..objects.surface import ParametricSurface
 _SHIFT = 4
 #: Most vertices of one convex piece that a raster draws.
 MAX_PIECE_VERTICES = 64
-#: How far (px) from a contour point its outline test looks, outwards and inwards.
-OUTLINE_PROBE = 1.5
+#: How far (px) from a contour point its outline test looks, outwards and inwards, and
+#: how much finer than the image its raster is: FINE_OUTLINE where the raster is the
+#: mesh's own solid (its triangles, or an extrusion's prisms), COARSE_OUTLINE where it
+#: is drawn from rings thinned to MAX_PIECE_VERTICES (a solid of revolution: 0.2 mm
+#: inside its widest ring). A hidden fold edge (an extrusion's slight dent seen edge-on)
+#: can lie 1 px inside the outline: the coarse probe keeps it as outline.
+FINE_OUTLINE = (0.6, 4)
+COARSE_OUTLINE = (1.5, 1)
 
 #: ``project(points_O) -> (M, 2)``: pixels of points (M, 3) of O in one camera.
 Projection = Callable[[np.ndarray], np.ndarray]
@@ -73,18 +79,19 @@ class SilhouetteModel:
         volume = mass_properties(self.vertices, self.triangles).volume
         #: Whether the solid is convex (its hull adds less than 1e-6 of its volume).
         self.convex = bool(hull.volume - volume <= 1e-6 * hull.volume)
-        pieces = ([np.unique(hull.simplices)] if self.convex
-                  else self._revolution_pieces(obj) or list(self.triangles))
-        # A raster needs no more than about 64 vertices a piece (rings of 96 lose
-        # under 0.2 mm at their widest).
-        pieces = [p[::max(1, len(p) // MAX_PIECE_VERTICES)] for p in pieces]
-        used = np.unique(np.concatenate(pieces))
-        remap = np.full(len(self.vertices), -1)
-        remap[used] = np.arange(len(used))
+        rings = None if self.convex else self._revolution_pieces(obj)
+        if self.convex:
+            hull_vertices = self.vertices[np.unique(hull.simplices)]
+            pieces = [hull_vertices[::max(1, len(hull_vertices) // MAX_PIECE_VERTICES)]]
+        else:
+            pieces = rings or self._extrusion_pieces(obj) or list(self.vertices[self.triangles])
+        #: The outline test's (probe px, raster scale): see FINE_OUTLINE.
+        self.outline_test = COARSE_OUTLINE if rings else FINE_OUTLINE
         #: The vertices (K, 3) the raster is drawn from, and ``pieces``: index sets
         #: into them whose convex hulls are convex parts that cover the solid.
-        self.raster_vertices = self.vertices[used]
-        self.pieces = [remap[p] for p in pieces]
+        self.raster_vertices = np.concatenate(pieces)
+        ends = np.cumsum([len(p) for p in pieces])
+        self.pieces = [np.arange(end - len(p), end) for p, end in zip(pieces, ends)]
         #: The centre of the mesh's bounding box, in O.
         self.center = 0.5 * (self.vertices.min(axis=0) + self.vertices.max(axis=0))
 
@@ -121,7 +128,34 @@ class SilhouetteModel:
                  for r, z in obj.profile]
         if any(len(k) == 0 for k in knots) or sum(map(len, knots)) != len(self.vertices):
             return None
-        return [np.concatenate([a, b]) for a, b in zip(knots[:-1], knots[1:])]
+        # A raster needs no more than about 64 vertices a piece (rings of 96 lose
+        # under 0.2 mm at their widest).
+        return [self.vertices[np.concatenate([a, b])][::max(1, (len(a) + len(b))
+                                                          // MAX_PIECE_VERTICES)]
+                for a, b in zip(knots[:-1], knots[1:])]
+
+    def _extrusion_pieces(self, obj: ParametricSurface) -> list[np.ndarray] | None:
+        """For an extrusion along z (``obj.section``), convex prisms whose union is the
+        mesh's own solid: the mesh's outermost vertex at each of its angles about z makes
+        the ring, cut into convex pieces by :func:`~drake_grasp.objects.sdf.section_pieces`
+        and swept over the mesh's height (extrusion 3's 9024 triangles become 17 prisms,
+        and its cold start takes 1.1 s instead of 4.4 s)."""
+        from ..objects.sdf import section_pieces
+
+        if obj.section is None:
+            return None
+        x, y, z = self.vertices.T
+        radius = np.hypot(x, y)
+        rim = radius > 1e-9 * obj.size
+        angle = np.round(np.arctan2(y[rim], x[rim]), 9)
+        order = np.lexsort((-radius[rim], angle))              # by angle, outermost first
+        _, first = np.unique(angle[order], return_index=True)
+        ring = self.vertices[rim][order[first], :2]
+        prisms = []
+        for piece in section_pieces(ring):
+            prisms.append(np.vstack([np.column_stack([piece, np.full(len(piece), z.min())]),
+                                     np.column_stack([piece, np.full(len(piece), z.max())])]))
+        return prisms
 
     def _silhouette_edges(self, camera_O: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         """Per edge, whether it is on the contour generator seen from ``camera_O`` (3,)
@@ -191,8 +225,9 @@ class SilhouetteModel:
         """Which contour samples lie on the outline of the projected solid.
 
         Every sample does for a convex solid. Otherwise a sample is kept when the point
-        :data:`OUTLINE_PROBE` px outwards (away from the edge's front face) is off the
-        raster of the projected solid and the point as far inwards is on it.
+        a probe's length outwards (away from the edge's front face) is off the raster of
+        the projected solid and the point as far inwards is on it (the probe and the
+        raster's scale: :attr:`outline_test`).
 
         Parameters
         ----------
@@ -214,15 +249,16 @@ class SilhouetteModel:
                           [shape[1], shape[0]])
         if np.any(high <= low):
             return np.zeros(len(samples), dtype=bool)
-        raster = self.rasterize(vertices_uv, (high[1] - low[1], high[0] - low[0]), low)
+        probe, scale = self.outline_test
+        size = scale * (high - low)
+        raster = self.rasterize(scale * (vertices_uv - low), (size[1], size[0]))
 
         def covered(points: np.ndarray) -> np.ndarray:
-            pixel = np.round(points - low).astype(int)
+            pixel = np.round(scale * (points - low)).astype(int)
             inside = ((pixel[:, 0] >= 0) & (pixel[:, 1] >= 0) & (pixel[:, 0] < raster.shape[1])
                       & (pixel[:, 1] < raster.shape[0]))
             out = np.zeros(len(points), dtype=bool)
             out[inside] = raster[pixel[inside, 1], pixel[inside, 0]]
             return out
 
-        return (~covered(samples_uv + OUTLINE_PROBE * normal)
-                & covered(samples_uv - OUTLINE_PROBE * normal))
+        return (~covered(samples_uv + probe * normal) & covered(samples_uv - probe * normal))

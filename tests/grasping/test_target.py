@@ -179,3 +179,33 @@ def test_joint_axes_are_the_current_cga_axes():
                                          KINEMATICS.params.upper_limits, (50, 4))
     np.testing.assert_allclose(joint_axes(q, KINEMATICS.params),
                                KINEMATICS.forward(q).axes.direction[:, :, 1], atol=1e-12)
+
+
+def test_the_clearance_refinement_stops_once_placed_or_stalled():
+    """A round of refine_with_clearance stops when its residuals say the hand is placed
+    (tips, planes, pads and depths within PLACED_*), or when its cost stalls; not while
+    either is still off or the cost still falls."""
+    from scipy.optimize import OptimizeResult
+
+    from drake_grasp.grasping.target import (PLACED_DEPTH, PLACED_TIPS, STALL_ITERATIONS,
+                                             _placed_or_stalled)
+
+    size = 0.1
+    placed = np.zeros(24 + 5)
+    placed[0] = 0.9 * PLACED_TIPS / size
+    placed[-1] = 0.9 * PLACED_DEPTH * 3.0 / size           # CLEARANCE_WEIGHT 3
+    callback = _placed_or_stalled(size)
+    with pytest.raises(StopIteration):
+        callback(OptimizeResult(fun=placed, cost=1.0))
+    for off in (0, 10, 12, 28):                            # a tip, a plane, a pad, a depth
+        residuals = placed.copy()
+        residuals[off] = 3 * max(PLACED_TIPS, PLACED_DEPTH * 3.0) / size
+        callback = _placed_or_stalled(size)
+        for k in range(3 * STALL_ITERATIONS):              # halves every iteration
+            callback(OptimizeResult(fun=residuals, cost=0.5 ** k))
+    callback = _placed_or_stalled(size)
+    residuals[0] = 1.0
+    for k in range(STALL_ITERATIONS):
+        callback(OptimizeResult(fun=residuals, cost=1.0 - 1e-4 * k))
+    with pytest.raises(StopIteration):
+        callback(OptimizeResult(fun=residuals, cost=1.0 - 1e-4 * STALL_ITERATIONS))

@@ -54,6 +54,38 @@ def test_the_bottle_neck_behind_its_body_is_not_on_the_outline():
     assert keep[radius > 0.034].mean() > 0.9              # the body's rim stays
 
 
+def _seen_from_the_left_camera(T_WO):
+    camera = RIG.camera("left")
+    camera_O = np.linalg.solve(T_WO, np.append(camera.T_WC[:3, 3], 1.0))[:3]
+
+    def project(points_O):
+        return camera.project(points_O @ T_WO[:3, :3].T + T_WO[:3, 3])[0]
+
+    return camera, camera_O, project
+
+
+def test_an_extrusions_prisms_rasterize_as_its_triangles_do():
+    """The few convex prisms of a star-shaped extrusion (not its thousands of triangles)
+    are the raster of the outline test: the two rasters agree but for edge pixels."""
+    from drake_grasp.objects import random_object
+
+    obj = random_object("extrusion", 3)                    # a section with slight dents
+    model = SilhouetteModel(obj)
+    assert not model.convex and 2 <= len(model.pieces) <= 32      # of 9024 triangles
+    assert model.outline_test == (0.6, 4)
+    camera = RIG.camera("left")
+    T_WO = np.eye(4)
+    T_WO[:3, :3] = camera.T_WC[:3, :3] @ np.array([[1.0, 0, 0], [0, 0, -1], [0, 1, 0]])
+    T_WO[:3, 3] = camera.T_WC[:3, :3] @ [0.0, 0.0, 0.45] + camera.T_WC[:3, 3]
+    _, _, project = _seen_from_the_left_camera(T_WO)
+    shape = (RIG.height, RIG.width)
+    prisms = model.rasterize(project(model.raster_vertices), shape)
+    model.raster_vertices, model.pieces = model.vertices, list(model.triangles)
+    triangles = model.rasterize(project(model.vertices), shape)
+    assert triangles.sum() > 2000
+    assert np.count_nonzero(prisms != triangles) <= 0.02 * triangles.sum()
+
+
 def test_signed_distance_is_zero_halfway_between_inside_and_outside_pixels():
     mask = np.zeros((60, 80), dtype=bool)
     mask[:, :30] = True                                   # columns 0..29 inside
