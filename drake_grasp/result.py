@@ -26,9 +26,10 @@ from .policy import Phase
 #: held object.
 HELD_LIFT = 0.8
 HELD_SLIP = 0.01
-#: The object fell off the table when its origin is this far (m) below where it stood;
-#: it was knocked over when its axis z turned this far (rad) before the grasp latched.
-FALLEN = 0.05
+#: The object fell off the table when its centre went this far (m) below the table's top
+#: (an object on the table, standing or lying, has its centre above it); it was knocked
+#: over when its axis z turned this far (rad) before the grasp latched.
+FALLEN = 0.01
 KNOCKED_OVER = math.radians(30.0)
 
 #: Why a grasp was not held, in the order they are tested.
@@ -195,7 +196,7 @@ def judge(*, phase: Phase, completed: bool, ever_found: bool, lift: float,
     slip : float or None
         The largest slip (m) during the hold; None if it never started.
     fallen : float
-        The deepest the object's origin went below where it stood (m).
+        The deepest the object's centre went below the table's top (m; 0 if never).
     tilt : float
         The largest turn (rad) of the object's z axis before the grasp latched.
     """
@@ -208,8 +209,8 @@ def judge(*, phase: Phase, completed: bool, ever_found: bool, lift: float,
     if not completed:
         return False, "failed", REASONS["failed"]
     if fallen > FALLEN:
-        return False, "fell off the table", (f"the object fell off the table: it ended "
-                                             f"{fallen:.2f} m below where it stood")
+        return False, "fell off the table", (f"the object fell off the table: its centre "
+                                             f"went {fallen:.2f} m below the table's top")
     if not ever_found:
         return False, "never found", REASONS["never found"]
     if tilt > KNOCKED_OVER:

@@ -129,7 +129,7 @@ def _simulate(loop: ClosedLoop, scenario: Scenario, meshcat: Meshcat | None,
                                          if T_WO_estimated is None
                                          else _centre(T_WO_estimated, symmetry.center)])
             forces_over_time.append((t, _object_contact_force(loop, context)))
-            fallen = max(fallen, T_WO_start[2, 3] - T_WO[2, 3])
+            fallen = max(fallen, -_centre(T_WO, centre)[2])    # below the table's top z = 0
             if phase < Phase.CLOSE:
                 tilt = max(tilt, float(np.arccos(np.clip(T_WO[:3, 2] @ T_WO_start[:3, 2], -1, 1))))
             if phase >= Phase.CLOSE and pose_error is None and errors_over_time:
