@@ -106,10 +106,11 @@ def build_target_catalog(obj: ParametricSurface, styles: Iterable[int] = (1, 2, 
     start = time.perf_counter()
     support = support_plane(obj)
     up = support[0]
-    plan = plan_grasps(obj, styles=styles, hand=hand, friction=friction, support=support)
+    model = object_model(obj)
+    plan = plan_grasps(obj, styles=styles, hand=hand, friction=friction, support=support,
+                       model=model)
     kinematics = BarrettKinematics(hand)
     distance = SurfaceDistance(obj) if obj.closed else None
-    model = object_model(obj)
     targets, reasons = [], dict(plan.reasons)
     for style in styles:
         found, first_reason = [], None

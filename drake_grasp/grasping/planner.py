@@ -70,7 +70,8 @@ def support_plane(obj: ParametricSurface,
 
 def plan_grasps(obj: ParametricSurface, styles: Iterable[int] = (1, 2, 3),
                 hand: BarrettParams = BarrettParams(), friction: float = 0.5,
-                support: tuple[ArrayLike, float] | None = None) -> GraspPlan:
+                support: tuple[ArrayLike, float] | None = None,
+                model: ObjectModel | None = None) -> GraspPlan:
     """Grasps of ``obj`` in each requested style, best first.
 
     Parameters
@@ -85,6 +86,8 @@ def plan_grasps(obj: ParametricSurface, styles: Iterable[int] = (1, 2, 3),
         A plane the object stands on (see :func:`support_plane`). Grasps with a contact
         that the hand's rounded fingertip (radius D3) could only touch from below it are
         left out, and style-1 rings are placed above it.
+    model : ObjectModel, optional
+        ``object_model(obj)``, if the caller has it already.
 
     Returns
     -------
@@ -104,7 +107,10 @@ def plan_grasps(obj: ParametricSurface, styles: Iterable[int] = (1, 2, 3),
         raise ValueError(f"styles must be a non-empty subset of (1, 2, 3); got {styles}")
     if not (np.isfinite(friction) and friction >= 0):
         raise ValueError(f"friction must be finite and >= 0; got {friction!r}")
-    model = object_model(obj)
+    if model is None:
+        model = object_model(obj)
+    elif model.surface is not obj:
+        raise ValueError(f"model is of {model.surface.name}, not of {obj.name}")
     reach = hand_reach(hand)
     reasons: dict[int, str] = {}
     assert model.extent is not None          # object_model always computes it

@@ -306,3 +306,16 @@ def test_plan_grasps_rejects_bad_arguments():
         plan_grasps(make_object("sphere"), friction=-1)
     with pytest.raises(ValueError, match="degenerate"):
         plan_grasps(make_object("particle"))
+
+
+def test_a_plan_from_a_given_model_is_the_plan_and_a_wrong_model_is_refused():
+    """plan_grasps takes the caller's object_model (the target catalogue computes it once)
+    and gives the same grasps; a model of another object is a one-line error."""
+    cylinder = make_object("cylinder")
+    model = object_model(cylinder)
+    own, given = plan_grasps(cylinder, styles=(1,)), plan_grasps(cylinder, styles=(1,),
+                                                                  model=model)
+    assert len(own) == len(given) > 0
+    np.testing.assert_array_equal(own[0].contacts, given[0].contacts)
+    with pytest.raises(ValueError, match="model is of sphere, not of cylinder"):
+        plan_grasps(cylinder, model=object_model(make_object("sphere")))

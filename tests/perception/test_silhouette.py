@@ -86,6 +86,45 @@ def test_an_extrusions_prisms_rasterize_as_its_triangles_do():
     assert np.count_nonzero(prisms != triangles) <= 0.02 * triangles.sum()
 
 
+def test_the_outline_test_drops_fold_edges_a_pixel_inside_the_outline():
+    """Extrusion 3 as it stood in the generality benchmark: slight dents in its section
+    make hidden fold edges within 1.5 px inside its outline. Against an oracle (the
+    distance inside an 8x raster of the mesh's triangles), no sample the outline test
+    keeps lies more than its 0.6 px probe inside, and most samples on the outline are
+    kept; the image-pixel test with a 1.5 px probe kept samples up to 1.6 px inside."""
+    import cv2
+
+    from drake_grasp.objects import random_object
+    from drake_grasp.perception.silhouette import COARSE_OUTLINE
+
+    obj = random_object("extrusion", 3)
+    yaw = 1.893
+    T_WO = np.eye(4)
+    T_WO[:2, :2] = [[np.cos(yaw), -np.sin(yaw)], [np.sin(yaw), np.cos(yaw)]]
+    T_WO[:3, 3] = [-0.0497, 0.1237, 0.0]
+    _, camera_O, project = _seen_from_the_left_camera(T_WO)
+    model = SilhouetteModel(obj)
+    samples, front = model.contour(camera_O)
+    uv = project(model.points[samples])
+    scale, low = 8, np.floor(uv.min(axis=0)).astype(int) - 5
+    vertices_uv = project(model.vertices)
+    size = scale * (np.ceil(vertices_uv.max(axis=0)).astype(int) + 5 - low)
+    oracle = np.zeros((size[1], size[0]), np.uint8)
+    fixed = np.round(scale * (vertices_uv - low) * 16).astype(np.int32)
+    for triangle in model.triangles:
+        cv2.fillConvexPoly(oracle, cv2.convexHull(fixed[triangle]), 1, cv2.LINE_8, 4)
+    inside = cv2.distanceTransform(oracle, cv2.DIST_L2, 5) / scale      # px, 0 outside
+    pixel = np.round(scale * (uv - low)).astype(int)
+    depth = inside[pixel[:, 1], pixel[:, 0]]
+    kept = {}
+    for name, test in (("fine", model.outline_test), ("coarse", COARSE_OUTLINE)):
+        model.outline_test = test
+        kept[name] = model.outline(samples, front, uv, project, (RIG.height, RIG.width))
+    assert depth[kept["fine"]].max() <= 0.6
+    assert kept["fine"][depth < 0.3].mean() >= 0.8
+    assert depth[kept["coarse"]].max() > 1.0          # what the fine test is for
+
+
 def test_signed_distance_is_zero_halfway_between_inside_and_outside_pixels():
     mask = np.zeros((60, 80), dtype=bool)
     mask[:, :30] = True                                   # columns 0..29 inside
