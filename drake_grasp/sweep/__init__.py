@@ -30,7 +30,8 @@ def run_sweep(sweep: Sweep, folder: str | Path, executor: Any = None,
     executor : ProcessExecutor or DaskExecutor, optional
         A ProcessExecutor with a worker per core by default.
     progress : bool
-        Show a progress bar (tqdm, on stderr) with the held and failed counts.
+        Show a progress bar (tqdm, on stderr) with the count of each outcome (held, not
+        held, refused: no feasible target, error: the trial raised).
 
     Returns
     -------
@@ -45,18 +46,18 @@ def run_sweep(sweep: Sweep, folder: str | Path, executor: Any = None,
     done = store.done() & keys
     todo = [config for config in trials if config["key"] not in done]
     executor = executor or ProcessExecutor()
-    counts = {"held": 0, "not held": 0, "failed": 0}
+    counts = {"held": 0, "not held": 0, "refused": 0, "error": 0}
     latest = store.latest()
     for key in done:                       # a resumed sweep counts what it has already
         outcome = latest[key]["outcome"]
-        counts["failed" if outcome in ("refused", "error") else outcome] += 1
+        counts[outcome] += 1
     bar = tqdm(total=len(trials), initial=len(trials) - len(todo), unit="trial",
                disable=not progress, dynamic_ncols=True, postfix=counts)
 
     def finished(record: dict[str, Any]) -> None:
         store.append(record)
         outcome = record["outcome"]
-        counts["failed" if outcome in ("refused", "error") else outcome] += 1
+        counts[outcome] += 1
         bar.set_postfix(counts, refresh=False)
         bar.update(1)
 
