@@ -26,7 +26,7 @@ _SHIFT = 4
 MAX_PIECE_VERTICES = 64
 #: How far (px) from a contour point its outline test looks, outwards and inwards, and
 #: how much finer than the image its raster is: FINE_OUTLINE where the raster is the
-#: mesh's own solid (its triangles, or an extrusion's prisms), COARSE_OUTLINE where it
+#: mesh's own solid (its triangles, or an extrusion's convex wedges), COARSE_OUTLINE where it
 #: is drawn from rings thinned to MAX_PIECE_VERTICES (a solid of revolution: 0.2 mm
 #: inside its widest ring). A hidden fold edge (an extrusion's slight dent seen edge-on)
 #: can lie 1 px inside the outline: the coarse probe keeps it as outline.
@@ -135,27 +135,34 @@ class SilhouetteModel:
                 for a, b in zip(knots[:-1], knots[1:])]
 
     def _extrusion_pieces(self, obj: ParametricSurface) -> list[np.ndarray] | None:
-        """For an extrusion along z (``obj.section``), convex prisms whose union is the
+        """For an extrusion along z (``obj.section``), convex wedges whose union is the
         mesh's own solid: the mesh's outermost vertex at each of its angles about z makes
-        the ring, cut into convex pieces by :func:`~drake_grasp.objects.sdf.section_pieces`
-        and swept over the mesh's height (extrusion 3's 9024 triangles become 17 prisms,
-        and its cold start takes 1.1 s instead of 4.4 s)."""
+        a ring, :func:`~drake_grasp.objects.sdf.section_pieces` cuts it into convex
+        pieces that meet along rays from the axis, and each wedge is the mesh's vertices
+        at the angles of its piece with those on the axis (so the caps' chamfered rims
+        are the mesh's, not a prism's). Extrusion 3's 9024 triangles become 17 wedges,
+        and its cold start takes 1-2 s instead of 4.4 s."""
         from ..objects.sdf import section_pieces
 
         if obj.section is None:
             return None
-        x, y, z = self.vertices.T
+        x, y, _ = self.vertices.T
         radius = np.hypot(x, y)
         rim = radius > 1e-9 * obj.size
-        angle = np.round(np.arctan2(y[rim], x[rim]), 9)
-        order = np.lexsort((-radius[rim], angle))              # by angle, outermost first
-        _, first = np.unique(angle[order], return_index=True)
-        ring = self.vertices[rim][order[first], :2]
-        prisms = []
-        for piece in section_pieces(ring):
-            prisms.append(np.vstack([np.column_stack([piece, np.full(len(piece), z.min())]),
-                                     np.column_stack([piece, np.full(len(piece), z.max())])]))
-        return prisms
+        angle = np.where(rim, np.arctan2(y, x), 0.0)
+        order = np.flatnonzero(rim)[np.lexsort((-radius[rim], np.round(angle[rim], 9)))]
+        _, first = np.unique(np.round(angle[order], 9), return_index=True)
+        ring = self.vertices[order[first], :2]
+        pieces = section_pieces(ring)
+        if len(pieces) == 1:                      # a convex ring: the mesh is one piece
+            return [self.vertices]
+        wedges = []
+        for piece in pieces:
+            start, end = (np.arctan2(corner[1], corner[0]) for corner in (piece[1], piece[-1]))
+            span = (end - start) % (2 * np.pi)
+            inside = rim & ((angle - start + 1e-9) % (2 * np.pi) <= span + 2e-9)
+            wedges.append(self.vertices[inside | ~rim])
+        return wedges
 
     def _silhouette_edges(self, camera_O: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         """Per edge, whether it is on the contour generator seen from ``camera_O`` (3,)

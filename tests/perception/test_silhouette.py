@@ -64,9 +64,10 @@ def _seen_from_the_left_camera(T_WO):
     return camera, camera_O, project
 
 
-def test_an_extrusions_prisms_rasterize_as_its_triangles_do():
-    """The few convex prisms of a star-shaped extrusion (not its thousands of triangles)
-    are the raster of the outline test: the two rasters agree but for edge pixels."""
+def test_an_extrusions_wedges_rasterize_as_its_triangles_do():
+    """The few convex wedges of a star-shaped extrusion (not its thousands of triangles)
+    are the raster of the outline test: the two rasters agree but for a few edge pixels
+    (1 of 4740 here; prisms through the caps' rims, 2% larger, dropped true outline)."""
     from drake_grasp.objects import random_object
 
     obj = random_object("extrusion", 3)                    # a section with slight dents
@@ -79,11 +80,11 @@ def test_an_extrusions_prisms_rasterize_as_its_triangles_do():
     T_WO[:3, 3] = camera.T_WC[:3, :3] @ [0.0, 0.0, 0.45] + camera.T_WC[:3, 3]
     _, _, project = _seen_from_the_left_camera(T_WO)
     shape = (RIG.height, RIG.width)
-    prisms = model.rasterize(project(model.raster_vertices), shape)
+    wedges = model.rasterize(project(model.raster_vertices), shape)
     model.raster_vertices, model.pieces = model.vertices, list(model.triangles)
     triangles = model.rasterize(project(model.vertices), shape)
     assert triangles.sum() > 2000
-    assert np.count_nonzero(prisms != triangles) <= 0.02 * triangles.sum()
+    assert np.count_nonzero(wedges != triangles) <= 0.002 * triangles.sum()
 
 
 def test_the_outline_test_drops_fold_edges_a_pixel_inside_the_outline():
