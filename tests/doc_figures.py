@@ -871,25 +871,25 @@ add(RESULTS_MD, Row(LOOP, "all"), "generality.json",
     (Cell(3), "loop.summary.outcomes.refused", "{}"),
     (Cell(4), Derived("trials not held that ran", lambda d: d["loop"]["summary"]["all"]["ran"]
                       - d["loop"]["summary"]["all"]["held"]), "{}"))
-add(RESULTS_MD, "Of the 38 objects that ran, 35 were held", "generality.json",
+add(RESULTS_MD, "Of the 38 objects that ran, 34 were held", "generality.json",
     ("38 objects", "loop.summary.all.ran", "{} objects"),
-    ("35 were held (92%)", ("loop.summary.all.held", "loop.summary.all.held_of_ran"),
+    ("34 were held (89%)", ("loop.summary.all.held", "loop.summary.all.held_of_ran"),
      lambda v: f"{v[0]} were held ({percent(v[1])})"))
-add(RESULTS_MD, "0.33 mm / 0.34°. The median real-time", "generality.json",
-    ("0.33 mm / 0.34°", ("loop.summary.all.pose_error_mm", "loop.summary.all.pose_error_deg"),
+add(RESULTS_MD, "0.30 mm / 0.34°.", "generality.json",
+    ("0.30 mm / 0.34°", ("loop.summary.all.pose_error_mm", "loop.summary.all.pose_error_deg"),
      "{:.2f} mm / {:.2f}°"))
-add(RESULTS_MD, "factor was 0.09 (0.18 in the previous run", "generality.json",
-    ("0.09", "loop.summary.all.real_time_factor", "{:.2f}"))
+add(RESULTS_MD, "The median real-time factor was 0.10 (0.09 in the run before", "generality.json",
+    ("0.10", "loop.summary.all.real_time_factor", "{:.2f}"))
 add(README, "97 of 100 get a feasible target", "generality.json",
     ("97 of 100", Derived("objects with a feasible target, of all", lambda d: (
         sum(f["feasible"] for f in d["families"].values()), len(d["objects"]))),
      "{} of {}"))
-add(README, "the object where the planner's contacts gave none, and 35 of 40", "generality.json",
-    ("35 of 40", ("loop.summary.all.held", "loop.summary.all.trials"), "{} of {}"))
-add(README, "are held in the closed loop, 35 of the 38", "generality.json",
-    ("35 of the 38", ("loop.summary.all.held", "loop.summary.all.ran"), "{} of the {}"))
-add(README, "14 of them by closing the hand", "generality.json",
-    ("14 of them", Derived("objects whose every target was found hand first", lambda d: sum(
+add(README, "the object where the planner's contacts gave none, and 34 of 40", "generality.json",
+    ("34 of 40", ("loop.summary.all.held", "loop.summary.all.trials"), "{} of {}"))
+add(README, "are held in the closed loop, 34 of the 38", "generality.json",
+    ("34 of the 38", ("loop.summary.all.held", "loop.summary.all.ran"), "{} of the {}"))
+add(README, "15 of them by closing the hand", "generality.json",
+    ("15 of them", Derived("objects whose every target was found hand first", lambda d: sum(
         f["hand_first"] for f in d["families"].values())), "{} of them"))
 add(README, "it held 9/10 with label masks and 10/10", "grasp_bottle.json",
     ("9/10", ("summary.objects_against[estimator.segmentation].bottle.label.held",
@@ -1002,6 +1002,19 @@ for k, label in enumerate(("objects with a feasible target", "planning + targets
 #                  "3.2 mm", "20-26 s", "4×", "5e-16", "3e-9"
 #                                                  one-off timings, diagnostics and the
 #                                                  reasons' prose, not in the results files
+# docs/results.md  generality's evening run: "97/100", "35/40", "2.24 s", "−0.60 mm",
+#                  "0.09" (the run of d2ceb83), "0.05", "0.10", "0.11", "0.19" (the real-
+#                  time factor by family: medians over generality/trials.jsonl), "1.02 s"
+#                  and "1.43×" (a run stopped in its loop), "0.71×", "0.75×", "17 objects",
+#                  "about 1.6 s" (a one-off interleaved timing), "0.344 px", "0.65°, 0.79
+#                  mm", "22 contour samples", "1.0 px", "0.35 px", "1.6 px", "17 wedges",
+#                  "4.4 s", "1-2 s", "2%", "19%" (diagnostics of extrusions 3 and 4),
+#                  "6.0 mm and 1.7°" (the sphere's target moved), "95°", "90°", "0.013",
+#                  "0.04-0.05", "25 minutes", "46 × 29 × 152 mm", "8 evaluations", "2-3 µs",
+#                  "0.8-1.3 s", "0.1-0.2 s", "17-18 s", README's "6 mm", the re-runs'
+#                  "9.8 cm", "0.0 mm", "8.0 s", "571 and 597 s", "0.01", "2-4×"
+#                                                  diagnostics, one-off timings and the
+#                                                  trial records' prose
 # docs/results.md  "2 MiB a run"                   a diagnostic of the start check
 # docs/results.md  "1.86× and 1.62×" (sweeps)     sweep.json's git history (46fd93f: ratio
 #                                                  2.06 and 1.80 over 1.11 for 1 worker)

@@ -132,18 +132,21 @@ class ProcessExecutor:
 
 def _stop(pool: ProcessPoolExecutor) -> None:
     """Shut ``pool`` down now, stopping the process of a trial it is running (the
-    standard shutdown would wait for the trial to end): terminated, and killed if it is
-    still alive 10 s later."""
+    standard shutdown would wait for the trial to end): terminated, killed if it is still
+    alive 10 s later, and only then the pool shut down, waiting for its manager thread.
+    (Shut down without waiting while a worker ends abnormally, CPython's manager thread
+    can still write to the pool's closed pipes, CPython gh-132969: a sweep stopped by
+    SIGTERM once ended on "OSError: [Errno 9] Bad file descriptor".)"""
     processes = list((getattr(pool, "_processes", None) or {}).values())
     for process in processes:
         if process.is_alive():
             process.terminate()
-    pool.shutdown(wait=False, cancel_futures=True)
     for process in processes:
         process.join(timeout=10)
         if process.is_alive():
             process.kill()
             process.join(timeout=10)
+    pool.shutdown(wait=True, cancel_futures=True)
 
 
 class DaskExecutor:
