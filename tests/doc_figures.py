@@ -1012,7 +1012,10 @@ for k, label in enumerate(("objects with a feasible target", "planning + targets
 #                  "6.0 mm and 1.7°" (the sphere's target moved), "95°", "90°", "0.013",
 #                  "0.04-0.05", "25 minutes", "46 × 29 × 152 mm", "8 evaluations", "2-3 µs",
 #                  "0.8-1.3 s", "0.1-0.2 s", "17-18 s", README's "6 mm", the re-runs'
-#                  "9.8 cm", "0.0 mm", "8.0 s", "571 and 597 s", "0.01", "2-4×"
+#                  "9.8 cm", "0.0 mm", "8.0 s", "571 and 597 s", "0.01", "2-4×"; the
+#                  library run's "0.55 overall on 2026-12-16" (its git history); README's
+#                  "501 tests in about 1 min 30 s", "530 tests", "526", "14 min 49 s"
+#                                                  test-suite timings, not results files
 #                                                  diagnostics, one-off timings and the
 #                                                  trial records' prose
 # docs/results.md  "2 MiB a run"                   a diagnostic of the start check
