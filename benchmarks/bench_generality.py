@@ -11,6 +11,10 @@ at its own random place (the place's seed is the object's), its mass from a dens
 500 kg/m³ (the objects weigh DENSITY × their volume), run as a sweep
 (drake_grasp.sweep, one process per core) into benchmarks/results/generality/.
 
+The machine is shared and its speed varies from run to run: part 1 also times the six
+library objects' catalogues (built afresh, before the families and again after them) and
+reports the families' median time as a multiple of the library's median in the same run.
+
 Prints the tables and writes benchmarks/results/generality.json. The seeds and the
 families are fixed here, before any result is looked at; nothing is tuned per object.
 Targets (issue 15): a feasible target for >= 97% of the 100; held for >= 90% of the 40;
@@ -28,7 +32,7 @@ from pathlib import Path
 
 from drake_grasp.grasping import build_target_catalog
 from drake_grasp.grasping.clearance import HandAndObject, deepest
-from drake_grasp.objects import FAMILIES, random_object
+from drake_grasp.objects import FAMILIES, GRASPABLE, make_object, random_object
 from drake_grasp.sweep import Sweep, make_executor, run_sweep
 from report import write_report
 
@@ -60,6 +64,16 @@ def plan_one(family, seed):
             "depths": depths}
 
 
+def library_seconds():
+    """The seconds of each library object's catalogue, built afresh: the reference."""
+    seconds = []
+    for kind in GRASPABLE:
+        start = time.perf_counter()
+        build_target_catalog(make_object(kind), use_cache=False)
+        seconds.append(time.perf_counter() - start)
+    return seconds
+
+
 def cause(reason):
     """A short cause of a style's failure, from its reason (the text before a colon or a
     figure)."""
@@ -77,6 +91,7 @@ def main(argv=None):
     parser.add_argument("--output", type=Path, default=RESULTS)
     args = parser.parse_args(argv)
 
+    reference = library_seconds()
     rows = []
     for family in FAMILIES:
         for seed in PLANNED:
@@ -84,6 +99,7 @@ def main(argv=None):
             row = rows[-1]
             print(f"  {row['name']:<20} {row['seconds']:6.2f} s  targets {row['targets']} "
                   f"styles {row['styles']}", flush=True)
+    reference += library_seconds()
     families = {}
     for family in FAMILIES:
         mine = [r for r in rows if r["family"] == family]
@@ -101,6 +117,8 @@ def main(argv=None):
     feasible = sum(f["feasible"] for f in families.values())
     median_s = statistics.median(r["seconds"] for r in rows)
     deepest_m = min(f["deepest_m"] for f in families.values())
+    library = {"seconds": reference, "median_seconds": statistics.median(reference),
+               "families_median_ratio": median_s / statistics.median(reference)}
 
     print(f"\n{'family':<16}{'feasible':>9}{'hand first':>11}{'styles (objects)':>22}"
           f"{'median s':>10}{'max s':>8}{'deepest mm':>12}")
@@ -108,6 +126,9 @@ def main(argv=None):
         styles = ", ".join(f"{s}: {n}" for s, n in sorted(f["styles"].items()))
         print(f"{family:<16}{f['feasible']:>5}/{f['objects']:<3}{f['hand_first']:>11}{styles:>22}"
               f"{f['median_seconds']:>10.2f}{f['max_seconds']:>8.2f}{1e3 * f['deepest_m']:>12.2f}")
+    print(f"library (reference, {len(reference)} catalogues): median "
+          f"{library['median_seconds']:.2f} s; the families' median is "
+          f"{library['families_median_ratio']:.2f} x it")
     for family, f in families.items():
         for text, count in f["causes"].items():
             print(f"  {family}: {count} x {text}")
@@ -147,7 +168,7 @@ def main(argv=None):
     for what, goal, measured, met in targets:
         print(f"{what:<50}{goal:<10}{measured:<12}{'met' if met else 'MISSED'}")
     return write_report(args.output, "generality", targets, families=families, objects=rows,
-                        loop=loop)
+                        library=library, loop=loop)
 
 
 if __name__ == "__main__":

@@ -80,18 +80,26 @@ class SilhouetteModel:
         #: Whether the solid is convex (its hull adds less than 1e-6 of its volume).
         self.convex = bool(hull.volume - volume <= 1e-6 * hull.volume)
         rings = None if self.convex else self._revolution_pieces(obj)
+        pieces: list[np.ndarray] | None
         if self.convex:
             hull_vertices = self.vertices[np.unique(hull.simplices)]
             pieces = [hull_vertices[::max(1, len(hull_vertices) // MAX_PIECE_VERTICES)]]
         else:
-            pieces = rings or self._extrusion_pieces(obj) or list(self.vertices[self.triangles])
+            pieces = rings or self._extrusion_pieces(obj)
         #: The outline test's (probe px, raster scale): see FINE_OUTLINE.
         self.outline_test = COARSE_OUTLINE if rings else FINE_OUTLINE
-        #: The vertices (K, 3) the raster is drawn from, and ``pieces``: index sets
-        #: into them whose convex hulls are convex parts that cover the solid.
-        self.raster_vertices = np.concatenate(pieces)
-        ends = np.cumsum([len(p) for p in pieces])
-        self.pieces = [np.arange(end - len(p), end) for p, end in zip(pieces, ends)]
+        #: The vertices (K, 3) the raster is drawn from, and either ``pieces``: index
+        #: sets into them whose convex hulls are convex parts that cover the solid, or
+        #: ``raster_triangles`` (T, 3): the mesh's own triangles, of which a raster draws
+        #: those that face the camera (their union is the projected closed solid).
+        self.raster_triangles: np.ndarray | None = None
+        if pieces:
+            self.raster_vertices = np.concatenate(pieces)
+            ends = np.cumsum([len(p) for p in pieces])
+            self.pieces = [np.arange(end - len(p), end) for p, end in zip(pieces, ends)]
+        else:
+            self.raster_vertices, self.raster_triangles = self.vertices, self.triangles
+            self.pieces = []
         #: The centre of the mesh's bounding box, in O.
         self.center = 0.5 * (self.vertices.min(axis=0) + self.vertices.max(axis=0))
 
@@ -225,6 +233,14 @@ class SilhouetteModel:
         for piece in self.pieces:
             outline = cv2.convexHull(fixed[piece])
             cv2.fillConvexPoly(raster, outline, 1, cv2.LINE_8, _SHIFT)
+        if self.raster_triangles is not None:
+            corners = fixed[self.raster_triangles]
+            a, b = corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0]
+            # A face whose outward normal (its winding) looks at the camera projects
+            # clockwise in the image (v down); a closed solid's such faces cover it.
+            facing = a[:, 0].astype(np.int64) * b[:, 1] - a[:, 1].astype(np.int64) * b[:, 0] <= 0
+            for triangle in corners[facing]:
+                cv2.fillConvexPoly(raster, triangle, 1, cv2.LINE_8, _SHIFT)
         return raster.astype(bool)
 
     def outline(self, samples: np.ndarray, front: np.ndarray, samples_uv: np.ndarray,

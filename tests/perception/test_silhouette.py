@@ -81,10 +81,42 @@ def test_an_extrusions_wedges_rasterize_as_its_triangles_do():
     _, _, project = _seen_from_the_left_camera(T_WO)
     shape = (RIG.height, RIG.width)
     wedges = model.rasterize(project(model.raster_vertices), shape)
-    model.raster_vertices, model.pieces = model.vertices, list(model.triangles)
+    model.raster_vertices, model.pieces = model.vertices, []
+    model.raster_triangles = model.triangles
     triangles = model.rasterize(project(model.vertices), shape)
     assert triangles.sum() > 2000
     assert np.count_nonzero(wedges != triangles) <= 0.002 * triangles.sum()
+
+
+def test_a_meshs_front_faces_rasterize_as_all_its_triangles_do():
+    """A solid drawn from its own triangles (a superellipsoid's mesh, convex but for its
+    tessellation) draws only those facing the camera: against an oracle that fills every
+    triangle's hull, the rasters differ by a few edge pixels at four times the image's
+    scale (under a tenth of a percent of them) at three poses."""
+    import cv2
+
+    from drake_grasp.objects import random_object
+
+    model = SilhouetteModel(random_object("superellipsoid", 30))
+    assert not model.convex and model.raster_triangles is not None and not model.pieces
+    camera = RIG.camera("left")
+    rng = np.random.default_rng(5)
+    for distance in (0.4, 0.6, 0.8):
+        rotation = np.linalg.qr(rng.normal(size=(3, 3)))[0]
+        T_WO = np.eye(4)
+        T_WO[:3, :3] = camera.T_WC[:3, :3] @ (rotation * np.linalg.det(rotation))
+        T_WO[:3, 3] = camera.T_WC[:3, :3] @ [0.02, -0.01, distance] + camera.T_WC[:3, 3]
+        _, _, project = _seen_from_the_left_camera(T_WO)
+        uv = 4 * project(model.raster_vertices)
+        low = np.floor(uv.min(axis=0)) - 4
+        shape = tuple((np.ceil(uv.max(axis=0) - low) + 4).astype(int)[::-1])
+        front = model.rasterize(uv, shape, low)
+        oracle = np.zeros(shape, np.uint8)
+        fixed = np.round((uv - low) * 16).astype(np.int32)
+        for triangle in model.triangles:
+            cv2.fillConvexPoly(oracle, cv2.convexHull(fixed[triangle]), 1, cv2.LINE_8, 4)
+        assert oracle.sum() > 20000
+        assert np.count_nonzero(front != oracle.astype(bool)) <= 1e-3 * oracle.sum()
 
 
 def test_the_outline_test_drops_fold_edges_a_pixel_inside_the_outline():
