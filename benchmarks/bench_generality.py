@@ -9,7 +9,10 @@ geometry and the object and its table (drake_grasp.grasping.clearance).
 Part 2: the closed loop on 40 of them (seeds 0-9 of each family), label masks, each object
 at its own random place (the place's seed is the object's), its mass from a density of
 500 kg/m³ (the objects weigh DENSITY × their volume), run as a sweep
-(drake_grasp.sweep, one process per core) into benchmarks/results/generality/.
+(drake_grasp.sweep, one process per core) into benchmarks/results/generality/. Each of
+the 40 is also set on its table in the plant alone (no hand control, the hand at its
+start, far from it) for STANDING_SECONDS, and its tilt recorded: an object that falls
+over by itself (more than FALLEN_TILT) is told apart from one the hand knocked over.
 
 The machine is shared and its speed varies from run to run: part 1 also times the six
 library objects' catalogues (built afresh, before the families and again after them) and
@@ -23,12 +26,16 @@ inside its object or table by Drake's query.
 """
 
 import argparse
+import json
 import shutil
 import statistics
 import sys
 import time
 from collections import Counter
 from pathlib import Path
+
+import numpy as np
+from pydrake.math import RigidTransform
 
 from drake_grasp.grasping import build_target_catalog
 from drake_grasp.grasping.clearance import HandAndObject, deepest
@@ -41,6 +48,8 @@ RESULTS = HERE / "results" / "generality.json"
 PLANNED = range(25)              # seeds of part 1, per family
 SIMULATED = range(10)            # seeds of part 2, per family (a subset of part 1's)
 DENSITY = 500.0                  # kg/m³ of part 2's objects
+STANDING_SECONDS = 3.0           # how long part 2's objects stand alone in the plant
+FALLEN_TILT = 10.0               # degrees past which an object standing alone has fallen
 
 
 def plan_one(family, seed):
@@ -62,6 +71,28 @@ def plan_one(family, seed):
             "hand_first": sum(t.hand_first for t in catalog.targets),
             "reasons": {str(k): v for k, v in catalog.reasons.items() if v},
             "depths": depths}
+
+
+def standing_tilt(config):
+    """The object of a sweep trial's config on its table in the plant alone, the hand at
+    its start: its tilt (degrees) from upright after STANDING_SECONDS."""
+    from pydrake.systems.analysis import Simulator
+    from pydrake.systems.framework import DiagramBuilder
+
+    from drake_grasp.closed_loop import add_plant, object_start_pose
+    from drake_grasp.sweep.trial import trial_scenario
+
+    scenario = trial_scenario(config)
+    obj = scenario.object.make()
+    builder = DiagramBuilder()
+    parts = add_plant(builder, scenario, obj)
+    simulator = Simulator(builder.Build())
+    context = parts.plant.GetMyMutableContextFromRoot(simulator.get_mutable_context())
+    T_WO = object_start_pose(obj, scenario.object.position, scenario.object.yaw)
+    parts.plant.SetFreeBodyPose(context, parts.object_body, RigidTransform(T_WO))
+    simulator.AdvanceTo(STANDING_SECONDS)
+    up = parts.plant.EvalBodyPoseInWorld(context, parts.object_body).rotation().matrix()[2, 2]
+    return float(np.degrees(np.arccos(np.clip(up, -1.0, 1.0))))
 
 
 def library_seconds():
@@ -143,12 +174,23 @@ def main(argv=None):
             shutil.rmtree(folder)
         summary = run_sweep(sweep, folder, make_executor("process", args.workers),
                             title="Generality: the closed loop on 40 objects")
+        records = [json.loads(line) for line in (folder / "trials.jsonl").read_text().splitlines()]
+        standing = {r["object"]: standing_tilt(r["config"]) for r in records}
         per_family = {}
         for family in FAMILIES:
             groups = [g for name, g in summary["objects"].items() if name.startswith(family)]
-            per_family[family] = {"trials": sum(g["trials"] for g in groups),
-                                  "held": sum(g["held"] for g in groups)}
-        loop = {"summary": summary, "families": per_family}
+            mine = [r for r in records if r["object"].startswith(family)]
+            per_family[family] = {
+                "trials": sum(g["trials"] for g in groups),
+                "held": sum(g["held"] for g in groups),
+                "falls_alone": [r["object"] for r in mine if standing[r["object"]] > FALLEN_TILT],
+                "not_held": {r["object"]: r["reason"] + (" (it falls over alone)"
+                                                         if standing[r["object"]] > FALLEN_TILT
+                                                         else "")
+                             for r in mine if r["outcome"] != "held"}}
+            print(f"  {family}: fall over alone {per_family[family]['falls_alone']}; "
+                  f"not held {per_family[family]['not_held']}")
+        loop = {"summary": summary, "families": per_family, "standing_tilt_deg": standing}
         print((folder / "summary.md").read_text())
     held = None if loop is None else sum(f["held"] for f in loop["families"].values())
     trials = None if loop is None else sum(f["trials"] for f in loop["families"].values())

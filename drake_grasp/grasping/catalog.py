@@ -14,6 +14,7 @@ from collections.abc import Iterable
 from ..hand import BarrettKinematics, BarrettParams
 from ..objects import ParametricSurface, Symmetry, cache_directory
 from ..objects.distance import SurfaceDistance
+from .candidates import GraspCandidate
 from .closing import SPREADS, closing_targets
 from .planner import object_model, plan_grasps, support_plane
 from .target import GraspTarget, solve_target
@@ -83,9 +84,11 @@ def build_target_catalog(obj: ParametricSurface, styles: Iterable[int] = (1, 2, 
                          cache_dir: str | os.PathLike[str] | None = None,
                          use_cache: bool = True, attempts: int = 2) -> TargetCatalog:
     """Plan grasps, solve their targets, keep the feasible ones (``keep`` per style, from
-    at most ``attempts`` candidates per style, best first). When no style has one, the
-    hand is closed on the object (:func:`~drake_grasp.grasping.closing.closing_targets`:
-    style 1's hand shape, then style 3's).
+    at most ``attempts`` candidates per style, best first). When none of those is
+    feasible, each style's other candidates are solved, best first, until one is. When no
+    style has one, the hand is closed on the object
+    (:func:`~drake_grasp.grasping.closing.closing_targets`: style 1's hand shape, then
+    style 3's).
 
     The catalogue is cached under ``cache_dir`` (default: the objects' cache directory's
     sibling ``targets``), keyed by the object's shape and parameters, the hand's
@@ -112,20 +115,36 @@ def build_target_catalog(obj: ParametricSurface, styles: Iterable[int] = (1, 2, 
     kinematics = BarrettKinematics(hand)
     distance = SurfaceDistance(obj) if obj.closed else None
     targets, reasons = [], dict(plan.reasons)
-    for style in styles:
+
+    def solved(candidates: list[GraspCandidate], wanted: int) -> tuple[list[GraspTarget],
+                                                                       str | None]:
+        """The first ``wanted`` feasible targets of ``candidates`` (solved in turn), and
+        the first infeasible one's reason."""
         found, first_reason = [], None
-        for grasp in [g for g in plan if g.style == style][:attempts]:
+        for grasp in candidates:
             target = solve_target(obj, grasp, kinematics, pregrasp_distance, distance=distance,
                                   friction=friction, model=model)
             if target.feasible:
                 found.append(target)
-                if len(found) == keep:
+                if len(found) == wanted:
                     break
             elif first_reason is None:
-                first_reason = target.reason      # the best-ranked candidate's
+                first_reason = target.reason
+        return found, first_reason
+
+    for style in styles:
+        found, first_reason = solved([g for g in plan if g.style == style][:attempts], keep)
         targets.extend(found)
         if not found and style not in reasons:
-            reasons[style] = f"no feasible target: {first_reason}"
+            reasons[style] = f"no feasible target: {first_reason}"     # the best-ranked's
+    # None of the best-ranked candidates gave a target: the others, until one does.
+    for style in styles:
+        if targets:
+            break
+        found, _ = solved([g for g in plan if g.style == style][attempts:], 1)
+        targets.extend(found)
+        if found:
+            del reasons[style]
     # No style found a target from the planner's contacts: close the hand on the object.
     for style in [s for s in styles if s in SPREADS]:
         if targets or distance is None:
@@ -143,7 +162,7 @@ def build_target_catalog(obj: ParametricSurface, styles: Iterable[int] = (1, 2, 
     if use_cache:
         folder.mkdir(parents=True, exist_ok=True)
         temporary = folder / f".{path.name}.{os.getpid()}"
-        with open(temporary, "wb") as f:
-            pickle.dump(catalog, f, protocol=pickle.HIGHEST_PROTOCOL)
+        with open(temporary, "wb") as out:
+            pickle.dump(catalog, out, protocol=pickle.HIGHEST_PROTOCOL)
         temporary.replace(path)
     return catalog

@@ -10,6 +10,7 @@ import pytest
 from drake_grasp.cga import to_matrix, translator
 from drake_grasp.grasping import (build_target_catalog, object_model, plan_grasps,
                                   refine_style1, solve_target)
+from drake_grasp.grasping.planner import support_plane
 from drake_grasp.grasping.target import PENETRATION_LIMIT, PREGRASP_DISTANCE, RESIDUAL_LIMIT
 from drake_grasp.hand import BarrettKinematics, BarrettParams
 from drake_grasp.objects import GRASPABLE, Symmetry, make_object
@@ -153,6 +154,23 @@ def test_catalogues_are_cached(tmp_path):
     plain.symmetry = Symmetry()
     assert build_target_catalog(plain, cache_dir=tmp_path).symmetry.kind == "none"
     assert len(list(tmp_path.iterdir())) == 3
+
+
+def test_a_catalogue_tries_the_lower_ranked_candidates_when_the_best_give_no_target(tmp_path):
+    """Revolution 191 (a vase with a neck and a flared lip): the links of its two
+    best-ranked style-1 grasps reach into it, its third is feasible; it has no style-2 or
+    style-3 candidate. The catalogue solves the third rather than closing the hand."""
+    from drake_grasp.objects import random_object
+
+    obj = random_object("revolution", 191)
+    plan = list(plan_grasps(obj, support=support_plane(obj)))
+    assert [g.style for g in plan] == [1, 1, 1]
+    assert not any(solve_target(obj, grasp).feasible for grasp in plan[:2])
+    catalog = build_target_catalog(obj, cache_dir=tmp_path)
+    assert [t.hand_first for t in catalog.targets] == [False]
+    heights = np.sort(catalog.targets[0].grasp.contacts[:, 2])
+    np.testing.assert_allclose(heights, np.sort(plan[2].contacts[:, 2]), atol=0.01)
+    assert 1 not in catalog.reasons
 
 
 def test_cli_plan_prints_every_style():
