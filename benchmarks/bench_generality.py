@@ -33,9 +33,9 @@ import sys
 import time
 from collections import Counter
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
-from pydrake.math import RigidTransform
 
 from drake_grasp.grasping import build_target_catalog
 from drake_grasp.grasping.clearance import HandAndObject, deepest
@@ -79,7 +79,7 @@ def standing_tilt(config):
     from pydrake.systems.analysis import Simulator
     from pydrake.systems.framework import DiagramBuilder
 
-    from drake_grasp.closed_loop import add_plant, object_start_pose
+    from drake_grasp.closed_loop import add_plant, set_initial_state
     from drake_grasp.sweep.trial import trial_scenario
 
     scenario = trial_scenario(config)
@@ -87,9 +87,9 @@ def standing_tilt(config):
     builder = DiagramBuilder()
     parts = add_plant(builder, scenario, obj)
     simulator = Simulator(builder.Build())
+    set_initial_state(SimpleNamespace(parts=parts, obj=obj), simulator.get_mutable_context(),
+                      scenario)
     context = parts.plant.GetMyMutableContextFromRoot(simulator.get_mutable_context())
-    T_WO = object_start_pose(obj, scenario.object.position, scenario.object.yaw)
-    parts.plant.SetFreeBodyPose(context, parts.object_body, RigidTransform(T_WO))
     simulator.AdvanceTo(STANDING_SECONDS)
     up = parts.plant.EvalBodyPoseInWorld(context, parts.object_body).rotation().matrix()[2, 2]
     return float(np.degrees(np.arccos(np.clip(up, -1.0, 1.0))))
