@@ -11,7 +11,7 @@ at its own random place (the place's seed is the object's), its mass from a dens
 500 kg/m³ (the objects weigh DENSITY × their volume), run as a sweep
 (drake_grasp.sweep, one process per core) into benchmarks/results/generality/. Each of
 the 40 is also set on its table in the plant alone (no hand control, the hand at its
-start, far from it) for STANDING_SECONDS, and its tilt recorded: an object that falls
+start, clear of it) for STANDING_SECONDS, and its tilt recorded: an object that falls
 over by itself (more than FALLEN_TILT) is told apart from one the hand knocked over.
 
 The machine is shared and its speed varies from run to run: part 1 also times the six

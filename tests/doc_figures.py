@@ -871,25 +871,40 @@ add(RESULTS_MD, Row(LOOP, "all"), "generality.json",
     (Cell(3), "loop.summary.outcomes.refused", "{}"),
     (Cell(4), Derived("trials not held that ran", lambda d: d["loop"]["summary"]["all"]["ran"]
                       - d["loop"]["summary"]["all"]["held"]), "{}"))
-add(RESULTS_MD, "Of the 38 objects that ran, 34 were held", "generality.json",
-    ("38 objects", "loop.summary.all.ran", "{} objects"),
-    ("34 were held (89%)", ("loop.summary.all.held", "loop.summary.all.held_of_ran"),
+add(RESULTS_MD, "Of the 39 objects that ran, 36 were held", "generality.json",
+    ("39 objects", "loop.summary.all.ran", "{} objects"),
+    ("36 were held (92%)", ("loop.summary.all.held", "loop.summary.all.held_of_ran"),
      lambda v: f"{v[0]} were held ({percent(v[1])})"))
-add(RESULTS_MD, "0.30 mm / 0.34°.", "generality.json",
-    ("0.30 mm / 0.34°", ("loop.summary.all.pose_error_mm", "loop.summary.all.pose_error_deg"),
+add(RESULTS_MD, "0.31 mm / 0.33°.", "generality.json",
+    ("0.31 mm / 0.33°", ("loop.summary.all.pose_error_mm", "loop.summary.all.pose_error_deg"),
      "{:.2f} mm / {:.2f}°"))
-add(RESULTS_MD, "The median real-time factor was 0.10 (0.09 in the run before", "generality.json",
-    ("0.10", "loop.summary.all.real_time_factor", "{:.2f}"))
-add(README, "97 of 100 get a feasible target", "generality.json",
-    ("97 of 100", Derived("objects with a feasible target, of all", lambda d: (
+add(RESULTS_MD, "The median real-time factor was 0.24 (0.10 in the run before", "generality.json",
+    ("0.24", "loop.summary.all.real_time_factor", "{:.2f}"))
+add(RESULTS_MD, "a median 0.37 s; the families' median, 0.93 s, is 2.53× that.", "generality.json",
+    ("0.37 s", "library.median_seconds", "{:.2f} s"),
+    ("2.53×", "library.families_median_ratio", "{:.2f}×"))
+add(RESULTS_MD, "tilts past 90° within 3 s", "generality.json",
+    ("90°", "loop.standing_tilt_deg.superellipsoid_3", "{:.0f}°"))
+add(RESULTS_MD, "Every other object of the 40 stands alone within 0.02°.", "generality.json",
+    ("0.02°", Derived("the largest tilt alone of the objects but superellipsoid 3",
+                      lambda d: max(v for k, v in d["loop"]["standing_tilt_deg"].items()
+                                    if k != "superellipsoid_3")), "{:.2f}°"))
+add(RESULTS_MD, "- **Time, 0.93 s median against 1 s.**", "generality.json",
+    ("0.93 s", "targets[1].measured", "{}"))
+add(README, "98 of 100 get a feasible target", "generality.json",
+    ("98 of 100", Derived("objects with a feasible target, of all", lambda d: (
         sum(f["feasible"] for f in d["families"].values()), len(d["objects"]))),
      "{} of {}"))
-add(README, "the object where the planner's contacts gave none, and 34 of 40", "generality.json",
-    ("34 of 40", ("loop.summary.all.held", "loop.summary.all.trials"), "{} of {}"))
-add(README, "are held in the closed loop, 34 of the 38", "generality.json",
-    ("34 of the 38", ("loop.summary.all.held", "loop.summary.all.ran"), "{} of the {}"))
-add(README, "15 of them by closing the hand", "generality.json",
-    ("15 of them", Derived("objects whose every target was found hand first", lambda d: sum(
+add(README, "the object where the planner's contacts gave none, and 36 of 40", "generality.json",
+    ("36 of 40", ("loop.summary.all.held", "loop.summary.all.trials"), "{} of {}"))
+add(README, "are held in the closed loop, 36 of the 39", "generality.json",
+    ("36 of the 39", ("loop.summary.all.held", "loop.summary.all.ran"), "{} of the {}"))
+add(README, "Planning and targets take a median 0.93 s per object", "generality.json",
+    ("0.93 s", "targets[1].measured", "{}"))
+add(README, "met, 2.53× the library objects' median in the same run", "generality.json",
+    ("2.53×", "library.families_median_ratio", "{:.2f}×"))
+add(README, "12 of them by closing the hand", "generality.json",
+    ("12 of them", Derived("objects whose every target was found hand first", lambda d: sum(
         f["hand_first"] for f in d["families"].values())), "{} of them"))
 add(README, "it held 9/10 with label masks and 10/10", "grasp_bottle.json",
     ("9/10", ("summary.objects_against[estimator.segmentation].bottle.label.held",
@@ -1018,6 +1033,18 @@ for k, label in enumerate(("objects with a feasible target", "planning + targets
 #                                                  test-suite timings, not results files
 #                                                  diagnostics, one-off timings and the
 #                                                  trial records' prose
+# docs/results.md  generality's run of 7c4652d: "0.14", "0.22", "0.43", "0.32" (the real-
+#                  time factor by family: medians over generality/trials.jsonl), "0.10"
+#                  (the run before), "101°", "91°" (the trial records' prose), "e1 = 0.87",
+#                  "t = 1 s" (superellipsoid 162, a diagnostic run), "3.7 mm" (the
+#                  reasons' prose), "10 mm" (revolution 191), "0.5 mm and 2.6 mm" (the
+#                  meshes' depth inside their hulls), "22 ms", "4 ms", "24 of its 58 s",
+#                  "21.8 s against 36.8 s", "41.6 s against 51.6 s" (one-off timings),
+#                  "1.77 s", "1.02 s" (other runs), "54%", "24%", "1.4 µs", "4.5%", "158 of
+#                  the 5939", "0.957×", "48 objects" (a profile and an interleaved timing),
+#                  "4514", "7.8 s", "1000", "25-200 µm", "0.32 mm", "1.0 s", "25.1 s" (the
+#                  collision hull not kept), "7%"; README's "2.53×" is checked
+#                                                  diagnostics and one-off timings
 # docs/results.md  "2 MiB a run"                   a diagnostic of the start check
 # docs/results.md  "1.86× and 1.62×" (sweeps)     sweep.json's git history (46fd93f: ratio
 #                                                  2.06 and 1.80 over 1.11 for 1 worker)
