@@ -11,11 +11,13 @@ from typing import TYPE_CHECKING, Any
 from .encoders import COUNTS_PER_RADIAN, from_counts, to_counts
 from .kinematics import BarrettKinematics, HandKinematics
 from .params import (
+    DECOUPLED_JOINT_NAMES,
     JOINT_NAMES,
     OUTER_RATIO,
     RANGE_TOLERANCE,
     BarrettParams,
     check_configuration,
+    decoupled,
 )
 
 if TYPE_CHECKING:
@@ -35,5 +37,6 @@ def __getattr__(name: str) -> Any:
 
 
 __all__ = ["BarrettParams", "BarrettKinematics", "HandKinematics", "JOINT_NAMES",
-           "OUTER_RATIO", "RANGE_TOLERANCE", "check_configuration", "to_counts",
+           "DECOUPLED_JOINT_NAMES", "OUTER_RATIO", "RANGE_TOLERANCE", "check_configuration",
+           "decoupled", "to_counts",
            "from_counts", "COUNTS_PER_RADIAN", *_MODEL_NAMES]

@@ -14,6 +14,11 @@ Positive angles turn right-handed about each directed axis: they close the finge
 towards +z, and F1 and F2 spread in mirrored senses. The fingertip point x4o is the
 outer link's pad point, D3 from x3o across the link on its inner side (+e3 in the
 extended pose): the Barrett D-H tip frame.
+
+A configuration q is (spread, inner_1, inner_2, inner_3), each outer joint at a third of
+its inner joint (the TorqueSwitch's coupling); every method also takes a decoupled one,
+(spread, inner_1..3, outer_1..3) with each outer angle relative to its inner link, as
+the fingers stand once the TorqueSwitch has broken away (``params.decoupled``).
 """
 
 from dataclasses import dataclass
@@ -25,7 +30,8 @@ from ..cga import (Line, Motor, Multivector, coordinates, from_coordinates, line
                    sandwich, up)
 from ..cga.points import point_weight
 from ..cga import kernels
-from .params import DIRECTION_SIGNS, OUTER_RATIO, SPREAD_SIGNS, BarrettParams, check_configuration
+from .params import (DECOUPLED_JOINT_NAMES, DIRECTION_SIGNS, OUTER_RATIO, SPREAD_SIGNS,
+                     BarrettParams, check_configuration)
 
 _FINGERS = 3
 if OUTER_RATIO != 1.0 / 3.0:
@@ -37,6 +43,17 @@ for _k in range(_FINGERS):
     _COUPLING[_k, 0, 0] = abs(SPREAD_SIGNS[_k])
     _COUPLING[_k, 1, 1 + _k] = 1.0
     _COUPLING[_k, 2, 1 + _k] = OUTER_RATIO
+#: The same for a decoupled configuration (spread, inner_1..3, outer_1..3), (3, 3, 7).
+_DECOUPLED = np.zeros((_FINGERS, 3, len(DECOUPLED_JOINT_NAMES)))
+for _k in range(_FINGERS):
+    _DECOUPLED[_k, 0, 0] = abs(SPREAD_SIGNS[_k])
+    _DECOUPLED[_k, 1, 1 + _k] = 1.0
+    _DECOUPLED[_k, 2, 4 + _k] = 1.0
+
+
+def _joint_map(q: np.ndarray) -> np.ndarray:
+    """d(joint angle)/d(q) of a checked configuration: _COUPLING or _DECOUPLED."""
+    return _DECOUPLED if q.shape[-1] == len(DECOUPLED_JOINT_NAMES) else _COUPLING
 
 
 @dataclass(frozen=True)
@@ -120,17 +137,19 @@ class BarrettKinematics:
         """The angles (..., 3, 3) of each finger's spread, inner and outer joints (rad).
 
         Spread for F1 and F2 (mirrored through the axes' directions), 0 for F3;
-        outer = inner / 3 (the coupled TorqueSwitch state).
+        outer = inner / 3 for a configuration (..., 4), the given outer angles for a
+        decoupled one (..., 7).
         """
-        return np.einsum("kjq,...q->...kj", _COUPLING, check_configuration(q, self.params))
+        q = check_configuration(q, self.params)
+        return np.einsum("kjq,...q->...kj", _joint_map(q), q)
 
     def forward(self, q: ArrayLike) -> HandKinematics:
         """The hand at configuration q, eqs. (32-39), with dense CGA products.
 
         Parameters
         ----------
-        q : (..., 4) array_like
-            (spread, inner_1, inner_2, inner_3) in radians.
+        q : (..., 4) or (..., 7) array_like
+            (spread, inner_1, inner_2, inner_3) in radians, or a decoupled configuration.
 
         Returns
         -------
@@ -188,19 +207,20 @@ class BarrettKinematics:
 
     def _quadratic_points(self, q: ArrayLike, form: np.ndarray) -> np.ndarray:
         q = check_configuration(q, self.params)
-        flat = q.reshape(-1, 4).T                                    # (4, n)
+        flat = q.reshape(-1, q.shape[-1]).T                          # (4 or 7, n)
         n = flat.shape[1]
-        half = np.empty((4, n))
-        half[0] = 0.5 * flat[0]                                      # spread
-        half[1:] = (0.5 * OUTER_RATIO) * flat[1:]                    # outer joints
-        c, s = np.cos(half), np.sin(half)
-        c3, s3 = c[1:], s[1:]
-        # The inner half-angle is three outer ones (OUTER_RATIO = 1/3, checked at import).
-        c2, s2 = c3 * (4 * c3 * c3 - 3), s3 * (3 - 4 * s3 * s3)
+        c0, s0 = np.cos(0.5 * flat[0]), np.sin(0.5 * flat[0])         # spread
+        if len(flat) == len(DECOUPLED_JOINT_NAMES):
+            c2, s2 = np.cos(0.5 * flat[1:4]), np.sin(0.5 * flat[1:4])
+            c3, s3 = np.cos(0.5 * flat[4:]), np.sin(0.5 * flat[4:])
+        else:
+            c3, s3 = np.cos((0.5 * OUTER_RATIO) * flat[1:]), np.sin((0.5 * OUTER_RATIO) * flat[1:])
+            # The inner half-angle is three outer ones (OUTER_RATIO = 1/3, checked at import).
+            c2, s2 = c3 * (4 * c3 * c3 - 3), s3 * (3 - 4 * s3 * s3)
         c1, s1 = np.empty((3, n)), np.empty((3, n))
         spreads = _COUPLING[:, 0, 0][:, None] == 1                   # F3 does not spread
-        c1[:] = np.where(spreads, c[0], 1.0)
-        s1[:] = np.where(spreads, s[0], 0.0)
+        c1[:] = np.where(spreads, c0, 1.0)
+        s1[:] = np.where(spreads, s0, 0.0)
         w = np.empty((3, 8, n))
         for i, first in enumerate((c1 * c2, c1 * s2, s1 * c2, s1 * s2)):
             np.multiply(first, c3, out=w[:, 2 * i])
@@ -211,27 +231,33 @@ class BarrettKinematics:
         return points.reshape(q.shape[:-1] + (3, 3))
 
     def fingertip_jacobian(self, q: ArrayLike) -> np.ndarray:
-        """d(fingertip)/dq, (..., 3, 3, 4): finger, xyz, q entry; eq. (40).
+        """d(fingertip)/dq, (..., 3, 3, 4): finger, xyz, q entry; eq. (40). For a decoupled
+        configuration (..., 7), (..., 3, 3, 7).
 
         Each joint's column is the fingertip point contracted with that joint's
         current axis, X'⌋L_j' (the velocity of a point turning about L_j' at unit
         rate), and the couplings fold in: spread drives F1 and F2, inner_k drives
-        finger k's inner joint at 1 and its outer joint at 1/3. The paper's
+        finger k's inner joint at 1 and its outer joint at 1/3 (or each joint its own
+        column, decoupled). The paper's
         coefficients -2/35, 1/125, 1/375 are these rates in degrees per BH8-262
         count, with its spread axis directed the other way.
         """
+        q = check_configuration(q, self.params)
         hand = self.forward(q)
         tips = up(hand.fingertips)
         tip_values = np.broadcast_to(tips.values[..., None, :], hand.axes.values.shape)
         rates = kernels.bilinear(tip_values, hand.axes.values, kernels.S_LEFT_CONTRACTION)
         per_joint = rates[..., 1:4]                       # (..., finger, joint, xyz)
-        return np.einsum("...kjx,kjq->...kxq", per_joint, _COUPLING)
+        return np.einsum("...kjx,kjq->...kxq", per_joint, _joint_map(q))
 
     def fingertip_velocities(self, q: ArrayLike, qdot: ArrayLike) -> np.ndarray:
-        """Fingertip velocities (..., 3, 3) at q for joint rates qdot (..., 4), eq. (40)."""
+        """Fingertip velocities (..., 3, 3) at q for joint rates qdot (..., 4), or
+        (..., 7) at a decoupled q, eq. (40)."""
+        q = check_configuration(q, self.params)
         qdot = np.asarray(qdot, dtype=float)
-        if not qdot.shape or qdot.shape[-1] != 4 or not np.isfinite(qdot).all():
-            raise ValueError(f"qdot must be a finite array of shape (..., 4); got {qdot!r}")
+        if not qdot.shape or qdot.shape[-1] != q.shape[-1] or not np.isfinite(qdot).all():
+            raise ValueError(f"qdot must be a finite array of shape (..., {q.shape[-1]}), as "
+                             f"q; got {qdot!r}")
         return np.einsum("...kxq,...q->...kx", self.fingertip_jacobian(q), qdot)
 
 

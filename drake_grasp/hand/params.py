@@ -12,6 +12,9 @@ from numpy.typing import ArrayLike
 
 #: Names of the four entries of a hand configuration q, in order.
 JOINT_NAMES = ("spread", "inner_1", "inner_2", "inner_3")
+#: Names of the seven entries of a decoupled configuration (the TorqueSwitch broken away):
+#: the coupled four, then each finger's outer joint, relative to its inner link.
+DECOUPLED_JOINT_NAMES = JOINT_NAMES + ("outer_1", "outer_2", "outer_3")
 #: The outer joint of each finger turns at this ratio of its inner joint (coupled state).
 OUTER_RATIO = 1.0 / 3.0
 #: Per finger (F1, F2, F3): r of the Barrett D-H table (side of the spread axis, and the
@@ -31,7 +34,10 @@ class BarrettParams:
     height of the knuckle plane above the palm frame H, ``Phi2`` and ``Phi3`` the
     fixed offsets of joints 2 and 3 (the home pose, eqs. 27-28).
 
-    Ranges (radians) bound the configuration q = (spread, inner_1, inner_2, inner_3).
+    Ranges (radians) bound the configuration q = (spread, inner_1, inner_2, inner_3), and
+    ``outer_range`` each outer joint of a decoupled configuration (spread, inner_1..3,
+    outer_1..3); by default (empty) the coupled range, ``inner_range`` / 3 (the BH8's
+    distal joint reaches about 48°).
 
     Link sizes shape the SDF's collision and visual geometry: ``palm_radius`` of the
     palm cylinder, ``palm_depth`` of the palm surface below the knuckle plane,
@@ -56,6 +62,7 @@ class BarrettParams:
     Phi3: float = float(np.radians(50.0))
     spread_range: tuple = (0.0, float(np.pi))
     inner_range: tuple = (0.0, float(np.radians(140.0)))
+    outer_range: tuple = ()
     palm_radius: float = 0.045
     palm_depth: float = 0.012
     finger_width: float = 0.023
@@ -75,8 +82,10 @@ class BarrettParams:
         if not self.Dw > 2 * self.palm_depth:
             raise ValueError(f"BarrettParams.Dw = {self.Dw} must exceed twice palm_depth "
                              f"({2 * self.palm_depth}): the palm plate lies below the knuckles")
-        for name in ("spread_range", "inner_range"):
+        for name in ("spread_range", "inner_range", "outer_range"):
             value = getattr(self, name)
+            if name == "outer_range" and value == ():              # the coupled range
+                value = tuple(OUTER_RATIO * v for v in self.inner_range)
             try:
                 low, high = (float(v) for v in value)
             except (TypeError, ValueError):
@@ -109,6 +118,16 @@ class BarrettParams:
         """Upper bounds of q, (4,)."""
         return np.array([self.spread_range[1]] + [self.inner_range[1]] * 3)
 
+    @property
+    def decoupled_lower_limits(self) -> np.ndarray:
+        """Lower bounds of a decoupled configuration, (7,)."""
+        return np.append(self.lower_limits, [self.outer_range[0]] * 3)
+
+    @property
+    def decoupled_upper_limits(self) -> np.ndarray:
+        """Upper bounds of a decoupled configuration, (7,)."""
+        return np.append(self.upper_limits, [self.outer_range[1]] * 3)
+
 
 #: Tolerance (radians) by which a configuration may leave its range before it is
 #: rejected: simulated joints overshoot their limits by small amounts.
@@ -117,7 +136,8 @@ RANGE_TOLERANCE = 1e-3
 
 def check_configuration(q: ArrayLike, params: BarrettParams = BarrettParams(),
                         tolerance: float = RANGE_TOLERANCE) -> np.ndarray:
-    """``q`` as a float array (..., 4), checked to be finite and within params' ranges.
+    """``q`` as a float array (..., 4), or a decoupled one (..., 7), checked to be finite
+    and within params' ranges.
 
     Raises
     ------
@@ -126,25 +146,42 @@ def check_configuration(q: ArrayLike, params: BarrettParams = BarrettParams(),
         outside its range; the message names the joint, the value and the range
         (and reminds that angles are radians).
     """
+    q = np.asarray(q, dtype=float)
+    if q.shape and q.shape[-1] == len(DECOUPLED_JOINT_NAMES):
+        return check_within(q, params.decoupled_lower_limits, params.decoupled_upper_limits,
+                            tolerance)
     return check_within(q, params.lower_limits, params.upper_limits, tolerance)
+
+
+def decoupled(q: ArrayLike) -> np.ndarray:
+    """The decoupled configuration (..., 7) of a coupled one (..., 4): each outer joint at
+    OUTER_RATIO of its inner joint, where the TorqueSwitch holds."""
+    q = np.asarray(q, dtype=float)
+    if not q.shape or q.shape[-1] != len(JOINT_NAMES):
+        raise ValueError(f"q must have shape (..., 4) for {JOINT_NAMES}; got {q.shape}")
+    return np.concatenate([q, OUTER_RATIO * q[..., 1:]], axis=-1)
 
 
 def check_within(q: ArrayLike, low: np.ndarray, high: np.ndarray,
                  tolerance: float = RANGE_TOLERANCE) -> np.ndarray:
-    """``q`` (..., 4) checked against explicit limits ``low``, ``high`` (4,); see
-    :func:`check_configuration`."""
+    """``q`` (..., n) checked against explicit limits ``low``, ``high`` (n,): n = 4 for a
+    configuration, 7 for a decoupled one; see :func:`check_configuration`."""
     q = np.asarray(q, dtype=float)
-    if not q.shape or q.shape[-1] != 4:
-        raise ValueError(f"q must have shape (..., 4) for {JOINT_NAMES}; got {q.shape}")
+    n = len(low)
+    names = JOINT_NAMES if n == len(JOINT_NAMES) else DECOUPLED_JOINT_NAMES
+    if not q.shape or q.shape[-1] != n:
+        other = "" if n != len(JOINT_NAMES) else (
+            f", or (..., 7) for {DECOUPLED_JOINT_NAMES} where the joints are decoupled")
+        raise ValueError(f"q must have shape (..., {n}) for {names}{other}; got {q.shape}")
     if not np.isfinite(q).all():
         index = tuple(int(i[0]) for i in np.nonzero(~np.isfinite(q)))
-        raise ValueError(f"q has a non-finite entry {q[index]} ({JOINT_NAMES[index[-1]]}) "
+        raise ValueError(f"q has a non-finite entry {q[index]} ({names[index[-1]]}) "
                          f"at index {index}")
     outside = (q < low - tolerance) | (q > high + tolerance)
     if outside.any():
         index = tuple(int(i[0]) for i in np.nonzero(outside))
         joint = index[-1]
         raise ValueError(
-            f"q[{', '.join(map(str, index))}] = {q[index]:g} rad ({JOINT_NAMES[joint]}) is "
+            f"q[{', '.join(map(str, index))}] = {q[index]:g} rad ({names[joint]}) is "
             f"outside its range [{low[joint]:g}, {high[joint]:g}] rad; angles are in radians")
     return q

@@ -120,3 +120,62 @@ def test_fast_tip_frames_match_the_dense_chain():
     np.testing.assert_allclose(pads, (hand.fingertips - hand.joint_points[..., 2, :])
                                / PARAMS.D3, atol=1e-9)
     np.testing.assert_allclose(np.linalg.norm(pads, axis=-1), 1.0, atol=1e-9)
+
+
+def random_decoupled(n, seed=0, params=PARAMS):
+    """Decoupled configurations (n, 7): each outer joint anywhere in its own range."""
+    return np.random.default_rng(seed).uniform(params.decoupled_lower_limits,
+                                               params.decoupled_upper_limits, (n, 7))
+
+
+@pytest.mark.parametrize("params", [PARAMS, BarrettParams(A2=0.08, D3=0.012, Phi3=0.7,
+                                                          outer_range=(0.0, 1.4))])
+def test_decoupled_configurations_match_the_dh_table(params):
+    """With the TorqueSwitch broken away each outer joint has its own angle: the CGA
+    chain (dense and fast) against the D-H table at outer angles off inner / 3."""
+    kinematics = BarrettKinematics(params)
+    q = random_decoupled(200, seed=4, params=params)
+    expected = np.array([[dh.finger_frames(params, k, qi[0], qi[1 + k], qi[4 + k])[3][:3, 3]
+                          for k in range(3)] for qi in q])
+    assert np.abs(q[:, 4:] - q[:, 1:4] / 3).max() > 0.3          # far from the coupling
+    np.testing.assert_allclose(kinematics.fingertip_positions(q), expected, atol=1e-12)
+    np.testing.assert_allclose(kinematics.forward(q).fingertips, expected, atol=1e-12)
+    tips, normals = kinematics.fingertip_frames(q)
+    np.testing.assert_allclose(tips, expected, atol=1e-12)
+    np.testing.assert_allclose(np.linalg.norm(normals, axis=-1), 1.0, atol=1e-12)
+
+
+def test_a_coupled_configuration_is_its_decoupled_one():
+    from drake_grasp.hand import decoupled
+
+    q = random_configurations(20, seed=5)
+    np.testing.assert_allclose(KINEMATICS.fingertip_positions(decoupled(q)),
+                               KINEMATICS.fingertip_positions(q), atol=1e-15)
+    # d(decoupled)/dq folds the seven columns back into the four.
+    fold = np.vstack([np.eye(4), np.hstack([np.zeros((3, 1)), np.eye(3) / 3])])
+    np.testing.assert_allclose(KINEMATICS.fingertip_jacobian(decoupled(q)) @ fold,
+                               KINEMATICS.fingertip_jacobian(q), atol=1e-15)
+
+
+def test_decoupled_jacobian_matches_central_differences():
+    q = random_decoupled(30, seed=6)
+    q = np.clip(q, PARAMS.decoupled_lower_limits + 1e-6, PARAMS.decoupled_upper_limits - 1e-6)
+    J = KINEMATICS.fingertip_jacobian(q)
+    assert J.shape == (30, 3, 3, 7)
+    step = 1e-7
+    numeric = np.stack([(KINEMATICS.fingertip_positions(q + step * e)
+                         - KINEMATICS.fingertip_positions(q - step * e)) / (2 * step)
+                        for e in np.eye(7)], axis=-1)
+    np.testing.assert_allclose(J, numeric, atol=1e-8)
+    qdot = np.random.default_rng(7).normal(size=(30, 7))
+    np.testing.assert_allclose(KINEMATICS.fingertip_velocities(q, qdot),
+                               np.einsum("nkxq,nq->nkx", numeric, qdot), atol=1e-7)
+
+
+def test_decoupled_configurations_are_checked_by_name():
+    with pytest.raises(ValueError, match=r"outer_2\) is outside its range \[0, 0.814"):
+        KINEMATICS.fingertip_positions([0, 0, 0, 0, 0, 1.0, 0])
+    with pytest.raises(ValueError, match=r"\(\.\.\., 4\).*or \(\.\.\., 7\)"):
+        KINEMATICS.forward([0, 0, 0, 0, 0])
+    with pytest.raises(ValueError, match=r"qdot must be a finite array of shape \(\.\.\., 7\)"):
+        KINEMATICS.fingertip_velocities(np.zeros(7), np.zeros(4))

@@ -68,6 +68,42 @@ def test_cga_jacobian_equals_plant_jacobian():
             np.testing.assert_allclose(J[k], J_plant, atol=1e-8)
 
 
+def set_decoupled(plant, context, hand, q):
+    """The plant's joints at a decoupled configuration q (7,): spread on both spread
+    joints, each inner and outer joint its own angle (the mimic constraints are
+    constraints of the dynamics, not of the positions)."""
+    for name in ("spread_1", "spread_2"):
+        plant.GetJointByName(name, hand).set_angle(context, q[0])
+    for k in range(3):
+        plant.GetJointByName(f"inner_{k + 1}", hand).set_angle(context, q[1 + k])
+        plant.GetJointByName(f"outer_{k + 1}", hand).set_angle(context, q[4 + k])
+
+
+def test_plant_equals_cga_kinematics_at_decoupled_configurations():
+    """The fingertips and their Jacobian at outer angles off the coupling, against the
+    plant's own frames and Jacobian (d(positions)/dq: spread moves both spread joints)."""
+    from .test_kinematics import random_decoupled
+
+    plant, hand, context = welded_hand()
+    kinematics = BarrettKinematics()
+    palm, tips = hand_frames(plant, hand)
+    C = np.zeros((plant.num_positions(), 7))
+    for name, column in (("spread_1", 0), ("spread_2", 0), ("inner_1", 1), ("inner_2", 2),
+                         ("inner_3", 3), ("outer_1", 4), ("outer_2", 5), ("outer_3", 6)):
+        C[plant.GetJointByName(name, hand).position_start(), column] = 1.0
+    worst = 0.0
+    for q in random_decoupled(100, seed=13):
+        set_decoupled(plant, context, hand, q)
+        worst = max(worst, np.abs(tip_positions(plant, hand, context)
+                                  - kinematics.fingertip_positions(q)).max())
+        J = kinematics.fingertip_jacobian(q)
+        for k, tip in enumerate(tips):
+            J_plant = plant.CalcJacobianTranslationalVelocity(
+                context, JacobianWrtVariable.kQDot, tip, np.zeros(3), palm, palm) @ C
+            np.testing.assert_allclose(J[k], J_plant, atol=1e-8)
+    assert worst < 1e-9
+
+
 def test_model_has_the_documented_structure():
     plant, hand, context = welded_hand()
     assert plant.num_actuators(hand) == 4
