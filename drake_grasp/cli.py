@@ -154,6 +154,8 @@ def simulate(args: argparse.Namespace) -> int:
         scenario = scenario.placed_at_random(args.seed)
     if args.segmentation:
         scenario.estimator.segmentation = args.segmentation
+    if args.styles:
+        scenario.lookup.styles = list(args.styles)
     if args.duration is not None:
         scenario.duration = args.duration
     obj = check_scenario(scenario)
@@ -388,6 +390,10 @@ def main(argv: list[str] | None = None) -> int:
     simulation.add_argument("--segmentation", choices=("label", "color"),
                             help="how the estimator finds the object in the images "
                                  "(estimator.segmentation)")
+    simulation.add_argument("--styles", type=int, nargs="+", choices=[1, 2, 3],
+                            metavar="STYLE",
+                            help="the grasp styles (1, 2, 3) the loop may take "
+                                 "(lookup.styles; default: the scenario's)")
     simulation.add_argument("--print-scenario", action="store_true",
                             help="print the whole resolved scenario as YAML and stop")
     simulation.add_argument("--duration", type=_duration, metavar="SECONDS",

@@ -81,6 +81,10 @@ CASES = [
      ["--scenario-text", "rig: {depth_range: [0.1, 0.5]}"],
      "outside the depth they render (0.1-0.5 m, rig.depth_range)"),
     ("an empty output path", None, ["--json", ""], "--json: the path is empty"),
+    ("a style twice", None, ["--styles", "3", "3"],
+     "lookup.styles must list distinct styles from 1, 2, 3; got [3, 3]"),
+    ("a style that does not exist", None, ["--styles", "4"],
+     "argument --styles: invalid choice: 4 (choose from 1, 2, 3)"),
 ]
 
 
@@ -166,3 +170,12 @@ def test_the_command_line_writes_the_partial_result_and_exits_1(failing_step, tm
         "0.510 s: solver diverged"]
     data = json.loads((tmp_path / "r.json").read_text())
     assert data["completed"] is False and data["failure"].endswith("solver diverged")
+
+
+def test_simulate_styles_restrict_the_lookup(tmp_path, capsys):
+    """--styles sets lookup.styles (the catalogue is built with them); the printed
+    scenario loads back with them."""
+    assert cli.main(["simulate", "--styles", "3", "1", "--print-scenario"]) == 0
+    printed = tmp_path / "printed.yaml"
+    printed.write_text(capsys.readouterr().out)
+    assert load_scenario(filename=printed).lookup.styles == [3, 1]
