@@ -127,6 +127,12 @@ def test_an_output_that_cannot_be_written_is_refused_before_the_run(tmp_path, ca
     assert not (tmp_path / "other").exists()
 
 
+def test_plan_refuses_a_style_given_twice_in_one_line(capsys):
+    assert status_of(["plan", "--object", "box", "--style", "3", "3"]) == 2
+    assert capsys.readouterr().err.strip().endswith(
+        "styles must be distinct styles from 1, 2, 3; got (3, 3)")
+
+
 def test_plan_refuses_a_nan_friction_in_one_line(capsys):
     assert status_of(["plan", "--object", "box", "--friction", "nan"]) == 2
     assert capsys.readouterr().err.strip().endswith(

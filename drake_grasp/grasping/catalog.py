@@ -87,8 +87,8 @@ def build_target_catalog(obj: ParametricSurface, styles: Iterable[int] = (1, 2, 
     at most ``attempts`` candidates per style, best first). When none of those is
     feasible, each style's other candidates are solved, best first, until one is. When no
     style has one, the hand is closed on the object
-    (:func:`~drake_grasp.grasping.closing.closing_targets`: style 1's hand shape, then
-    style 3's).
+    (:func:`~drake_grasp.grasping.closing.closing_targets`: the hand shapes of styles 1
+    and 3, in the order of ``styles``).
 
     The catalogue is cached under ``cache_dir`` (default: the objects' cache directory's
     sibling ``targets``), keyed by the object's shape and parameters, the hand's
@@ -96,7 +96,11 @@ def build_target_catalog(obj: ParametricSurface, styles: Iterable[int] = (1, 2, 
     """
     if not (isinstance(keep, int) and keep >= 1):
         raise ValueError(f"keep must be a positive integer; got {keep!r}")
+    if not (isinstance(attempts, int) and attempts >= 1):
+        raise ValueError(f"attempts must be a positive integer; got {attempts!r}")
     styles = tuple(styles)                      # read more than once
+    if not styles or len(set(styles)) != len(styles) or not set(styles) <= {1, 2, 3}:
+        raise ValueError(f"styles must be distinct styles from 1, 2, 3; got {styles!r}")
     folder = Path(cache_dir or cache_directory().parent / "targets")
     key = _key(obj, styles, hand, friction, keep, pregrasp_distance, attempts)
     path = folder / f"{obj.name}_{key}.pkl"

@@ -177,7 +177,8 @@ class BarrettKinematics:
                               axes=Line(current_axes))
 
     def fingertip_positions(self, q: ArrayLike) -> np.ndarray:
-        """Fingertip (pad) points (..., 3, 3) in H at configurations q (..., 4).
+        """Fingertip (pad) points (..., 3, 3) in H at configurations q (..., 4) or decoupled
+        ones (..., 7).
 
         The same CGA chain as :meth:`forward` (eq. 37 applied to the pad point),
         evaluated fast: with M_j = c_j - s_j L_j (c, s the cosine and sine of half

@@ -124,8 +124,12 @@ def add_barrett_hand(plant: MultibodyPlant, parent_frame: Frame | None = None,
 
 
 def joint_positions(q: ArrayLike) -> dict[str, np.ndarray]:
-    """The positions of the eight hand joints (dict name → (...) array) for q (..., 4)."""
+    """The positions of the eight hand joints (dict name → (...) array) for q (..., 4)
+    (the model's coupled configuration; not a decoupled one)."""
     q = np.asarray(q, dtype=float)
+    if not q.shape or q.shape[-1] != 4:
+        raise ValueError(f"q must have shape (..., 4): the model's outer joints follow their "
+                         f"inner joints; got {q.shape}")
     return {joint: ratio * q[..., index] for joint, (index, ratio) in JOINT_SOURCES.items()}
 
 

@@ -36,8 +36,8 @@ class BarrettParams:
 
     Ranges (radians) bound the configuration q = (spread, inner_1, inner_2, inner_3), and
     ``outer_range`` each outer joint of a decoupled configuration (spread, inner_1..3,
-    outer_1..3); by default (empty) the coupled range, ``inner_range`` / 3 (the BH8's
-    distal joint reaches about 48°).
+    outer_1..3), and must hold the coupled range ``inner_range`` / 3; empty (the default)
+    is that range (:attr:`outer_bounds`; the BH8's distal joint reaches about 48°).
 
     Link sizes shape the SDF's collision and visual geometry: ``palm_radius`` of the
     palm cylinder, ``palm_depth`` of the palm surface below the knuckle plane,
@@ -84,8 +84,9 @@ class BarrettParams:
                              f"({2 * self.palm_depth}): the palm plate lies below the knuckles")
         for name in ("spread_range", "inner_range", "outer_range"):
             value = getattr(self, name)
-            if name == "outer_range" and value == ():              # the coupled range
-                value = tuple(OUTER_RATIO * v for v in self.inner_range)
+            if name == "outer_range" and len(value) == 0:          # the coupled range
+                object.__setattr__(self, name, ())
+                continue
             try:
                 low, high = (float(v) for v in value)
             except (TypeError, ValueError):
@@ -95,6 +96,19 @@ class BarrettParams:
                 raise ValueError(f"BarrettParams.{name} must satisfy 0 <= low < high <= π "
                                  f"(radians); got {(low, high)}")
             object.__setattr__(self, name, (low, high))
+        coupled = tuple(OUTER_RATIO * v for v in self.inner_range)
+        low, high = self.outer_bounds
+        if not (low <= coupled[0] + 1e-12 and high >= coupled[1] - 1e-12):
+            raise ValueError(f"BarrettParams.outer_range {self.outer_range} must hold "
+                             f"inner_range / 3 = ({coupled[0]:g}, {coupled[1]:g}): the coupled "
+                             f"fingers reach it")
+
+    @property
+    def outer_bounds(self) -> tuple[float, float]:
+        """The outer joints' range (radians): ``outer_range``, or inner_range / 3."""
+        if self.outer_range:
+            return self.outer_range
+        return (OUTER_RATIO * self.inner_range[0], OUTER_RATIO * self.inner_range[1])
 
     @property
     def palm_plate_size(self) -> tuple[float, float, float]:
@@ -121,12 +135,12 @@ class BarrettParams:
     @property
     def decoupled_lower_limits(self) -> np.ndarray:
         """Lower bounds of a decoupled configuration, (7,)."""
-        return np.append(self.lower_limits, [self.outer_range[0]] * 3)
+        return np.append(self.lower_limits, [self.outer_bounds[0]] * 3)
 
     @property
     def decoupled_upper_limits(self) -> np.ndarray:
         """Upper bounds of a decoupled configuration, (7,)."""
-        return np.append(self.upper_limits, [self.outer_range[1]] * 3)
+        return np.append(self.upper_limits, [self.outer_bounds[1]] * 3)
 
 
 #: Tolerance (radians) by which a configuration may leave its range before it is
@@ -170,7 +184,7 @@ def check_within(q: ArrayLike, low: np.ndarray, high: np.ndarray,
     n = len(low)
     names = JOINT_NAMES if n == len(JOINT_NAMES) else DECOUPLED_JOINT_NAMES
     if not q.shape or q.shape[-1] != n:
-        other = "" if n != len(JOINT_NAMES) else (
+        other = "" if n != len(JOINT_NAMES) or (q.shape and q.shape[-1] == 7) else (
             f", or (..., 7) for {DECOUPLED_JOINT_NAMES} where the joints are decoupled")
         raise ValueError(f"q must have shape (..., {n}) for {names}{other}; got {q.shape}")
     if not np.isfinite(q).all():

@@ -252,11 +252,7 @@ def barrett_hand_sdf(params: BarrettParams = BarrettParams()) -> str:
         _joint("spread_2", "palm", "knuckle_2", (0, 0, SPREAD_SIGNS[1]), p.spread_range, 0,
                mimic=("spread_1", 1.0)),
     ]
-    outer_range = p.outer_range
-    coupled = tuple(OUTER_RATIO * np.array(p.inner_range))
-    if not (outer_range[0] <= coupled[0] + 1e-12 and outer_range[1] >= coupled[1] - 1e-12):
-        raise ValueError(f"BarrettParams.outer_range {outer_range} must hold inner_range / 3 "
-                         f"= {coupled}: the model's outer joints follow their inner joints")
+    outer_range = p.outer_bounds
     for k in range(3):
         n = k + 1
         parent = f"knuckle_{n}" if SPREAD_SIGNS[k] else "palm"

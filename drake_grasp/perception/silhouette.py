@@ -236,8 +236,9 @@ class SilhouetteModel:
         if self.raster_triangles is not None:
             corners = fixed[self.raster_triangles]
             a, b = corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0]
-            # A face whose outward normal (its winding) looks at the camera projects
-            # clockwise in the image (v down); a closed solid's such faces cover it.
+            # A face whose outward normal (its winding) looks at the camera has a negative
+            # signed area in (u, v): counter-clockwise on screen, v down. A closed solid's
+            # such faces cover its projection.
             facing = a[:, 0].astype(np.int64) * b[:, 1] - a[:, 1].astype(np.int64) * b[:, 0] <= 0
             for triangle in corners[facing]:
                 cv2.fillConvexPoly(raster, triangle, 1, cv2.LINE_8, _SHIFT)

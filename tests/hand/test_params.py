@@ -82,12 +82,17 @@ def test_counts_reject_bad_input():
         to_counts([0.0, 1.0])
 
 
-def test_the_outer_range_defaults_to_the_coupled_one_and_the_model_needs_it():
-    from drake_grasp.hand.sdf import barrett_hand_sdf
+def test_the_outer_range_defaults_to_the_coupled_one_and_must_hold_it():
+    import dataclasses
 
-    assert BarrettParams(inner_range=(0.0, 2.4)).outer_range == pytest.approx((0.0, 0.8))
-    assert BarrettParams(outer_range=(0.0, 1.2)).decoupled_upper_limits[4:] == pytest.approx(1.2)
+    assert BarrettParams(inner_range=(0.0, 2.4)).outer_bounds == pytest.approx((0.0, 0.8))
+    # The default follows inner_range through dataclasses.replace too.
+    wider = dataclasses.replace(BarrettParams(), inner_range=(0.0, 2.6))
+    assert wider.outer_bounds == pytest.approx((0.0, 2.6 / 3))
+    assert BarrettParams(outer_range=np.array([0.0, 1.2])).decoupled_upper_limits[4:] == \
+        pytest.approx(1.2)
     with pytest.raises(ValueError, match="outer_range must satisfy 0 <= low < high"):
         BarrettParams(outer_range=(0.5, 0.1))
-    with pytest.raises(ValueError, match=r"outer_range \(0.0, 0.5\) must hold inner_range / 3"):
-        barrett_hand_sdf(BarrettParams(outer_range=(0.0, 0.5)))
+    with pytest.raises(ValueError, match=r"outer_range \(0.0, 0.5\) must hold inner_range / 3 "
+                                         r"= \(0, 0.814487\)"):
+        BarrettParams(outer_range=(0.0, 0.5))
