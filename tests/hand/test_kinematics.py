@@ -70,16 +70,19 @@ def test_spread_mirrors_fingers_1_and_2():
     assert side[0, 0] < -PARAMS.Aw and side[1, 0] > PARAMS.Aw
 
 
+def central_jacobian(q, step=1e-7):
+    """d(fingertip)/dq (..., 3, 3, n) by central differences of fingertip_positions."""
+    return np.stack([(KINEMATICS.fingertip_positions(q + step * e)
+                      - KINEMATICS.fingertip_positions(q - step * e)) / (2 * step)
+                     for e in np.eye(q.shape[-1])], axis=-1)
+
+
 def test_jacobian_matches_central_differences():
     q = random_configurations(30, seed=3)
     q = np.clip(q, PARAMS.lower_limits + 1e-6, PARAMS.upper_limits - 1e-6)
     J = KINEMATICS.fingertip_jacobian(q)
     assert J.shape == (30, 3, 3, 4)
-    step = 1e-7
-    numeric = np.stack([(KINEMATICS.fingertip_positions(q + step * e)
-                         - KINEMATICS.fingertip_positions(q - step * e)) / (2 * step)
-                        for e in np.eye(4)], axis=-1)
-    np.testing.assert_allclose(J, numeric, atol=1e-8)
+    np.testing.assert_allclose(J, central_jacobian(q), atol=1e-8)
     # F3 does not spread; a finger does not move with another finger's joint.
     np.testing.assert_array_equal(J[:, 2, :, 0], 0.0)
     for k in range(3):
@@ -162,10 +165,7 @@ def test_decoupled_jacobian_matches_central_differences():
     q = np.clip(q, PARAMS.decoupled_lower_limits + 1e-6, PARAMS.decoupled_upper_limits - 1e-6)
     J = KINEMATICS.fingertip_jacobian(q)
     assert J.shape == (30, 3, 3, 7)
-    step = 1e-7
-    numeric = np.stack([(KINEMATICS.fingertip_positions(q + step * e)
-                         - KINEMATICS.fingertip_positions(q - step * e)) / (2 * step)
-                        for e in np.eye(7)], axis=-1)
+    numeric = central_jacobian(q)
     np.testing.assert_allclose(J, numeric, atol=1e-8)
     qdot = np.random.default_rng(7).normal(size=(30, 7))
     np.testing.assert_allclose(KINEMATICS.fingertip_velocities(q, qdot),
