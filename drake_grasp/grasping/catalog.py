@@ -136,8 +136,9 @@ def build_target_catalog(obj: ParametricSurface, styles: Iterable[int] = (1, 2, 
                 first_reason = target.reason
         return found, first_reason
 
+    ranked = {style: [g for g in plan if g.style == style] for style in styles}
     for style in styles:
-        found, first_reason = solved([g for g in plan if g.style == style][:attempts], keep)
+        found, first_reason = solved(ranked[style][:attempts], keep)
         targets.extend(found)
         if not found and style not in reasons:
             reasons[style] = f"no feasible target: {first_reason}"     # the best-ranked's
@@ -145,7 +146,7 @@ def build_target_catalog(obj: ParametricSurface, styles: Iterable[int] = (1, 2, 
     for style in styles:
         if targets:
             break
-        found, _ = solved([g for g in plan if g.style == style][attempts:], 1)
+        found, _ = solved(ranked[style][attempts:], 1)
         targets.extend(found)
         if found:
             del reasons[style]

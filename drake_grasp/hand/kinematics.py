@@ -37,18 +37,16 @@ _FINGERS = 3
 if OUTER_RATIO != 1.0 / 3.0:
     raise ImportError(f"BarrettKinematics.fingertip_positions uses the triple-angle formulas "
                       f"of the 1/3 coupling; OUTER_RATIO is {OUTER_RATIO}")
-#: d(joint angle)/d(q) for the three joints (spread, inner, outer) of each finger, (3, 3, 4).
-_COUPLING = np.zeros((_FINGERS, 3, 4))
-for _k in range(_FINGERS):
-    _COUPLING[_k, 0, 0] = abs(SPREAD_SIGNS[_k])
-    _COUPLING[_k, 1, 1 + _k] = 1.0
-    _COUPLING[_k, 2, 1 + _k] = OUTER_RATIO
-#: The same for a decoupled configuration (spread, inner_1..3, outer_1..3), (3, 3, 7).
+#: d(joint angle)/d(q) for the three joints (spread, inner, outer) of each finger of a
+#: decoupled configuration (spread, inner_1..3, outer_1..3), (3, 3, 7), and of a coupled
+#: one (spread, inner_1..3), (3, 3, 4): the first times d(decoupled q)/d(q).
 _DECOUPLED = np.zeros((_FINGERS, 3, len(DECOUPLED_JOINT_NAMES)))
 for _k in range(_FINGERS):
     _DECOUPLED[_k, 0, 0] = abs(SPREAD_SIGNS[_k])
     _DECOUPLED[_k, 1, 1 + _k] = 1.0
     _DECOUPLED[_k, 2, 4 + _k] = 1.0
+_COUPLING = _DECOUPLED @ np.vstack([np.eye(4), np.hstack([np.zeros((3, 1)),
+                                                          OUTER_RATIO * np.eye(3)])])
 
 
 def _joint_map(q: np.ndarray) -> np.ndarray:
@@ -243,8 +241,8 @@ class BarrettKinematics:
         coefficients -2/35, 1/125, 1/375 are these rates in degrees per BH8-262
         count, with its spread axis directed the other way.
         """
-        q = check_configuration(q, self.params)
-        hand = self.forward(q)
+        hand = self.forward(q)                            # checks q
+        q = np.asarray(q, dtype=float)
         tips = up(hand.fingertips)
         tip_values = np.broadcast_to(tips.values[..., None, :], hand.axes.values.shape)
         rates = kernels.bilinear(tip_values, hand.axes.values, kernels.S_LEFT_CONTRACTION)
@@ -254,11 +252,11 @@ class BarrettKinematics:
     def fingertip_velocities(self, q: ArrayLike, qdot: ArrayLike) -> np.ndarray:
         """Fingertip velocities (..., 3, 3) at q for joint rates qdot (..., 4), or
         (..., 7) at a decoupled q, eq. (40)."""
-        q = check_configuration(q, self.params)
+        n = np.shape(q)[-1] if np.ndim(q) else 4          # q itself is checked below
         qdot = np.asarray(qdot, dtype=float)
-        if not qdot.shape or qdot.shape[-1] != q.shape[-1] or not np.isfinite(qdot).all():
-            raise ValueError(f"qdot must be a finite array of shape (..., {q.shape[-1]}), as "
-                             f"q; got {qdot!r}")
+        if not qdot.shape or qdot.shape[-1] != n or not np.isfinite(qdot).all():
+            raise ValueError(f"qdot must be a finite array of shape (..., {n}), as q; got "
+                             f"{qdot!r}")
         return np.einsum("...kxq,...q->...kx", self.fingertip_jacobian(q), qdot)
 
 

@@ -184,7 +184,8 @@ def check_within(q: ArrayLike, low: np.ndarray, high: np.ndarray,
     n = len(low)
     names = JOINT_NAMES if n == len(JOINT_NAMES) else DECOUPLED_JOINT_NAMES
     if not q.shape or q.shape[-1] != n:
-        other = "" if n != len(JOINT_NAMES) or (q.shape and q.shape[-1] == 7) else (
+        decoupled_given = bool(q.shape) and q.shape[-1] == len(DECOUPLED_JOINT_NAMES)
+        other = "" if n != len(JOINT_NAMES) or decoupled_given else (
             f", or (..., 7) for {DECOUPLED_JOINT_NAMES} where the joints are decoupled")
         raise ValueError(f"q must have shape (..., {n}) for {names}{other}; got {q.shape}")
     if not np.isfinite(q).all():
