@@ -45,7 +45,7 @@ from .objects.mesh import winding_numbers
 from .perception import StereoRigParams
 from .perception.render import add_stereo_rig
 from .systems import (BodyPose, CgaPoseEstimator, ExponentialBlendController, GraspSequencer,
-                      GraspTargetLookup)
+                      GraspTargetLookup, TorqueSwitch, add_torque_switch)
 from .wrist import JOINTS, add_wrist, wrist_positions
 
 
@@ -72,14 +72,16 @@ class Perception:
 
 @dataclass
 class Control:
-    """What :func:`add_control` adds: the three controllers, the palm's pose and the
-    hand's configuration q (4) read off the plant."""
+    """What :func:`add_control` adds: the three controllers, the palm's pose, the
+    hand's configuration q (4) read off the plant, and the TorqueSwitch that drives the
+    hand's joints from the finger controller's commands."""
 
     lookup: GraspTargetLookup
     sequencer: GraspSequencer
     fingers: ExponentialBlendController
     palm_pose: LeafSystem
     hand_configuration: MatrixGain
+    torque_switch: TorqueSwitch
 
 
 @dataclass
@@ -260,24 +262,13 @@ def add_perception(builder: DiagramBuilder, parts: PlantParts, scenario: Scenari
 
 
 def _hand_configuration(plant: MultibodyPlant, hand: ModelInstanceIndex) -> np.ndarray:
-    """The matrix (4, nq + nv) that reads q (ACTUATED_JOINTS) off the hand's state."""
+    """The matrix (4, nq + nv) that reads q (spread, inner_1..3) off the hand's state."""
     select = np.zeros((4, plant.num_positions(hand) + plant.num_velocities(hand)))
-    for k, name in enumerate(ACTUATED_JOINTS):
+    for k, name in enumerate(ACTUATED_JOINTS[:4]):
         marker = np.zeros(plant.num_positions())
         marker[plant.GetJointByName(name, hand).position_start()] = 1.0
         select[k, :plant.num_positions(hand)] = plant.GetPositionsFromArray(hand, marker)
     return select
-
-
-def _to_hand_actuators(plant: MultibodyPlant, hand: ModelInstanceIndex) -> np.ndarray:
-    """The permutation (8, 8) from (q, q̇) in ACTUATED_JOINTS order to the hand's
-    desired-state port, in actuator order."""
-    order = [ACTUATED_JOINTS.index(plant.get_joint_actuator(index).joint().name())
-             for index in plant.GetJointActuatorIndices(hand)]
-    permutation = np.zeros((8, 8))
-    for row, column in enumerate(order + [4 + k for k in order]):
-        permutation[row, column] = 1.0
-    return permutation
 
 
 def add_control(builder: DiagramBuilder, parts: PlantParts, perception: Perception,
@@ -315,18 +306,16 @@ def add_control(builder: DiagramBuilder, parts: PlantParts, perception: Percepti
     builder.Connect(configuration.get_output_port(), fingers.q_actual_input)
     builder.Connect(lookup.epsilon_output, fingers.epsilon_input)
     builder.Connect(sequencer.latched_output, fingers.latched_input)
-    to_actuators = builder.AddNamedSystem(
-        "to_hand_actuators", MatrixGain(_to_hand_actuators(plant, parts.hand)))
-    builder.Connect(fingers.q_desired_output, to_actuators.get_input_port())
-    builder.Connect(to_actuators.get_output_port(),
-                    plant.get_desired_state_input_port(parts.hand))
-    return Control(lookup, sequencer, fingers, palm_pose, configuration)
+    switch = add_torque_switch(builder, plant, parts.hand)
+    builder.Connect(fingers.q_desired_output, switch.command_input)
+    return Control(lookup, sequencer, fingers, palm_pose, configuration, switch)
 
 
 def add_logging(builder: DiagramBuilder, perception: Perception, control: Control,
                 period: float) -> dict[str, VectorLogSink]:
     """Loggers, every ``period`` s, of ε, the hand's angles (actual, α_d of eq. 59,
-    α_t), the phase and whether the estimate is found; named ``log_<signal>``."""
+    α_t), the phase, whether the estimate is found and which fingers' TorqueSwitch has
+    broken away; named ``log_<signal>``."""
     signals = {
         "epsilon": control.lookup.epsilon_output,
         "q_actual": control.hand_configuration.get_output_port(),
@@ -334,6 +323,7 @@ def add_logging(builder: DiagramBuilder, perception: Perception, control: Contro
         "q_target": control.lookup.q_target_output,
         "phase": control.sequencer.phase_output,
         "found": perception.estimator.found_output,
+        "broken": control.torque_switch.broken_output,
     }
     loggers = {}
     for name, port in signals.items():

@@ -56,6 +56,8 @@ LOG_COLUMNS = {
                  "α_t inner 3 (rad)"],
     "phase": ["time (s)", "phase"],
     "found": ["time (s)", "estimate found (0 or 1)"],
+    "broken": ["time (s)", "finger 1 broken away (0 or 1)", "finger 2 broken away (0 or 1)",
+               "finger 3 broken away (0 or 1)"],
     "pose_error": ["time (s)", "position error (mm)", "orientation error (deg)"],
     "object_position": ["time (s)", "true centre x (m)", "true centre y (m)",
                         "true centre z (m)", "estimated centre x (m)", "estimated centre y (m)",

@@ -18,21 +18,19 @@ from pydrake.multibody.plant import DiscreteContactApproximation, MultibodyPlant
 from pydrake.multibody.tree import Frame, ModelInstanceIndex
 from pydrake.systems.framework import Context
 
-from .params import OUTER_RATIO, BarrettParams, check_within
+from .params import DECOUPLED_JOINT_NAMES, BarrettParams, check_within, decoupled
 from .sdf import barrett_hand_sdf
 
 PACKAGE_NAME = "drake_grasp"
 HAND_URL = f"package://{PACKAGE_NAME}/barrett_hand.sdf"
 _SAP = (DiscreteContactApproximation.kSap, DiscreteContactApproximation.kLagged,
         DiscreteContactApproximation.kSimilar)
-#: Which entry of q drives each joint of the hand, and at what ratio.
-JOINT_SOURCES = {
-    "spread_1": (0, 1.0), "spread_2": (0, 1.0),
-    "inner_1": (1, 1.0), "inner_2": (2, 1.0), "inner_3": (3, 1.0),
-    "outer_1": (1, OUTER_RATIO), "outer_2": (2, OUTER_RATIO), "outer_3": (3, OUTER_RATIO),
-}
-#: The actuated joints, in the order of q.
-ACTUATED_JOINTS = ("spread_1", "inner_1", "inner_2", "inner_3")
+#: The actuated joints, in the order of a decoupled configuration (spread, inner_1..3,
+#: outer_1..3); the first four are those of a configuration q.
+ACTUATED_JOINTS = ("spread_1", "inner_1", "inner_2", "inner_3", "outer_1", "outer_2", "outer_3")
+#: Which entry of a decoupled configuration sets each joint of the hand (spread_2 mimics
+#: spread_1).
+JOINT_SOURCES = {"spread_2": 0, **{name: k for k, name in enumerate(ACTUATED_JOINTS)}}
 
 
 def model_directory() -> Path:
@@ -64,12 +62,13 @@ def _check_plant(plant: MultibodyPlant) -> None:
         raise ValueError(
             "add_barrett_hand() needs a discrete MultibodyPlant (time_step > 0) with a SAP "
             "contact approximation ('sap', 'lagged' or 'similar'): the hand's coupled "
-            "(mimic) joints and PD-controlled actuators need SAP; got a continuous plant")
+            "(mimic) spread joints and PD-controlled actuators need SAP; got a continuous "
+            "plant")
     approximation = plant.get_discrete_contact_approximation()
     if approximation not in _SAP:
         raise ValueError(
             "add_barrett_hand() needs a SAP contact approximation ('sap', 'lagged' or "
-            "'similar') for the hand's coupled joints and PD actuators; the plant has "
+            "'similar') for the hand's coupled spread joints and PD actuators; the plant has "
             f"{approximation}. Set it with plant.set_discrete_contact_approximation() or "
             "MultibodyPlantConfig(discrete_contact_approximation='sap')")
 
@@ -106,7 +105,7 @@ def add_barrett_hand(plant: MultibodyPlant, parent_frame: Frame | None = None,
     >>> hand = add_barrett_hand(plant, plant.world_frame())
     >>> plant.Finalize()
     >>> plant.num_actuators(hand)
-    4
+    7
     """
     _check_plant(plant)
     parser = Parser(plant) if name is None else Parser(plant, name)
@@ -123,20 +122,27 @@ def add_barrett_hand(plant: MultibodyPlant, parent_frame: Frame | None = None,
     return instance
 
 
+def _decoupled(q: np.ndarray) -> np.ndarray:
+    """A configuration (4,) or decoupled configuration (7,) as a decoupled one."""
+    return q if q.shape[-1] == len(DECOUPLED_JOINT_NAMES) else decoupled(q)
+
+
 def joint_positions(q: ArrayLike) -> dict[str, np.ndarray]:
-    """The positions of the eight hand joints (dict name → (...) array) for q (..., 4)
-    (the model's coupled configuration; not a decoupled one)."""
+    """The positions of the eight hand joints (dict name → (...) array) for a
+    configuration q (..., 4), whose outer joints follow their inner ones at 1/3, or a
+    decoupled one (..., 7)."""
     q = np.asarray(q, dtype=float)
-    if not q.shape or q.shape[-1] != 4:
-        raise ValueError(f"q must have shape (..., 4): the model's outer joints follow their "
-                         f"inner joints; got {q.shape}")
-    return {joint: ratio * q[..., index] for joint, (index, ratio) in JOINT_SOURCES.items()}
+    if not q.shape or q.shape[-1] not in (4, 7):
+        raise ValueError(f"q must have shape (..., 4) or (..., 7) (decoupled); got {q.shape}")
+    joints = _decoupled(q)
+    return {joint: joints[..., index] for joint, index in JOINT_SOURCES.items()}
 
 
-def configuration_limits(plant: MultibodyPlant, model_instance: ModelInstanceIndex
-                         ) -> tuple[np.ndarray, np.ndarray]:
-    """The lower and upper limits (4,) of q for this hand, read from the plant's joints."""
-    joints = [plant.GetJointByName(name, model_instance) for name in ACTUATED_JOINTS]
+def configuration_limits(plant: MultibodyPlant, model_instance: ModelInstanceIndex,
+                         size: int = 4) -> tuple[np.ndarray, np.ndarray]:
+    """The lower and upper limits (size,) of a configuration (size 4) or a decoupled one
+    (size 7) for this hand, read from the plant's joints."""
+    joints = [plant.GetJointByName(name, model_instance) for name in ACTUATED_JOINTS[:size]]
     return (np.array([j.position_lower_limits()[0] for j in joints]),
             np.array([j.position_upper_limits()[0] for j in joints]))
 
@@ -144,23 +150,25 @@ def configuration_limits(plant: MultibodyPlant, model_instance: ModelInstanceInd
 def _checked(plant: MultibodyPlant, model_instance: ModelInstanceIndex,
              q: ArrayLike) -> np.ndarray:
     q = np.asarray(q, dtype=float)
-    if q.shape != (4,):
-        raise ValueError(f"q must have shape (4,); got {q.shape}")
-    return check_within(q, *configuration_limits(plant, model_instance))
+    if q.shape not in ((4,), (7,)):
+        raise ValueError(f"q must have shape (4,), or (7,) for a decoupled configuration "
+                         f"{DECOUPLED_JOINT_NAMES}; got {q.shape}")
+    return check_within(q, *configuration_limits(plant, model_instance, len(q)))
 
 
 def set_hand_positions(plant: MultibodyPlant, context: Context,
                        model_instance: ModelInstanceIndex, q: ArrayLike) -> None:
-    """Set every joint of the hand from q = (spread, inner_1, inner_2, inner_3) (rad).
+    """Set every joint of the hand from q = (spread, inner_1, inner_2, inner_3) (rad),
+    or from a decoupled q = (spread, inner_1..3, outer_1..3).
 
-    The coupled joints follow: spread_2 = spread_1 = q[0] (mirrored by their axes),
-    outer_k = inner_k / 3.
+    spread_2 = spread_1 = q[0] (mirrored by their axes); for a q of four entries,
+    outer_k = inner_k / 3 (the TorqueSwitch holding).
 
     Raises
     ------
     ValueError
-        For a q that is not finite, not of shape (4,), or outside this hand's joint
-        limits (read from the plant).
+        For a q that is not finite, not of shape (4,) or (7,), or outside this hand's
+        joint limits (read from the plant).
     """
     q = _checked(plant, model_instance, q)
     for joint, value in joint_positions(q).items():
@@ -168,35 +176,45 @@ def set_hand_positions(plant: MultibodyPlant, context: Context,
 
 
 def get_hand_positions(plant: MultibodyPlant, context: Context,
-                       model_instance: ModelInstanceIndex) -> np.ndarray:
-    """The configuration q (4,) of the hand: the angles of its four actuated joints."""
+                       model_instance: ModelInstanceIndex, size: int = 4) -> np.ndarray:
+    """The configuration q (4,) of the hand, the angles of its spread and inner joints;
+    with ``size=7`` the decoupled configuration, with the outer joints' angles too."""
     return np.array([plant.GetJointByName(joint, model_instance).get_angle(context)
-                     for joint in ACTUATED_JOINTS])
+                     for joint in ACTUATED_JOINTS[:size]])
 
 
 def hand_desired_state(plant: MultibodyPlant, model_instance: ModelInstanceIndex,
                        q: ArrayLike, qdot: ArrayLike | None = None) -> np.ndarray:
-    """The vector for ``plant.get_desired_state_input_port(model_instance)``.
+    """The vector for ``plant.get_desired_state_input_port(model_instance)``, holding
+    the hand at q without a TorqueSwitch (:class:`drake_grasp.systems.TorqueSwitch`
+    drives it as the BH8 does).
 
     Parameters
     ----------
-    q : (4,) array_like
-        Desired configuration (rad).
-    qdot : (4,) array_like, optional
-        Desired joint rates (rad/s), zero by default.
+    q : (4,) or (7,) array_like
+        Desired configuration (rad); of four entries, the outer joints at a third of
+        their inner joints.
+    qdot : array_like, optional
+        Desired joint rates (rad/s), of the same size as q; zero by default.
 
     Returns
     -------
-    (8,) array
+    (14,) array
         Desired positions, then rates, of the actuated joints in actuator order.
     """
     q = _checked(plant, model_instance, q)
-    qdot = np.zeros(4) if qdot is None else np.asarray(qdot, dtype=float)
-    if qdot.shape != (4,) or not np.isfinite(qdot).all():
-        raise ValueError(f"qdot must be a finite array of shape (4,); got {qdot}")
-    order = [ACTUATED_JOINTS.index(plant.get_joint_actuator(index).joint().name())
-             for index in plant.GetJointActuatorIndices(model_instance)]
-    return np.concatenate([q[order], qdot[order]])
+    qdot = np.zeros(len(q)) if qdot is None else np.asarray(qdot, dtype=float)
+    if qdot.shape != q.shape or not np.isfinite(qdot).all():
+        raise ValueError(f"qdot must be a finite array of shape {q.shape}, like q; got {qdot}")
+    order = actuator_order(plant, model_instance)
+    return np.concatenate([_decoupled(q)[order], _decoupled(qdot)[order]])
+
+
+def actuator_order(plant: MultibodyPlant, model_instance: ModelInstanceIndex) -> list[int]:
+    """For each of the hand's actuators in the plant's order, its joint's index in
+    ACTUATED_JOINTS (the decoupled configuration)."""
+    return [ACTUATED_JOINTS.index(plant.get_joint_actuator(index).joint().name())
+            for index in plant.GetJointActuatorIndices(model_instance)]
 
 
 def hand_frames(plant: MultibodyPlant, model_instance: ModelInstanceIndex

@@ -15,8 +15,15 @@ JOINT_NAMES = ("spread", "inner_1", "inner_2", "inner_3")
 #: Names of the seven entries of a decoupled configuration (the TorqueSwitch broken away):
 #: the coupled four, then each finger's outer joint, relative to its inner link.
 DECOUPLED_JOINT_NAMES = JOINT_NAMES + ("outer_1", "outer_2", "outer_3")
+#: Reductions from each finger's motor (barrett-hand.md): to the inner joint, to the outer
+#: joint relative to its inner link while the TorqueSwitch holds, and to the outer joint
+#: once it has broken away (the inner link then stands still).
+INNER_REDUCTION, OUTER_REDUCTION, BREAKAWAY_REDUCTION = 125.0, 375.0, 93.75
 #: The outer joint of each finger turns at this ratio of its inner joint (coupled state).
-OUTER_RATIO = 1.0 / 3.0
+OUTER_RATIO = INNER_REDUCTION / OUTER_REDUCTION
+#: The outer joint turns at this ratio of the finger's command (its motor angle over
+#: INNER_REDUCTION) once the TorqueSwitch has broken away: four times OUTER_RATIO.
+BREAKAWAY_RATIO = INNER_REDUCTION / BREAKAWAY_REDUCTION
 #: Per finger (F1, F2, F3): r of the Barrett D-H table (side of the spread axis, and the
 #: sense of the spread rotation; F3 does not spread).
 SPREAD_SIGNS = (-1, 1, 0)
@@ -36,8 +43,13 @@ class BarrettParams:
 
     Ranges (radians) bound the configuration q = (spread, inner_1, inner_2, inner_3), and
     ``outer_range`` each outer joint of a decoupled configuration (spread, inner_1..3,
-    outer_1..3), and must hold the coupled range ``inner_range`` / 3; empty (the default)
-    is that range (:attr:`outer_bounds`; the BH8's distal joint reaches about 48°).
+    outer_1..3); it must hold the coupled range ``inner_range`` / 3 (the BH8's distal joint
+    reaches about 48° while coupled; the 90° it may reach once broken away is this model's
+    choice, docs/conventions.md).
+
+    ``breakaway_torque`` (N m) is the inner joint's torque at which the TorqueSwitch
+    breaks away: the inner link then stands where it is and the outer link alone closes,
+    at BREAKAWAY_RATIO of the command (:mod:`drake_grasp.hand.torque_switch`).
 
     Link sizes shape the SDF's collision and visual geometry: ``palm_radius`` of the
     palm cylinder, ``palm_depth`` of the palm surface below the knuckle plane,
@@ -62,7 +74,8 @@ class BarrettParams:
     Phi3: float = float(np.radians(50.0))
     spread_range: tuple = (0.0, float(np.pi))
     inner_range: tuple = (0.0, float(np.radians(140.0)))
-    outer_range: tuple = ()
+    outer_range: tuple = (0.0, float(np.pi / 2))
+    breakaway_torque: float = 0.5
     palm_radius: float = 0.045
     palm_depth: float = 0.012
     finger_width: float = 0.023
@@ -70,7 +83,7 @@ class BarrettParams:
 
     def __post_init__(self) -> None:
         for name in ("Aw", "A1", "A2", "A3", "D3", "Dw", "Phi2", "Phi3", "palm_radius",
-                     "palm_depth", "finger_width", "pad_thickness"):
+                     "palm_depth", "finger_width", "pad_thickness", "breakaway_torque"):
             value = getattr(self, name)
             if not np.isfinite(value) or (value <= 0 and name not in ("Aw", "Phi2", "Phi3")) \
                     or value < 0:
@@ -84,9 +97,6 @@ class BarrettParams:
                              f"({2 * self.palm_depth}): the palm plate lies below the knuckles")
         for name in ("spread_range", "inner_range", "outer_range"):
             value = getattr(self, name)
-            if name == "outer_range" and len(value) == 0:          # the coupled range
-                object.__setattr__(self, name, ())
-                continue
             try:
                 low, high = (float(v) for v in value)
             except (TypeError, ValueError):
@@ -97,18 +107,11 @@ class BarrettParams:
                                  f"(radians); got {(low, high)}")
             object.__setattr__(self, name, (low, high))
         coupled = tuple(OUTER_RATIO * v for v in self.inner_range)
-        low, high = self.outer_bounds
+        low, high = self.outer_range
         if not (low <= coupled[0] + 1e-12 and high >= coupled[1] - 1e-12):
             raise ValueError(f"BarrettParams.outer_range {self.outer_range} must hold "
                              f"inner_range / 3 = ({coupled[0]:g}, {coupled[1]:g}): the coupled "
                              f"fingers reach it")
-
-    @property
-    def outer_bounds(self) -> tuple[float, float]:
-        """The outer joints' range (radians): ``outer_range``, or inner_range / 3."""
-        if self.outer_range:
-            return self.outer_range
-        return (OUTER_RATIO * self.inner_range[0], OUTER_RATIO * self.inner_range[1])
 
     @property
     def palm_plate_size(self) -> tuple[float, float, float]:
@@ -135,12 +138,12 @@ class BarrettParams:
     @property
     def decoupled_lower_limits(self) -> np.ndarray:
         """Lower bounds of a decoupled configuration, (7,)."""
-        return np.append(self.lower_limits, [self.outer_bounds[0]] * 3)
+        return np.append(self.lower_limits, [self.outer_range[0]] * 3)
 
     @property
     def decoupled_upper_limits(self) -> np.ndarray:
         """Upper bounds of a decoupled configuration, (7,)."""
-        return np.append(self.upper_limits, [self.outer_bounds[1]] * 3)
+        return np.append(self.upper_limits, [self.outer_range[1]] * 3)
 
 
 #: Tolerance (radians) by which a configuration may leave its range before it is

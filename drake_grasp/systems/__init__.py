@@ -6,6 +6,7 @@ from .cga_pose_estimator import CgaPoseEstimator
 from .exponential_blend_controller import ExponentialBlendController
 from .grasp_sequencer import GraspSequencer
 from .grasp_target_lookup import GraspTargetLookup
+from .torque_switch import TorqueSwitch, add_torque_switch
 
 __all__ = ["BodyPose", "CgaPoseEstimator", "ExponentialBlendController", "GraspSequencer",
-           "GraspTargetLookup"]
+           "GraspTargetLookup", "TorqueSwitch", "add_torque_switch"]

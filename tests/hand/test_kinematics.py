@@ -173,8 +173,8 @@ def test_decoupled_jacobian_matches_central_differences():
 
 
 def test_decoupled_configurations_are_checked_by_name():
-    with pytest.raises(ValueError, match=r"outer_2\) is outside its range \[0, 0.814"):
-        KINEMATICS.fingertip_positions([0, 0, 0, 0, 0, 1.0, 0])
+    with pytest.raises(ValueError, match=r"outer_2\) is outside its range \[0, 1.5708\]"):
+        KINEMATICS.fingertip_positions([0, 0, 0, 0, 0, 1.7, 0])
     with pytest.raises(ValueError, match=r"\(\.\.\., 4\).*or \(\.\.\., 7\)"):
         KINEMATICS.forward([0, 0, 0, 0, 0])
     with pytest.raises(ValueError, match=r"qdot must be a finite array of shape \(\.\.\., 7\)"):

@@ -46,12 +46,19 @@ def test_plant_fingertips_equal_cga_fingertips(params):
     assert worst < 1e-9
 
 
-def coupling_matrix(plant, hand):
-    """d(plant positions)/dq for the welded hand, (nq, 4)."""
-    C = np.zeros((plant.num_positions(), 4))
-    for name, (index, ratio) in JOINT_SOURCES.items():
-        C[plant.GetJointByName(name, hand).position_start(), index] = ratio
+def decoupled_matrix(plant, hand):
+    """d(plant positions)/d(decoupled q) for the welded hand, (nq, 7): the spread moves
+    both spread joints."""
+    C = np.zeros((plant.num_positions(), 7))
+    for name, index in JOINT_SOURCES.items():
+        C[plant.GetJointByName(name, hand).position_start(), index] = 1.0
     return C
+
+
+def coupling_matrix(plant, hand):
+    """d(plant positions)/dq for the welded hand, (nq, 4): the outer joints at 1/3."""
+    return decoupled_matrix(plant, hand) @ np.vstack([np.eye(4), np.c_[np.zeros(3),
+                                                                         np.eye(3) / 3]])
 
 
 def test_cga_jacobian_equals_plant_jacobian():
@@ -68,17 +75,6 @@ def test_cga_jacobian_equals_plant_jacobian():
             np.testing.assert_allclose(J[k], J_plant, atol=1e-8)
 
 
-def set_decoupled(plant, context, hand, q):
-    """The plant's joints at a decoupled configuration q (7,): spread on both spread
-    joints, each inner and outer joint its own angle (the mimic constraints are
-    constraints of the dynamics, not of the positions)."""
-    for name in ("spread_1", "spread_2"):
-        plant.GetJointByName(name, hand).set_angle(context, q[0])
-    for k in range(3):
-        plant.GetJointByName(f"inner_{k + 1}", hand).set_angle(context, q[1 + k])
-        plant.GetJointByName(f"outer_{k + 1}", hand).set_angle(context, q[4 + k])
-
-
 def test_plant_equals_cga_kinematics_at_decoupled_configurations():
     """The fingertips and their Jacobian at outer angles off the coupling, against the
     plant's own frames and Jacobian (d(positions)/dq: spread moves both spread joints)."""
@@ -87,13 +83,12 @@ def test_plant_equals_cga_kinematics_at_decoupled_configurations():
     plant, hand, context = welded_hand()
     kinematics = BarrettKinematics()
     palm, tips = hand_frames(plant, hand)
-    C = np.zeros((plant.num_positions(), 7))
-    for name, column in (("spread_1", 0), ("spread_2", 0), ("inner_1", 1), ("inner_2", 2),
-                         ("inner_3", 3), ("outer_1", 4), ("outer_2", 5), ("outer_3", 6)):
-        C[plant.GetJointByName(name, hand).position_start(), column] = 1.0
+    C = decoupled_matrix(plant, hand)
     worst = 0.0
     for q in random_decoupled(100, seed=13):
-        set_decoupled(plant, context, hand, q)
+        set_hand_positions(plant, context, hand, q)
+        np.testing.assert_allclose(get_hand_positions(plant, context, hand, size=7), q,
+                                   atol=1e-15)
         worst = max(worst, np.abs(tip_positions(plant, hand, context)
                                   - kinematics.fingertip_positions(q)).max())
         J = kinematics.fingertip_jacobian(q)
@@ -106,16 +101,17 @@ def test_plant_equals_cga_kinematics_at_decoupled_configurations():
 
 def test_model_has_the_documented_structure():
     plant, hand, context = welded_hand()
-    assert plant.num_actuators(hand) == 4
+    assert plant.num_actuators(hand) == 7
     assert plant.num_positions(hand) == 8
-    assert plant.num_constraints() == 4
+    assert plant.num_constraints() == 1                    # spread_2 mimics spread_1
     actuated = sorted(plant.get_joint_actuator(i).joint().name()
                       for i in plant.GetJointActuatorIndices(hand))
-    assert actuated == ["inner_1", "inner_2", "inner_3", "spread_1"]
+    assert actuated == sorted(["spread_1", "inner_1", "inner_2", "inner_3", "outer_1",
+                               "outer_2", "outer_3"])
     mass = sum(plant.get_body(b).default_mass() for b in plant.GetBodyIndices(hand))
     assert mass == pytest.approx(1.18)
     np.testing.assert_allclose(np.degrees(plant.GetJointByName("outer_1", hand)
-                                          .position_upper_limits()), [140 / 3])
+                                          .position_upper_limits()), [90.0])
     # Fingertip frames: z is the outward normal of the pad (pointing at the object).
     set_hand_positions(plant, context, hand, np.zeros(4))
     palm, tips = hand_frames(plant, hand)
@@ -171,7 +167,10 @@ def test_set_hand_positions_rejects_bad_q():
         set_hand_positions(plant, context, hand, np.zeros((2, 4)))
 
 
-def test_simulated_hand_reaches_its_target_with_couplings_held():
+def test_simulated_hand_reaches_a_constant_desired_state():
+    """hand_desired_state holds the hand at q (no TorqueSwitch): each joint's PD takes it
+    there; the free finger's coupling through the switch is tested in
+    tests/systems/test_torque_switch.py."""
     builder = DiagramBuilder()
     plant, _ = AddMultibodyPlant(MultibodyPlantConfig(time_step=0.001,
                                                       discrete_contact_approximation="sap"),
@@ -191,13 +190,11 @@ def test_simulated_hand_reaches_its_target_with_couplings_held():
     q = np.stack([position[n] for n in ("spread_1", "inner_1", "inner_2", "inner_3")])
     error = np.abs(q - target[:, None]).max(axis=0)
     times = log.sample_times()
-    # docs/results.md: within 0.01 rad from 0.1 s on, 1.4e-3 rad at 1.5 s (the PD's
-    # gravity sag), couplings held to 5e-6 and 1.4e-6 rad; bounds 10-40% above those.
     assert error[0] > 0.5                                      # it starts far off
-    assert np.all(error[times >= 0.1] < 0.01)
+    assert np.all(error[times >= 0.2] < 0.01)
     assert error[-1] < 1.6e-3
     for k in (1, 2, 3):
-        assert np.abs(position[f"outer_{k}"] - position[f"inner_{k}"] / 3).max() < 6e-6
+        assert abs(position[f"outer_{k}"][-1] - target[k] / 3) < 1.6e-3
     assert np.abs(position["spread_1"] - position["spread_2"]).max() < 2e-6
     assert plant.GetJointByName("spread_1", hand).revolute_axis()[2] == -1.0
     assert plant.GetJointByName("spread_2", hand).revolute_axis()[2] == 1.0
@@ -273,17 +270,21 @@ def test_contact_properties_are_the_documented_ones():
 
 
 def test_every_joint_limit_follows_the_parameters():
-    params = BarrettParams(spread_range=(0.0, 1.0), inner_range=(0.0, 2.6))
+    params = BarrettParams(spread_range=(0.0, 1.0), inner_range=(0.0, 2.6),
+                           outer_range=(0.0, 1.2))
     plant, hand, context = welded_hand(params)
-    for name, (index, ratio) in JOINT_SOURCES.items():
+    ranges = {"spread": params.spread_range, "inner": params.inner_range,
+              "outer": params.outer_range}
+    for name in JOINT_SOURCES:
         joint = plant.GetJointByName(name, hand)
-        low, high = (params.spread_range if index == 0 else params.inner_range)
         np.testing.assert_allclose([joint.position_lower_limits()[0],
                                     joint.position_upper_limits()[0]],
-                                   [ratio * low, ratio * high], err_msg=name)
+                                   ranges[name.split("_")[0]], err_msg=name)
     set_hand_positions(plant, context, hand, [0.9, 2.55, 0.0, 0.0])   # custom range
     with pytest.raises(ValueError, match="spread.*outside its range \\[0, 1\\]"):
         set_hand_positions(plant, context, hand, [2.0, 0.0, 0.0, 0.0])
+    with pytest.raises(ValueError, match="outer_2.*outside its range \\[0, 1.2\\]"):
+        set_hand_positions(plant, context, hand, [0.0, 0.0, 0.0, 0.0, 0.0, 1.3, 0.0])
 
 
 def test_pads_take_the_contact_when_the_hand_closes_on_a_box():

@@ -82,13 +82,10 @@ def test_counts_reject_bad_input():
         to_counts([0.0, 1.0])
 
 
-def test_the_outer_range_defaults_to_the_coupled_one_and_must_hold_it():
-    import dataclasses
-
-    assert BarrettParams(inner_range=(0.0, 2.4)).outer_bounds == pytest.approx((0.0, 0.8))
-    # The default follows inner_range through dataclasses.replace too.
-    wider = dataclasses.replace(BarrettParams(), inner_range=(0.0, 2.6))
-    assert wider.outer_bounds == pytest.approx((0.0, 2.6 / 3))
+def test_the_outer_range_must_hold_the_coupled_one():
+    assert BarrettParams().outer_range == pytest.approx((0.0, np.pi / 2))
+    # The default holds inner_range / 3 for any inner range within [0, π].
+    assert BarrettParams(inner_range=(0.0, np.pi)).outer_range[1] > np.pi / 3
     assert BarrettParams(outer_range=np.array([0.0, 1.2])).decoupled_upper_limits[4:] == \
         pytest.approx(1.2)
     with pytest.raises(ValueError, match="outer_range must satisfy 0 <= low < high"):
@@ -96,3 +93,5 @@ def test_the_outer_range_defaults_to_the_coupled_one_and_must_hold_it():
     with pytest.raises(ValueError, match=r"outer_range \(0.0, 0.5\) must hold inner_range / 3 "
                                          r"= \(0, 0.814487\)"):
         BarrettParams(outer_range=(0.0, 0.5))
+    with pytest.raises(ValueError, match="breakaway_torque must be finite and > 0"):
+        BarrettParams(breakaway_torque=0.0)
