@@ -63,11 +63,11 @@ def plan_one(family, seed):
         scene = HandAndObject(obj)
         for target in catalog.targets:
             depth, pair = deepest(scene, target.T_OH, target.q)
-            depths.append({"style": target.grasp.style, "depth_m": depth,
+            depths.append({"style": target.style, "depth_m": depth,
                            "where": None if pair is None else list(pair)})
     return {"family": family, "seed": seed, "name": obj.name, "seconds": seconds,
             "targets": len(catalog.targets),
-            "styles": sorted({t.grasp.style for t in catalog.targets}),
+            "styles": sorted({t.style for t in catalog.targets}),
             "hand_first": sum(t.hand_first for t in catalog.targets),
             "reasons": {str(k): v for k, v in catalog.reasons.items() if v},
             "depths": depths}

@@ -79,7 +79,7 @@ def main(argv=None):
         closed = max((t.closed_form_residuals.max() for t in catalog.targets), default=np.nan)
         median_time = statistics.median(times)
         catalogues.append({"object": kind, "median_seconds": median_time, "targets": len(
-            catalog.targets), "styles": sorted({t.grasp.style for t in catalog.targets}),
+            catalog.targets), "styles": sorted({t.style for t in catalog.targets}),
             "residual_median_m": float(np.median(residuals)),
             "residual_max_m": float(np.max(residuals)), "closed_form_max_m": float(closed),
             "reasons": {str(k): v for k, v in catalog.reasons.items()}})

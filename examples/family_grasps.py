@@ -53,7 +53,7 @@ def main(argv=None):
     args = parser.parse_args(argv)
     grasps = first_grasps()
     for obj, target in grasps:
-        print(f"{obj.name}: style {target.grasp.style}, q (deg) "
+        print(f"{obj.name}: style {target.style}, q (deg) "
               f"{np.degrees(target.q).round(1)}, contacts moved "
               f"{1000 * target.contacts_moved:.1f} mm")
     from pydrake.geometry import StartMeshcat

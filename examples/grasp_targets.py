@@ -51,9 +51,9 @@ def draw_png(path, obj, targets, catalog):
             base = hand.axes[k, 0].point * [1, 1, 0] + [0, 0, kinematics.params.Dw]
             chain = np.vstack([base, hand.joint_points[k], hand.fingertips[k]])
             chain = chain @ T[:3, :3].T + T[:3, 3]
-            axes.plot(*chain.T, color=COLORS[target.grasp.style], linewidth=2.5)
+            axes.plot(*chain.T, color=COLORS[target.style], linewidth=2.5)
             axes.scatter(*target.grasp.contacts[k], color="k", s=20)
-        axes.set_title(f"style {target.grasp.style}: q = "
+        axes.set_title(f"style {target.style}: q = "
                        + ", ".join(f"{a:.0f}°" for a in np.degrees(target.q))
                        + f"\nmax fingertip residual {1000 * target.residuals.max():.3f} mm",
                        fontsize=9)
@@ -87,7 +87,7 @@ def draw_meshcat(meshcat, grasps, spacing):
         (instance,) = Parser(plant, f"object_{column}").AddModels(str(object_sdf(obj)))
         plant.WeldFrames(plant.world_frame(), plant.GetFrameByName(obj.name, instance), X_WO)
         hand = add_barrett_hand(plant, plant.world_frame(), X_WO @ target.X_OH,
-                                name=f"hand_{column}_style_{target.grasp.style}")
+                                name=f"hand_{column}_style_{target.style}")
         hands.append((hand, target))
     plant.Finalize()
     MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat)
@@ -106,7 +106,7 @@ def main(argv=None):
     catalog = build_target_catalog(obj)
     targets = first_targets(catalog)
     for target in targets:
-        print(f"style {target.grasp.style}: q (deg) {np.degrees(target.q).round(1)}, "
+        print(f"style {target.style}: q (deg) {np.degrees(target.q).round(1)}, "
               f"max fingertip residual {1000 * target.residuals.max():.4f} mm")
     for style, reason in sorted(catalog.reasons.items()):
         print(f"style {style}: none: {reason}")

@@ -52,7 +52,8 @@ class TargetCatalog:
     cached: bool = False
 
     def for_style(self, style: int) -> list[GraspTarget]:
-        return [t for t in self.targets if t.grasp.style == style]
+        """The targets of this style as their contacts show it (``GraspTarget.style``)."""
+        return [t for t in self.targets if t.style == style]
 
 
 def _source_digest() -> str:
@@ -162,6 +163,12 @@ def build_target_catalog(obj: ParametricSurface, styles: Iterable[int] = (1, 2, 
         elif closing_reason:
             reasons[style] += (f"; closing the hand on it from above and the sides, most "
                                f"often {closing_reason}")
+    for style in styles:
+        shown = sorted({t.style for t in targets if t.grasp.style == style} - {style})
+        if shown and style not in reasons and not any(t.style == style for t in targets):
+            reasons[style] = (f"the search for style {style} found only grasps of style "
+                              f"{' and '.join(map(str, shown))} by their contacts (a parallel "
+                              f"pinch is style 3)")
     catalog = TargetCatalog(obj.name, targets, reasons, time.perf_counter() - start,
                             obj.symmetry)
     if use_cache:

@@ -34,11 +34,44 @@ RING_FRICTION_SHARE = 0.5
 RING_PROFILE_SAMPLES = 400
 RING_LEVELS = 5
 
+#: Two contact normals within this angle (rad) of each other, and the third within it of
+#: opposing them, make a parallel pinch (:func:`style_of`).
+PARALLEL_ANGLE = float(np.radians(10.0))
+
 #: ``residual(points (R, k, 3), normals (R, k, 3), rows (R,)) -> (R, m)`` of :func:`_refine`
 #: (any arguments: a lambda with a default argument must fit).
 Residual = Callable[..., np.ndarray]
 #: (up, height, tip radius): a support plane and the rounded fingertip's radius.
 TipSupport = tuple[np.ndarray, float, float]
+
+
+def style_of(grasp: GraspCandidate) -> int:
+    """The grasp's style as its contacts show it, whichever search found it
+    (``grasp.style``): 2 with a palm contact (sec. 7.2); 3 for a parallel pinch, two
+    normals within PARALLEL_ANGLE of each other and the third within it of opposing them
+    (sec. 7.3); else the search's style.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from dataclasses import replace
+    >>> from drake_grasp.grasping import plan_grasps
+    >>> from drake_grasp.objects import make_object
+    >>> grasp = plan_grasps(make_object("box")).best(1)
+    >>> pinch = replace(grasp, normals=np.array([[1.0, 0, 0], [1.0, 0, 0], [-1.0, 0, 0]]))
+    >>> style_of(pinch)
+    3
+    """
+    if grasp.palm is not None:
+        return 2
+    normals = grasp.normals / np.linalg.norm(grasp.normals, axis=1, keepdims=True)
+    cosines = normals @ normals.T
+    limit = np.cos(PARALLEL_ANGLE)
+    for pair in combinations(range(3), 2):
+        (lone,) = set(range(3)) - set(pair)
+        if cosines[pair] > limit and (cosines[lone, list(pair)] < -limit).all():
+            return 3
+    return grasp.style
 
 
 def _evaluate(model: ObjectModel, params: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -39,6 +39,7 @@ from ..objects.distance import SurfaceDistance
 from ..objects.surface import ParametricSurface
 from .candidates import GraspCandidate, ObjectModel
 from .planner import object_model, support_plane, unit_up
+from .styles import style_of
 
 #: Largest fingertip-to-contact distance (m) of a feasible target.
 RESIDUAL_LIMIT = 1e-3
@@ -160,6 +161,12 @@ class GraspTarget:
     reason: str
     contacts_moved: float = 0.0
     hand_first: bool = False
+
+    @property
+    def style(self) -> int:
+        """The grasp's style as its contacts show it (:func:`.styles.style_of`): a
+        parallel pinch is style 3 even where the search for style 1 found it."""
+        return style_of(self.grasp)
 
     @property
     def T_OH(self) -> np.ndarray:

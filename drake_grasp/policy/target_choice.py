@@ -94,13 +94,13 @@ class TargetChooser:
 
     def __init__(self, catalog: TargetCatalog, config: LookupConfig | None = None) -> None:
         self.config = check(config if config is not None else LookupConfig(), "lookup")
-        targets = [t for t in catalog.targets if t.grasp.style in self.config.styles]
+        targets = [t for t in catalog.targets if t.style in self.config.styles]
         if not targets:
             raise ConfigError(f"the target catalogue of {catalog.object_name!r} has no "
                               f"feasible target of the styles {self.config.styles} "
                               f"(lookup.styles): {catalog.reasons}")
         self.symmetry = catalog.symmetry
-        self.styles = np.array([t.grasp.style for t in targets], dtype=int)
+        self.styles = np.array([t.style for t in targets], dtype=int)
         self.T_OH = np.array([t.T_OH for t in targets])
         self.T_OH_pregrasp = np.array([to_matrix(t.M_OH_pregrasp) for t in targets])
         self.q_target = np.array([t.q for t in targets])

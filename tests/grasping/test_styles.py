@@ -319,3 +319,21 @@ def test_a_plan_from_a_given_model_is_the_plan_and_a_wrong_model_is_refused():
     np.testing.assert_array_equal(own[0].contacts, given[0].contacts)
     with pytest.raises(ValueError, match="model is of sphere, not of cylinder"):
         plan_grasps(cylinder, model=object_model(make_object("sphere")))
+
+
+def test_a_grasp_is_labelled_by_its_contacts_whichever_search_found_it():
+    from dataclasses import replace
+
+    from drake_grasp.grasping.styles import PARALLEL_ANGLE, style_of
+
+    grasp = plan_grasps(make_object("cylinder")).best(1)
+    assert grasp.palm is None and style_of(grasp) == 1          # three normals at 120°
+    tilt = 0.8 * PARALLEL_ANGLE
+    pinch = np.array([[1.0, 0.0, 0.0], [np.cos(tilt), np.sin(tilt), 0.0], [-1.0, 0.0, 0.0]])
+    for order in ([0, 1, 2], [2, 0, 1], [1, 2, 0]):           # the lone finger anywhere
+        assert style_of(replace(grasp, normals=pinch[order])) == 3
+    splayed = pinch.copy()
+    splayed[1] = [np.cos(1.5 * PARALLEL_ANGLE), np.sin(1.5 * PARALLEL_ANGLE), 0.0]
+    assert style_of(replace(grasp, normals=splayed)) == 1
+    palm = plan_grasps(make_object("cylinder"), styles=[2]).best(2)
+    assert style_of(palm) == 2 and style_of(replace(palm, style=1)) == 2

@@ -140,7 +140,7 @@ def test_the_styles_the_lookup_may_choose(two_targets):
     only_parallel = TargetChooser(two_targets, LookupConfig(styles=[3]))
     assert set(only_parallel.styles) == {3} and len(only_parallel.styles) < len(two_targets.targets)
     T_WO = pose([0.4, 0.1, 0.0])
-    first = next(t for t in two_targets.targets if t.grasp.style == 1)
+    first = next(t for t in two_targets.targets if t.style == 1)
     choice = only_parallel.choose(T_WO, T_WO @ first.T_OH)      # the hand at a style-1 target
     assert only_parallel.styles[choice.index] == 3
     with pytest.raises(ValueError, match=r"no feasible target of the styles \[2\] "

@@ -42,7 +42,7 @@ def test_targets_move_rigidly_with_the_object(catalog, X_WO):
         np.testing.assert_allclose(out["X_WH_pregrasp"].GetAsMatrix4(),
                                    X_WO.GetAsMatrix4() @ target.X_OH_pregrasp.GetAsMatrix4(),
                                    atol=1e-12)
-        assert out["style"][0] == target.grasp.style
+        assert out["style"][0] == target.style
         np.testing.assert_allclose(out["q_target"], target.q)
         np.testing.assert_allclose(out["q_preshape"], target.q_preshape)
         assert out["epsilon"][0] == pytest.approx(0.0, abs=1e-6)
