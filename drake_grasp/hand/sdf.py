@@ -124,8 +124,19 @@ def _geometry(name, kind, size, center, color, contact):
 """
 
 
-def _link(name, parent, T_parent_link, mass_block, shapes):
+def _visual(name, radius, length, center, color):
+    """A visual-only cylinder about the link's z axis (a joint's rounded housing)."""
+    return f"""    <visual name="{name}_visual">
+      <pose>{_num(center[0])} {_num(center[1])} {_num(center[2])} 0 0 0</pose>
+      <geometry>{_shape("cylinder", (radius, length))}</geometry>
+      <material><diffuse>{color}</diffuse></material>
+    </visual>
+"""
+
+
+def _link(name, parent, T_parent_link, mass_block, shapes, housings=()):
     body = "".join(_geometry(f"{name}_{part}", *spec) for part, spec in shapes)
+    body += "".join(_visual(f"{name}_{part}", *spec) for part, spec in housings)
     return f"""  <link name="{name}">
     <pose relative_to="{parent}">{_pose(T_parent_link)}</pose>
 {mass_block}{body}  </link>
@@ -220,7 +231,8 @@ def barrett_hand_sdf(params: BarrettParams = BarrettParams()) -> str:
             center = (size[0] / 2, 0.0, -p.D3)
             parts.append(_link(knuckle, "palm", T_W1, _inertial(
                 KNUCKLE_MASS, center, _box_inertia(KNUCKLE_MASS, size)),
-                [("body", ("box", size, center, _GREY, LINK_CONTACT))]))
+                [("body", ("box", size, center, _GREY, LINK_CONTACT))],
+                [("pivot", (p.finger_width / 2, size[2], (0.0, 0.0, -p.D3), _GREY))]))
             members.append(knuckle)
             inner_parent, T_parent_inner = knuckle, T_12
         else:
@@ -234,6 +246,9 @@ def barrett_hand_sdf(params: BarrettParams = BarrettParams()) -> str:
             p, np.ptp(extents["outer"][0]), extents["outer"][0][0], 0.4 * p.A3)
         rounded_tip = ("tip", ("cylinder", (p.D3, p.finger_width), (p.A3, 0.0, 0.0), _PAD,
                                PAD_CONTACT))
+        # Each link's joint end is rounded, as the BH8's are: a housing about the joint's
+        # axis as thick as the link's body (visual only).
+        housing = [("joint", (p.D3 - p.pad_thickness, p.finger_width, (0.0, 0.0, 0.0), _GREY))]
         for link, parent, X, mass, body, pad, extra in (
             (f"inner_link_{n}", inner_parent, T_parent_inner, INNER_MASS, inner_body, inner_pad,
              []),
@@ -242,7 +257,7 @@ def barrett_hand_sdf(params: BarrettParams = BarrettParams()) -> str:
         ):
             parts.append(_link(link, parent, X, _inertial(mass, body[1], _box_inertia(
                 mass, body[0])), [("body", ("box", *body, _GREY, LINK_CONTACT)),
-                                  ("pad", ("box", *pad, _PAD, PAD_CONTACT))] + extra))
+                                  ("pad", ("box", *pad, _PAD, PAD_CONTACT))] + extra, housing))
         parts.append(f"""  <frame name="finger_{n}_tip" attached_to="outer_link_{n}">
     <pose relative_to="outer_link_{n}">{_pose(T_34)}</pose>
   </frame>

@@ -307,3 +307,25 @@ def test_pads_take_the_contact_when_the_hand_closes_on_a_box():
             touching |= {n.split("::")[-1] for n in names if n != "box"}
     assert {f"outer_link_{k}_pad_collision" for k in (1, 2, 3)} <= touching
     assert not any("body" in name for name in touching)
+
+
+def test_the_links_joint_housings_are_visual_only():
+    """Each finger link's joint end and each knuckle's pivot is drawn rounded; none of the
+    housings collides, so the collision geometry is the boxes the targets check."""
+    from pydrake.geometry import Role
+
+    builder, plant, scene_graph, hand = scene()
+    inspector = scene_graph.model_inspector()
+
+    def names(role):
+        return {inspector.GetName(g).split("::")[-1]
+                for g in inspector.GetAllGeometryIds(role)}
+
+    housings = {f"{link}_link_{k}_joint_visual" for link in ("inner", "outer")
+                for k in (1, 2, 3)} | {"knuckle_1_pivot_visual", "knuckle_2_pivot_visual"}
+    assert housings <= names(Role.kIllustration)
+    assert housings <= names(Role.kPerception)             # the cameras see them too
+    collision = names(Role.kProximity)
+    assert not {name.replace("_visual", "_collision") for name in housings} & collision
+    assert {name.replace("_collision", "_visual") for name in collision} <= \
+        names(Role.kIllustration)                          # every collision shape drawn
