@@ -302,6 +302,7 @@ def add_control(builder: DiagramBuilder, parts: PlantParts, perception: Percepti
     fingers = builder.AddNamedSystem("finger_controller", ExponentialBlendController(
         scenario.fingers, period))
     builder.Connect(lookup.q_target_output, fingers.q_target_input)
+    builder.Connect(lookup.q_reach_output, fingers.q_reach_input)
     builder.Connect(lookup.q_preshape_output, fingers.q_preshape_input)
     builder.Connect(configuration.get_output_port(), fingers.q_actual_input)
     builder.Connect(lookup.epsilon_output, fingers.epsilon_input)

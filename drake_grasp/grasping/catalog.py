@@ -85,8 +85,9 @@ def build_target_catalog(obj: ParametricSurface, styles: Iterable[int] = (1, 2, 
                          cache_dir: str | os.PathLike[str] | None = None,
                          use_cache: bool = True, attempts: int = 2) -> TargetCatalog:
     """Plan grasps, solve their targets, keep the feasible ones (``keep`` per style, from
-    at most ``attempts`` candidates per style, best first). When none of those is
-    feasible, each style's other candidates are solved, best first, until one is. When no
+    at most ``attempts`` candidates per style, best first; a style with none among those
+    tries as many more). When no style has one then, each style's other candidates are
+    solved, best first, until one is feasible. When no
     style has one, the hand is closed on the object
     (:func:`~drake_grasp.grasping.closing.closing_targets`: the hand shapes of styles 1
     and 3, in the order of ``styles``).
@@ -143,11 +144,20 @@ def build_target_catalog(obj: ParametricSurface, styles: Iterable[int] = (1, 2, 
         targets.extend(found)
         if not found and style not in reasons:
             reasons[style] = f"no feasible target: {first_reason}"     # the best-ranked's
+    # A style whose best-ranked candidates gave none: as many more, so that every style
+    # the object has is in its table (style 2's palm sites are ranked by a guess of where
+    # the fingers land; a box's first two sites put the palm on its edge).
+    for style in styles:
+        if not any(t.grasp.style == style for t in targets):
+            found, _ = solved(ranked[style][attempts:2 * attempts], keep)
+            targets.extend(found)
+            if found:
+                reasons.pop(style, None)
     # None of the best-ranked candidates gave a target: the others, until one does.
     for style in styles:
         if targets:
             break
-        found, _ = solved(ranked[style][attempts:], 1)
+        found, _ = solved(ranked[style][2 * attempts:], 1)
         targets.extend(found)
         if found:
             del reasons[style]

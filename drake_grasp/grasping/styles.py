@@ -543,10 +543,13 @@ def style2(model: ObjectModel, friction: float, reach: HandReach,
            hand_width: float) -> tuple[list[GraspCandidate], str]:
     """Style 2 (sec. 7.2): the palm on the object, aligned with three points 25 mm apart
     whose normals are parallel to π_b (eq. 48), π_b the plane through the centre of mass
-    orthogonal to the principal axis L_p. The palm pushes along -n(π1); F3 and F1/F2 take
-    the points of the palm's cross-section whose normals are the palm's turned by ±120°
-    about L_p (F1 and F2 ± hand_width/2 along L_p); the forces that balance all six
-    contacts best (non-negative least squares) are the candidate's."""
+    orthogonal to the principal axis L_p. The palm pushes along -n(π1). The fingers'
+    contacts rank the candidates only (the target's fingers land where they close,
+    :mod:`drake_grasp.grasping.wrap`): F3 and F1/F2 at the points of the palm's
+    cross-section whose normals are the palm's turned by ±120° about L_p (F1 and F2
+    ± hand_width/2 along L_p), or the nearest samples where the surface has no such
+    normals; the forces that balance all six contacts best (non-negative least squares)
+    are the candidate's."""
     u = model.principal_axis
     size = model.surface.size
     height = (model.points - model.center) @ u
@@ -598,8 +601,12 @@ def style2(model: ObjectModel, friction: float, reach: HandReach,
     finger_params, finger_costs = _refine(model, start, fingertip)
     found: list[GraspCandidate] = []
     for k in range(len(sites)):
-        if palm_costs[k] > TOLERANCE or finger_costs[k] > TOLERANCE:
+        if palm_costs[k] > TOLERANCE:
             continue
+        # Where no surface point has the ±120° normals (a box's faces meet at 90°), the
+        # nearest samples stand in: the fingers land where they close (grasping.wrap).
+        exact = finger_costs[k] <= TOLERANCE
+        finger = finger_params[k] if exact else start[k]
         if np.max(np.abs(palm_normals[k] @ u)) > 1e-3:
             continue
         plane = plane_through(*palm_points[k])             # π1 = x1 ∧ x2 ∧ x3 ∧ e∞
@@ -607,15 +614,15 @@ def style2(model: ObjectModel, friction: float, reach: HandReach,
         palm = PalmContact(palm_points[k].mean(axis=0), normal, palm_points[k],
                            palm_params[k], palm_normals[k],
                            *_bulge(model, palm_params[k], palm_points[k], normal))
-        contacts, normals = _evaluate(model, finger_params[k])
+        contacts, normals = _evaluate(model, finger)
         forces = _balance(model, np.vstack([contacts, palm.points]),
                           np.vstack([normals, palm.normals]))
-        candidate = _candidate(model, 2, finger_params[k], forces[:3], friction, palm,
+        candidate = _candidate(model, 2, finger, forces[:3], friction, palm,
                                palm_forces=forces[3:])
-        if not reach.problems(candidate.contacts) and not any(
+        if not (exact and reach.problems(candidate.contacts)) and not any(
                 _equivalent(model, candidate.contacts, other.contacts) for other in found):
             found.append(candidate)
     if found:
         return found, ""
     return [], ("no palm site with three points 25 mm apart whose normals are parallel to π_b "
-                "has fingertip points at ±120° about L_p within the hand's reach")
+                "(eq. 48) whose ±120° fingertip points are within the hand's reach")

@@ -23,7 +23,7 @@ D-H tip) is where the tip touches a contact facing the pad squarely.
 import functools
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -33,13 +33,16 @@ from ..cga import (Motor, circle_through, line, motor, motor_exp, to_matrix,
                    transform_points, translator)
 from ..cga.kernels import EUCLIDEAN_BIVECTOR, INFINITY_VECTOR, bivector_from_vector
 from ..cga.multivector import Multivector
-from ..hand import BarrettKinematics, BarrettParams
+from ..hand import BarrettKinematics, BarrettParams, decoupled
 from ..hand.params import SPREAD_SIGNS
 from ..objects.distance import SurfaceDistance
 from ..objects.surface import ParametricSurface
 from .candidates import GraspCandidate, ObjectModel
 from .planner import object_model, support_plane, unit_up
 from .styles import style_of
+
+if TYPE_CHECKING:
+    from .wrap import Wrap
 
 #: Largest fingertip-to-contact distance (m) of a feasible target.
 RESIDUAL_LIMIT = 1e-3
@@ -114,7 +117,8 @@ class GraspTarget:
     M_OH : Motor
         The hand's palm frame H in the object frame O, as a CGA motor.
     q : (4,) array
-        The target configuration (spread, inner_1, inner_2, inner_3), radians.
+        The target configuration (spread, inner_1, inner_2, inner_3), radians: the
+        fingers' motor commands (see ``wrap``).
     M_OH_pregrasp : Motor
         The pre-grasp pose: backed off from the target along :func:`approach_direction`
         (styles 1 and 3) or the palm normal (style 2).
@@ -145,6 +149,11 @@ class GraspTarget:
     hand_first : bool
         Found by closing the hand on the object (:mod:`drake_grasp.grasping.closing`)
         rather than from the planner's contacts; its ``closed_form_residuals`` are NaN.
+    wrap : Wrap or None
+        Style 2: the fingers wrapped on the object as the TorqueSwitch closes them
+        (:mod:`drake_grasp.grasping.wrap`), with every contact; then ``q`` is the motor
+        command that stops them there and ``residuals`` each finger's last part's
+        distance to the surface. None for styles 1 and 3.
     """
 
     grasp: GraspCandidate
@@ -161,6 +170,20 @@ class GraspTarget:
     reason: str
     contacts_moved: float = 0.0
     hand_first: bool = False
+    wrap: "Wrap | None" = None
+
+    @property
+    def q_reach(self) -> np.ndarray:
+        """α_t of eq. 59 while the hand reaches, before the grasp is latched: q, but for
+        style 2 its pre-shape (a wrap's fingers hold it until the palm is on the object:
+        :class:`~drake_grasp.grasping.wrap.Wrap`)."""
+        return self.q_preshape if self.wrap is not None else self.q
+
+    @property
+    def joints(self) -> np.ndarray:
+        """Where the target leaves the hand's joints, a decoupled configuration (7,): the
+        wrap's for style 2, else q's with each outer joint at a third of its inner."""
+        return self.wrap.joints if self.wrap is not None else decoupled(self.q)
 
     @property
     def style(self) -> int:
@@ -834,67 +857,6 @@ def _palm_sides(grasp: GraspCandidate, up: np.ndarray) -> list[np.ndarray]:
     return [normal, -normal] if normal @ up >= 0 else [-normal, normal]
 
 
-def _palm_on_object(kinematics, grasp, distance, support):
-    """Style 2's target (sec. 7.2): the palm on the object, aligned with the three points'
-    plane π1 (z_H = -n(π1), the palm surface's centre on ``palm.touch``, x_H along the
-    F1-F2 pair), then each finger closes (spread 0) until its pad point meets the surface.
-
-    Returns (M_OH, q, landed (3, 3), (depth, where) of :func:`deepest_part`), or None if a
-    finger closes on nothing."""
-    from ..cga import from_matrix
-
-    p = kinematics.params
-    palm = grasp.palm
-    z = -palm.normal
-    pair = grasp.contacts[1] - grasp.contacts[0]
-    x = pair - (pair @ z) * z
-    x /= np.linalg.norm(x)
-    T = np.eye(4)
-    T[:3, :3] = np.stack([x, np.cross(z, x), z], axis=1)
-    T[:3, 3] = palm.touch - p.palm_top * z
-    M = from_matrix(T)
-
-    def clearance(points):
-        """Signed distance of rounded-tip centres to the surface, less the tip radius."""
-        return distance(points)[0] - p.D3
-
-    angles = np.linspace(p.inner_range[0], p.inner_range[1], 71)
-    q = np.zeros(4)
-    for k in range(3):
-        def centres(theta):
-            configuration = np.zeros((np.size(theta), 4))
-            configuration[:, 1 + k] = theta
-            return transform_points(M, kinematics.tip_centres(configuration)[:, k])
-        touching = clearance(centres(angles)) <= 0
-        first = int(np.argmax(touching))
-        if not touching[first] or first == 0:
-            return None
-        low, high = angles[first - 1], angles[first]
-        for _ in range(20):                         # bisection onto the surface
-            middle = 0.5 * (low + high)
-            if clearance(centres(middle))[0] <= 0:
-                high = middle
-            else:
-                low = middle
-        q[1 + k] = low
-    landed, _ = _fingertips_in_object(kinematics, M, q)
-    return M, q, landed, deepest_part(distance, kinematics, M, q, support)
-
-
-def _landed_grasp(model, grasp, landed, friction):
-    """The style-2 grasp with its finger contacts where the fingers landed."""
-    from .styles import _balance, _evaluate
-
-    params = _surface_params_near(model, landed)
-    contacts, normals = _evaluate(model, params)
-    palm = grasp.palm
-    forces = _balance(model, np.vstack([contacts, palm.points]),
-                      np.vstack([normals, palm.normals]))
-    from .styles import _candidate
-
-    return _candidate(model, 2, params, forces[:3], friction, palm, palm_forces=forces[3:])
-
-
 def solve_target(obj: ParametricSurface, grasp: GraspCandidate,
                  hand: BarrettKinematics | None = None,
                  pregrasp_distance: float = PREGRASP_DISTANCE, up: ArrayLike = (0.0, 0.0, 1.0),
@@ -1033,40 +995,68 @@ def _assembled(kinematics: BarrettKinematics, grasp: GraspCandidate, fit: _Fit, 
 
 def _palm_target(obj, kinematics, grasp, distance, support, pregrasp_distance, friction,
                  model=None):
-    """Style 2: the palm on the object first, the fingers closed onto it."""
+    """Style 2: the palm on the object, the fingers wrapped on it as the TorqueSwitch
+    closes them (:mod:`drake_grasp.grasping.wrap`); the hand's x axis along the principal
+    axis first, then across it."""
+    from .wrap import MAX_STANDOFF, _HandOnObject, palm_pose, wrap_fingers, wrapped_grasp
+
     if distance is None:
         raise ValueError("a style-2 target needs a closed object (its inside)")
-    landing = _palm_on_object(kinematics, grasp, distance, support)
-    palm_normal = -grasp.palm.normal
-    if landing is None:
-        return GraspTarget(grasp, translator(np.zeros(3)), np.zeros(4), translator(
-            np.zeros(3)), np.zeros(4), np.full(3, np.inf), np.full(3, np.nan),
-            np.full(3, np.nan), 0.0, np.nan, False,
-            "with the palm on the object, a finger closes without touching it")
-    M, q, landed, (depth, where) = landing
-    landed_grasp = _landed_grasp(model or object_model(obj), grasp, landed, friction)
-    tips, pads = _fingertips_in_object(kinematics, M, q)
-    centres = landed_grasp.contacts + kinematics.params.D3 * landed_grasp.normals
-    residuals = np.linalg.norm(tips - centres, axis=-1)
-    q0, M0 = closed_form(kinematics, centres, grasp.palm.normal)
-    closed_tips, _ = _fingertips_in_object(kinematics, M0, q0)
-    misalignment = np.arccos(np.clip(np.sum(-pads * landed_grasp.normals, -1), -1, 1))
+    model = model or object_model(obj)
+    hand = _HandOnObject(kinematics, distance, support)
+    axis = model.principal_axis
+    first = None
+    for x_axis in (axis, np.cross(axis, grasp.palm.normal)):
+        placed = palm_pose(grasp.palm, x_axis, hand, spread=0.0)
+        if placed is None:
+            reason = (f"with the palm on the object, the open hand is not clear of it within "
+                      f"{1000 * MAX_STANDOFF:.0f} mm")
+        elif not placed[1]:
+            reason = "with the palm over the object, the open fingers meet it before the palm"
+        else:
+            wrap = wrap_fingers(kinematics, placed[0], 0.0, hand, PRESHAPE_CLEARANCE,
+                                pregrasp_distance)
+            if not isinstance(wrap, str):
+                landed = wrapped_grasp(model, wrap, grasp.palm, friction)
+                target = _wrapped_target(kinematics, landed, wrap, distance, support,
+                                         pregrasp_distance)
+                if target.feasible:
+                    return target
+                first = first or target
+                continue
+            reason = wrap
+        first = first or GraspTarget(
+            grasp, translator(np.zeros(3)), np.zeros(4), translator(np.zeros(3)), np.zeros(4),
+            np.full(3, np.inf), np.full(3, np.nan), np.full(3, np.nan), 0.0, np.nan, False,
+            reason)
+    return first
+
+
+def _wrapped_target(kinematics, grasp, wrap, distance, support, pregrasp_distance):
+    """The GraspTarget of a :class:`~drake_grasp.grasping.wrap.Wrap`, checked: every
+    finger touches, no part deeper than PENETRATION_LIMIT, every pad facing its contact,
+    force closure with all the contacts."""
+    M, joints = wrap.M_OH, wrap.joints
+    depth, where = deepest_part(distance, kinematics, M, joints, support)
+    _, pads = _fingertips_in_object(kinematics, M, joints)
+    misalignment = np.arccos(np.clip(np.sum(-pads * wrap.finger_normals, -1), -1, 1))
     T = to_matrix(M)
     palm_centre = T[:3, :3] @ [0.0, 0.0, kinematics.params.palm_top] + T[:3, 3]
     palm_gap = float(np.linalg.norm(palm_centre - grasp.palm.touch))
     reasons = []
-    if residuals.max() > RESIDUAL_LIMIT:
-        reasons.append(f"a fingertip stays {1000 * residuals.max():.1f} mm from the surface")
+    if wrap.finger_gaps.max() > RESIDUAL_LIMIT:
+        reasons.append(f"a finger stays {1000 * wrap.finger_gaps.max():.1f} mm off the surface")
     if depth > PENETRATION_LIMIT:
         reasons.append(f"with the palm on the object, {where} reaches {1000 * depth:.1f} mm "
                        f"deep (limit {1000 * PENETRATION_LIMIT:.0f} mm)")
     if misalignment.max() > PAD_ALIGNMENT_LIMIT:
         reasons.append(f"a pad meets the object at {np.degrees(misalignment.max()):.0f}°")
-    M_pregrasp = translator(pregrasp_distance * (-palm_normal)) * M
-    q_preshape = preshape(kinematics, M, q, landed_grasp.contacts, landed_grasp.normals)
-    return GraspTarget(landed_grasp, M, q, M_pregrasp, q_preshape, residuals,
-                       np.linalg.norm(closed_tips - centres, axis=-1),
-                       misalignment, depth, palm_gap, not reasons, "; ".join(reasons))
+    if not grasp.quality.force_closure:
+        reasons.append("the palm's, the links' and the tips' contacts are not force closure")
+    M_pregrasp = translator(pregrasp_distance * grasp.palm.normal) * M
+    return GraspTarget(grasp, M, wrap.q, M_pregrasp, wrap.q_open, wrap.finger_gaps,
+                       np.full(3, np.nan), misalignment, depth, palm_gap, not reasons,
+                       "; ".join(reasons), wrap=wrap)
 
 
 __all__ = ["GraspTarget", "solve_target", "closed_form", "refine", "refine_with_clearance",

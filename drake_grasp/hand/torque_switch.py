@@ -62,6 +62,26 @@ def finger_drive(command: ArrayLike, rate: ArrayLike, broken: ArrayLike,
         outer_rate=np.where(slipping, BREAKAWAY_RATIO, OUTER_RATIO) * rate)
 
 
+def command_for(joints: ArrayLike) -> np.ndarray:
+    """The motor command (..., 4) that leaves the fingers at the decoupled configuration
+    ``joints`` (..., 7) closing from open: c = inner + (outer − OUTER_RATIO inner) /
+    BREAKAWAY_RATIO, where a finger broke away at its inner angle (c = inner where
+    outer = inner / 3, the clutch holding).
+
+    Examples
+    --------
+    >>> command_for([0.0, 0.6, 0.6, 0.9, 0.2, 0.6, 0.3]).round(3).tolist()
+    [0.0, 0.6, 0.9, 0.9]
+    """
+    joints = np.asarray(joints, dtype=float)
+    if not joints.shape or joints.shape[-1] != 7:
+        raise ValueError(f"joints must have shape (..., 7) (spread, inner_1..3, outer_1..3); "
+                         f"got {joints.shape}")
+    inner, outer = joints[..., 1:4], joints[..., 4:7]
+    return np.concatenate([joints[..., :1], inner + (outer - OUTER_RATIO * inner)
+                           / BREAKAWAY_RATIO], axis=-1)
+
+
 def switch_update(broken: ArrayLike, command_at_break: ArrayLike, command: ArrayLike,
                   inner_load: ArrayLike, breakaway_torque: float
                   ) -> tuple[np.ndarray, np.ndarray]:
@@ -79,4 +99,4 @@ def switch_update(broken: ArrayLike, command_at_break: ArrayLike, command: Array
     return (broken | breaking) & ~engaging, np.where(breaking, command, at_break)
 
 
-__all__ = ["FingerDrive", "finger_drive", "switch_update"]
+__all__ = ["FingerDrive", "command_for", "finger_drive", "switch_update"]

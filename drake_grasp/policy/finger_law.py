@@ -19,7 +19,11 @@ Each control tick (period dt), with ε the hand pose error of eq. 59:
    left of the squeeze, up to the joint's effort limit (with the BH8 model's 20 N m/rad
    and 1 N m, the limit, from 0.05 rad of squeeze on). The squeezed angles are clipped
    to the joint limits, which weakens the grip of a target within ``squeeze`` of its
-   upper limit.
+   upper limit. Until the latch α_t is the target's ``q_reach``: its angles, but for a
+   style-2 target, whose fingers wrap the object through the TorqueSwitch, its
+   pre-shape, so that they close only once the palm is on the object (blended towards
+   the wrap, fingers half closed with the palm 45 mm off curled into the box's near side
+   and pushed it 12 mm).
 2. The fingertip error e = x(α_d) − x(q_c) of the CGA forward kinematics, from the
    commanded configuration q_c, is turned into a joint step δ by one short-horizon
    least-squares problem: min ‖J(q_c) δ − e‖² + μ‖δ‖² with q_c + δ within the joint
@@ -77,12 +81,16 @@ class FingerLaw:
         self._max_step = np.asarray(config.max_speed, dtype=float) * self.period
 
     def blend(self, q_target: np.ndarray, q_preshape: np.ndarray, epsilon: float,
-              latched: bool = False) -> np.ndarray:
+              latched: bool = False, q_reach: np.ndarray | None = None) -> np.ndarray:
         """α_d of eq. (59), within the joint limits (``q_preshape`` is α_a); ε counts as
-        0 and the target is squeezed once ``latched``."""
+        0 and the target is squeezed once ``latched``. Before the latch α_t is
+        ``q_reach`` (the target's ``q_reach``; q_target if None)."""
         weight = 1.0 if latched else np.exp(-float(epsilon) ** 2)
-        squeeze = self._squeeze if latched else 0.0
-        target = np.clip(np.asarray(q_target, dtype=float) + squeeze, self.lower, self.upper)
+        if latched:
+            target = np.asarray(q_target, dtype=float) + self._squeeze
+        else:
+            target = np.asarray(q_target if q_reach is None else q_reach, dtype=float)
+        target = np.clip(target, self.lower, self.upper)
         return weight * target + (1.0 - weight) * np.asarray(q_preshape, dtype=float)
 
     def step(self, q_command: np.ndarray, q_blend: np.ndarray) -> np.ndarray:

@@ -104,6 +104,7 @@ class TargetChooser:
         self.T_OH = np.array([t.T_OH for t in targets])
         self.T_OH_pregrasp = np.array([to_matrix(t.M_OH_pregrasp) for t in targets])
         self.q_target = np.array([t.q for t in targets])
+        self.q_reach = np.array([t.q_reach for t in targets])
         self.q_preshape = np.array([t.q_preshape for t in targets])
         # The continuous turns, sampled once: the lookup chooses every control tick.
         self._spins = self.symmetry.spin_rotations(self.config.spins, UP)

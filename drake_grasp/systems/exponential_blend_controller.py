@@ -16,7 +16,11 @@ class ExponentialBlendController(LeafSystem):
     Input ports
     -----------
     q_target : vector (4)
-        α_t, the chosen target's configuration (GraspTargetLookup's ``q_target``).
+        α_t once the grasp is latched, the chosen target's configuration
+        (GraspTargetLookup's ``q_target``).
+    q_reach : vector (4), optional
+        α_t before the latch (GraspTargetLookup's ``q_reach``); q_target where it is not
+        connected.
     q_preshape : vector (4)
         α_a, the chosen target's pre-shape (GraspTargetLookup's ``q_preshape``).
     q_actual : vector (4)
@@ -52,6 +56,7 @@ class ExponentialBlendController(LeafSystem):
         super().__init__()
         self.law = FingerLaw(config, period, params)
         self.q_target_input = self.DeclareVectorInputPort(name="q_target", size=4)
+        self.q_reach_input = self.DeclareVectorInputPort(name="q_reach", size=4)
         self.q_preshape_input = self.DeclareVectorInputPort(name="q_preshape", size=4)
         self.q_actual_input = self.DeclareVectorInputPort(name="q_actual", size=4)
         self.epsilon_input = self.DeclareVectorInputPort(name="epsilon", size=1)
@@ -76,10 +81,12 @@ class ExponentialBlendController(LeafSystem):
 
     def blend(self, context: Context) -> np.ndarray:
         """α_d of eq. 59 from the inputs now."""
-        return self.law.blend(self.q_target_input.Eval(context),
-                              self.q_preshape_input.Eval(context),
+        q_target = self.q_target_input.Eval(context)
+        q_reach = (self.q_reach_input.Eval(context) if self.q_reach_input.HasValue(context)
+                   else q_target)
+        return self.law.blend(q_target, self.q_preshape_input.Eval(context),
                               self.epsilon_input.Eval(context)[0],
-                              self.latched_input.Eval(context)[0] > 0.5)
+                              self.latched_input.Eval(context)[0] > 0.5, q_reach)
 
     def CalcBlend(self, context: Context, output: BasicVector) -> None:
         output.SetFromVector(self.blend(context))

@@ -28,7 +28,10 @@ class GraspTargetLookup(LeafSystem):
     X_WH_target, X_WH_pregrasp : abstract RigidTransform
         The chosen target's hand pose and pre-grasp pose, for the object at X_WO.
     q_target : vector (4)
-        Its configuration α_t (eq. 59).
+        Its configuration α_t (eq. 59), once the grasp is latched.
+    q_reach : vector (4)
+        α_t before the grasp is latched (``GraspTarget.q_reach``): q_target, but a style-2
+        target's pre-shape (its fingers close through the TorqueSwitch once latched).
     q_preshape : vector (4)
         Its pre-shape, α_a of eq. 59 (the target's spread, each finger opened until its
         tip stands ``PRESHAPE_CLEARANCE`` off its contact).
@@ -75,6 +78,8 @@ class GraspTargetLookup(LeafSystem):
             calc=weak(self.CalcPregrasp), prerequisites_of_calc=state | object_pose)
         self.q_target_output = self.DeclareVectorOutputPort(
             name="q_target", size=4, calc=weak(self.CalcQTarget), prerequisites_of_calc=state)
+        self.q_reach_output = self.DeclareVectorOutputPort(
+            name="q_reach", size=4, calc=weak(self.CalcQReach), prerequisites_of_calc=state)
         self.q_preshape_output = self.DeclareVectorOutputPort(
             name="q_preshape", size=4, calc=weak(self.CalcQPreshape), prerequisites_of_calc=state)
         self.epsilon_output = self.DeclareVectorOutputPort(
@@ -110,6 +115,9 @@ class GraspTargetLookup(LeafSystem):
 
     def CalcQTarget(self, context: Context, output: BasicVector) -> None:
         output.SetFromVector(self.chooser.q_target[self.choice(context).index])
+
+    def CalcQReach(self, context: Context, output: BasicVector) -> None:
+        output.SetFromVector(self.chooser.q_reach[self.choice(context).index])
 
     def CalcQPreshape(self, context: Context, output: BasicVector) -> None:
         output.SetFromVector(self.chooser.q_preshape[self.choice(context).index])

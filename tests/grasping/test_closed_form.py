@@ -22,8 +22,7 @@ PARAMS = KINEMATICS.params
 #: tips from their targets, and of its joint angles (rad) and its palm (mm) from the exact
 #: solution the D-H chain reaches from it; checked to 0.1 mm and 0.01 rad.
 CASES = {("cylinder", 1): (16.5, 0.11, 37.4), ("cylinder", 3): (24.5, 0.37, 81.8),
-         ("box", 1): (24.5, 0.37, 81.8), ("box", 3): (24.5, 0.37, 81.8),
-         ("bottle", 2): (132.7, 1.23, 256.1)}
+         ("box", 1): (24.5, 0.37, 81.8), ("box", 3): (24.5, 0.37, 81.8)}
 
 
 def dh_tip_centres(q, T_OH=np.eye(4)):
@@ -60,15 +59,12 @@ def exact_solution(centres, q0, T0):
 
 def case_centres(kind, style):
     """Reachable targets for the tips: the D-H tips' centres at the first target of that
-    style (the bottle's style 2 is refused for its knuckles, but its tips reach), and
-    the palm's side of their plane (a style-2 grasp's palm normal, as the solve uses)."""
+    style, and the palm's side of their plane."""
     obj = make_object(kind)
     grasp = plan_grasps(obj, styles=(style,))[0]
     target = solve_target(obj, grasp)
     assert target.residuals.max() < 1e-4, target.reason
     centres = dh_tip_centres(target.q, target.T_OH)
-    if grasp.palm is not None:                 # as the target solve calls it
-        return centres, grasp.palm.normal
     return centres, target.T_OH[:3, 3] - centres.mean(axis=0)
 
 

@@ -31,7 +31,7 @@ def catalogs(tmp_path_factory):
 def test_targets_put_fingertips_on_contacts_within_limits(catalogs, kind):
     catalog = catalogs[kind]
     params = BarrettParams()
-    for target in catalog.targets:
+    for target in [t for t in catalog.targets if t.wrap is None]:   # style 2: test_wrap.py
         assert target.feasible
         assert np.all(target.q >= params.lower_limits - 1e-12)
         assert np.all(target.q <= params.upper_limits + 1e-12)
@@ -72,7 +72,8 @@ def test_targets_put_fingertips_on_contacts_within_limits(catalogs, kind):
 def test_the_preshaped_hand_descends_clear_of_the_object_and_its_table(catalogs, kind):
     """The reach of the closed loop, kinematically: the palm on the straight line from the
     pre-grasp (8 cm back) to the target, the fingers at eq. 59's blend of the pre-shape
-    and the target angles for the pose error h / 5 cm of a palm h from the target. The
+    and the target's angles before the latch (``q_reach``: a style-2 target's fingers
+    hold their pre-shape) for the pose error h / 5 cm of a palm h from the target. The
     hand never reaches into the object or below its table by more than PENETRATION_LIMIT,
     by Drake's signed distances (measured deepest: 0.32 mm, the disk's tips into its
     table at the target; 0.31 mm, the cup, 5 mm before it)."""
@@ -83,7 +84,7 @@ def test_the_preshaped_hand_descends_clear_of_the_object_and_its_table(catalogs,
         back /= np.linalg.norm(back)
         for h in np.linspace(0.0, PREGRASP_DISTANCE, 17):
             weight = np.exp(-(h / LookupConfig().position_scale) ** 2)
-            q = weight * target.q + (1 - weight) * target.q_preshape
+            q = weight * target.q_reach + (1 - weight) * target.q_preshape
             T_OH = to_matrix(translator(h * back) * target.M_OH)
             nearest = min(scene.distances(T_OH, q).values(), default=np.inf)
             assert nearest >= -PENETRATION_LIMIT, (kind, target.grasp.style, h, nearest)
@@ -109,23 +110,6 @@ def test_the_papers_closed_form_lands_24_5_mm_off_and_the_refinement_on(catalogs
     assert worst == pytest.approx(0.0245, abs=1e-4), worst
     for target in catalogs[kind].targets:
         assert target.residuals.max() < 0.05e-3, target.residuals
-
-
-def test_style_2_puts_the_palm_on_the_object():
-    obj = make_object("bottle")
-    grasp = plan_grasps(obj, styles=(2,))[0]
-    target = solve_target(obj, grasp)
-    palm = grasp.palm
-    T = target.T_OH
-    np.testing.assert_allclose(T[:3, 2], -palm.normal, atol=1e-9)       # aligned with π1
-    surface = T[:3, :3] @ [0, 0, 0.084 - 0.012] + T[:3, 3]
-    np.testing.assert_allclose(surface, palm.touch, atol=1e-9)           # touching it
-    assert target.palm_gap < 1e-9
-    assert target.residuals.max() < 1e-3                 # every rounded tip on the surface
-    # Measured: with the palm on the bottle, the knuckles (12 mm proud of the palm's
-    # surface) are 12 mm inside it, so this target is refused, naming them.
-    assert not target.feasible and "a knuckle into the object reaches 12.0 mm" in target.reason
-    assert target.penetration == pytest.approx(12.0e-3, abs=0.02e-3)
 
 
 def test_unreachable_grasps_are_infeasible_with_a_reason():

@@ -17,7 +17,7 @@ def test_targets_touch_with_the_tips_and_nothing_else(kind):
     catalog = build_target_catalog(obj)
     scene = HandAndObject(obj)
     assert catalog.targets
-    for target in catalog.targets:
+    for target in [t for t in catalog.targets if t.wrap is None]:   # style 2: test_wrap.py
         distances = scene.distances(target.T_OH, target.q)
         tips = [d for (name, other), d in distances.items()
                 if other == "object" and name.endswith("_tip_collision")]

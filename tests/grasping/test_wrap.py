@@ -1,0 +1,101 @@
+"""Style 2's targets: the palm on the object, the fingers wrapped on it as the
+TorqueSwitch closes them (drake_grasp.grasping.wrap), checked against Drake's signed
+distances between the hand's SDF and the object's."""
+
+import numpy as np
+import pytest
+
+from drake_grasp.grasping import build_target_catalog
+from drake_grasp.grasping.clearance import HandAndObject
+from drake_grasp.grasping.target import PENETRATION_LIMIT
+from drake_grasp.hand import BarrettParams
+from drake_grasp.hand.params import OUTER_RATIO
+from drake_grasp.hand.torque_switch import command_for, finger_drive
+from drake_grasp.objects import make_object
+
+WRAPPED = ("cylinder", "bottle", "box")
+
+
+@pytest.fixture(scope="module")
+def catalogs(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("targets")
+    return {kind: build_target_catalog(make_object(kind), styles=(2,), cache_dir=folder)
+            for kind in WRAPPED}
+
+
+@pytest.mark.parametrize("kind", WRAPPED)
+def test_style_2_targets_wrap_the_fingers_with_the_palm_on_the_object(catalogs, kind):
+    targets = catalogs[kind].targets
+    assert targets, catalogs[kind].reasons
+    scene = HandAndObject(make_object(kind))
+    params = BarrettParams()
+    for target in targets:
+        assert target.feasible and target.style == 2
+        wrap = target.wrap
+        np.testing.assert_allclose(target.T_OH[:3, 2], -target.grasp.palm.normal, atol=1e-9)
+        # The motor command drives the switch to the stopped joints: holding where the
+        # outer joint is at a third, broken away at the inner angle where it is not.
+        np.testing.assert_allclose(target.q, command_for(target.joints), atol=1e-12)
+        drive = finger_drive(target.q[1:], np.zeros(3), wrap.broken, target.joints[1:4])
+        np.testing.assert_allclose(drive.inner, target.joints[1:4], atol=1e-12)
+        np.testing.assert_allclose(drive.outer, target.joints[4:], atol=1e-12)
+        coupled = np.isclose(target.joints[4:], OUTER_RATIO * target.joints[1:4])
+        assert np.all(coupled != wrap.broken)
+        assert np.all(target.joints[4:] <= params.outer_range[1])
+        # By Drake's signed distances: the palm or its knuckles touch, each finger's
+        # last link touches, a broken finger's inner link too, nothing is deeper than
+        # PENETRATION_LIMIT and the table is clear.
+        distances = scene.distances(target.T_OH, target.joints)
+        on_object = {name: d for (name, other), d in distances.items() if other == "object"}
+        table = [d for (_, other), d in distances.items() if other == "table"]
+        assert min(on_object.values()) >= -PENETRATION_LIMIT
+        assert min(table, default=1.0) > 0.0
+        # Touching is within TOUCHING = 1 mm by the sampled distance, whose tangent planes
+        # read short near a box's edges: Drake measured up to 1.96 mm there.
+        assert min(d for name, d in on_object.items()
+                   if name.startswith(("palm", "knuckle"))) < 2.5e-3
+        for k in (1, 2, 3):
+            last = [d for name, d in on_object.items()
+                    if name.startswith(f"outer_link_{k}_")]
+            assert min(last) < 2.5e-3, (kind, k, last)
+            if wrap.broken[k - 1]:
+                inner = [d for name, d in on_object.items()
+                         if name.startswith(f"inner_link_{k}_")]
+                assert min(inner) < 2.5e-3, (kind, k, inner)
+        # The quality counts every contact: the palm's, the links' and the tips'.
+        assert len(wrap.contacts) > 3 and target.grasp.quality.force_closure
+        assert {"inner link"} <= set(wrap.parts) or not wrap.broken.any()
+
+
+def test_the_box_s_style_2_fingers_break_away_and_wrap(catalogs):
+    """Measured: on the box, F1's and F2's inner links meet its side and their clutches
+    break away; their outer joints close on past a third of the inner (0.66 rad against
+    0.53)."""
+    wrap = catalogs["box"].targets[0].wrap
+    assert wrap.broken.tolist() == [True, True, False]
+    assert np.all(wrap.joints[4:6] > OUTER_RATIO * wrap.joints[1:3] + 0.1)
+
+
+@pytest.mark.parametrize("kind", WRAPPED)
+def test_the_pre_shape_clears_the_object_all_the_way_in(catalogs, kind):
+    """The pre-shape the fingers hold until the latch keeps every finger 2 cm (less the
+    sampling of the hand's surface) off the object with the palm anywhere from the
+    pre-grasp to the target, by Drake's signed distances; a finger that cannot open that
+    far stands fully open."""
+    from drake_grasp.cga import to_matrix, translator
+
+    scene = HandAndObject(make_object(kind))
+    for target in catalogs[kind].targets:
+        np.testing.assert_allclose(target.q_reach, target.q_preshape)
+        back = to_matrix(target.M_OH_pregrasp)[:3, 3] - target.T_OH[:3, 3]
+        back /= np.linalg.norm(back)
+        for h in np.linspace(0.0, 0.08, 9):
+            T_OH = to_matrix(translator(h * back) * target.M_OH)
+            distances = scene.distances(T_OH, target.q_preshape)
+            for k in (1, 2, 3):
+                finger = min((d for (name, other), d in distances.items() if other ==
+                              "object" and name.startswith((f"inner_link_{k}_",
+                                                            f"outer_link_{k}_"))), default=1.0)
+                fully_open = target.q_preshape[k] == BarrettParams().inner_range[0]
+                # A fully open finger may stand nearer (the box's F1: 5.9 mm), clear.
+                assert finger > (0.0 if fully_open else 0.015), (kind, k, h, finger)
