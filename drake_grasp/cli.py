@@ -42,6 +42,20 @@ def _format_target(target: GraspTarget) -> str:
         f"    quality: force closure {grasp.quality.force_closure}, epsilon (Ferrari-Canny) "
         f"{grasp.quality.epsilon:.4f}, volume {grasp.quality.volume:.4g}",
     ]
+    if target.wrap is not None:
+        wrap = target.wrap
+        broken = [k + 1 for k in np.flatnonzero(wrap.broken)]
+        lines[1] = lines[1].replace("(spread, inner 1-3)", "(spread, inner 1-3: the motor "
+                                    "commands)")
+        lines.insert(3, "    joints (deg):       " + "  ".join(
+            f"{a:7.2f}" for a in np.degrees(target.joints))
+            + "   (spread, inner 1-3, outer 1-3: where the fingers stop; broken away: "
+            + (", ".join(f"F{k}" for k in broken) or "none") + ")")
+        lines.insert(4, "    touching: " + ", ".join(
+            sorted({part for part in wrap.parts})) + f" ({len(wrap.contacts)} contacts, "
+            "all counted in the quality)")
+        lines[-2] = ("    fingers off the surface (mm, sampled): "
+                     + " ".join(f"{1000 * r:.4f}" for r in target.residuals))
     return "\n".join(lines)
 
 

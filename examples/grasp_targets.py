@@ -4,8 +4,9 @@
     python examples/grasp_targets.py --object cylinder --png targets.png --test
 
 Meshcat shows one object and one Barrett hand (the Drake model) per style, side by side,
-the fingertips on their contacts; the PNG draws the same with the CGA skeleton of the
-hand. Runs headless: Meshcat serves on localhost.
+the fingertips on their contacts (style 2: the fingers wrapped as the TorqueSwitch
+leaves them); the PNG draws the same with the CGA skeleton of the hand. Runs headless:
+Meshcat serves on localhost.
 """
 
 import sys
@@ -39,7 +40,7 @@ def draw_png(path, obj, targets, catalog):
         axes.plot_trisurf(*vertices.T, triangles=triangles, color=(0.95, 0.55, 0.2),
                           alpha=0.3, linewidth=0)
         T = target.T_OH
-        hand = kinematics.forward(target.q)
+        hand = kinematics.forward(target.joints)     # where the fingers stop
         p = kinematics.params
         half_x, half_y = 0.845 * p.palm_radius, 0.51 * p.palm_radius   # the SDF's plate
         palm = np.array([[x, y, p.Dw - p.palm_depth]
@@ -95,7 +96,7 @@ def draw_meshcat(meshcat, grasps, spacing):
     context = diagram.CreateDefaultContext()
     plant_context = plant.GetMyMutableContextFromRoot(context)
     for hand, target in hands:
-        set_hand_positions(plant, plant_context, hand, target.q)
+        set_hand_positions(plant, plant_context, hand, target.joints)
     meshcat.SetProperty("/Grid", "visible", False)
     diagram.ForcedPublish(context)
 

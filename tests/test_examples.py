@@ -41,11 +41,25 @@ def test_hand_sliders_rejects_a_bad_duration():
 def test_grasp_styles_draws_and_saves_a_png(tmp_path):
     png = tmp_path / "grasps.png"
     result = subprocess.run(
-        [sys.executable, str(ROOT / "examples" / "grasp_styles.py"), "--object", "box",
+        [sys.executable, str(ROOT / "examples" / "grasp_styles.py"), "--object", "cup",
          "--png", str(png), "--test"], capture_output=True, text=True, timeout=300)
     assert result.returncode == 0, result.stderr
     assert "style 1: epsilon (Ferrari-Canny)" in result.stdout and "style 2: none" in result.stdout
     assert png.stat().st_size > 10_000
+
+
+def test_render_target_draws_a_wrapped_style_2_grasp(tmp_path):
+    png = tmp_path / "wrap.png"
+    result = subprocess.run(
+        [sys.executable, str(ROOT / "examples" / "render_target.py"), "--object", "box",
+         "--style", "2", "--png", str(png)], capture_output=True, text=True, timeout=300)
+    assert result.returncode == 0, result.stderr
+    assert "style 2" in result.stdout and "broken away: [1, 2]" in result.stdout
+    assert png.stat().st_size > 10_000
+    missing = subprocess.run(
+        [sys.executable, str(ROOT / "examples" / "render_target.py"), "--object", "cup",
+         "--style", "2", "--png", str(png)], capture_output=True, text=True, timeout=300)
+    assert missing.returncode == 1 and "has no style-2 target" in missing.stderr
 
 
 def test_grasp_targets_draws_and_saves_a_png(tmp_path):
@@ -54,7 +68,8 @@ def test_grasp_targets_draws_and_saves_a_png(tmp_path):
         [sys.executable, str(ROOT / "examples" / "grasp_targets.py"), "--object", "box",
          "--png", str(png), "--test"], capture_output=True, text=True, timeout=300)
     assert result.returncode == 0, result.stderr
-    assert "style 3: q (deg)" in result.stdout and "style 2: none" in result.stdout
+    assert "style 3: q (deg)" in result.stdout and "style 2: q (deg)" in result.stdout
+    assert "style 1: none" in result.stdout        # its style-1 search found only pinches
     assert png.stat().st_size > 10_000
 
 

@@ -131,3 +131,15 @@ def test_simulate_reports_bad_scenarios_in_one_line(tmp_path):
     result = subprocess.run([sys.executable, "-m", "drake_grasp.cli", "simulate", "--scenario",
                              "teapot"], capture_output=True, text=True, timeout=300)
     assert result.returncode == 2 and "no shipped scenario 'teapot'" in result.stderr
+
+
+def test_a_style_2_grasp_with_the_palm_facing_sideways_is_held():
+    """The cylinder standing on the table, restricted to style 2: its palm sites face
+    sideways (their normals lie in π_b, across the upright axis), so the palm's contact
+    and the wrapped fingers carry the object's weight by friction."""
+    scenario = load_scenario("cylinder")
+    scenario.lookup.styles = [2]
+    targets = build_target_catalog(scenario.make_object(), styles=(2,)).targets
+    assert targets and all(abs(t.T_OH[2, 2]) < 0.05 for t in targets)   # z_H horizontal
+    result = run_grasp(scenario=scenario, progress=None)
+    assert result.held and result.style == 2, result

@@ -123,8 +123,10 @@ class GraspTarget:
         The pre-grasp pose: backed off from the target along :func:`approach_direction`
         (styles 1 and 3) or the palm normal (style 2).
     q_preshape : (4,) array
-        The pre-grasp configuration (:func:`preshape`): the target's spread, each
-        finger opened until its rounded tip stands PRESHAPE_CLEARANCE off its contact.
+        The pre-grasp configuration, α_a of eq. 59 (:func:`preshape`): the target's
+        spread, each finger opened until its rounded tip stands PRESHAPE_CLEARANCE off
+        its contact; for style 2 the open hand (spread 0, the fingers straight), which
+        reaches least towards the object while the hand turns to it on the approach.
     residuals : (3,) array
         Distance (m) of each fingertip to its contact.
     closed_form_residuals : (3,) array
@@ -174,10 +176,10 @@ class GraspTarget:
 
     @property
     def q_reach(self) -> np.ndarray:
-        """α_t of eq. 59 while the hand reaches, before the grasp is latched: q, but for
-        style 2 its pre-shape (a wrap's fingers hold it until the palm is on the object:
-        :class:`~drake_grasp.grasping.wrap.Wrap`)."""
-        return self.q_preshape if self.wrap is not None else self.q
+        """α_t of eq. 59 before the grasp is latched: q, but for style 2 the wrap's
+        pre-shape (``wrap.q_open``, clear of the object all the way in): a wrap's fingers
+        close only once the palm is on the object (:class:`~drake_grasp.grasping.wrap.Wrap`)."""
+        return self.wrap.q_open if self.wrap is not None else self.q
 
     @property
     def joints(self) -> np.ndarray:
@@ -1054,7 +1056,8 @@ def _wrapped_target(kinematics, grasp, wrap, distance, support, pregrasp_distanc
     if not grasp.quality.force_closure:
         reasons.append("the palm's, the links' and the tips' contacts are not force closure")
     M_pregrasp = translator(pregrasp_distance * grasp.palm.normal) * M
-    return GraspTarget(grasp, M, wrap.q, M_pregrasp, wrap.q_open, wrap.finger_gaps,
+    open_hand = np.array([wrap.joints[0], *kinematics.params.lower_limits[1:]])
+    return GraspTarget(grasp, M, wrap.q, M_pregrasp, open_hand, wrap.finger_gaps,
                        np.full(3, np.nan), misalignment, depth, palm_gap, not reasons,
                        "; ".join(reasons), wrap=wrap)
 

@@ -51,12 +51,12 @@ class Wrap:
     q : (4,) array
         The motor command that drives them there (the hand's configuration q).
     q_open : (4,) array
-        The pre-shape: each finger opened from its first touch until the whole finger
-        stands ``clearance`` off the object with the palm anywhere on its way in (from
-        ``approach`` m back along the palm's normal to on the object). The fingers hold
-        it until the grasp is latched: any closing towards the wrap before the palm is on
-        curls them into the object's near side (eq. 59's blend, at ε = 0.9 with the palm
-        45 mm off, pushed the box 12 mm).
+        Each finger opened from its first touch until the whole finger stands
+        ``clearance`` off the object with the palm anywhere on its way in (from
+        ``approach`` m back along the palm's normal to on the object): the target angles
+        of eq. 59 until the grasp is latched (``GraspTarget.q_reach``). Blending towards
+        the wrap itself before the palm is on curls the fingers into the object's near
+        side (at ε = 0.9, the palm 45 mm off, they pushed the box 12 mm).
     broken : (3,) bool array
         Which fingers' clutch broke away (their inner link touches).
     finger_contacts, finger_normals : (3, 3) arrays

@@ -20,10 +20,11 @@ Each control tick (period dt), with ε the hand pose error of eq. 59:
    and 1 N m, the limit, from 0.05 rad of squeeze on). The squeezed angles are clipped
    to the joint limits, which weakens the grip of a target within ``squeeze`` of its
    upper limit. Until the latch α_t is the target's ``q_reach``: its angles, but for a
-   style-2 target, whose fingers wrap the object through the TorqueSwitch, its
-   pre-shape, so that they close only once the palm is on the object (blended towards
-   the wrap, fingers half closed with the palm 45 mm off curled into the box's near side
-   and pushed it 12 mm).
+   style-2 target, whose fingers wrap the object through the TorqueSwitch, each finger
+   opened until it stands 2 cm off the object all the way in, so that they wrap only
+   once the palm is on the object (blended towards the wrap, fingers half closed with the
+   palm 45 mm off curled into the box's near side and pushed it 12 mm); its α_a is the
+   open hand.
 2. The fingertip error e = x(α_d) − x(q_c) of the CGA forward kinematics, from the
    commanded configuration q_c, is turned into a joint step δ by one short-horizon
    least-squares problem: min ‖J(q_c) δ − e‖² + μ‖δ‖² with q_c + δ within the joint

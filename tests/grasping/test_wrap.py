@@ -77,25 +77,30 @@ def test_the_box_s_style_2_fingers_break_away_and_wrap(catalogs):
 
 
 @pytest.mark.parametrize("kind", WRAPPED)
-def test_the_pre_shape_clears_the_object_all_the_way_in(catalogs, kind):
-    """The pre-shape the fingers hold until the latch keeps every finger 2 cm (less the
-    sampling of the hand's surface) off the object with the palm anywhere from the
-    pre-grasp to the target, by Drake's signed distances; a finger that cannot open that
-    far stands fully open."""
+def test_the_fingers_stay_clear_all_the_way_in(catalogs, kind):
+    """Until the latch the fingers blend the open hand (α_a) and ``q_reach`` (α_t) by eq.
+    59's ε of a palm h from the target on its way in; ``q_reach`` keeps every finger 2 cm
+    (less the sampling of the hand's surface) off the object at every h, or stands fully
+    open, and no blend touches it, by Drake's signed distances."""
     from drake_grasp.cga import to_matrix, translator
+    from drake_grasp.policy import LookupConfig
 
     scene = HandAndObject(make_object(kind))
+    lowest = BarrettParams().inner_range[0]
     for target in catalogs[kind].targets:
-        np.testing.assert_allclose(target.q_reach, target.q_preshape)
+        np.testing.assert_allclose(target.q_preshape[1:], lowest)           # the open hand
         back = to_matrix(target.M_OH_pregrasp)[:3, 3] - target.T_OH[:3, 3]
         back /= np.linalg.norm(back)
         for h in np.linspace(0.0, 0.08, 9):
             T_OH = to_matrix(translator(h * back) * target.M_OH)
-            distances = scene.distances(T_OH, target.q_preshape)
-            for k in (1, 2, 3):
-                finger = min((d for (name, other), d in distances.items() if other ==
-                              "object" and name.startswith((f"inner_link_{k}_",
-                                                            f"outer_link_{k}_"))), default=1.0)
-                fully_open = target.q_preshape[k] == BarrettParams().inner_range[0]
-                # A fully open finger may stand nearer (the box's F1: 5.9 mm), clear.
-                assert finger > (0.0 if fully_open else 0.015), (kind, k, h, finger)
+            weight = np.exp(-(h / LookupConfig().position_scale) ** 2)
+            blend = weight * target.q_reach + (1 - weight) * target.q_preshape
+            for q, least in ((target.q_reach, 0.015), (blend, 0.0)):
+                distances = scene.distances(T_OH, q)
+                for k in (1, 2, 3):
+                    finger = min((d for (name, other), d in distances.items()
+                                  if other == "object" and name.startswith(
+                                      (f"inner_link_{k}_", f"outer_link_{k}_"))), default=1.0)
+                    # A fully open finger may stand nearer (the box's F1: 5.9 mm), clear.
+                    bound = 0.0 if q[k] == lowest else least
+                    assert finger > bound, (kind, k, h, q, finger)
