@@ -62,7 +62,7 @@ def plan_one(family, seed):
     if catalog.targets:
         scene = HandAndObject(obj)
         for target in catalog.targets:
-            depth, pair = deepest(scene, target.T_OH, target.q)
+            depth, pair = deepest(scene, target.T_OH, target.joints)
             depths.append({"style": target.style, "depth_m": depth,
                            "where": None if pair is None else list(pair)})
     return {"family": family, "seed": seed, "name": obj.name, "seconds": seconds,

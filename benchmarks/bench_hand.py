@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 from pydrake.multibody.plant import MultibodyPlant
 
-from drake_grasp.hand import BarrettKinematics, add_barrett_hand, hand_frames
+from drake_grasp.hand import BarrettKinematics, add_barrett_hand, decoupled, hand_frames
 from drake_grasp.hand.model import JOINT_SOURCES
 from report import median_seconds, write_report
 
@@ -34,8 +34,9 @@ def plant_loop(configurations):
     context = plant.CreateDefaultContext()
     palm, tips = hand_frames(plant, hand)
     full = np.zeros((len(configurations), plant.num_positions()))
-    for name, (index, ratio) in JOINT_SOURCES.items():
-        full[:, plant.GetJointByName(name, hand).position_start()] = ratio * configurations[:, index]
+    joints = decoupled(configurations)               # the outer joints at a third
+    for name, index in JOINT_SOURCES.items():
+        full[:, plant.GetJointByName(name, hand).position_start()] = joints[:, index]
     origin = np.zeros(3)
     out = np.empty((len(configurations), 3, 3))
 

@@ -26,36 +26,37 @@ if TYPE_CHECKING:
 
 
 def _format_target(target: GraspTarget) -> str:
-    grasp, T = target.grasp, target.T_OH
+    grasp, T, wrap = target.grasp, target.T_OH, target.wrap
     rotation = np.degrees(Rotation.from_matrix(T[:3, :3]).as_rotvec())
     lines = [
         "    contacts (mm, F1 F2 F3): " + "  ".join(
             "(" + ", ".join(f"{1000 * c:6.1f}" for c in p) + ")" for p in grasp.contacts),
         "    q (deg):            " + "  ".join(f"{a:7.2f}" for a in np.degrees(target.q))
-        + "   (spread, inner 1-3)",
+        + ("   (spread, inner 1-3)" if wrap is None else
+           "   (spread, inner 1-3: the motor commands)"),
         "    q (BH8-262 counts): " + "  ".join(f"{c:7.0f}" for c in to_counts(target.q)),
-        "    T_OH: xyz (mm) " + " ".join(f"{1000 * v:7.1f}" for v in T[:3, 3])
-        + "   rotation vector (deg) " + " ".join(f"{v:7.1f}" for v in rotation),
-        "    fingertip residuals (mm): " + " ".join(f"{1000 * r:.4f}" for r in target.residuals)
-        + "   closed form (eqs. 52-58) alone: "
-        + " ".join(f"{1000 * r:.1f}" for r in target.closed_form_residuals),
-        f"    quality: force closure {grasp.quality.force_closure}, epsilon (Ferrari-Canny) "
-        f"{grasp.quality.epsilon:.4f}, volume {grasp.quality.volume:.4g}",
     ]
-    if target.wrap is not None:
-        wrap = target.wrap
-        broken = [k + 1 for k in np.flatnonzero(wrap.broken)]
-        lines[1] = lines[1].replace("(spread, inner 1-3)", "(spread, inner 1-3: the motor "
-                                    "commands)")
-        lines.insert(3, "    joints (deg):       " + "  ".join(
-            f"{a:7.2f}" for a in np.degrees(target.joints))
+    if wrap is not None:
+        broken = [f"F{k + 1}" for k in np.flatnonzero(wrap.broken)]
+        lines += [
+            "    joints (deg):       " + "  ".join(f"{a:7.2f}" for a in np.degrees(target.joints))
             + "   (spread, inner 1-3, outer 1-3: where the fingers stop; broken away: "
-            + (", ".join(f"F{k}" for k in broken) or "none") + ")")
-        lines.insert(4, "    touching: " + ", ".join(
-            sorted({part for part in wrap.parts})) + f" ({len(wrap.contacts)} contacts, "
-            "all counted in the quality)")
-        lines[-2] = ("    fingers off the surface (mm, sampled): "
+            + (", ".join(broken) or "none") + ")",
+            "    touching: " + ", ".join(sorted(set(wrap.parts)))
+            + f" ({len(wrap.contacts)} contacts, all counted in the quality)"]
+    lines.append("    T_OH: xyz (mm) " + " ".join(f"{1000 * v:7.1f}" for v in T[:3, 3])
+                 + "   rotation vector (deg) " + " ".join(f"{v:7.1f}" for v in rotation))
+    if wrap is None:
+        lines.append("    fingertip residuals (mm): "
+                     + " ".join(f"{1000 * r:.4f}" for r in target.residuals)
+                     + "   closed form (eqs. 52-58) alone: "
+                     + " ".join(f"{1000 * r:.1f}" for r in target.closed_form_residuals))
+    else:
+        lines.append("    fingers off the surface (mm, sampled): "
                      + " ".join(f"{1000 * r:.4f}" for r in target.residuals))
+    lines.append(f"    quality: force closure {grasp.quality.force_closure}, epsilon "
+                 f"(Ferrari-Canny) {grasp.quality.epsilon:.4f}, volume "
+                 f"{grasp.quality.volume:.4g}")
     return "\n".join(lines)
 
 

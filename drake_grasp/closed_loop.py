@@ -4,17 +4,20 @@ that a user can also call to assemble a diagram of their own:
     add_plant          MultibodyPlant (table, free object, Barrett hand on the wrist)
     add_perception     the stereo rig (two RgbdSensors) → CgaPoseEstimator
     add_control        GraspTargetLookup → GraspSequencer (the wrist) and
-                       ExponentialBlendController (the fingers) → the plant's
+                       ExponentialBlendController (the fingers' motor commands) →
+                       TorqueSwitch (the seven finger joints) → the plant's
                        desired-state ports (PD actuators)
-    add_logging        vector loggers of ε, the joint angles, the phase, found
+    add_logging        vector loggers of ε, the joint angles, the phase, found, and
+                       which fingers' clutch broke away
     add_visualization  Meshcat: the scene and the estimate's translucent copy
 
     MultibodyPlant ── SceneGraph ──► stereo rig ──► CgaPoseEstimator ── X_WO, found
         ▲   palm pose X_WH, hand q                      │
         │                                 GraspTargetLookup: X_WH_pregrasp, X_WH_target,
-        │                                 q_target (α_t), q_preshape (α_a), epsilon (ε)
+        │                                 q_target, q_reach (α_t), q_preshape (α_a), ε
         │                    GraspSequencer (approach, reach, close, lift, hold): latched
-        └── wrist and hand desired states ◄── ExponentialBlendController (eq. 59, eq. 40)
+        ├── wrist desired state ◄── GraspSequencer       ExponentialBlendController
+        └── hand desired state ◄── TorqueSwitch ◄── motor commands (eq. 59, eq. 40)
 
 The object's pose that the lookup, the sequencer and the fingers see is the estimate,
 never the true one; the palm's pose and the hand's joint angles are measured on the

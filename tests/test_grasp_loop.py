@@ -108,7 +108,7 @@ def test_the_diagram_is_assembled_from_named_steps():
     loop = build_closed_loop(load_scenario("default"))
     names = {system.get_name() for system in loop.diagram.GetSystems()}
     assert {"pose_estimator", "target_lookup", "sequencer", "finger_controller", "palm_pose",
-            "hand_configuration", "to_hand_actuators", "log_epsilon"} <= names
+            "hand_configuration", "torque_switch", "log_epsilon", "log_broken"} <= names
     connected = {(source.get_name(), destination.get_name())
                  for (destination, _), (source, _) in loop.diagram.connection_map().items()}
     assert ("target_lookup", "finger_controller") in connected

@@ -148,7 +148,7 @@ def build_target_catalog(obj: ParametricSurface, styles: Iterable[int] = (1, 2, 
     # the object has is in its table (style 2's palm sites are ranked by a guess of where
     # the fingers land; a box's first two sites put the palm on its edge).
     for style in styles:
-        if not any(t.grasp.style == style for t in targets):
+        if not any(t.style == style for t in targets):
             found, _ = solved(ranked[style][attempts:2 * attempts], keep)
             targets.extend(found)
             if found:

@@ -625,4 +625,5 @@ def style2(model: ObjectModel, friction: float, reach: HandReach,
     if found:
         return found, ""
     return [], ("no palm site with three points 25 mm apart whose normals are parallel to π_b "
-                "(eq. 48) whose ±120° fingertip points are within the hand's reach")
+                "(eq. 48), clear of the support and, where the surface has ±120° fingertip "
+                "points, with them within the hand's reach")

@@ -680,7 +680,7 @@ def _hand_surface_table(params: BarrettParams) -> tuple[np.ndarray, np.ndarray, 
 
 def _hand_frames(kinematics: BarrettKinematics, q: ArrayLike) -> np.ndarray:
     """The frames (..., F, 4, 4) in H of the parts of :func:`_hand_surface_table` for
-    configurations q (..., 4), in its order: the palm, then per finger its knuckle (F1
+    configurations q (..., 4) or decoupled ones (..., 7), in its order: the palm, then per finger its knuckle (F1
     and F2: it turns with the spread about its axis at (±Aw, 0, Dw)), its inner and outer
     link boxes (x along the link, +y the pad side) and its rounded tip (the outer link's
     axes at x3')."""

@@ -12,6 +12,11 @@ closes until the outer link or the tip touches too. The target's joint angles ar
 the fingers stop, and its configuration q the motor command that drives them there
 (:func:`~drake_grasp.hand.torque_switch.command_for`). The grasp's quality counts every
 contact: the palm's, the links' and the tips'.
+
+The simulated clutch breaks away on the load the contacts put on the inner joint, from
+any part of the finger, and about 0.025 rad past the touch (the breakaway torque over the
+PD's 20 N m/rad): a finger that stops here with its outer link or tip on the object breaks
+away there once squeezed, and its outer link presses on where it touches.
 """
 
 from dataclasses import dataclass
@@ -101,17 +106,18 @@ class _HandOnObject:
         self.finger_masks = [np.isin(self.frame, f + np.arange(3)) for f in inner_frames]
         self.palm_mask = np.isin(self.parts, PALM_PARTS)
 
-    def gaps(self, T: np.ndarray, joints: np.ndarray, mask: np.ndarray
+    def gaps(self, T: np.ndarray, joints: np.ndarray, mask: np.ndarray, table: bool = True
              ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """For configurations (n, 7): the points (n, m, 3) in O of the ``mask``ed hand
-        points, their signed distances (n, m) to the object (or to the table, where that
-        is nearer) and the object's outward normals there (n, m, 3)."""
+        points, their signed distances (n, m) to the object (or, with ``table``, to the
+        table where that is nearer: a finger stops at either) and the object's outward
+        normals there (n, m, 3)."""
         from .target import _hand_frames, _placed
 
         frames = T @ _hand_frames(self.kinematics, joints)
         points = _placed(frames, self.local[mask], self.frame[mask])
         phi, normals = self.distance(points)
-        if self.support is not None:
+        if table and self.support is not None:
             up, height = self.support
             phi = np.minimum(phi, points @ up - height)
         return points, phi, normals
@@ -168,7 +174,7 @@ def palm_pose(palm: PalmContact, axis: np.ndarray, hand: _HandOnObject,
             low, high = (middle, high) if depth(middle) > 0 else (low, middle)
         low = high
     T = placed(low)
-    _, phi, _ = hand.gaps(T, open_hand, hand.palm_mask)
+    _, phi, _ = hand.gaps(T, open_hand, hand.palm_mask, table=False)
     return T, bool(phi.min() <= TOUCHING)
 
 
@@ -229,19 +235,26 @@ def wrap_fingers(kinematics: BarrettKinematics, T: np.ndarray, spread: float,
                         f"its limit without touching it")
             outer = folded
         joints[1 + k], joints[4 + k] = inner, outer
+    command = command_for(joints)
+    beyond = np.flatnonzero(command[1:] > p.inner_range[1] + 1e-9)
+    if len(beyond):
+        return (f"with the palm on the object, finger {beyond[0] + 1}'s motor command "
+                f"{command[1 + beyond[0]]:.3f} rad is past the inner joint's limit "
+                f"{p.inner_range[1]:.3f} rad")
     return _contacts(hand, T, joints, broken, q_open)
 
 
 def _contacts(hand: _HandOnObject, T: np.ndarray, joints: np.ndarray, broken: np.ndarray,
-              q_open: np.ndarray) -> Wrap:
-    """The :class:`Wrap` at the stopped fingers: every part that touches, where."""
+              q_open: np.ndarray) -> Wrap | str:
+    """The :class:`Wrap` at the stopped fingers: every part that touches the object,
+    where; or why not (a finger stopped by the table instead)."""
     configuration = joints[None]
     contacts, normals, parts, fingers = [], [], [], []
 
     def touching(mask: np.ndarray, at_most: int, finger: int) -> float:
         """Record up to ``at_most`` touching points of the masked part, 1 cm apart; the
         part's least distance to the object."""
-        points, phi, found = hand.gaps(T, configuration, mask)
+        points, phi, found = hand.gaps(T, configuration, mask, table=False)
         order = np.argsort(phi[0])
         chosen: list[int] = []
         for index in order[:at_most * 20]:
@@ -262,9 +275,11 @@ def _contacts(hand: _HandOnObject, T: np.ndarray, joints: np.ndarray, broken: np
     finger_contacts, finger_normals, gaps = np.zeros((3, 3)), np.zeros((3, 3)), np.zeros(3)
     for k in range(3):
         mask = hand.finger_masks[k]
-        if broken[k]:
-            touching(mask & (hand.parts == "inner link"), 1, k)
+        if broken[k] and touching(mask & (hand.parts == "inner link"), 1, k) > TOUCHING:
+            return f"with the palm on the object, finger {k + 1}'s inner link stops on the table"
         gaps[k] = touching(mask & (hand.parts != "inner link"), 1, k)
+        if gaps[k] > TOUCHING:
+            return f"with the palm on the object, finger {k + 1} stops on the table"
         finger_contacts[k], finger_normals[k] = contacts[-1], normals[-1]
     return Wrap(from_matrix(T), joints.copy(), command_for(joints), q_open, broken,
                 finger_contacts, finger_normals, gaps, np.array(contacts), np.array(normals),

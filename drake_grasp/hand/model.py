@@ -138,11 +138,18 @@ def joint_positions(q: ArrayLike) -> dict[str, np.ndarray]:
     return {joint: joints[..., index] for joint, index in JOINT_SOURCES.items()}
 
 
+def _size(size: int) -> int:
+    if size not in (4, 7):
+        raise ValueError(f"size must be 4 (a configuration) or 7 (a decoupled one); got "
+                         f"{size!r}")
+    return size
+
+
 def configuration_limits(plant: MultibodyPlant, model_instance: ModelInstanceIndex,
                          size: int = 4) -> tuple[np.ndarray, np.ndarray]:
     """The lower and upper limits (size,) of a configuration (size 4) or a decoupled one
     (size 7) for this hand, read from the plant's joints."""
-    joints = [plant.GetJointByName(name, model_instance) for name in ACTUATED_JOINTS[:size]]
+    joints = [plant.GetJointByName(name, model_instance) for name in ACTUATED_JOINTS[:_size(size)]]
     return (np.array([j.position_lower_limits()[0] for j in joints]),
             np.array([j.position_upper_limits()[0] for j in joints]))
 
@@ -180,7 +187,7 @@ def get_hand_positions(plant: MultibodyPlant, context: Context,
     """The configuration q (4,) of the hand, the angles of its spread and inner joints;
     with ``size=7`` the decoupled configuration, with the outer joints' angles too."""
     return np.array([plant.GetJointByName(joint, model_instance).get_angle(context)
-                     for joint in ACTUATED_JOINTS[:size]])
+                     for joint in ACTUATED_JOINTS[:_size(size)]])
 
 
 def hand_desired_state(plant: MultibodyPlant, model_instance: ModelInstanceIndex,

@@ -53,7 +53,7 @@ def finger_drive(command: ArrayLike, rate: ArrayLike, broken: ArrayLike,
     (3,; ignored where not broken)."""
     command, rate = _fingers("command", command), _fingers("rate", rate)
     at_break = _fingers("command_at_break", command_at_break)
-    slipping = np.asarray(broken, dtype=bool) & (command > at_break)
+    slipping = _fingers("broken", broken).astype(bool) & (command > at_break)
     return FingerDrive(
         inner=np.where(slipping, at_break, command),
         inner_rate=np.where(slipping, 0.0, rate),
@@ -91,7 +91,7 @@ def switch_update(broken: ArrayLike, command_at_break: ArrayLike, command: Array
     against closing positive) reaches ``breakaway_torque``, latching the command; a
     broken one re-engages where the command has opened back below the latched one.
     """
-    broken = np.asarray(broken, dtype=bool)
+    broken = _fingers("broken", broken).astype(bool)
     at_break = _fingers("command_at_break", command_at_break)
     command, torque = _fingers("command", command), _fingers("inner_load", inner_load)
     breaking = ~broken & (torque >= breakaway_torque)

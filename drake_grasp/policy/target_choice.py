@@ -26,8 +26,9 @@ UP = np.array([0.0, 0.0, 1.0])
 class LookupConfig:
     """The target lookup's choice (GraspTargetLookup) and the scales of ε."""
 
-    #: The styles (sec. 7) the lookup may choose: the catalogue is built with them, and
-    #: the chooser leaves out a given catalogue's targets of any other style.
+    #: The styles (sec. 7) the lookup may choose: the catalogue is built with their
+    #: searches, and the chooser keeps the targets whose contacts show one of them
+    #: (``GraspTarget.style``: a parallel pinch is style 3).
     styles: list[int] = numbers([1, 2, 3], low=1, high=3, integer=True)
     #: A new target is taken only when it is nearer than the chosen one by more than
     #: this (in ε).

@@ -30,11 +30,13 @@ class GraspTargetLookup(LeafSystem):
     q_target : vector (4)
         Its configuration α_t (eq. 59), once the grasp is latched.
     q_reach : vector (4)
-        α_t before the grasp is latched (``GraspTarget.q_reach``): q_target, but a style-2
-        target's pre-shape (its fingers close through the TorqueSwitch once latched).
+        α_t before the grasp is latched (``GraspTarget.q_reach``): q_target, but for a
+        style-2 target its fingers opened clear of the object all the way in (they wrap
+        through the TorqueSwitch once latched).
     q_preshape : vector (4)
-        Its pre-shape, α_a of eq. 59 (the target's spread, each finger opened until its
-        tip stands ``PRESHAPE_CLEARANCE`` off its contact).
+        Its pre-shape, α_a of eq. 59 (``GraspTarget.q_preshape``: the target's spread, each
+        finger opened until its tip stands ``PRESHAPE_CLEARANCE`` off its contact; for
+        style 2 the open hand).
     epsilon : vector (1)
         ε of eq. 59 between X_WH and X_WH_target.
 

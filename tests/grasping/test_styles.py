@@ -332,6 +332,9 @@ def test_a_grasp_is_labelled_by_its_contacts_whichever_search_found_it():
     pinch = np.array([[1.0, 0.0, 0.0], [np.cos(tilt), np.sin(tilt), 0.0], [-1.0, 0.0, 0.0]])
     for order in ([0, 1, 2], [2, 0, 1], [1, 2, 0]):           # the lone finger anywhere
         assert style_of(replace(grasp, normals=pinch[order])) == 3
+    unopposed = pinch.copy()                                  # the lone finger beside them
+    unopposed[2] = [0.0, 1.0, 0.0]
+    assert style_of(replace(grasp, normals=unopposed)) == 1
     splayed = pinch.copy()
     splayed[1] = [np.cos(1.5 * PARALLEL_ANGLE), np.sin(1.5 * PARALLEL_ANGLE), 0.0]
     assert style_of(replace(grasp, normals=splayed)) == 1

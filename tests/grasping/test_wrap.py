@@ -10,7 +10,6 @@ from drake_grasp.grasping.clearance import HandAndObject
 from drake_grasp.grasping.target import PENETRATION_LIMIT
 from drake_grasp.hand import BarrettParams
 from drake_grasp.hand.params import OUTER_RATIO
-from drake_grasp.hand.torque_switch import command_for, finger_drive
 from drake_grasp.objects import make_object
 
 WRAPPED = ("cylinder", "bottle", "box")
@@ -33,12 +32,8 @@ def test_style_2_targets_wrap_the_fingers_with_the_palm_on_the_object(catalogs, 
         assert target.feasible and target.style == 2
         wrap = target.wrap
         np.testing.assert_allclose(target.T_OH[:3, 2], -target.grasp.palm.normal, atol=1e-9)
-        # The motor command drives the switch to the stopped joints: holding where the
-        # outer joint is at a third, broken away at the inner angle where it is not.
-        np.testing.assert_allclose(target.q, command_for(target.joints), atol=1e-12)
-        drive = finger_drive(target.q[1:], np.zeros(3), wrap.broken, target.joints[1:4])
-        np.testing.assert_allclose(drive.inner, target.joints[1:4], atol=1e-12)
-        np.testing.assert_allclose(drive.outer, target.joints[4:], atol=1e-12)
+        # The plant's stopping joints are tested below; here, a clutch is broken exactly
+        # where the outer joint is not at a third of the inner.
         coupled = np.isclose(target.joints[4:], OUTER_RATIO * target.joints[1:4])
         assert np.all(coupled != wrap.broken)
         assert np.all(target.joints[4:] <= params.outer_range[1])
@@ -104,3 +99,62 @@ def test_the_fingers_stay_clear_all_the_way_in(catalogs, kind):
                     # A fully open finger may stand nearer (the box's F1: 5.9 mm), clear.
                     bound = 0.0 if q[k] == lowest else least
                     assert finger > bound, (kind, k, h, q, finger)
+
+
+def _closed_in_the_plant(obj, target, duration=2.5):
+    """The hand welded at the target's pose on the object (welded too), its fingers driven
+    through the plant's TorqueSwitch from the open hand to the target's command at
+    1 rad/s: the joints (7,) where they stop, and which clutches broke away."""
+    from pydrake.multibody.parsing import Parser
+    from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
+    from pydrake.systems.analysis import Simulator
+    from pydrake.systems.framework import DiagramBuilder
+    from pydrake.systems.primitives import Multiplexer, TrajectorySource
+    from pydrake.trajectories import PiecewisePolynomial
+
+    from drake_grasp.hand import add_barrett_hand, get_hand_positions
+    from drake_grasp.objects import object_sdf
+    from drake_grasp.systems import add_torque_switch
+
+    builder = DiagramBuilder()
+    plant, _ = AddMultibodyPlant(MultibodyPlantConfig(
+        time_step=0.002, discrete_contact_approximation="sap"), builder)
+    (instance,) = Parser(plant).AddModels(str(object_sdf(obj)))
+    plant.WeldFrames(plant.world_frame(), plant.GetFrameByName(obj.name, instance))
+    hand = add_barrett_hand(plant, plant.world_frame(), target.X_OH)
+    plant.Finalize()
+    switch = add_torque_switch(builder, plant, hand)
+    ramp = float(np.max(target.q[1:] - target.q_preshape[1:]))      # s, at 1 rad/s
+    knots = [0.0, ramp, duration]
+    angles = np.stack([target.q_preshape, target.q, target.q], axis=1)
+    rates = np.zeros((4, 3))
+    rates[:, 0] = (target.q - target.q_preshape) / ramp
+    sources = [builder.AddSystem(TrajectorySource(f(knots, v))) for f, v in
+               ((PiecewisePolynomial.FirstOrderHold, angles),
+                (PiecewisePolynomial.ZeroOrderHold, rates))]
+    command = builder.AddSystem(Multiplexer([4, 4]))
+    for k, source in enumerate(sources):
+        builder.Connect(source.get_output_port(), command.get_input_port(k))
+    builder.Connect(command.get_output_port(), switch.command_input)
+    diagram = builder.Build()
+    context = diagram.CreateDefaultContext()
+    Simulator(diagram, context).AdvanceTo(duration)
+    plant_context = plant.GetMyContextFromRoot(context)
+    return (get_hand_positions(plant, plant_context, hand, size=7),
+            switch.broken_output.Eval(switch.GetMyContextFromRoot(context)))
+
+
+@pytest.mark.parametrize("kind", WRAPPED)
+def test_the_plants_fingers_stop_where_the_wrap_says(catalogs, kind):
+    """The oracle of the wrap's joints: the plant's TorqueSwitch closing the fingers on
+    the object, the hand at the target. Measured: the cylinder's and the bottle's fingers
+    stop where the wrap's do (they reach their commands as their outer links touch);
+    the box's broken fingers 0.013 rad further on their inner joints (the plant's clutch
+    slips once the load reaches the breakaway torque) and 0.025 rad short on the outer;
+    the clutches that the wrap breaks break in the plant too."""
+    obj = make_object(kind)
+    target = catalogs[kind].targets[0]
+    joints, broken = _closed_in_the_plant(obj, target)
+    assert np.abs(joints[1:4] - target.joints[1:4]).max() < 0.018
+    assert np.abs(joints[4:] - target.joints[4:]).max() < 0.035
+    assert np.all(broken[target.wrap.broken] > 0.5)

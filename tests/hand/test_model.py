@@ -190,11 +190,14 @@ def test_simulated_hand_reaches_a_constant_desired_state():
     q = np.stack([position[n] for n in ("spread_1", "inner_1", "inner_2", "inner_3")])
     error = np.abs(q - target[:, None]).max(axis=0)
     times = log.sample_times()
+    # docs/results.md: within 9.9e-3 rad from 0.1 s on, 1.4e-3 rad at 1.5 s (the PD's
+    # gravity sag), each outer joint 3.5e-4 rad off a third of its inner target, the
+    # spread joints together to 1.3e-6 rad; bounds 10-40% above those.
     assert error[0] > 0.5                                      # it starts far off
-    assert np.all(error[times >= 0.2] < 0.01)
+    assert np.all(error[times >= 0.1] < 0.011)
     assert error[-1] < 1.6e-3
     for k in (1, 2, 3):
-        assert abs(position[f"outer_{k}"][-1] - target[k] / 3) < 1.6e-3
+        assert abs(position[f"outer_{k}"][-1] - target[k] / 3) < 5e-4
     assert np.abs(position["spread_1"] - position["spread_2"]).max() < 2e-6
     assert plant.GetJointByName("spread_1", hand).revolute_axis()[2] == -1.0
     assert plant.GetJointByName("spread_2", hand).revolute_axis()[2] == 1.0

@@ -58,7 +58,7 @@ def _close(rod: bool, duration: float = 2.0):
     knots = [0.0, RAMP_END, duration]
     angles, rates = np.zeros((4, 3)), np.zeros((4, 3))
     angles[1:, 1:] = CLOSED                  # the fingers ramp at 1 rad/s, then hold
-    rates[1:, :2] = CLOSED / RAMP_END
+    rates[1:, 0] = CLOSED / RAMP_END          # during the ramp; zero in the hold
     angle_source = builder.AddSystem(TrajectorySource(
         PiecewisePolynomial.FirstOrderHold(knots, angles)))
     rate_source = builder.AddSystem(TrajectorySource(
@@ -112,10 +112,10 @@ def test_a_free_finger_follows_the_one_third_coupling():
     diagram, plant, scene_graph, hand, times, joints, broken = _close(rod=False)
     assert not broken.any()
     coupling = np.abs(joints["outer_1"] - joints["inner_1"] / 3)
-    # Measured: the coupling held to 7.4e-4 rad, and the finger 5.6e-3 rad past its
-    # command 0.4 s after the ramp (the PD's overshoot as the rate drops to zero).
-    assert coupling.max() < 2e-3
-    assert abs(joints["inner_1"][-1] - CLOSED) < 0.01
+    # Measured: the coupling held to 7.4e-4 rad, and the finger 6.0e-4 rad off its
+    # command 0.4 s after the ramp.
+    assert coupling.max() < 1e-3
+    assert abs(joints["inner_1"][-1] - CLOSED) < 1e-3
 
 
 def test_the_switch_refuses_a_breakaway_torque_it_cannot_reach():
