@@ -76,7 +76,8 @@ def main(argv=None):
             times.append(time.perf_counter() - start)
         residuals = np.concatenate([t.residuals for t in catalog.targets]) if catalog.targets \
             else np.array([np.nan])
-        closed = max((t.closed_form_residuals.max() for t in catalog.targets), default=np.nan)
+        closed = max((t.closed_form_residuals.max() for t in catalog.targets      # style 2
+                      if t.wrap is None), default=np.nan)                         # has none
         median_time = statistics.median(times)
         catalogues.append({"object": kind, "median_seconds": median_time, "targets": len(
             catalog.targets), "styles": sorted({t.style for t in catalog.targets}),

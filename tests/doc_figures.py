@@ -352,7 +352,7 @@ add(README, "medians 0.038° / 0.078 mm", "pose.json",
     ("0.038°", "results.all.label.rotation_deg.median", "{:.3f}°"),
     ("0.078 mm", "results.all.label.translation_mm.median", "{:.3f} mm"))
 add(README, "planning (all three styles)", "grasp_planning.json",
-    ("150–450 ms",
+    ("80–150 ms",
      Derived("min, max of objects[*].median_seconds, to 10 ms",
              lambda d: [o["median_seconds"] for o in d["objects"]]),
      lambda v: f"{10 * round(100 * min(v))}–{10 * round(100 * max(v))} ms"))
@@ -480,7 +480,7 @@ add(RESULTS_MD, "for four kinematics evaluations", "hand.json",
 add(RESULTS_MD, "all three styles per object", "grasp_planning.json",
     ("median of 5", "repeats", "median of {}"))
 add(RESULTS_MD, "writes `benchmarks/results/grasp_planning.json`)", "grasp_planning.json",
-    ("2026-12-21", "date", day))
+    ("2026-12-24", "date", day))
 PLANNING = "| object | time (ms) | style 1: found, best ε |"
 for obj in OBJECTS:
     o = f"objects[object={obj}]"
@@ -491,21 +491,21 @@ for obj in OBJECTS:
 add(RESULTS_MD, "the cup's best grasp is its ring", "grasp_planning.json",
     ("epsilon 0.144", "objects[object=cup].styles.1.best_epsilon", "epsilon {:.3f}"))
 add(RESULTS_MD, "the cylinder took", "grasp_planning.json",
-    ("≤ 200 ms per object: missed", ("targets[0].goal", "targets[0].met"),
+    ("≤ 200 ms per object: met", ("targets[0].goal", "targets[0].met"),
      lambda v: f"{goal(v[0])} per object: {verdict(v[1])}"),
-    ("slowest 454 ms (the cylinder",
+    ("slowest 153 ms (the bottle",
      Derived("slowest_seconds, the object of the largest objects[*].median_seconds",
              lambda d: (d["slowest_seconds"],
                         max(d["objects"], key=lambda o: o["median_seconds"])["object"])),
      lambda v: f"slowest {1e3 * v[0]:.0f} ms (the {v[1]}"),
-    ("the cylinder took 454 ms", "objects[object=cylinder].median_seconds",
+    ("the cylinder took 131 ms", "objects[object=cylinder].median_seconds",
      milli("the cylinder took {:.0f} ms")))
 
 # ---------------------------------------------------------------- grasp targets (issue 5)
 
 add(RESULTS_MD, "without its cache", "grasp_planning.json",
     ("median of 2", "repeats", lambda n: f"median of {max(1, n // 2)}"),
-    ("2026-12-21", "date", day))
+    ("2026-12-24", "date", day))
 CATALOGUE = "| object | catalogue (s) | feasible targets | median / max residual (mm) |"
 for obj in OBJECTS:
     c = f"catalogues[object={obj}]"
@@ -516,14 +516,11 @@ for obj in OBJECTS:
         (Cell(4, 0), f"{c}.residual_median_m", milli("{:.4f}")),
         (Cell(4, 1), f"{c}.residual_max_m", milli("{:.4f}")),
         (Cell(5), f"{c}.closed_form_max_m", milli("{:.1f}")))
-add(RESULTS_MD, Row(CATALOGUE, "cylinder"), "grasp_planning.json",
-    ("12.0 mm", "catalogues[object=cylinder].reasons.2", reason_mm))
-add(RESULTS_MD, Row(CATALOGUE, "bottle"), "grasp_planning.json",
-    ("4.9 mm", "catalogues[object=bottle].reasons.1", reason_mm),
-    ("12.0 mm", "catalogues[object=bottle].reasons.2", reason_mm))
+add(RESULTS_MD, Row(CATALOGUE, "box"), "grasp_planning.json",
+    ("7.5 mm", "catalogues[object=box].reasons.1", reason_mm))
 add(RESULTS_MD, "Target ≤ 1 s", "grasp_planning.json",
     ("≤ 1 s", "targets[1].goal", goal),
-    ("missed, slowest 3.13 s (the box",
+    ("missed, slowest 2.64 s (the box",
      Derived("targets[1].met, the largest catalogues[*].median_seconds and its object",
              lambda d: (d["targets"][1]["met"],
                         *max((c["median_seconds"], c["object"]) for c in d["catalogues"]))),
@@ -538,12 +535,6 @@ add(RESULTS_MD, "brings every feasible one", "grasp_planning.json",
      Derived("max of catalogues[*].residual_max_m",
              lambda d: max(c["residual_max_m"] for c in d["catalogues"])),
      milli("within {:.2f} mm")))
-add(RESULTS_MD, "inside the neck", "grasp_planning.json",
-    ("4.9 mm", "catalogues[object=bottle].reasons.1", reason_mm))
-add(RESULTS_MD, "inside the cylinder and the bottle", "grasp_planning.json",
-    ("12–12 mm", ("catalogues[object=cylinder].reasons.2", "catalogues[object=bottle].reasons.2"),
-     lambda v: f"{math.floor(min(map(millimetres_in, v)))}–"
-               f"{math.ceil(max(map(millimetres_in, v)))} mm"))
 
 # ---------------------------------------------------------------- pose estimation (issue 6)
 
@@ -827,14 +818,14 @@ add(RESULTS_MD, "knocked over before the grasp", PLACES_TRIALS,
 add(RESULTS_MD, "Both stand at the left edge", PLACES_TRIALS,
     ("y = 15.1 cm) fell off the table", (f"{PLACES_29}.position[1]", f"{PLACES_29}.reason"),
      lambda v: f"y = {cm(v[0])}) {v[1]}"))
-add(RESULTS_MD, "(the only style the bottle has)", PLACES_TRIALS,
+add(RESULTS_MD, "(the only style the bottle had then)", PLACES_TRIALS,
     ("chose style 3", Derived("the styles of the not-held records",
                               lambda d: sorted({r["style"] for r in not_held(d)})),
      lambda v: f"chose style {', '.join(map(str, v))}"))
-add(RESULTS_MD, "into its neck", "grasp_planning.json",
-    ("4.9 mm", "catalogues[object=bottle].reasons.1", reason_mm))
 
 # ---------------------------------------------------------------- generality (issue 15)
+
+GEN16 = "generality_issue16.json"          # the run again after issue 16
 
 def styles_text(styles):
     """{"1": 6, "3": 19} as "1: 6, 3: 19"."""
@@ -891,21 +882,23 @@ add(RESULTS_MD, "Every other object of the 40 stands alone within 0.02°.", "gen
                                     if k != "superellipsoid_3")), "{:.2f}°"))
 add(RESULTS_MD, "- **Time, 0.93 s median against 1 s.**", "generality.json",
     ("0.93 s", "targets[1].measured", "{}"))
-add(README, "98 of 100 get a feasible target", "generality.json",
+add(README, "98 of 100 get a feasible target", GEN16,
     ("98 of 100", Derived("objects with a feasible target, of all", lambda d: (
         sum(f["feasible"] for f in d["families"].values()), len(d["objects"]))),
-     "{} of {}"))
-add(README, "the object where the planner's contacts gave none, and 36 of 40", "generality.json",
-    ("36 of 40", ("loop.summary.all.held", "loop.summary.all.trials"), "{} of {}"))
-add(README, "are held in the closed loop, 36 of the 39", "generality.json",
-    ("36 of the 39", ("loop.summary.all.held", "loop.summary.all.ran"), "{} of the {}"))
-add(README, "Planning and targets take a median 0.93 s per object", "generality.json",
+     "{} of {}"),
+    ("11 of them", Derived("objects whose every target was found hand first",
+                           lambda d: sum(f["hand_first"] for f in d["families"].values())),
+     "{} of them"))
+add(README, "by closing the hand on the object where the planner's contacts gave none, and",
+    GEN16, ("37 of 40", ("loop.summary.all.held", "loop.summary.all.trials"), "{} of {}"))
+add(README, "are held in the closed loop, 37 of the 39", GEN16,
+    ("37 of the 39", ("loop.summary.all.held", "loop.summary.all.ran"), "{} of the {}"))
+add(README, "Planning and targets take a median 1.43 s per object", GEN16,
+    ("1.43 s", "targets[1].measured", "{}"))
+add(README, "1.74× the library objects' median", GEN16,
+    ("1.74×", "library.families_median_ratio", "{:.2f}×"))
+add(README, "since style 2's wraps, 0.93 s before them", "generality.json",
     ("0.93 s", "targets[1].measured", "{}"))
-add(README, "met, 2.53× the library objects' median in the same run", "generality.json",
-    ("2.53×", "library.families_median_ratio", "{:.2f}×"))
-add(README, "12 of them by closing the hand", "generality.json",
-    ("12 of them", Derived("objects whose every target was found hand first", lambda d: sum(
-        f["hand_first"] for f in d["families"].values())), "{} of them"))
 add(README, "it held 9/10 with label masks and 10/10", "grasp_bottle.json",
     ("9/10", ("summary.objects_against[estimator.segmentation].bottle.label.held",
               "summary.objects_against[estimator.segmentation].bottle.label.trials"), held_of),
@@ -931,6 +924,79 @@ for name in ("cylinder", "box", "sphere", "disk", "bottle", "cup", "all"):
         (Cell(4), f"{g}.real_time_factor", "{:.2f}"))
 add(README, "The six library objects were held 60/60", "grasp_label.json",
     ("60/60", ("summary.all.held", "summary.all.trials"), held_of))
+add(README, "bottle and the box were held 10/10, 9/10 and 10/10", "grasp_style2.json",
+    ("10/10, 9/10 and 10/10", Derived("held of trials per object", lambda d: ", ".join(
+        f"{d['summary']['objects'][n]['held']}/{d['summary']['objects'][n]['trials']}"
+        for n in ("cylinder", "bottle", "box"))), lambda v: " and ".join(v.rsplit(", ", 1))))
+add(README, "six library objects were held 60/60 with label masks, the box by style 2",
+    "grasp_styles.json", ("60/60", ("summary.all.held", "summary.all.trials"), held_of),
+    ("style 2", Derived("the style the box's trials took", lambda d: next(
+        k.split(", ")[1] for k in d["summary"]["styles"] if k.startswith("box, "))), "{}"))
+STYLE2 = "| object, `styles: [2]` | held | rate [Wilson 95%] |"
+for name in ("cylinder", "bottle", "box"):
+    g = f"summary.objects.{name}"
+    add(RESULTS_MD, Row(STYLE2, name), "grasp_style2.json",
+        (Cell(2), (f"{g}.held", f"{g}.trials"), held_of),
+        (Cell(3), (f"{g}.rate", f"{g}.interval_95"), rate_wilson),
+        (Cell(4, 0), f"{g}.pose_error_mm", "{:.2f} mm"),
+        (Cell(4, 1), f"{g}.pose_error_deg", "{:.2f}°"),
+        (Cell(5), f"{g}.real_time_factor", "{:.2f}"))
+ALL_STYLES = "| object, all styles | style chosen | held |"
+for name in ("cylinder", "box", "sphere", "disk", "bottle", "cup", "all"):
+    g = "summary.all" if name == "all" else f"summary.objects.{name}"
+    figures = [(Cell(3), (f"{g}.held", f"{g}.trials"), held_of),
+               (Cell(4, 0), f"{g}.pose_error_mm", "{:.2f} mm"),
+               (Cell(4, 1), f"{g}.pose_error_deg", "{:.2f}°"),
+               (Cell(5), f"{g}.real_time_factor", "{:.2f}")]
+    if name != "all":
+        figures.append((Cell(2), Derived(f"the styles the {name}'s trials took", lambda d, n=name:
+                        ", ".join(k.split("style ")[1] for k in d["summary"]["styles"]
+                                  if k.startswith(f"{n}, "))), "{}"))
+    add(RESULTS_MD, Row(ALL_STYLES, name), "grasp_styles.json", *figures)
+TARGETS_16 = "| target (issue 16) | goal | measured | |"
+add(RESULTS_MD, Row(TARGETS_16, "style 2 held"), "grasp_style2.json",
+    (Cell(3), Derived("held of trials per object", lambda d: ", ".join(
+        f"{d['summary']['objects'][n]['held']}/{d['summary']['objects'][n]['trials']}"
+        for n in ("cylinder", "bottle", "box"))), "{}"))
+add(RESULTS_MD, Row(TARGETS_16, "every library object"), "grasp_styles.json",
+    (Cell(3), ("summary.all.held", "summary.all.trials"), held_of))
+add(RESULTS_MD, Row(TARGETS_16, "a style-2 grasp held"), "grasp_style2.json",
+    (Cell(3), ("summary.all.held", "summary.all.trials"), "{} of {}"))
+PLANNING_16 = "| family (issue 16) | objects with a feasible target |"
+LOOP_16 = "| family (issue 16) | held | not held, why |"
+for family in ("superellipsoid", "revolution", "box", "extrusion"):
+    f = f"families.{family}"
+    add(RESULTS_MD, Row(PLANNING_16, family), GEN16,
+        (Cell(2), (f"{f}.feasible", f"{f}.objects"), held_of),
+        (Cell(3), f"{f}.hand_first", "{}"),
+        (Cell(4), f"{f}.styles", styles_text),
+        (Cell(5, 0), f"{f}.median_seconds", "{:.2f}"),
+        (Cell(5, 1), f"{f}.max_seconds", "{:.2f} s"),
+        (Cell(6), f"{f}.deepest_m", signed_mm))
+    add(RESULTS_MD, Row(LOOP_16, family), GEN16,
+        (Cell(2), (f"loop.families.{family}.held", f"loop.families.{family}.trials"),
+         held_of))
+add(RESULTS_MD, Row(LOOP_16, "all"), GEN16,
+    (Cell(2), ("loop.summary.all.held", "loop.summary.all.trials"), held_of))
+for k, label in enumerate(("objects with a feasible target", "planning + targets",
+                           "deepest kept target", "held in the closed loop")):
+    add(RESULTS_MD, Row("| target (issue 15), again | goal | measured | |", label), GEN16,
+        (Cell(2), f"targets[{k}].goal", lambda g: minus(goal(g))),
+        (Cell(3), f"targets[{k}].measured", minus),
+        (Cell(4), f"targets[{k}].met", verdict))
+add(RESULTS_MD, "- **Time, missed.** The median rose from 0.93 s to 1.43 s", GEN16,
+    ("1.43 s", "targets[1].measured", "{}"))
+add(RESULTS_MD, "from 0.37 s to 0.82 s in the same run (the families at 1.74× it", GEN16,
+    ("0.82 s", "library.median_seconds", "{:.2f} s"),
+    ("1.74×", "library.families_median_ratio", "{:.2f}×"))
+add(RESULTS_MD, "- **Held.** 37 of 40 (36 before)", GEN16,
+    ("37 of 40", ("loop.summary.all.held", "loop.summary.all.trials"), "{} of {}"))
+add(RESULTS_MD, "itself (alone in the plant it tilts 90° within 3 s, as before)", GEN16,
+    ("90°", "loop.standing_tilt_deg.superellipsoid_3", "{:.0f}°"))
+add(RESULTS_MD, "- **Styles.** 41 of the 50 boxes and extrusions have a style-2 target", GEN16,
+    ("41 of the 50", Derived("boxes and extrusions with a style-2 target", lambda d: sum(
+        d["families"][f]["styles"].get("2", 0) for f in ("box", "extrusion"))),
+     "{} of the 50"))
 GENERALITY_TARGETS = "| target (issue 15) | goal | measured | |"
 for k, label in enumerate(("objects with a feasible target", "planning + targets",
                            "deepest kept target", "held in the closed loop")):
@@ -997,6 +1063,14 @@ for k, label in enumerate(("objects with a feasible target", "planning + targets
 # docs/results.md  "45 MiB"                        a test figure (tests/test_memory.py)
 # docs/results.md  "0.34", "0.15", "0.07", "0.18" (generality's real-time factor by family)
 #                                                  medians over generality/trials.jsonl
+# docs/results.md  "4.9 mm inside the neck", "12 mm inside the cylinder and the bottle"
+#                                                  reasons of grasp_planning.json's git
+#                                                  history: the targets exist now (issue 16)
+# docs/results.md  "0.015 rad", "1.17 rad", "7.4e-4 rad", "0.013 rad", "0.025 rad",
+#                  "2.58 s", "0.66 rad against 0.53", "9 on the box", "16–71 N over 0.3 s",
+#                  "1.3 s in" (issue 16)           test figures and diagnostics of one run
+# docs/results.md  "60/60 too (not committed)" (issue 16)
+#                                                  the run before the style-2 targets
 # docs/results.md  "14–86% larger", "17.8 mm", "9 pieces" diagnostics of an earlier
 #                                                  generality run
 # docs/results.md  "52/100", "19/40" (generality's first run), "2.4 mm inside a ridge",

@@ -19,10 +19,13 @@ MUTATED = {             # one number per results file, which some figure quotes
     "pose.json": "results.all.label.rotation_deg.median",
     "pose_seed1.json": "results.all.label.found_max_rotation_deg",
     "generality.json": "loop.summary.all.real_time_factor",
+    "generality_issue16.json": "families.box.median_seconds",
     "grasp_bottle.json":
         "summary.objects_against[estimator.segmentation].bottle.label.pose_error_mm",
     "memory.json": "growth_mib",
     "grasp_label.json": "summary.objects.box.pose_error_mm",
+    "grasp_styles.json": "summary.objects.bottle.pose_error_mm",
+    "grasp_style2.json": "summary.objects.cylinder.pose_error_mm",
     "grasp.json": "summary.variables[estimator.segmentation].label.pose_error_mm",
     "grasp/trials.jsonl": "[name=bottle, seed 3, estimator.segmentation=label].yaw",
     "sweep.json": "dask_overhead_per_trial_s",
