@@ -62,7 +62,7 @@ def test_installed_wheel_resolves_the_hand_model(installed):
     package_file, models, actuators = result.stdout.split()
     assert package_file.startswith(str(target))
     assert models == str(target / "drake_grasp" / "models" / "sdf")
-    assert actuators == "4"
+    assert actuators == "7"
 
 
 @pytest.mark.slow
