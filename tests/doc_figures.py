@@ -837,17 +837,22 @@ def signed_mm(metres):
     return minus(f"{1e3 * metres:.2f} mm")
 
 
+def family_cells(family):
+    """The figures of a family's planning row: objects with a target, hand first, styles,
+    median / max seconds, the deepest kept target."""
+    f = f"families.{family}"
+    return [(Cell(2), (f"{f}.feasible", f"{f}.objects"), held_of),
+            (Cell(3), f"{f}.hand_first", "{}"),
+            (Cell(4), f"{f}.styles", styles_text),
+            (Cell(5, 0), f"{f}.median_seconds", "{:.2f}"),
+            (Cell(5, 1), f"{f}.max_seconds", "{:.2f} s"),
+            (Cell(6), f"{f}.deepest_m", signed_mm)]
+
+
 PLANNING = "| family | objects with a feasible target |"
 LOOP = "| family | held | refused (no feasible target) |"
 for family in ("superellipsoid", "revolution", "box", "extrusion"):
-    f = f"families.{family}"
-    add(RESULTS_MD, Row(PLANNING, family), "generality.json",
-        (Cell(2), (f"{f}.feasible", f"{f}.objects"), held_of),
-        (Cell(3), f"{f}.hand_first", "{}"),
-        (Cell(4), f"{f}.styles", styles_text),
-        (Cell(5, 0), f"{f}.median_seconds", "{:.2f}"),
-        (Cell(5, 1), f"{f}.max_seconds", "{:.2f} s"),
-        (Cell(6), f"{f}.deepest_m", signed_mm))
+    add(RESULTS_MD, Row(PLANNING, family), "generality.json", *family_cells(family))
     add(RESULTS_MD, Row(LOOP, family), "generality.json",
         (Cell(2), (f"loop.families.{family}.held", f"loop.families.{family}.trials"),
          held_of))
@@ -904,50 +909,49 @@ add(README, "it held 9/10 with label masks and 10/10", "grasp_bottle.json",
               "summary.objects_against[estimator.segmentation].bottle.label.trials"), held_of),
     ("10/10", ("summary.objects_against[estimator.segmentation].bottle.color.held",
                "summary.objects_against[estimator.segmentation].bottle.color.trials"), held_of))
+def group_cells(g, held=2, rate=3, error=4, rtf=5):
+    """The figures of a sweep group's table row `g` (a key path): held of trials, the rate
+    and its Wilson interval, the median pose error (mm / °), the median real-time factor,
+    in those columns (None leaves one out)."""
+    cells = [(Cell(held), (f"{g}.held", f"{g}.trials"), held_of),
+             (Cell(error, 0), f"{g}.pose_error_mm", "{:.2f} mm"),
+             (Cell(error, 1), f"{g}.pose_error_deg", "{:.2f}°"),
+             (Cell(rtf), f"{g}.real_time_factor", "{:.2f}")]
+    if rate is not None:
+        cells.append((Cell(rate), (f"{g}.rate", f"{g}.interval_95"), rate_wilson))
+    return cells
+
+
+#: The style-2 sweep's held of trials per object, "10/10, 9/10, 10/10".
+STYLE2_HELD = Derived("held of trials per object", lambda d: ", ".join(
+    f"{d['summary']['objects'][n]['held']}/{d['summary']['objects'][n]['trials']}"
+    for n in ("cylinder", "bottle", "box")))
 BOTTLE = "| bottle, masks | held | rate [Wilson 95%] |"
 for label, mask in (("as its convex pieces, label", "label"),
                     ("as its convex pieces, colour", "color")):
-    g = f"summary.objects_against[estimator.segmentation].bottle.{mask}"
-    add(RESULTS_MD, Row(BOTTLE, label), "grasp_bottle.json",
-        (Cell(2), (f"{g}.held", f"{g}.trials"), held_of),
-        (Cell(3), (f"{g}.rate", f"{g}.interval_95"), rate_wilson),
-        (Cell(4, 0), f"{g}.pose_error_mm", "{:.2f} mm"),
-        (Cell(4, 1), f"{g}.pose_error_deg", "{:.2f}°"),
-        (Cell(5), f"{g}.real_time_factor", "{:.2f}"))
+    add(RESULTS_MD, Row(BOTTLE, label), "grasp_bottle.json", *group_cells(
+        f"summary.objects_against[estimator.segmentation].bottle.{mask}"))
 LIBRARY_LABEL = "| object, label masks | held | median pose error at the grasp |"
 for name in ("cylinder", "box", "sphere", "disk", "bottle", "cup", "all"):
     g = "summary.all" if name == "all" else f"summary.objects.{name}"
     add(RESULTS_MD, Row(LIBRARY_LABEL, name), "grasp_label.json",
-        (Cell(2), (f"{g}.held", f"{g}.trials"), held_of),
-        (Cell(3, 0), f"{g}.pose_error_mm", "{:.2f} mm"),
-        (Cell(3, 1), f"{g}.pose_error_deg", "{:.2f}°"),
-        (Cell(4), f"{g}.real_time_factor", "{:.2f}"))
+        *group_cells(g, rate=None, error=3, rtf=4))
 add(README, "The six library objects were held 60/60", "grasp_label.json",
     ("60/60", ("summary.all.held", "summary.all.trials"), held_of))
 add(README, "bottle and the box were held 10/10, 9/10 and 10/10", "grasp_style2.json",
-    ("10/10, 9/10 and 10/10", Derived("held of trials per object", lambda d: ", ".join(
-        f"{d['summary']['objects'][n]['held']}/{d['summary']['objects'][n]['trials']}"
-        for n in ("cylinder", "bottle", "box"))), lambda v: " and ".join(v.rsplit(", ", 1))))
+    ("10/10, 9/10 and 10/10", STYLE2_HELD, lambda v: " and ".join(v.rsplit(", ", 1))))
 add(README, "six library objects were held 60/60 with label masks, the box by style 2",
     "grasp_styles.json", ("60/60", ("summary.all.held", "summary.all.trials"), held_of),
     ("style 2", Derived("the style the box's trials took", lambda d: next(
         k.split(", ")[1] for k in d["summary"]["styles"] if k.startswith("box, "))), "{}"))
 STYLE2 = "| object, `styles: [2]` | held | rate [Wilson 95%] |"
 for name in ("cylinder", "bottle", "box"):
-    g = f"summary.objects.{name}"
     add(RESULTS_MD, Row(STYLE2, name), "grasp_style2.json",
-        (Cell(2), (f"{g}.held", f"{g}.trials"), held_of),
-        (Cell(3), (f"{g}.rate", f"{g}.interval_95"), rate_wilson),
-        (Cell(4, 0), f"{g}.pose_error_mm", "{:.2f} mm"),
-        (Cell(4, 1), f"{g}.pose_error_deg", "{:.2f}°"),
-        (Cell(5), f"{g}.real_time_factor", "{:.2f}"))
+        *group_cells(f"summary.objects.{name}"))
 ALL_STYLES = "| object, all styles | style chosen | held |"
 for name in ("cylinder", "box", "sphere", "disk", "bottle", "cup", "all"):
     g = "summary.all" if name == "all" else f"summary.objects.{name}"
-    figures = [(Cell(3), (f"{g}.held", f"{g}.trials"), held_of),
-               (Cell(4, 0), f"{g}.pose_error_mm", "{:.2f} mm"),
-               (Cell(4, 1), f"{g}.pose_error_deg", "{:.2f}°"),
-               (Cell(5), f"{g}.real_time_factor", "{:.2f}")]
+    figures = group_cells(g, held=3, rate=None)
     if name != "all":
         figures.append((Cell(2), Derived(f"the styles the {name}'s trials took", lambda d, n=name:
                         ", ".join(k.split("style ")[1] for k in d["summary"]["styles"]
@@ -955,9 +959,7 @@ for name in ("cylinder", "box", "sphere", "disk", "bottle", "cup", "all"):
     add(RESULTS_MD, Row(ALL_STYLES, name), "grasp_styles.json", *figures)
 TARGETS_16 = "| target (issue 16) | goal | measured | |"
 add(RESULTS_MD, Row(TARGETS_16, "style 2 held"), "grasp_style2.json",
-    (Cell(3), Derived("held of trials per object", lambda d: ", ".join(
-        f"{d['summary']['objects'][n]['held']}/{d['summary']['objects'][n]['trials']}"
-        for n in ("cylinder", "bottle", "box"))), "{}"))
+    (Cell(3), STYLE2_HELD, "{}"))
 add(RESULTS_MD, Row(TARGETS_16, "every library object"), "grasp_styles.json",
     (Cell(3), ("summary.all.held", "summary.all.trials"), held_of))
 add(RESULTS_MD, Row(TARGETS_16, "a style-2 grasp held"), "grasp_style2.json",
@@ -965,14 +967,7 @@ add(RESULTS_MD, Row(TARGETS_16, "a style-2 grasp held"), "grasp_style2.json",
 PLANNING_16 = "| family (issue 16) | objects with a feasible target |"
 LOOP_16 = "| family (issue 16) | held | not held, why |"
 for family in ("superellipsoid", "revolution", "box", "extrusion"):
-    f = f"families.{family}"
-    add(RESULTS_MD, Row(PLANNING_16, family), GEN16,
-        (Cell(2), (f"{f}.feasible", f"{f}.objects"), held_of),
-        (Cell(3), f"{f}.hand_first", "{}"),
-        (Cell(4), f"{f}.styles", styles_text),
-        (Cell(5, 0), f"{f}.median_seconds", "{:.2f}"),
-        (Cell(5, 1), f"{f}.max_seconds", "{:.2f} s"),
-        (Cell(6), f"{f}.deepest_m", signed_mm))
+    add(RESULTS_MD, Row(PLANNING_16, family), GEN16, *family_cells(family))
     add(RESULTS_MD, Row(LOOP_16, family), GEN16,
         (Cell(2), (f"loop.families.{family}.held", f"loop.families.{family}.trials"),
          held_of))
