@@ -944,6 +944,17 @@ add(README, "six library objects were held 60/60 with label masks, the box by st
     "grasp_styles.json", ("60/60", ("summary.all.held", "summary.all.trials"), held_of),
     ("style 2", Derived("the style the box's trials took", lambda d: next(
         k.split(", ")[1] for k in d["summary"]["styles"] if k.startswith("box, "))), "{}"))
+README_STYLES = "| object, label masks | style 2 only: held |"
+for name in ("cylinder", "box", "sphere", "disk", "bottle", "cup"):
+    g = f"summary.objects.{name}"
+    add(README, Row(README_STYLES, name), "grasp_styles.json",
+        (Cell(3), Derived(f"the styles the {name}'s trials took", lambda d, n=name: ", ".join(
+            k.split("style ")[1] for k in d["summary"]["styles"] if k.startswith(f"{n}, "))),
+         "{}"),
+        (Cell(4), (f"{g}.held", f"{g}.trials"), held_of))
+    if name in ("cylinder", "box", "bottle"):
+        add(README, Row(README_STYLES, name), "grasp_style2.json",
+            (Cell(2), (f"{g}.held", f"{g}.trials"), held_of))
 STYLE2 = "| object, `styles: [2]` | held | rate [Wilson 95%] |"
 for name in ("cylinder", "bottle", "box"):
     add(RESULTS_MD, Row(STYLE2, name), "grasp_style2.json",
