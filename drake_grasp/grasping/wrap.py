@@ -218,7 +218,7 @@ def wrap_fingers(kinematics: BarrettKinematics, T: np.ndarray, spread: float,
                                 for pose in poses) < clearance:
             index -= 1
         q_open[1 + k] = opening[index]
-        points, phi, _ = hand.gaps(T, configurations(np.array([inner])), mask)
+        _, phi, _ = hand.gaps(T, configurations(np.array([inner])), mask)
         touching_part = hand.parts[mask][int(np.argmin(phi[0]))]
         outer = inner / 3
         if touching_part == "inner link":
