@@ -122,3 +122,50 @@ def test_the_switch_refuses_a_breakaway_torque_it_cannot_reach():
     _, plant, _, hand = _hand(rod=False)
     with pytest.raises(ValueError, match="breakaway_torque = 1.5 N m must be below"):
         TorqueSwitch(plant, hand, BarrettParams(breakaway_torque=1.5))
+
+
+def test_the_clutch_re_engages_when_the_finger_opens_with_other_bodies_before_the_hand():
+    """A free body added before the hand shifts the hand's velocities in the plant's
+    state (the switch must read its own inner joints' contact torques); the finger closes
+    on the rod, breaks away, then opens below its breakaway and is coupled again."""
+    from pydrake.multibody.tree import SpatialInertia
+
+    builder = DiagramBuilder()
+    plant, _ = AddMultibodyPlant(MultibodyPlantConfig(
+        time_step=0.002, discrete_contact_approximation="sap"), builder)
+    plant.AddRigidBody("elsewhere", SpatialInertia.SolidBoxWithMass(0.1, 0.01, 0.01, 0.01))
+    plant.set_gravity_enabled(plant.world_frame().model_instance(), False)
+    hand = add_barrett_hand(plant, plant.world_frame())
+    properties = ProximityProperties()
+    properties.AddProperty("material", "coulomb_friction", CoulombFriction(0.5, 0.5))
+    plant.RegisterCollisionGeometry(
+        plant.world_body(), RigidTransform(RollPitchYaw(0, np.pi / 2, 0), ROD_CENTER),
+        Cylinder(ROD_RADIUS, 0.04), "rod", properties)
+    plant.Finalize()
+    assert plant.GetJointByName("inner_3", hand).velocity_start() >= 6
+    switch = add_torque_switch(builder, plant, hand)
+    knots = [0.0, 1.0, 1.5, 2.5, 3.0]          # close to 1 rad, hold, open to 0.1, hold
+    angles = np.zeros((4, 5))
+    angles[3] = [0.0, 1.0, 1.0, 0.1, 0.1]
+    rates = np.zeros((4, 5))
+    rates[3] = [1.0, 0.0, -0.9, 0.0, 0.0]
+    sources = [builder.AddSystem(TrajectorySource(f(knots, v))) for f, v in
+               ((PiecewisePolynomial.FirstOrderHold, angles),
+                (PiecewisePolynomial.ZeroOrderHold, rates))]
+    command = builder.AddSystem(Multiplexer([4, 4]))
+    for k, source in enumerate(sources):
+        builder.Connect(source.get_output_port(), command.get_input_port(k))
+    builder.Connect(command.get_output_port(), switch.command_input)
+    broken_log = LogVectorOutput(switch.broken_output, builder, 0.01)
+    diagram = builder.Build()
+    context = diagram.CreateDefaultContext()
+    simulator = Simulator(diagram, context)
+    simulator.AdvanceTo(1.5)
+    assert switch.broken_output.Eval(switch.GetMyContextFromRoot(context))[2] == 1.0
+    simulator.AdvanceTo(3.0)
+    plant_context = plant.GetMyContextFromRoot(context)
+    inner = plant.GetJointByName("inner_3", hand).get_angle(plant_context)
+    outer = plant.GetJointByName("outer_3", hand).get_angle(plant_context)
+    log = broken_log.FindLog(context)
+    assert log.data()[2, -1] == 0.0 and log.data()[2].max() == 1.0      # broke, re-engaged
+    assert abs(inner - 0.1) < 5e-3 and abs(outer - 0.1 / 3) < 5e-3, (inner, outer)
