@@ -1109,7 +1109,7 @@ for k, label in enumerate(("objects with a feasible target", "planning + targets
 #                  "0.8-1.3 s", "0.1-0.2 s", "17-18 s", README's "6 mm", the re-runs'
 #                  "9.8 cm", "0.0 mm", "8.0 s", "571 and 597 s", "0.01", "2-4×"; the
 #                  library run's "0.55 overall on 2026-12-16" (its git history); README's
-#                  "535 tests in about 1 min", "566 tests", "4 min 4 s"
+#                  "536 tests in about 1 min", "567 tests", "4 min 45 s"
 #                                                  test-suite timings, not results files
 #                                                  diagnostics, one-off timings and the
 #                                                  trial records' prose
