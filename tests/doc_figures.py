@@ -1075,6 +1075,8 @@ for k, label in enumerate(("objects with a feasible target", "planning + targets
 # docs/results.md  "0.015 rad", "1.17 rad", "7.4e-4 rad", "0.013 rad", "0.025 rad",
 #                  "2.58 s", "0.66 rad against 0.53", "9 on the box", "16–71 N over 0.3 s",
 #                  "1.3 s in" (issue 16)           test figures and diagnostics of one run
+# docs/results.md  "1.42 rad", "1.08 rad", "0.2 kg", "13 mm", "1.58 rad", "0.71 rad"
+#                                                  (issue 16) a replay of one trial
 # docs/results.md  "26 N and 21 N", "5–7 N", "10–13 N", "(1.00, 0.01, 0.00)" (issue 16)
 #                                                  contact results of one run, not stored
 # docs/results.md  "60/60 too (not committed)" (issue 16)
