@@ -42,7 +42,7 @@ from .config import ConfigError, Scenario, TableConfig
 from .grasping import TargetCatalog, build_target_catalog, support_plane
 from .grasping.target import hand_surface_points
 from .hand import BarrettKinematics, add_barrett_hand
-from .hand.model import ACTUATED_JOINTS
+from .hand.model import ACTUATED_JOINTS, joint_indices
 from .objects import ParametricSurface, object_sdf
 from .objects.mesh import winding_numbers
 from .perception import StereoRigParams
@@ -267,10 +267,8 @@ def add_perception(builder: DiagramBuilder, parts: PlantParts, scenario: Scenari
 def _hand_configuration(plant: MultibodyPlant, hand: ModelInstanceIndex) -> np.ndarray:
     """The matrix (4, nq + nv) that reads q (spread, inner_1..3) off the hand's state."""
     select = np.zeros((4, plant.num_positions(hand) + plant.num_velocities(hand)))
-    for k, name in enumerate(ACTUATED_JOINTS[:4]):
-        marker = np.zeros(plant.num_positions())
-        marker[plant.GetJointByName(name, hand).position_start()] = 1.0
-        select[k, :plant.num_positions(hand)] = plant.GetPositionsFromArray(hand, marker)
+    positions, _ = joint_indices(plant, hand, ACTUATED_JOINTS[:4])
+    select[np.arange(4), positions] = 1.0
     return select
 
 

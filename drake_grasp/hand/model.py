@@ -217,6 +217,23 @@ def hand_desired_state(plant: MultibodyPlant, model_instance: ModelInstanceIndex
     return np.concatenate([_decoupled(q)[order], _decoupled(qdot)[order]])
 
 
+def joint_indices(plant: MultibodyPlant, model_instance: ModelInstanceIndex,
+                  names: tuple[str, ...] | list[str]) -> tuple[np.ndarray, np.ndarray]:
+    """Where each named joint's angle and rate stand within the hand's own positions and
+    velocities (``plant.GetPositionsFromArray(model_instance, ...)``, and its state port is
+    the two in turn): (position indices, velocity indices)."""
+    def local(size: int, start: int, of_instance) -> int:
+        marker = np.zeros(size)
+        marker[start] = 1.0
+        return int(np.argmax(of_instance(model_instance, marker)))
+
+    joints = [plant.GetJointByName(name, model_instance) for name in names]
+    return (np.array([local(plant.num_positions(), j.position_start(),
+                            plant.GetPositionsFromArray) for j in joints]),
+            np.array([local(plant.num_velocities(), j.velocity_start(),
+                            plant.GetVelocitiesFromArray) for j in joints]))
+
+
 def actuator_order(plant: MultibodyPlant, model_instance: ModelInstanceIndex) -> list[int]:
     """For each of the hand's actuators in the plant's order, its joint's index in
     ACTUATED_JOINTS (the decoupled configuration)."""

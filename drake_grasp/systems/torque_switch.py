@@ -8,18 +8,11 @@ from pydrake.systems.framework import (BasicVector, Context, DiagramBuilder, Dis
                                        LeafSystem)
 
 from ..hand import BarrettParams
-from ..hand.model import ACTUATED_JOINTS, actuator_order
+from ..hand.model import ACTUATED_JOINTS, actuator_order, joint_indices
 from ..hand.torque_switch import finger_drive, switch_update
 from .callbacks import weak
 
 _FINGERS = 3
-
-
-def _velocity_index(plant: MultibodyPlant, hand: ModelInstanceIndex, start: int) -> int:
-    """The index, within the hand's velocities, of the plant's velocity ``start``."""
-    marker = np.zeros(plant.num_velocities())
-    marker[start] = 1.0
-    return int(np.argmax(plant.GetVelocitiesFromArray(hand, marker)))
 
 
 class TorqueSwitch(LeafSystem):
@@ -67,17 +60,15 @@ class TorqueSwitch(LeafSystem):
         if sorted(self._order) != list(range(len(ACTUATED_JOINTS))):
             raise ValueError(f"TorqueSwitch needs the hand's actuators {ACTUATED_JOINTS}; the "
                              f"model instance has {len(self._order)} of them")
-        inner = [plant.GetJointByName(f"inner_{k}", hand) for k in (1, 2, 3)]
-        by_joint = {plant.get_joint_actuator(index).joint().name():
-                    plant.get_joint_actuator(index) for index in plant.GetJointActuatorIndices(hand)}
-        effort = min(by_joint[joint.name()].effort_limit() for joint in inner)
+        actuators = [plant.get_joint_actuator(i) for i in plant.GetJointActuatorIndices(hand)]
+        effort = min(actuator.effort_limit() for actuator, joint in zip(actuators, self._order)
+                     if ACTUATED_JOINTS[joint].startswith("inner"))
         self._breakaway = float(params.breakaway_torque)
         if not self._breakaway < effort:
             raise ValueError(f"BarrettParams.breakaway_torque = {self._breakaway} N m must be "
                              f"below the inner joints' effort limit ({effort:g} N m), or the "
                              f"clutch could never break away")
-        self._v_index = np.array([_velocity_index(plant, hand, joint.velocity_start())
-                                  for joint in inner])
+        _, self._v_index = joint_indices(plant, hand, ACTUATED_JOINTS[1:4])   # inner_1..3
         self._outer_range = params.outer_range
         self.command_input = self.DeclareVectorInputPort(name="command", size=8)
         self.contact_torques_input = self.DeclareVectorInputPort(

@@ -109,12 +109,12 @@ def _closed_in_the_plant(obj, target, duration=2.5):
     from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
     from pydrake.systems.analysis import Simulator
     from pydrake.systems.framework import DiagramBuilder
-    from pydrake.systems.primitives import Multiplexer, TrajectorySource
-    from pydrake.trajectories import PiecewisePolynomial
 
     from drake_grasp.hand import add_barrett_hand, get_hand_positions
     from drake_grasp.objects import object_sdf
     from drake_grasp.systems import add_torque_switch
+
+    from ..systems.test_torque_switch import command_switch
 
     builder = DiagramBuilder()
     plant, _ = AddMultibodyPlant(MultibodyPlantConfig(
@@ -129,13 +129,7 @@ def _closed_in_the_plant(obj, target, duration=2.5):
     angles = np.stack([target.q_preshape, target.q, target.q], axis=1)
     rates = np.zeros((4, 3))
     rates[:, 0] = (target.q - target.q_preshape) / ramp
-    sources = [builder.AddSystem(TrajectorySource(f(knots, v))) for f, v in
-               ((PiecewisePolynomial.FirstOrderHold, angles),
-                (PiecewisePolynomial.ZeroOrderHold, rates))]
-    command = builder.AddSystem(Multiplexer([4, 4]))
-    for k, source in enumerate(sources):
-        builder.Connect(source.get_output_port(), command.get_input_port(k))
-    builder.Connect(command.get_output_port(), switch.command_input)
+    command_switch(builder, switch, knots, angles, rates)
     diagram = builder.Build()
     context = diagram.CreateDefaultContext()
     Simulator(diagram, context).AdvanceTo(duration)

@@ -20,10 +20,16 @@ ROD_CENTER, ROD_RADIUS = np.array([0.0, 0.085, 0.114]), 0.01
 RAMP_END, CLOSED = 1.6, 1.6
 
 
-def _hand(rod: bool):
+def _hand(rod: bool, body_before: bool = False):
+    """A welded hand (after a free body when ``body_before``), with the rod if asked."""
     builder = DiagramBuilder()
     plant, scene_graph = AddMultibodyPlant(MultibodyPlantConfig(
         time_step=0.002, discrete_contact_approximation="sap"), builder)
+    if body_before:
+        from pydrake.multibody.tree import SpatialInertia
+
+        plant.AddRigidBody("elsewhere", SpatialInertia.SolidBoxWithMass(0.1, 0.01, 0.01, 0.01))
+        plant.set_gravity_enabled(plant.world_frame().model_instance(), False)
     hand = add_barrett_hand(plant, plant.world_frame())
     if rod:
         properties = ProximityProperties()
@@ -52,21 +58,25 @@ def _rod_distances(plant, scene_graph, hand, context, q):
     return found
 
 
+def command_switch(builder, switch, knots, angles, rates):
+    """Drive ``switch``'s command: the angles (4, k) piecewise linear between the knots (k,),
+    the rates (4, k) held from each knot to the next."""
+    sources = [builder.AddSystem(TrajectorySource(f(knots, v))) for f, v in
+               ((PiecewisePolynomial.FirstOrderHold, angles),
+                (PiecewisePolynomial.ZeroOrderHold, rates))]
+    command = builder.AddSystem(Multiplexer([4, 4]))
+    for k, source in enumerate(sources):
+        builder.Connect(source.get_output_port(), command.get_input_port(k))
+    builder.Connect(command.get_output_port(), switch.command_input)
+
+
 def _close(rod: bool, duration: float = 2.0):
     builder, plant, scene_graph, hand = _hand(rod)
     switch = add_torque_switch(builder, plant, hand)
-    knots = [0.0, RAMP_END, duration]
     angles, rates = np.zeros((4, 3)), np.zeros((4, 3))
     angles[1:, 1:] = CLOSED                  # the fingers ramp at 1 rad/s, then hold
     rates[1:, 0] = CLOSED / RAMP_END          # during the ramp; zero in the hold
-    angle_source = builder.AddSystem(TrajectorySource(
-        PiecewisePolynomial.FirstOrderHold(knots, angles)))
-    rate_source = builder.AddSystem(TrajectorySource(
-        PiecewisePolynomial.ZeroOrderHold(knots, rates)))
-    command = builder.AddSystem(Multiplexer([4, 4]))
-    builder.Connect(angle_source.get_output_port(), command.get_input_port(0))
-    builder.Connect(rate_source.get_output_port(), command.get_input_port(1))
-    builder.Connect(command.get_output_port(), switch.command_input)
+    command_switch(builder, switch, [0.0, RAMP_END, duration], angles, rates)
     state_log = LogVectorOutput(plant.get_state_output_port(hand), builder, 0.002)
     broken_log = LogVectorOutput(switch.broken_output, builder, 0.002)
     diagram = builder.Build()
@@ -128,20 +138,7 @@ def test_the_clutch_re_engages_when_the_finger_opens_with_other_bodies_before_th
     """A free body added before the hand shifts the hand's velocities in the plant's
     state (the switch must read its own inner joints' contact torques); the finger closes
     on the rod, breaks away, then opens below its breakaway and is coupled again."""
-    from pydrake.multibody.tree import SpatialInertia
-
-    builder = DiagramBuilder()
-    plant, _ = AddMultibodyPlant(MultibodyPlantConfig(
-        time_step=0.002, discrete_contact_approximation="sap"), builder)
-    plant.AddRigidBody("elsewhere", SpatialInertia.SolidBoxWithMass(0.1, 0.01, 0.01, 0.01))
-    plant.set_gravity_enabled(plant.world_frame().model_instance(), False)
-    hand = add_barrett_hand(plant, plant.world_frame())
-    properties = ProximityProperties()
-    properties.AddProperty("material", "coulomb_friction", CoulombFriction(0.5, 0.5))
-    plant.RegisterCollisionGeometry(
-        plant.world_body(), RigidTransform(RollPitchYaw(0, np.pi / 2, 0), ROD_CENTER),
-        Cylinder(ROD_RADIUS, 0.04), "rod", properties)
-    plant.Finalize()
+    builder, plant, _, hand = _hand(rod=True, body_before=True)
     assert plant.GetJointByName("inner_3", hand).velocity_start() >= 6
     switch = add_torque_switch(builder, plant, hand)
     knots = [0.0, 1.0, 1.5, 2.5, 3.0]          # close to 1 rad, hold, open to 0.1, hold
@@ -149,13 +146,7 @@ def test_the_clutch_re_engages_when_the_finger_opens_with_other_bodies_before_th
     angles[3] = [0.0, 1.0, 1.0, 0.1, 0.1]
     rates = np.zeros((4, 5))
     rates[3] = [1.0, 0.0, -0.9, 0.0, 0.0]
-    sources = [builder.AddSystem(TrajectorySource(f(knots, v))) for f, v in
-               ((PiecewisePolynomial.FirstOrderHold, angles),
-                (PiecewisePolynomial.ZeroOrderHold, rates))]
-    command = builder.AddSystem(Multiplexer([4, 4]))
-    for k, source in enumerate(sources):
-        builder.Connect(source.get_output_port(), command.get_input_port(k))
-    builder.Connect(command.get_output_port(), switch.command_input)
+    command_switch(builder, switch, knots, angles, rates)
     broken_log = LogVectorOutput(switch.broken_output, builder, 0.01)
     diagram = builder.Build()
     context = diagram.CreateDefaultContext()
