@@ -167,8 +167,8 @@ def main(argv=None):
     loop = None
     if not args.skip_loop:
         objects = [{"family": family, "seed": seed} for family in FAMILIES for seed in SIMULATED]
-        sweep = Sweep(scenario_text=f"object: {{density: {DENSITY}}}", objects=objects,
-                      seeds=[o["seed"] for o in objects], pair_seeds=True)
+        sweep = Sweep(scenario_text=f"{{hand_pose: measured, object: {{density: {DENSITY}}}}}",
+                      objects=objects, seeds=[o["seed"] for o in objects], pair_seeds=True)
         folder = args.output.with_suffix("")
         if folder.exists():
             shutil.rmtree(folder)

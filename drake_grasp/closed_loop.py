@@ -2,27 +2,38 @@
 that a user can also call to assemble a diagram of their own:
 
     add_plant          MultibodyPlant (table, free object, Barrett hand on the wrist)
-    add_perception     the stereo rig (two RgbdSensors) → CgaPoseEstimator
+    add_perception     the stereo rig (two RgbdSensors, ImageNoise on the colour images
+                       with rig.noise) → CgaPoseEstimator, and with hand_pose:
+                       estimated CgaHandEstimator (the object against the seen hand)
     add_control        GraspTargetLookup → GraspSequencer (the wrist) and
                        ExponentialBlendController (the fingers' motor commands) →
                        TorqueSwitch (the seven finger joints) → the plant's
                        desired-state ports (PD actuators)
+    add_hold_test      HoldTestForce: the hold test's pushes on the object (when enabled)
     add_logging        vector loggers of ε, the joint angles, the phase, found, and
                        which fingers' clutch broke away
     add_visualization  Meshcat: the scene and the estimate's translucent copy
 
     MultibodyPlant ── SceneGraph ──► stereo rig ──► CgaPoseEstimator ── X_WO, found
-        ▲   palm pose X_WH, hand q                      │
+        ▲   palm pose X_WH, hand q, motor angles          │
+        │                          (CgaHandEstimator: X_WO against the seen hand, ready)
         │                                 GraspTargetLookup: X_WH_pregrasp, X_WH_target,
         │                                 q_target, q_reach (α_t), q_preshape (α_a), ε
-        │                    GraspSequencer (approach, reach, close, lift, hold): latched
+        │              GraspSequencer (approach, reach, close, lift, hold, test): latched
         ├── wrist desired state ◄── GraspSequencer       ExponentialBlendController
-        └── hand desired state ◄── TorqueSwitch ◄── motor commands (eq. 59, eq. 40)
+        ├── hand desired state ◄── TorqueSwitch ◄── motor commands (eq. 59, eq. 40)
+        └── applied force ◄── HoldTestForce (in the test phase, with a hold test)
 
 The object's pose that the lookup, the sequencer and the fingers see is the estimate,
-never the true one; the palm's pose and the hand's joint angles are measured on the
-plant (the hand is not estimated from the images). Every system and connection is named;
-``drake-grasp diagram`` draws them.
+never the true one. In both modes the wrist is servoed in its own kinematics (the palm's
+pose the lookup and the sequencer get is the plant's). With ``hand_pose: measured`` the
+object's estimate goes to them as it is, in the world of the rig's calibration; with
+``hand_pose: estimated`` the hand is estimated from its pixels too (CgaHandEstimator),
+and they get the object where the cameras see it against the hand, placed on the
+measured hand, so that a calibration error of the rig, which moves the seen hand and the
+seen object alike, drops out; the approach waits for the hand to have been seen once.
+The hand's joint angles are measured (the motors' encoders). Every system and connection
+is named; ``drake-grasp diagram`` draws them.
 """
 
 from dataclasses import dataclass
@@ -43,18 +54,21 @@ from .grasping import TargetCatalog, build_target_catalog, support_plane
 from .grasping.target import hand_surface_points
 from .hand import BarrettKinematics, add_barrett_hand
 from .hand.model import ACTUATED_JOINTS, joint_indices
+from .hand.torque_switch import command_for
 from .objects import ParametricSurface, object_sdf
 from .objects.mesh import winding_numbers
 from .perception import StereoRigParams
 from .perception.render import add_stereo_rig
-from .systems import (BodyPose, CgaPoseEstimator, ExponentialBlendController, GraspSequencer,
-                      GraspTargetLookup, TorqueSwitch, add_torque_switch)
+from .systems import (BodyPose, CgaHandEstimator, CgaPoseEstimator, ExponentialBlendController, GraspSequencer,
+                      GraspTargetLookup, HoldTestForce, ImageNoise, TorqueSwitch,
+                      add_torque_switch)
 from .wrist import JOINTS, add_wrist, wrist_positions
 
 
 @dataclass
 class PlantParts:
-    """What :func:`add_plant` adds: the plant, its scene graph and handles into them."""
+    """What :func:`add_plant` adds: the plant, its scene graph and handles into them,
+    and the palm's pose by the wrist's kinematics (``palm_pose``)."""
 
     plant: MultibodyPlant
     scene_graph: SceneGraph
@@ -62,15 +76,33 @@ class PlantParts:
     hand: ModelInstanceIndex
     wrist: ModelInstanceIndex
     palm: Body
+    palm_pose: BodyPose
 
 
 @dataclass
 class Perception:
-    """What :func:`add_perception` adds."""
+    """What :func:`add_perception` adds: the rig as calibrated, its two sensors, the
+    object's estimator and, with ``hand_pose: estimated``, the hand's."""
 
     rig: StereoRigParams
     sensors: tuple[RgbdSensor, RgbdSensor]
     estimator: CgaPoseEstimator
+    hand: CgaHandEstimator | None = None
+
+    @property
+    def found(self) -> Any:
+        """The port that says the controllers may go: the object's estimate found, and
+        with an estimated hand the hand seen at least once (CgaHandEstimator's
+        ``ready``)."""
+        return self.estimator.found_output if self.hand is None else self.hand.ready_output
+
+    @property
+    def object_pose(self) -> Any:
+        """The port of the object's pose the controllers use: the estimate, or with an
+        estimated hand the estimate relative to the seen hand (CgaHandEstimator's
+        ``X_WO_relative``)."""
+        return (self.estimator.X_WO_output if self.hand is None
+                else self.hand.X_WO_relative_output)
 
 
 @dataclass
@@ -100,6 +132,7 @@ class ClosedLoop:
     control: Control
     loggers: dict[str, VectorLogSink]
     visualizer: Any = None
+    hold_test: HoldTestForce | None = None
 
 
 def table_sdf(config: TableConfig, friction: float) -> str:
@@ -233,7 +266,8 @@ def add_plant(builder: DiagramBuilder, scenario: Scenario,
     plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("table", table))
     mass, density = (None, spec.density) if spec.density > 0 else (spec.mass, None)
     (instance,) = parser.AddModels(str(object_sdf(obj, mass=mass, density=density,
-                                                  friction=spec.friction)))
+                                                  friction=spec.friction,
+                                                  com_offset=spec.com_offset)))
     object_body = plant.GetBodyByName(obj.name, instance)
     wrist, wrist_frame = add_wrist(plant, scenario.wrist)
     hand = add_barrett_hand(plant, wrist_frame)
@@ -241,35 +275,69 @@ def add_plant(builder: DiagramBuilder, scenario: Scenario,
     plant.set_gravity_enabled(hand, False)
     plant.Finalize()
     palm = plant.GetFrameByName("palm", hand).body()
-    return PlantParts(plant, scene_graph, object_body, hand, wrist, palm)
+    palm_pose = builder.AddNamedSystem("palm_pose", BodyPose(palm, "X_WH"))
+    builder.Connect(plant.get_body_poses_output_port(), palm_pose.body_poses_input)
+    return PlantParts(plant, scene_graph, object_body, hand, wrist, palm, palm_pose)
 
 
 def add_perception(builder: DiagramBuilder, parts: PlantParts, scenario: Scenario,
                    obj: ParametricSurface) -> Perception:
-    """The stereo rig (``scenario.rig``) and the pose estimator (``scenario.estimator``),
-    its images connected; the hand's and the wrist's bodies are the estimator's
+    """The stereo rig (``scenario.rig``, rendered from its true pose) and the pose
+    estimator (``scenario.estimator``, which uses the rig's calibrated pose: the true one
+    moved by ``rig.calibration_error``), its images connected, through ImageNoise when
+    ``rig.noise`` is set; the hand's and the wrist's bodies are the estimator's
     occluders."""
-    rig = scenario.rig.params()
-    left, right = add_stereo_rig(builder, parts.scene_graph, rig)
+    rig = scenario.rig.params(calibrated=True)
+    left, right = add_stereo_rig(builder, parts.scene_graph, scenario.rig.params())
     plant = parts.plant
     occluders = [int(index) for index in plant.GetBodyIndices(parts.hand)]
     occluders += [int(index) for index in plant.GetBodyIndices(parts.wrist)]
     estimator = builder.AddNamedSystem("pose_estimator", CgaPoseEstimator(
         obj, rig, scenario.estimator, rate=scenario.rig.rate,
         object_label=int(parts.object_body.index()), occluder_labels=occluders))
-    for sensor, side in ((left, "left"), (right, "right")):
+    for k, (sensor, side) in enumerate(((left, "left"), (right, "right"))):
         builder.Connect(sensor.label_image_output_port(), estimator.label_inputs[side])
         if side in estimator.color_inputs:
-            builder.Connect(sensor.color_image_output_port(), estimator.color_inputs[side])
-    return Perception(rig, (left, right), estimator)
+            color = sensor.color_image_output_port()
+            if scenario.rig.noise > 0:
+                noise = builder.AddNamedSystem(f"{side}_image_noise", ImageNoise(
+                    scenario.rig.noise, seed=2 * scenario.seed + k))
+                builder.Connect(color, noise.color_image_input)
+                color = noise.noisy_image_output
+            builder.Connect(color, estimator.color_inputs[side])
+    hand = None
+    if scenario.hand_pose == "estimated":
+        hand = builder.AddNamedSystem("hand_estimator", CgaHandEstimator(
+            rig, scenario.estimator, scenario.rig.rate,
+            hand_labels=[int(i) for i in plant.GetBodyIndices(parts.hand)],
+            object_label=int(parts.object_body.index())))
+        for sensor, side in ((left, "left"), (right, "right")):
+            builder.Connect(sensor.label_image_output_port(), hand.label_inputs[side])
+        builder.Connect(parts.palm_pose.pose_output, hand.X_WH_measured_input)
+        joints = builder.AddNamedSystem("hand_joints", MatrixGain(
+            _joint_selection(plant, parts.hand, ACTUATED_JOINTS)))
+        builder.Connect(plant.get_state_output_port(parts.hand), joints.get_input_port())
+        builder.Connect(joints.get_output_port(), hand.joints_input)
+        builder.Connect(estimator.X_WO_output, hand.X_WO_input)
+        builder.Connect(estimator.found_output, hand.object_found_input)
+    return Perception(rig, (left, right), estimator, hand)
 
 
-def _hand_configuration(plant: MultibodyPlant, hand: ModelInstanceIndex) -> np.ndarray:
-    """The matrix (4, nq + nv) that reads q (spread, inner_1..3) off the hand's state."""
-    select = np.zeros((4, plant.num_positions(hand) + plant.num_velocities(hand)))
-    positions, _ = joint_indices(plant, hand, ACTUATED_JOINTS[:4])
-    select[np.arange(4), positions] = 1.0
+def _joint_selection(plant: MultibodyPlant, hand: ModelInstanceIndex,
+                     names: tuple[str, ...]) -> np.ndarray:
+    """The matrix (len(names), nq + nv) that reads the named joints' angles off the
+    hand's state."""
+    select = np.zeros((len(names), plant.num_positions(hand) + plant.num_velocities(hand)))
+    positions, _ = joint_indices(plant, hand, names)
+    select[np.arange(len(names)), positions] = 1.0
     return select
+
+
+def _motor_angles(plant: MultibodyPlant, hand: ModelInstanceIndex) -> np.ndarray:
+    """The matrix (4, nq + nv) that reads the motor angles (spread, fingers 1-3) off
+    the hand's state: :func:`~drake_grasp.hand.torque_switch.command_for` of its seven
+    joints, which is linear."""
+    return command_for(np.eye(7)).T @ _joint_selection(plant, hand, ACTUATED_JOINTS)
 
 
 def add_control(builder: DiagramBuilder, parts: PlantParts, perception: Perception,
@@ -279,24 +347,29 @@ def add_control(builder: DiagramBuilder, parts: PlantParts, perception: Percepti
     ``scenario.control_period``, wired between the estimator and the plant."""
     plant, period = parts.plant, scenario.control_period
     estimator = perception.estimator
-    palm_pose = builder.AddNamedSystem("palm_pose", BodyPose(parts.palm, "X_WH"))
-    builder.Connect(plant.get_body_poses_output_port(), palm_pose.body_poses_input)
+    palm_pose = parts.palm_pose
     configuration = builder.AddNamedSystem(
-        "hand_configuration", MatrixGain(_hand_configuration(plant, parts.hand)))
+        "hand_configuration", MatrixGain(_joint_selection(plant, parts.hand, ACTUATED_JOINTS[:4])))
     builder.Connect(plant.get_state_output_port(parts.hand), configuration.get_input_port())
+    motors = builder.AddNamedSystem("motor_angles",
+                                    MatrixGain(_motor_angles(plant, parts.hand)))
+    builder.Connect(plant.get_state_output_port(parts.hand), motors.get_input_port())
 
     lookup = builder.AddNamedSystem("target_lookup", GraspTargetLookup(
         catalog, scenario.lookup, period))
-    builder.Connect(estimator.X_WO_output, lookup.X_WO_input)
+    builder.Connect(perception.object_pose, lookup.X_WO_input)
     builder.Connect(palm_pose.pose_output, lookup.X_WH_input)
 
     wrist = scenario.wrist
     X_WH_start = RigidTransform(RollPitchYaw(wrist.start_rpy), np.asarray(wrist.start_position))
     sequencer = builder.AddNamedSystem("sequencer", GraspSequencer(
-        scenario.sequencer, period, X_WH_start))
+        scenario.sequencer, period, X_WH_start,
+        # The test phase runs a tick past the force's schedule, which HoldTestForce starts
+        # at the tick after it sees the phase.
+        test_time=scenario.hold_test.total_time + period if scenario.hold_test.enabled else 0.0))
     builder.Connect(lookup.X_WH_pregrasp_output, sequencer.X_WH_pregrasp_input)
     builder.Connect(lookup.X_WH_target_output, sequencer.X_WH_target_input)
-    builder.Connect(estimator.found_output, sequencer.found_input)
+    builder.Connect(perception.found, sequencer.found_input)
     builder.Connect(sequencer.wrist_desired_state_output,
                     plant.get_desired_state_input_port(parts.wrist))
 
@@ -305,7 +378,7 @@ def add_control(builder: DiagramBuilder, parts: PlantParts, perception: Percepti
     builder.Connect(lookup.q_target_output, fingers.q_target_input)
     builder.Connect(lookup.q_reach_output, fingers.q_reach_input)
     builder.Connect(lookup.q_preshape_output, fingers.q_preshape_input)
-    builder.Connect(configuration.get_output_port(), fingers.q_actual_input)
+    builder.Connect(motors.get_output_port(), fingers.q_actual_input)
     builder.Connect(lookup.epsilon_output, fingers.epsilon_input)
     builder.Connect(sequencer.latched_output, fingers.latched_input)
     switch = add_torque_switch(builder, plant, parts.hand)
@@ -313,11 +386,22 @@ def add_control(builder: DiagramBuilder, parts: PlantParts, perception: Percepti
     return Control(lookup, sequencer, fingers, palm_pose, configuration, switch)
 
 
+def add_hold_test(builder: DiagramBuilder, parts: PlantParts, control: Control,
+                  scenario: Scenario) -> HoldTestForce:
+    """The hold test's force on the object (``scenario.hold_test``), applied through the
+    plant's spatial-force input during the sequencer's ``test`` phase."""
+    force = builder.AddNamedSystem("hold_test", HoldTestForce(
+        scenario.hold_test, parts.object_body, scenario.control_period))
+    builder.Connect(control.sequencer.phase_output, force.phase_input)
+    builder.Connect(force.force_output, parts.plant.get_applied_spatial_force_input_port())
+    return force
+
+
 def add_logging(builder: DiagramBuilder, perception: Perception, control: Control,
                 period: float) -> dict[str, VectorLogSink]:
     """Loggers, every ``period`` s, of ε, the hand's angles (actual, α_d of eq. 59,
-    α_t), the phase, whether the estimate is found and which fingers' TorqueSwitch has
-    broken away; named ``log_<signal>``."""
+    α_t), the phase, whether the estimate is found (and the hand's, when estimated) and
+    which fingers' TorqueSwitch has broken away; named ``log_<signal>``."""
     signals = {
         "epsilon": control.lookup.epsilon_output,
         "q_actual": control.hand_configuration.get_output_port(),
@@ -327,6 +411,8 @@ def add_logging(builder: DiagramBuilder, perception: Perception, control: Contro
         "found": perception.estimator.found_output,
         "broken": control.torque_switch.broken_output,
     }
+    if perception.hand is not None:
+        signals["hand_found"] = perception.hand.found_output
     loggers = {}
     for name, port in signals.items():
         loggers[name] = LogVectorOutput(port, builder, period)
@@ -346,7 +432,7 @@ def add_visualization(builder: DiagramBuilder, parts: PlantParts, perception: Pe
     axes = ((Box(0.06, 0.003, 0.003), [0.03, 0.0, 0.0], Rgba(0.9, 0.1, 0.1, 1.0)),
             (Box(0.003, 0.06, 0.003), [0.0, 0.03, 0.0], Rgba(0.1, 0.8, 0.1, 1.0)),
             (Box(0.003, 0.003, 0.06), [0.0, 0.0, 0.03], Rgba(0.1, 0.3, 0.9, 1.0)))
-    for side, T_WC in zip(("left", "right"), perception.rig.camera_poses()):
+    for side, T_WC in zip(("left", "right"), scenario.rig.params().camera_poses()):  # true
         path = f"/drake_grasp/cameras/{side}"      # x right, y down, z the view
         meshcat.SetObject(f"{path}/body", Box(0.03, 0.02, 0.04), Rgba(0.15, 0.15, 0.18, 1.0))
         for name, (shape, offset, color) in zip("xyz", axes):
@@ -384,12 +470,15 @@ def build_closed_loop(scenario: Scenario, meshcat: Meshcat | None = None) -> Clo
     parts = add_plant(builder, scenario, obj)
     perception = add_perception(builder, parts, scenario, obj)
     control = add_control(builder, parts, perception, scenario, catalog)
+    hold_test = (add_hold_test(builder, parts, control, scenario)
+                 if scenario.hold_test.enabled else None)
     loggers = add_logging(builder, perception, control, scenario.control_period)
     visualizer = (add_visualization(builder, parts, perception, meshcat, obj, scenario)
                   if meshcat is not None else None)
     diagram = builder.Build()
     diagram.set_name("drake_grasp")
-    return ClosedLoop(diagram, obj, catalog, parts, perception, control, loggers, visualizer)
+    return ClosedLoop(diagram, obj, catalog, parts, perception, control, loggers, visualizer,
+                      hold_test)
 
 
 def release(loop: ClosedLoop) -> None:
@@ -429,6 +518,6 @@ def set_initial_state(loop: ClosedLoop, context: Context, scenario: Scenario) ->
 
 __all__ = ["build_closed_loop", "set_initial_state", "release", "ClosedLoop", "PlantParts",
            "Perception", "Control", "add_plant", "add_perception", "add_control",
-           "add_logging", "add_visualization", "object_start_pose", "check_in_view",
+           "add_hold_test", "add_logging", "add_visualization", "object_start_pose", "check_in_view",
            "check_on_table", "check_hand_start", "check_scenario",
            "table_sdf"]

@@ -27,6 +27,7 @@ from pydrake.systems.analysis import GetIntegrationSchemes, SimulatorConfig
 
 from .cga import rotation_matrix
 from .fields import ConfigError, Range, check, check_value, choice, number, numbers
+from .hold_test import HoldTestConfig
 from .objects import (FAMILIES, GRASPABLE, LIBRARY, ParametricSurface, Symmetry,
                       check_symmetry, find_symmetry, import_surface, make_object,
                       random_object, surface_of_revolution)
@@ -108,6 +109,11 @@ class ObjectConfig:
     position: list[float] = numbers([0.0, 0.15], size=2, low=-2.0, high=2.0, unit="m")
     #: ... and its yaw (rad) about the table's normal.
     yaw: float = number(0.0, low=-2 * np.pi, high=2 * np.pi, unit="rad")
+    #: Where its centre of mass stands from its solid's centroid (m, object frame), as
+    #: in an object of uneven density: the plant's only (the estimator and the planner
+    #: keep the nominal model, as a user's would).
+    com_offset: list[float] = numbers([0.0, 0.0, 0.0], size=3, low=-0.05, high=0.05,
+                                      unit="m")
 
     def check_more(self, path: str) -> None:
         given = [name for name, value in (("kind", self.kind), ("profile", self.profile),
@@ -275,6 +281,17 @@ class Scenario:
     #: is deterministic whatever it is.
     seed: int = number(0, low=0, high=2**32 - 1, integer=True)
     disturbances: list[Disturbance] = field(default_factory=list)
+    #: The hold test after the hold (:mod:`drake_grasp.hold_test`); off by default.
+    hold_test: HoldTestConfig = field(default_factory=HoldTestConfig)
+    #: How the loop places the object against the hand: "estimated" fits the hand to
+    #: its pixels in both views too (:class:`~drake_grasp.perception.HandPoseEstimator`)
+    #: and gives the controllers the object where the cameras see it against the hand,
+    #: so that ε and the wrist's goals are measured between the hand and the object as
+    #: the cameras see them and a rig calibration error drops out; "measured" gives them
+    #: the object's estimate as it is, against the palm's pose by the wrist's kinematics
+    #: (exact in simulation), so a calibration error moves the grasp. The wrist is
+    #: servoed in its own kinematics either way.
+    hand_pose: str = choice("estimated", ("estimated", "measured"))
 
     def check_more(self, path: str) -> None:
         for name, rules in DRAKE_FIELDS.items():
@@ -282,6 +299,14 @@ class Scenario:
             for field_name, (allowed, options, why) in rules.items():
                 check_value(f"{name}.{field_name}", getattr(config, field_name), allowed,
                             options, why=why)
+        if self.fingers.rate * self.control_period > 1.0:
+            raise ConfigError(f"fingers.rate ({self.fingers.rate:g} /s) times control_period "
+                              f"({self.control_period:g} s) must be at most 1: a tick's step "
+                              "would overshoot the fingertips' error")
+        if self.rig.noise > 0 and self.estimator.segmentation != "color":
+            raise ConfigError(f"rig.noise ({self.rig.noise:g}) is on the colour images; "
+                              "estimator.segmentation is 'label', which does not read them "
+                              "(set it to 'color' or the noise to 0)")
         for i, disturbance in enumerate(self.disturbances):
             if disturbance.time > self.duration:
                 raise ConfigError(f"disturbances[{i}].time: {disturbance.time:g} s is after "
@@ -435,4 +460,4 @@ def load_scenario(name: str | None = None, *, filename: str | Path | None = None
 
 
 __all__ = ["Scenario", "ObjectConfig", "SymmetryConfig", "TableConfig", "Disturbance",
-           "load_scenario", "shipped_scenarios", "SCENARIOS", "ConfigError"]
+           "load_scenario", "shipped_scenarios", "SCENARIOS", "ConfigError", "HoldTestConfig"]

@@ -13,7 +13,7 @@ from .result import GraspResult
 #: Background colours of the phases (light, so the curves stay readable).
 PHASE_COLORS = {Phase.WAIT: "#f2f2f2", Phase.APPROACH: "#e8f0fa", Phase.REACH: "#e6f5ea",
                 Phase.CLOSE: "#fbeee0", Phase.LIFT: "#f3e8f7", Phase.HOLD: "#fdf6d8",
-                Phase.DONE: "#ffffff"}
+                Phase.TEST: "#fde7e7", Phase.DONE: "#ffffff"}
 
 
 def phase_spans(phase_log: np.ndarray) -> list[tuple[Phase, float, float]]:

@@ -31,6 +31,8 @@ HELD_SLIP = 0.01
 #: over when its axis z turned this far (rad) before the grasp latched.
 FALLEN = 0.01
 KNOCKED_OVER = math.radians(30.0)
+#: A contact force (N) of the hand on the object above this counts as a touch.
+CONTACT_FORCE = 0.1
 
 #: Why a grasp was not held, in the order they are tested.
 REASONS = {
@@ -43,6 +45,8 @@ REASONS = {
     "not done": "the lift or the hold did not end within the duration",
     "dropped": "the object was not lifted with the hand",
     "slipped": "the object moved against the palm during the hold",
+    "failed the hold test": "the object moved or turned too far against the palm under "
+                            "the hold test's forces",
 }
 
 #: The columns of each log, with their units.
@@ -56,13 +60,15 @@ LOG_COLUMNS = {
                  "α_t inner 3 (rad)"],
     "phase": ["time (s)", "phase"],
     "found": ["time (s)", "estimate found (0 or 1)"],
+    "hand_found": ["time (s)", "hand estimate found (0 or 1)"],
     "broken": ["time (s)", "finger 1 broken away (0 or 1)", "finger 2 broken away (0 or 1)",
                "finger 3 broken away (0 or 1)"],
     "pose_error": ["time (s)", "position error (mm)", "orientation error (deg)"],
     "object_position": ["time (s)", "true centre x (m)", "true centre y (m)",
                         "true centre z (m)", "estimated centre x (m)", "estimated centre y (m)",
                         "estimated centre z (m)"],
-    "contact_force": ["time (s)", "contact force on the object (N)"],
+    "contact_force": ["time (s)", "contact force on the object (N)",
+                      "of which from the hand (N)"],
 }
 
 
@@ -84,10 +90,13 @@ class GraspResult:
     style : int or None
         The style of the chosen target; None if the object was never found.
     pose_error_mm, pose_error_deg : float or None
-        The pose estimate's error at the grasp (the last one found before the close);
+        The error of the object's pose the controllers used at the grasp (the last
+        estimate found before the close: with ``hand_pose: estimated``, the estimate
+        relative to the seen hand, placed on the measured one), against the true pose;
         None if there is none (``notes`` says why).
     lift_m : float
-        How far the object's origin ended above where it stood.
+        How far the object's origin ended above where it stood (with a hold test: at
+        the end of the hold, before the test).
     slip_m : float or None
         The largest movement of the object's centre against the palm during the hold;
         None if the hold never started.
@@ -102,6 +111,20 @@ class GraspResult:
         The resolved scenario the run simulated.
     obj : dict
         The object it simulated: its name, dimensions and symmetry kind.
+    grasp_time_s : float or None
+        When the grasp latched (the close phase began); None if it never did.
+    peak_hand_force_n : float
+        The largest contact force of the hand on the object at any sample (0.1 s).
+    hand_force_before_grasp_n : float
+        The largest contact force of the hand on the object before the grasp latched:
+        what the hand pushed the object with on its way (0 if it never touched it).
+    first_touch_s : float or None
+        When the hand first touched the object before the grasp (a force above
+        :data:`CONTACT_FORCE`); None if it did not.
+    hold_test : dict or None
+        The hold test's outcome (:meth:`~drake_grasp.hold_test.HoldTestRecord.summary`:
+        passed, worst_slip_m, worst_turn_rad, complete, per_direction); None when the
+        scenario has no hold test or it was never reached (``notes`` says which).
     logs : dict of name → (n, k) arrays
         Time series, time first; their columns are :data:`LOG_COLUMNS` (the object's
         positions are those of its symmetry centre, which every equivalent pose
@@ -129,6 +152,11 @@ class GraspResult:
     scenario: Scenario | None = field(default=None, repr=False)
     obj: dict[str, Any] = field(default_factory=dict)
     logs: dict[str, np.ndarray] = field(default_factory=dict, repr=False)
+    hold_test: dict[str, Any] | None = None
+    grasp_time_s: float | None = None
+    peak_hand_force_n: float = 0.0
+    hand_force_before_grasp_n: float = 0.0
+    first_touch_s: float | None = None
 
     def to_dict(self, scenario_name: str | None = None) -> dict[str, Any]:
         """The result as strict JSON data: its fields, the scenario (and its name, if
@@ -177,9 +205,11 @@ def strict(value: Any) -> Any:
 
 def judge(*, phase: Phase, completed: bool, ever_found: bool, lift: float,
           slip: float | None, fallen: float, tilt: float, lift_height: float = 0.1,
-          timed_out: bool = False) -> tuple[bool, str, str]:
+          timed_out: bool = False,
+          hold_test: dict[str, Any] | None = None) -> tuple[bool, str, str]:
     """(held, reason, why) of a grasp: held as the module says (whatever happened before
-    the grasp), else the first of :data:`REASONS` that applies.
+    the grasp) and, when the scenario has one, the hold test passed; else the first of
+    :data:`REASONS` that applies.
 
     Parameters
     ----------
@@ -201,10 +231,14 @@ def judge(*, phase: Phase, completed: bool, ever_found: bool, lift: float,
         The deepest the object's centre went below the table's top (m; 0 if never).
     tilt : float
         The largest turn (rad) of the object's z axis before the grasp latched.
+    hold_test : dict, optional
+        The hold test's summary (``passed``, ``worst_slip_m``, ``worst_turn_rad``), for a
+        scenario that has one.
     """
     required = HELD_LIFT * lift_height
+    passed_test = hold_test is None or hold_test["passed"]
     if (completed and phase == Phase.DONE and lift >= required and slip is not None
-            and slip < HELD_SLIP):
+            and slip < HELD_SLIP and passed_test):
         return True, "", "held"
     if timed_out:
         return False, "timed out", REASONS["timed out"]
@@ -226,11 +260,20 @@ def judge(*, phase: Phase, completed: bool, ever_found: bool, lift: float,
     if lift < required:
         return False, "dropped", (f"the object ended {100 * lift + 0.0:.1f} cm above where "
                                   f"it stood (held: at least {100 * required:.1f} cm)")
-    return False, "slipped", (f"the object moved {1000 * (slip or 0.0):.1f} mm against the "
-                              f"palm during the hold (held: less than "
-                              f"{1000 * HELD_SLIP:.0f} mm)")
+    if slip is None or slip >= HELD_SLIP:
+        return False, "slipped", (f"the object moved {1000 * (slip or 0.0):.1f} mm against "
+                                  f"the palm during the hold (held: less than "
+                                  f"{1000 * HELD_SLIP:.0f} mm)")
+    assert hold_test is not None                  # the only test left that fails
+    if not hold_test.get("complete", True):
+        return False, "failed the hold test", ("the hold test did not run through its six "
+                                               "directions")
+    return False, "failed the hold test", (
+        f"under the hold test's forces the object moved up to "
+        f"{1000 * hold_test['worst_slip_m']:.1f} mm and turned up to "
+        f"{math.degrees(hold_test['worst_turn_rad']):.1f}° against the palm")
 
 
 __all__ = ["GraspResult", "judge", "strict", "REASONS", "LOG_COLUMNS", "LOG_NULLS",
            "HELD_LIFT", "HELD_SLIP",
-           "FALLEN", "KNOCKED_OVER"]
+           "FALLEN", "KNOCKED_OVER", "CONTACT_FORCE"]

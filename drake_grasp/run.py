@@ -19,28 +19,36 @@ from pydrake.systems.framework import Context
 
 from .closed_loop import ClosedLoop, build_closed_loop, release, set_initial_state
 from .config import Scenario
+from .hold_test import HoldTestRecord
 from .policy import Phase
-from .result import GraspResult, judge
+from .result import CONTACT_FORCE, GraspResult, judge
 
 
-def _object_contact_force(loop: ClosedLoop, context: Context) -> float:
-    """Sum of the contact force magnitudes (N) on the object now."""
+def _object_contact_forces(loop: ClosedLoop, context: Context) -> tuple[float, float]:
+    """Sums of the contact force magnitudes (N) on the object now: from everything, and
+    from the hand's bodies alone."""
     plant, body = loop.parts.plant, loop.parts.object_body
     results = plant.get_contact_results_output_port().Eval(plant.GetMyContextFromRoot(context))
     inspector = loop.parts.scene_graph.model_inspector()
-    total = 0.0
+    hand = set(plant.GetBodyIndices(loop.parts.hand))
+    total = from_hand = 0.0
     for i in range(results.num_hydroelastic_contacts()):
         info = results.hydroelastic_contact_info(i)
         surface = info.contact_surface()
         bodies = {plant.GetBodyFromFrameId(inspector.GetFrameId(g)).index()
                   for g in (surface.id_M(), surface.id_N())}
         if body.index() in bodies:
-            total += float(np.linalg.norm(info.F_Ac_W().translational()))
+            force = float(np.linalg.norm(info.F_Ac_W().translational()))
+            total += force
+            from_hand += force if bodies & hand else 0.0
     for i in range(results.num_point_pair_contacts()):
         info = results.point_pair_contact_info(i)
-        if body.index() in (info.bodyA_index(), info.bodyB_index()):
-            total += float(np.linalg.norm(info.contact_force()))
-    return total
+        bodies = {info.bodyA_index(), info.bodyB_index()}
+        if body.index() in bodies:
+            force = float(np.linalg.norm(info.contact_force()))
+            total += force
+            from_hand += force if bodies & hand else 0.0
+    return total, from_hand
 
 
 def run_grasp(*, scenario: Scenario, meshcat: Meshcat | None = None,
@@ -93,6 +101,8 @@ def _simulate(loop: ClosedLoop, scenario: Scenario, meshcat: Meshcat | None,
     sequencer_context = sequencer.GetMyContextFromRoot(context)
     estimator_context = estimator.GetMyContextFromRoot(context)
     lookup_context = lookup.GetMyContextFromRoot(context)
+    object_pose = loop.perception.object_pose
+    object_pose_context = object_pose.get_system().GetMyContextFromRoot(context)
     if loop.visualizer is not None:         # the live page keeps the run as a replay
         loop.visualizer.StartRecording()
     start = time.perf_counter()
@@ -102,11 +112,16 @@ def _simulate(loop: ClosedLoop, scenario: Scenario, meshcat: Meshcat | None,
     disturbances = sorted(scenario.disturbances, key=lambda d: d.time)
     pose_error: tuple[float, float] | None = None
     hold_start, slip = None, 0.0
+    test = HoldTestRecord(scenario.hold_test, centre) if loop.hold_test is not None else None
+    test_context = (loop.hold_test.GetMyContextFromRoot(context)
+                    if loop.hold_test is not None else None)
     ever_found, fallen, tilt = False, 0.0, 0.0
     errors_over_time: list = []
     poses_over_time: list = []
     forces_over_time: list = []
     phase, failure, timed_out = Phase.WAIT, "", False
+    grasp_time: float | None = None
+    lift_at_hold: float | None = None
     t, next_report = 0.0, 0.0
     try:
         simulator.Initialize()
@@ -120,7 +135,9 @@ def _simulate(loop: ClosedLoop, scenario: Scenario, meshcat: Meshcat | None,
             T_WO = plant.EvalBodyPoseInWorld(plant_context, body).GetAsMatrix4()
             T_WH = plant.EvalBodyPoseInWorld(plant_context, loop.parts.palm).GetAsMatrix4()
             estimate = estimator.last_estimate(estimator_context)
-            T_WO_estimated = estimate.T_WO if estimate is not None and estimate.found else None
+            # The pose the controllers use: the estimate, or relative to the seen hand.
+            T_WO_estimated = (object_pose.Eval(object_pose_context).GetAsMatrix4()
+                              if estimate is not None and estimate.found else None)
             if T_WO_estimated is not None:
                 ever_found = True
                 angle, distance = symmetry.difference(T_WO_estimated, T_WO)
@@ -128,18 +145,29 @@ def _simulate(loop: ClosedLoop, scenario: Scenario, meshcat: Meshcat | None,
             poses_over_time.append(np.r_[t, _centre(T_WO, symmetry.center), np.full(3, np.nan)
                                          if T_WO_estimated is None
                                          else _centre(T_WO_estimated, symmetry.center)])
-            forces_over_time.append((t, _object_contact_force(loop, context)))
-            fallen = max(fallen, -_centre(T_WO, centre)[2])    # below the table's top z = 0
+            forces_over_time.append((t, *_object_contact_forces(loop, context)))
+            if phase >= Phase.CLOSE and grasp_time is None:
+                grasp_time = t
+            if phase < Phase.TEST or test is None:   # below the table's top z = 0 (the
+                # hold test may fling it, which fails the test, not the grasp before it)
+                fallen = max(fallen, -_centre(T_WO, centre)[2])
             if phase < Phase.CLOSE:
                 tilt = max(tilt, float(np.arccos(np.clip(T_WO[:3, 2] @ T_WO_start[:3, 2], -1, 1))))
             if phase >= Phase.CLOSE and pose_error is None and errors_over_time:
                 pose_error = errors_over_time[-1][1:]    # the last estimate found before it
-            if phase >= Phase.HOLD:            # the object's centre in the palm frame
-                in_palm = np.linalg.solve(T_WH, T_WO)
+            if phase == Phase.HOLD or (phase == Phase.DONE and test is None):
+                in_palm = np.linalg.solve(T_WH, T_WO)      # the object in the palm frame
                 centre_in_palm = in_palm[:3, :3] @ centre + in_palm[:3, 3]
                 if hold_start is None:
                     hold_start = centre_in_palm
                 slip = max(slip, float(np.linalg.norm(centre_in_palm - hold_start)))
+                if test is not None:          # the test measures from the hold's end,
+                    test.start = in_palm      # and the grasp is judged there
+                    lift_at_hold = float(T_WO[2, 3] - T_WO_start[2, 3])
+            if test is not None and phase >= Phase.TEST and loop.hold_test is not None:
+                elapsed = loop.hold_test.elapsed(test_context)
+                if np.isfinite(elapsed):
+                    test.add(elapsed, np.linalg.solve(T_WH, T_WO))
             if progress is not None and t >= next_report - 1e-9:
                 epsilon = lookup.epsilon_output.Eval(lookup_context)[0]
                 # Once latched, the fingers no longer read ε (the object is in the hand).
@@ -162,17 +190,22 @@ def _simulate(loop: ClosedLoop, scenario: Scenario, meshcat: Meshcat | None,
                    f"{text}")
         t = stopped
     wall = time.perf_counter() - start
-    lift = float(T_WO[2, 3] - T_WO_start[2, 3])
+    lift = float(T_WO[2, 3] - T_WO_start[2, 3]) if lift_at_hold is None else lift_at_hold
+    hold_test = test.summary() if test is not None and test.start is not None else None
     held, reason, why = judge(phase=phase, completed=not failure, ever_found=ever_found,
                               lift=lift, slip=None if hold_start is None else slip,
                               fallen=fallen, tilt=tilt, timed_out=timed_out,
-                              lift_height=scenario.sequencer.lift_height)
+                              lift_height=scenario.sequencer.lift_height,
+                              hold_test=hold_test)
     logs = {name: np.vstack([logger.FindLog(context).sample_times(),
                              logger.FindLog(context).data()]).T
             for name, logger in loop.loggers.items()}
     logs["pose_error"] = np.array(errors_over_time).reshape(-1, 3)
     logs["object_position"] = np.array(poses_over_time).reshape(-1, 7)   # t, true, estimate
-    logs["contact_force"] = np.array(forces_over_time).reshape(-1, 2)
+    logs["contact_force"] = np.array(forces_over_time).reshape(-1, 3)
+    forces = logs["contact_force"]
+    before = forces[:, 0] < (np.inf if grasp_time is None else grasp_time)
+    touched = before & (forces[:, 2] > CONTACT_FORCE)
     if loop.visualizer is not None and meshcat is not None:
         loop.visualizer.StopRecording()
         loop.visualizer.PublishRecording()
@@ -188,6 +221,8 @@ def _simulate(loop: ClosedLoop, scenario: Scenario, meshcat: Meshcat | None,
                                   else "no estimate was trusted before the close")
     if hold_start is None:
         notes["slip_m"] = "the hold phase was never reached"
+    if test is not None and hold_test is None:
+        notes["hold_test"] = "the hold test was never reached"
     obj = {"name": loop.obj.name, "dimensions": loop.obj.dimensions,
            "symmetry": symmetry.kind}
     return GraspResult(
@@ -195,8 +230,11 @@ def _simulate(loop: ClosedLoop, scenario: Scenario, meshcat: Meshcat | None,
         None if pose_error is None else float(pose_error[0]),
         None if pose_error is None else float(pose_error[1]), lift,
         None if hold_start is None else float(slip), notes,
-        float(_object_contact_force(loop, context)), float(t), float(wall),
-        float(t / wall) if wall > 0 else 0.0, phase.label, scenario, obj, logs)
+        float(_object_contact_forces(loop, context)[0]), float(t), float(wall),
+        float(t / wall) if wall > 0 else 0.0, phase.label, scenario, obj, logs,
+        hold_test, grasp_time, float(forces[:, 2].max()) if len(forces) else 0.0,
+        float(forces[before, 2].max()) if np.any(before) else 0.0,
+        float(forces[touched, 0].min()) if np.any(touched) else None)
 
 
 def _centre(T_WO: np.ndarray, centre: np.ndarray) -> np.ndarray:

@@ -36,7 +36,7 @@ def test_the_default_scenario_grasps_lifts_and_holds(default_result):
     assert result.pose_error_mm < 3.0 and result.pose_error_deg < 1.0
     assert result.logs["epsilon"].shape[1] == 2 and len(result.logs["pose_error"]) > 10
     positions, forces = result.logs["object_position"], result.logs["contact_force"]
-    assert positions.shape[1] == 7 and forces.shape == (len(positions), 2)
+    assert positions.shape[1] == 7 and forces.shape == (len(positions), 3)
     lifted = positions[:, 3] > positions[0, 3] + 0.05
     assert forces[lifted, 1].min() > 1.0          # it is held by contact while up
 

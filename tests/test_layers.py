@@ -12,7 +12,7 @@ PACKAGE = Path(__file__).parents[1] / "drake_grasp"
 LAYERS = {
     "cga": 0,
     "fields": 1, "hand": 1, "objects": 1, "demo": 1,
-    "grasping": 2, "strict_yaml": 2,
+    "grasping": 2, "strict_yaml": 2, "hold_test": 2,
     "perception": 3,
     "policy": 4,
     "wrist": 5,
@@ -26,7 +26,8 @@ LAYERS = {
 }
 #: Units that never import pydrake when imported (hand.model and perception.render load
 #: it, and only when asked for).
-PURE = ("cga", "fields", "hand", "objects", "grasping", "perception", "policy", "strict_yaml")
+PURE = ("cga", "fields", "hand", "objects", "grasping", "perception", "policy", "strict_yaml",
+        "hold_test")
 
 
 def unit_of(module):

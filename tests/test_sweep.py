@@ -53,6 +53,30 @@ def test_a_sweep_expands_its_axes_into_keyed_trials():
     assert len({tuple(m) for m in masses.values()}) == 1
 
 
+def test_each_place_can_have_its_own_draws_and_a_vector_field_is_drawn_per_component():
+    bounds = [[-0.01, 0.01], [0.0, 0.002], [-0.005, -0.001]]
+    sweep = sweep_from_data({"objects": ["cylinder", "box"], "seeds": "3-5",
+                             "random": {"count": 1, "seed": 2, "per_place": True, "uniform": {
+                                 "object.mass": [0.1, 0.3], "object.com_offset": bounds}},
+                             "scenario_text": SHORT})
+    trials = sweep.trials()
+    assert len(trials) == 2 * 3
+    draws = {(t["object"], t["seed"]): t["overrides"] for t in trials}
+    for seed in (3, 4, 5):                          # the same at a place for every object
+        assert draws["cylinder", seed] == draws["box", seed]
+    assert len({draws["cylinder", seed]["object.mass"] for seed in (3, 4, 5)}) == 3
+    for draw in draws.values():
+        offset = draw["object.com_offset"]
+        assert all(low <= x <= high for x, (low, high) in zip(offset, bounds))
+    assert sweep.swept() == ["object", "object.mass"]       # vectors are not binned
+    with pytest.raises(ConfigError, match="per_place draws for each place: it needs"):
+        sweep_from_data({"random": {"count": 1, "per_place": True,
+                                    "uniform": {"object.mass": [0.1, 0.3]}}})
+    with pytest.raises(ConfigError, match="or a list of them for a vector field"):
+        sweep_from_data({"random": {"count": 1, "uniform": {
+            "object.com_offset": [[0.0, 0.01], [0.01, 0.0]]}}})
+
+
 def test_a_trial_s_key_is_what_it_simulates():
     """The wall-time limit and the names are not part of a trial's identity; two profiles
     are reported apart, under names of their own."""

@@ -1,6 +1,8 @@
 # The bottle alone at the places of the closed-loop benchmark (benchmarks/sweeps/closed_loop.yaml),
 # with label and colour masks: its rows again after a change to the bottle alone.
+# The easy protocol: the palm's pose measured on the plant (hand_pose: measured).
 sweep:
+  scenario_text: "{hand_pose: measured}"
   objects: [bottle]
   seeds: 0-9
   grid:

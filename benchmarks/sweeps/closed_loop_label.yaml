@@ -1,6 +1,8 @@
 # The closed-loop benchmark's label-mask half (benchmarks/bench_grasp.py --sweep this):
 # every library object at ten seeded random places on the table; 30 s runs.
+# The easy protocol: the palm's pose measured on the plant (hand_pose: measured).
 sweep:
+  scenario_text: "{hand_pose: measured}"
   objects: [cylinder, box, sphere, disk, bottle, cup]
   seeds: 0-9
   grid:

@@ -19,18 +19,12 @@ from pydrake.multibody.tree import Frame, ModelInstanceIndex
 from pydrake.systems.framework import Context
 
 from .params import DECOUPLED_JOINT_NAMES, BarrettParams, check_within, decoupled
-from .sdf import barrett_hand_sdf
+from .sdf import ACTUATED_JOINTS, JOINT_SOURCES, barrett_hand_sdf
 
 PACKAGE_NAME = "drake_grasp"
 HAND_URL = f"package://{PACKAGE_NAME}/barrett_hand.sdf"
 _SAP = (DiscreteContactApproximation.kSap, DiscreteContactApproximation.kLagged,
         DiscreteContactApproximation.kSimilar)
-#: The actuated joints, in the order of a decoupled configuration (spread, inner_1..3,
-#: outer_1..3); the first four are those of a configuration q.
-ACTUATED_JOINTS = ("spread_1", "inner_1", "inner_2", "inner_3", "outer_1", "outer_2", "outer_3")
-#: Which entry of a decoupled configuration sets each joint of the hand (spread_2 mimics
-#: spread_1).
-JOINT_SOURCES = {"spread_2": 0, **{name: k for k, name in enumerate(ACTUATED_JOINTS)}}
 
 
 def model_directory() -> Path:

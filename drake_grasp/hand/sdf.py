@@ -37,6 +37,13 @@ PAD_CONTACT, PALM_CONTACT, LINK_CONTACT = (5.0e6, 1.0), (1.0e7, 0.8), (None, 0.5
 #: the 'lagged' and 'similar' approximations.
 RELAXATION_TIME, HUNT_CROSSLEY = 0.1, 1.0
 
+#: The actuated joints, in the order of a decoupled configuration (spread, inner_1..3,
+#: outer_1..3); the first four are those of a configuration q.
+ACTUATED_JOINTS = ("spread_1", "inner_1", "inner_2", "inner_3", "outer_1", "outer_2", "outer_3")
+#: Which entry of a decoupled configuration sets each joint of the hand (spread_2 mimics
+#: spread_1).
+JOINT_SOURCES = {"spread_2": 0, **{name: k for k, name in enumerate(ACTUATED_JOINTS)}}
+
 _GREY, _DARK, _PAD = "0.75 0.76 0.78 1", "0.25 0.25 0.28 1", "0.1 0.1 0.1 1"
 
 

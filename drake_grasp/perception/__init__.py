@@ -5,8 +5,9 @@ The Drake rendering helpers (``add_stereo_rig``, ``render_stereo``) are in
 """
 
 from .estimation import EstimatorConfig, PoseEstimate, PoseEstimator
+from .estimation.hand import HandPoseEstimator
 from .rig import RENDER_OFFSET, StereoRigParams
 from .segmentation import segment_by_color, segment_by_label
 
 __all__ = ["StereoRigParams", "RENDER_OFFSET", "segment_by_label", "segment_by_color",
-           "PoseEstimator", "PoseEstimate", "EstimatorConfig"]
+           "PoseEstimator", "HandPoseEstimator", "PoseEstimate", "EstimatorConfig"]

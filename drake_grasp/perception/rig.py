@@ -9,6 +9,7 @@ both look along R's +z with Drake's camera axes (x right, y down, z forward).
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy.spatial.transform import Rotation
 from numpy.typing import ArrayLike
 
 from ..fields import ConfigError, number, numbers
@@ -143,6 +144,24 @@ class PinholeCamera:
 
 
 @dataclass
+class RigError:
+    """A calibration error: the rig's pose the estimator uses is its true pose moved by
+    ``translation`` (m) and turned by ``rpy`` (roll, pitch, yaw in rad), both in the
+    rig's own frame."""
+
+    translation: list[float] = numbers([0.0, 0.0, 0.0], size=3, low=-0.5, high=0.5,
+                                       unit="m")
+    rpy: list[float] = numbers([0.0, 0.0, 0.0], size=3, low=-0.5, high=0.5, unit="rad")
+
+    def transform(self) -> np.ndarray:
+        """T_RR' (4x4): the believed rig frame R' in the true one R."""
+        T = np.eye(4)
+        T[:3, :3] = Rotation.from_euler("xyz", self.rpy).as_matrix()
+        T[:3, 3] = self.translation
+        return T
+
+
+@dataclass
 class RigConfig:
     """The stereo rig of a scenario: where it stands and looks, its images and its rate."""
 
@@ -163,6 +182,12 @@ class RigConfig:
                                        unit="m")
     #: The cameras' frame rate (Hz); the estimator fits every frame.
     rate: float = number(15.0, low=0.0, low_open=True, high=240.0, unit="Hz")
+    #: Standard deviation (grey levels of 255) of Gaussian noise added to each channel
+    #: of each pixel of the colour images, drawn afresh every frame; 0 for none.
+    noise: float = number(0.0, low=0.0, high=64.0)
+    #: How far the rig's pose the estimator uses is off its true pose (a calibration
+    #: error); the images are rendered from the true pose.
+    calibration_error: RigError = field(default_factory=RigError)
 
     def check_more(self, path: str) -> None:
         if not self.depth_range[0] < self.depth_range[1]:
@@ -178,12 +203,15 @@ class RigConfig:
             raise ConfigError(f"{path}: the rig must not look straight up or down (from "
                               f"{path}.eye to {path}.target)")
 
-    def params(self) -> StereoRigParams:
-        """The rig's StereoRigParams."""
+    def params(self, calibrated: bool = False) -> StereoRigParams:
+        """The rig's StereoRigParams: its true pose, or with ``calibrated`` the pose the
+        estimator believes (moved by ``calibration_error``)."""
         width, height = self.image_size
         near, far = self.depth_range
+        T_WR = look_at(self.eye, self.target)
+        if calibrated:
+            T_WR = T_WR @ self.calibration_error.transform()
         return StereoRigParams(width=int(width), height=int(height), fov_y=float(self.fov_y),
                                baseline=float(self.baseline),
-                               depth_range=(float(near), float(far)),
-                               T_WR=look_at(self.eye, self.target))
+                               depth_range=(float(near), float(far)), T_WR=T_WR)
 

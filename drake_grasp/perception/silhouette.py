@@ -52,9 +52,41 @@ class SilhouetteModel:
 
     def __init__(self, obj: ParametricSurface, resolution: int = 48,
                  spacing: float = 0.002) -> None:
+        vertices, triangles = obj.mesh(resolution)
+        self._sample(vertices, triangles, spacing)
+        hull = ConvexHull(self.vertices)
+        volume = mass_properties(self.vertices, self.triangles).volume
+        #: Whether the solid is convex (its hull adds less than 1e-6 of its volume).
+        self.convex = bool(hull.volume - volume <= 1e-6 * hull.volume)
+        rings = None if self.convex else self._revolution_pieces(obj)
+        pieces: list[np.ndarray] | None
+        if self.convex:
+            hull_vertices = self.vertices[np.unique(hull.simplices)]
+            pieces = [hull_vertices[::max(1, len(hull_vertices) // MAX_PIECE_VERTICES)]]
+        else:
+            pieces = rings or self._extrusion_pieces(obj)
+        #: The outline test's (probe px, raster scale): see FINE_OUTLINE.
+        self.outline_test = COARSE_OUTLINE if rings else FINE_OUTLINE
+        self._raster(pieces)
+
+    @classmethod
+    def from_pieces(cls, vertices: ArrayLike, triangles: ArrayLike,
+                    pieces: list[np.ndarray], spacing: float = 0.002) -> "SilhouetteModel":
+        """The model of a union of closed convex solids (the hand's links): one mesh of
+        them all, ``pieces`` the vertex indices of each solid. Not convex as a whole: the
+        outline test drops the contour samples that fall inside another piece's
+        projection."""
+        model = cls.__new__(cls)
+        model._sample(vertices, triangles, spacing)
+        model.convex = False
+        model.outline_test = FINE_OUTLINE
+        model._raster([model.vertices[p] for p in pieces])
+        return model
+
+    def _sample(self, vertices: ArrayLike, triangles: ArrayLike, spacing: float) -> None:
+        """The mesh's faces, its crease edges and the contour samples along them."""
         if not spacing > 0:
             raise ValueError(f"spacing must be > 0 m; got {spacing!r}")
-        vertices, triangles = obj.mesh(resolution)
         self.vertices = np.asarray(vertices, dtype=float)
         self.triangles = np.asarray(triangles)
         corners = self.vertices[self.triangles]
@@ -74,20 +106,11 @@ class SilhouetteModel:
         a, b = self.vertices[edges[self.sample_edges, 0]], self.vertices[edges[self.sample_edges, 1]]
         #: Contour sample points (S, 3) in O, ``sample_edges`` (S,) their edges.
         self.points = a + fractions[:, None] * (b - a)
+        #: The centre of the mesh's bounding box, in O.
+        self.center = 0.5 * (self.vertices.min(axis=0) + self.vertices.max(axis=0))
 
-        hull = ConvexHull(self.vertices)
-        volume = mass_properties(self.vertices, self.triangles).volume
-        #: Whether the solid is convex (its hull adds less than 1e-6 of its volume).
-        self.convex = bool(hull.volume - volume <= 1e-6 * hull.volume)
-        rings = None if self.convex else self._revolution_pieces(obj)
-        pieces: list[np.ndarray] | None
-        if self.convex:
-            hull_vertices = self.vertices[np.unique(hull.simplices)]
-            pieces = [hull_vertices[::max(1, len(hull_vertices) // MAX_PIECE_VERTICES)]]
-        else:
-            pieces = rings or self._extrusion_pieces(obj)
-        #: The outline test's (probe px, raster scale): see FINE_OUTLINE.
-        self.outline_test = COARSE_OUTLINE if rings else FINE_OUTLINE
+    def _raster(self, pieces: list[np.ndarray] | None) -> None:
+        """What the outline test's raster is drawn from (see :meth:`rasterize`)."""
         #: The vertices (K, 3) the raster is drawn from, and either ``pieces``: index
         #: sets into them whose convex hulls are convex parts that cover the solid, or
         #: ``raster_triangles`` (T, 3): the mesh's own triangles, of which a raster draws
@@ -100,8 +123,6 @@ class SilhouetteModel:
         else:
             self.raster_vertices, self.raster_triangles = self.vertices, self.triangles
             self.pieces = []
-        #: The centre of the mesh's bounding box, in O.
-        self.center = 0.5 * (self.vertices.min(axis=0) + self.vertices.max(axis=0))
 
     def _edges(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Edges (E, 2) between faces that are not coplanar, their two faces (E, 2),

@@ -30,6 +30,20 @@ Each control tick (period dt), with ε the hand pose error of eq. 59:
    least-squares problem: min ‖J(q_c) δ − e‖² + μ‖δ‖² with q_c + δ within the joint
    limits and |δ| ≤ q̇_max dt per joint (scipy.optimize.lsq_linear, bounded).
 3. q_c ← q_c + δ; the desired state is (q_c, δ / dt).
+
+``law: paper`` is eq. 59 as the paper writes it: α_a is the fingers' actual angles (the
+measured motor angles, :func:`~drake_grasp.hand.torque_switch.command_for` of the
+joints, which is what the BH8's motor encoders read), and the command closes through
+the error between the desired and the actual fingertips at ``rate`` (s⁻¹): q̇_c =
+``rate`` · δ, δ the bounded least-squares step of 2. from the actual configuration
+q_m, so that the fingers move as q̇ ≈ ``rate`` · e^(−ε²) (α_t − q_m). The command
+integrates q̇_c and stays within ``squeeze`` (0 for the spread) plus one tick's step of
+q_m (so a blocked finger presses with the squeeze's torque, as with the pre-shape law,
+and no more).
+Being a filter of the actual angles, this law starts closing the fingers as soon as
+e^(−ε²) > 0: from the pre-grasp (ε = 1.6, 8 cm off) to the target at the reach's
+5 cm/s, ∫ e^(−ε²) dt = 0.87 s, so at ``rate`` r the fingers have closed 1 − e^(−0.87 r)
+of the way when the palm arrives.
 """
 
 from dataclasses import dataclass
@@ -37,7 +51,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import lsq_linear
 
-from ..fields import check, number, numbers
+from ..fields import check, choice, number, numbers
 from ..hand import BarrettKinematics, BarrettParams
 
 
@@ -55,6 +69,12 @@ class FingerConfig:
     #: Damping μ (m² per rad²) of the least-squares step, which keeps it tame at singular
     #: configurations (fingers straight).
     damping: float = number(1e-6, low=0.0)
+    #: "preshape": α_a of eq. 59 is the target's pre-shape and the command is stepped
+    #: from itself; "paper": α_a is the measured angles and the command closes through
+    #: the fingertips' actual error at ``rate`` (the module's docstring).
+    law: str = choice("preshape", ("preshape", "paper"))
+    #: The paper law's rate (s⁻¹): the fraction of the fingertip error closed per second.
+    rate: float = number(2.0, low=0.0, low_open=True, high=100.0, unit="1/s")
 
 
 class FingerLaw:
@@ -81,9 +101,10 @@ class FingerLaw:
         self._squeeze = np.array([0.0, config.squeeze, config.squeeze, config.squeeze])
         self._max_step = np.asarray(config.max_speed, dtype=float) * self.period
 
-    def blend(self, q_target: np.ndarray, q_preshape: np.ndarray, epsilon: float,
+    def blend(self, q_target: np.ndarray, alpha_a: np.ndarray, epsilon: float,
               latched: bool = False, q_reach: np.ndarray | None = None) -> np.ndarray:
-        """α_d of eq. (59), within the joint limits (``q_preshape`` is α_a); ε counts as
+        """α_d of eq. (59), within the joint limits: ``alpha_a`` is the target's
+        pre-shape (the pre-shape law) or the measured angles (the paper law); ε counts as
         0 and the target is squeezed once ``latched``. Before the latch α_t is
         ``q_reach`` (the target's ``q_reach``; q_target if None)."""
         weight = 1.0 if latched else np.exp(-float(epsilon) ** 2)
@@ -92,30 +113,46 @@ class FingerLaw:
         else:
             target = np.asarray(q_target if q_reach is None else q_reach, dtype=float)
         target = np.clip(target, self.lower, self.upper)
-        return weight * target + (1.0 - weight) * np.asarray(q_preshape, dtype=float)
+        return weight * target + (1.0 - weight) * np.asarray(alpha_a, dtype=float)
 
-    def step(self, q_command: np.ndarray, q_blend: np.ndarray) -> np.ndarray:
+    def step(self, q_command: np.ndarray, q_blend: np.ndarray,
+             bounded: bool = True) -> np.ndarray:
         """The joint step δ from q_command towards the fingertips of q_blend (bounded
-        least squares on the CGA fingertip Jacobian of eq. 40)."""
+        least squares on the CGA fingertip Jacobian of eq. 40): within the joint limits,
+        and within one tick at ``max_speed`` if ``bounded``."""
         q_command = np.clip(q_command, self.lower, self.upper)
         error = (self.kinematics.fingertip_positions(q_blend)
                  - self.kinematics.fingertip_positions(q_command)).ravel()
         J = self.kinematics.fingertip_jacobian(q_command).reshape(9, 4)
         A = np.vstack([J, np.sqrt(self.config.damping) * np.eye(4)])
         b = np.concatenate([error, np.zeros(4)])
-        low = np.maximum(-self._max_step, self.lower - q_command)
-        high = np.minimum(self._max_step, self.upper - q_command)
+        low, high = self.lower - q_command, self.upper - q_command
+        if bounded:
+            low, high = np.maximum(-self._max_step, low), np.minimum(self._max_step, high)
         return lsq_linear(A, b, bounds=(low, np.maximum(high, low + 1e-15))).x
 
     def start(self, q_actual: np.ndarray) -> np.ndarray:
         """The first command: the measured configuration, within the limits."""
         return np.clip(np.asarray(q_actual, dtype=float), self.lower, self.upper)
 
-    def command(self, q_command: np.ndarray,
-                q_blend: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """The next command q_c + δ (within the limits) and its rate δ / dt."""
-        delta = self.step(q_command, q_blend)
-        return np.clip(q_command + delta, self.lower, self.upper), delta / self.period
+    def command(self, q_command: np.ndarray, q_blend: np.ndarray,
+                q_actual: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """The next command (within the limits) and its rate: q_c + δ and δ / dt by the
+        pre-shape law; by the paper law (which needs the measured angles ``q_actual``)
+        q_c + ``rate`` δ dt, δ the step from ``q_actual``, within the lead of
+        ``q_actual`` the module's docstring gives."""
+        if self.config.law == "preshape":
+            delta = self.step(q_command, q_blend)
+            return np.clip(q_command + delta, self.lower, self.upper), delta / self.period
+        if q_actual is None:
+            raise ValueError("the paper law closes from the measured angles: give q_actual")
+        q_actual = np.clip(np.asarray(q_actual, dtype=float), self.lower, self.upper)
+        rate = self.config.rate * self.step(q_actual, q_blend, bounded=False)
+        rate = np.clip(rate, -self._max_step / self.period, self._max_step / self.period)
+        lead = self._squeeze + self._max_step
+        q_next = np.clip(q_command + rate * self.period, q_actual - lead, q_actual + lead)
+        q_next = np.clip(q_next, self.lower, self.upper)
+        return q_next, (q_next - q_command) / self.period
 
 
 __all__ = ["FingerConfig", "FingerLaw"]

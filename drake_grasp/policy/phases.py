@@ -1,7 +1,8 @@
 """The phases of a grasp (sec. 9) and how the commanded palm pose moves through them.
 
 wait (until the object is found) → approach (to the pre-grasp) → reach (to the target)
-→ close (hold while the fingers close) → lift (by ``lift_height``) → hold → done; and
+→ close (hold while the fingers close) → lift (by ``lift_height``) → hold → test (the
+hold test's ``test_time``, when there is one: :mod:`drake_grasp.hold_test`) → done; and
 from reach back to approach when the target leaves the reach's corridor.
 
 Every control period the commanded palm pose moves towards the phase's goal by at most
@@ -30,7 +31,8 @@ class Phase(IntEnum):
     CLOSE = 3
     LIFT = 4
     HOLD = 5
-    DONE = 6
+    TEST = 6
+    DONE = 7
 
     @property
     def label(self) -> str:
@@ -110,13 +112,18 @@ class GraspPhases:
     config : SequencerConfig
     period : float
         The control period (s).
+    test_time : float
+        Seconds of the ``test`` phase after the hold (the hold test's); 0 for none.
     """
 
-    def __init__(self, config: SequencerConfig, period: float) -> None:
+    def __init__(self, config: SequencerConfig, period: float, test_time: float = 0.0) -> None:
         if not period > 0:
             raise ValueError(f"period must be > 0 s; got {period!r}")
+        if not test_time >= 0:
+            raise ValueError(f"test_time must be >= 0 s; got {test_time!r}")
         self.config = check(config, "sequencer")
         self.period = float(period)
+        self.test_time = float(test_time)
 
     def start(self, T_WH: np.ndarray) -> SequencerState:
         """The state before the first step: waiting, the palm commanded where it is."""
@@ -141,7 +148,7 @@ class GraspPhases:
             goal = T_WH_pregrasp
         elif phase == Phase.REACH:
             goal = T_WH_target
-        elif phase in (Phase.CLOSE, Phase.LIFT, Phase.HOLD):
+        elif phase in (Phase.CLOSE, Phase.LIFT, Phase.HOLD, Phase.TEST):
             assert state.T_WH_latched is not None     # latched when the reach ended
             goal = state.T_WH_latched
             if phase == Phase.LIFT:
@@ -162,6 +169,8 @@ class GraspPhases:
         elif phase == Phase.LIFT and reached:
             phase, since, latched = Phase.HOLD, time, goal.copy()
         elif phase == Phase.HOLD and time - since >= config.hold_time:
+            phase, since = (Phase.TEST if self.test_time > 0 else Phase.DONE), time
+        elif phase == Phase.TEST and time - since >= self.test_time:
             phase, since = Phase.DONE, time
         return SequencerState(phase, since, T_WH, latched)
 

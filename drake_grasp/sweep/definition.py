@@ -15,10 +15,14 @@ A sweep file holds one mapping under ``sweep:``::
         count: 4                   # every object, seed and grid point
         seed: 7
         uniform: {object.mass: [0.1, 0.4]}
+        per_place: false           # true: each seed's place its own draws (the same for
+                                   # every object and grid point)
       timeout: 600                 # wall-time limit (s) of one trial
 
 The trials are every object × seed × grid point × draw (each object at its own seed
-with ``pair_seeds``). Each is plain data (it pickles
+with ``pair_seeds``). A vector field is drawn component by component from a list of
+[low, high] pairs (``object.com_offset: [[-0.005, 0.005], [-0.005, 0.005], [0, 0.01]]``);
+the report sets the held rate against the scalar draws only. Each is plain data (it pickles
 and it is JSON), and its ``key`` is a digest of what it simulates: a trial already in a
 sweep's results is not run again (but for one that timed out or failed in error).
 """
@@ -68,7 +72,10 @@ class Sweep:
         every object at every seed.
     grid : dict of field path → list of values
     random_count, random_seed : int
-    random_uniform : dict of field path → (low, high)
+    random_uniform : dict of field path → (low, high), or a list of them for a vector
+    random_per_place : bool
+        Each seed's place its own ``random_count`` draws, drawn from (``random_seed``,
+        the place's seed), instead of the same draws at every place.
     timeout : float
         Wall-time limit (s) of one trial.
     """
@@ -82,7 +89,8 @@ class Sweep:
     grid: dict[str, list[Any]] = field(default_factory=dict)
     random_count: int = 0
     random_seed: int = 0
-    random_uniform: dict[str, tuple[float, float]] = field(default_factory=dict)
+    random_uniform: dict[str, Any] = field(default_factory=dict)
+    random_per_place: bool = False
     timeout: float = 600.0
 
     def trials(self) -> list[dict[str, Any]]:
@@ -93,17 +101,14 @@ class Sweep:
         names = list(self.grid)
         points = [dict(zip(names, values))
                   for values in itertools.product(*(self.grid[n] for n in names))] or [{}]
-        rng = np.random.default_rng(self.random_seed)
-        draws = [{path: float(rng.uniform(low, high))
-                  for path, (low, high) in self.random_uniform.items()}
-                 for _ in range(self.random_count)] or [{}]
+        draws = self.draws()
         trials = []
         seeds: list[int | None] = list(self.seeds) or [None]
         objects = self.objects or [None]
         for k, (obj, label) in enumerate(zip(objects, object_labels(objects))):
             for seed in ([seeds[k]] if self.pair_seeds else seeds):
                 for point in points:
-                    for draw in draws:
+                    for draw in (self.draws(seed) if self.random_per_place else draws):
                         config = dict(base, object=obj, seed=seed,
                                       overrides=dict(point, **draw), timeout=self.timeout,
                                       label=label)
@@ -112,11 +117,27 @@ class Sweep:
                         trials.append(config)
         return trials
 
+    def draws(self, place: int | None = None) -> list[dict[str, Any]]:
+        """The ``random_count`` draws of the ``random_uniform`` fields (one empty draw if
+        there are none): those of every place, or with ``random_per_place`` those of the
+        place of seed ``place``."""
+        rng = np.random.default_rng(self.random_seed if place is None
+                                    else [self.random_seed, place])
+
+        def draw(bounds: Any) -> Any:
+            if isinstance(bounds[0], (list, tuple)):
+                return [float(rng.uniform(low, high)) for low, high in bounds]
+            return float(rng.uniform(*bounds))
+
+        return [{path: draw(bounds) for path, bounds in self.random_uniform.items()}
+                for _ in range(self.random_count)] or [{}]
+
     def swept(self) -> list[str]:
         """The variables the report sets the held rate against: ``object`` (if there are
         several) and the field paths of the grid and the draws (not the seeds: a seed
         only names a random place)."""
-        paths = list(self.grid) + list(self.random_uniform)
+        paths = list(self.grid) + [path for path, bounds in self.random_uniform.items()
+                                   if not isinstance(bounds[0], (list, tuple))]
         return (["object"] if len(self.objects) > 1 else []) + paths
 
 
@@ -286,8 +307,15 @@ def sweep_from_data(data: Any, where: str = "sweep") -> Sweep:
             raise ConfigError(f"sweep.grid.{path} lists a value twice")
     sweep.grid = {str(k): v for k, v in grid.items()}
     random = data.get("random") or {}
-    if not isinstance(random, dict) or set(random) - {"count", "seed", "uniform"}:
-        raise ConfigError("sweep.random must be a mapping of count, seed and uniform")
+    if not isinstance(random, dict) or set(random) - {"count", "seed", "uniform", "per_place"}:
+        raise ConfigError("sweep.random must be a mapping of count, seed, uniform and "
+                          "per_place")
+    per_place = random.get("per_place", False)
+    if not isinstance(per_place, bool):
+        raise ConfigError(f"sweep.random.per_place must be true or false; got {per_place!r}")
+    if per_place and not sweep.seeds:
+        raise ConfigError("sweep.random.per_place draws for each place: it needs sweep.seeds")
+    sweep.random_per_place = per_place
     sweep.random_count = random.get("count", 0)
     sweep.random_seed = random.get("seed", 0)
     uniform = random.get("uniform") or {}
@@ -296,13 +324,21 @@ def sweep_from_data(data: Any, where: str = "sweep") -> Sweep:
             raise ConfigError(f"sweep.random.{name} must be an integer >= 0; got {value!r}")
     if not isinstance(uniform, dict):
         raise ConfigError("sweep.random.uniform must map field paths to [low, high]")
+    def interval(bounds: Any) -> bool:
+        return (isinstance(bounds, list) and len(bounds) == 2 and all(
+            isinstance(b, (int, float)) and not isinstance(b, bool) and np.isfinite(b)
+            for b in bounds) and bounds[0] < bounds[1])
+
     for path, bounds in uniform.items():
-        if not (isinstance(bounds, list) and len(bounds) == 2 and all(
-                isinstance(b, (int, float)) and not isinstance(b, bool) and np.isfinite(b)
-                for b in bounds) and bounds[0] < bounds[1]):
+        vector = isinstance(bounds, list) and bool(bounds) and all(
+            isinstance(b, list) for b in bounds)
+        if not (all(interval(b) for b in bounds) if vector else interval(bounds)):
             raise ConfigError(f"sweep.random.uniform.{path} must be [low, high], finite, "
-                              f"with low < high; got {bounds!r}")
-    sweep.random_uniform = {str(k): (float(v[0]), float(v[1])) for k, v in uniform.items()}
+                              f"with low < high, or a list of them for a vector field; got "
+                              f"{bounds!r}")
+    sweep.random_uniform = {
+        str(k): ([(float(a), float(b)) for a, b in v] if isinstance(v[0], list)
+                 else (float(v[0]), float(v[1]))) for k, v in uniform.items()}
     if uniform and not sweep.random_count:
         raise ConfigError("sweep.random.count must be > 0 with sweep.random.uniform")
     timeout = data.get("timeout", 600.0)

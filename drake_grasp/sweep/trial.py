@@ -98,7 +98,10 @@ def run_trial(config: dict[str, Any]) -> dict[str, Any]:
             pose_error_mm=result.pose_error_mm, pose_error_deg=result.pose_error_deg,
             lift_m=result.lift_m, slip_m=result.slip_m, sim_time_s=result.sim_time_s,
             run_wall_time_s=result.wall_time_s, real_time_factor=result.real_time_factor,
-            phase=result.phase)
+            phase=result.phase, hold_test=result.hold_test, grasp_time_s=result.grasp_time_s,
+            peak_hand_force_n=result.peak_hand_force_n,
+            hand_force_before_grasp_n=result.hand_force_before_grasp_n,
+            first_touch_s=result.first_touch_s)
     except ConfigError as error:                  # no feasible target, out of view, ...
         record.update(outcome="refused", reason="refused", why=str(error).splitlines()[0])
     except KeyboardInterrupt:

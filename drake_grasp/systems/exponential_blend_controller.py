@@ -22,10 +22,13 @@ class ExponentialBlendController(LeafSystem):
         α_t before the latch (GraspTargetLookup's ``q_reach``); q_target where it is not
         connected.
     q_preshape : vector (4)
-        α_a, the chosen target's pre-shape (GraspTargetLookup's ``q_preshape``).
+        α_a of the pre-shape law, the chosen target's pre-shape (GraspTargetLookup's
+        ``q_preshape``).
     q_actual : vector (4)
-        The hand's measured configuration (spread, inner_1, inner_2, inner_3), read
-        at initialisation for the first command.
+        The hand's measured motor angles (spread, fingers 1-3: the inner joints' angles
+        while the clutches hold, :func:`~drake_grasp.hand.torque_switch.command_for`),
+        read at initialisation for the first command, and every tick by the paper law
+        (``config.law``), whose α_a they are.
     epsilon : vector (1)
         ε of eq. 59 (GraspTargetLookup's ``epsilon``).
     latched : vector (1)
@@ -76,7 +79,8 @@ class ExponentialBlendController(LeafSystem):
 
     def Update(self, context: Context, state: DiscreteValues) -> None:
         q_command = context.get_discrete_state(self._state).value()[:4]
-        q_next, rate = self.law.command(q_command, self.blend(context))
+        q_next, rate = self.law.command(q_command, self.blend(context),
+                                        self.q_actual_input.Eval(context))
         state.get_mutable_vector(self._state).SetFromVector(np.r_[q_next, rate])
 
     def blend(self, context: Context) -> np.ndarray:
@@ -84,8 +88,9 @@ class ExponentialBlendController(LeafSystem):
         q_target = self.q_target_input.Eval(context)
         q_reach = (self.q_reach_input.Eval(context) if self.q_reach_input.HasValue(context)
                    else q_target)
-        return self.law.blend(q_target, self.q_preshape_input.Eval(context),
-                              self.epsilon_input.Eval(context)[0],
+        alpha_a = (self.q_actual_input.Eval(context) if self.law.config.law == "paper"
+                   else self.q_preshape_input.Eval(context))
+        return self.law.blend(q_target, alpha_a, self.epsilon_input.Eval(context)[0],
                               self.latched_input.Eval(context)[0] > 0.5, q_reach)
 
     def CalcBlend(self, context: Context, output: BasicVector) -> None:

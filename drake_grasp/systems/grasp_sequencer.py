@@ -41,14 +41,16 @@ class GraspSequencer(LeafSystem):
         The control period (s).
     X_WH_start : RigidTransform or (4, 4) array
         The palm's start pose.
+    test_time : float
+        Seconds of the hold test's ``test`` phase after the hold; 0 for none.
     """
 
     def __init__(self, config: SequencerConfig, period: float,
-                 X_WH_start: RigidTransform | np.ndarray) -> None:
+                 X_WH_start: RigidTransform | np.ndarray, test_time: float = 0.0) -> None:
         super().__init__()
         T_WH_start = (X_WH_start.GetAsMatrix4() if isinstance(X_WH_start, RigidTransform)
                       else np.asarray(X_WH_start, dtype=float))
-        self.phases = GraspPhases(config, period)
+        self.phases = GraspPhases(config, period, test_time)
         self.X_WH_pregrasp_input = self.DeclareAbstractInputPort(
             name="X_WH_pregrasp", model_value=AbstractValue.Make(RigidTransform()))
         self.X_WH_target_input = self.DeclareAbstractInputPort(

@@ -239,3 +239,17 @@ def test_a_bad_section_is_refused_with_what_is_wrong(section, message):
 
     with pytest.raises(ValueError, match=message):
         from_function(h, "bad", section=section)
+
+
+def test_a_centre_of_mass_offset_moves_the_plants_centre_of_mass_and_nothing_else(tmp_path):
+    obj = make_object("box")
+    offset = (0.004, -0.003, 0.008)
+    plain = object_sdf(obj, mass=0.3, cache_dir=tmp_path)
+    moved = object_sdf(obj, mass=0.3, cache_dir=tmp_path, com_offset=offset)
+    assert moved != plain                              # its own cached model
+    _, body, _ = drop(obj, moved, duration=0.0)
+    properties = mass_properties(*obj.mesh(48))
+    np.testing.assert_allclose(body.default_com(), properties.centroid + offset, atol=1e-12)
+    assert body.default_mass() == pytest.approx(0.3)
+    with pytest.raises(ValueError, match="com_offset"):
+        object_sdf(obj, cache_dir=tmp_path, com_offset=(0.0, np.nan, 0.0))

@@ -74,3 +74,18 @@ def test_rig_parameters_are_checked():
         StereoRigParams(T_WR=np.ones((4, 4)))
     with pytest.raises(ValueError, match="color_image must be"):
         segment_by_color(np.zeros((4, 4)))
+
+
+def test_a_calibration_error_moves_the_rig_the_estimator_believes_in_its_own_frame():
+    from drake_grasp.perception.rig import RigConfig, RigError
+
+    error = RigError(translation=[0.003, -0.002, 0.004], rpy=[0.01, -0.02, 0.005])
+    config = RigConfig(calibration_error=error)
+    true, believed = config.params().T_WR, config.params(calibrated=True).T_WR
+    relative = np.linalg.inv(true) @ believed
+    np.testing.assert_allclose(relative[:3, 3], error.translation, atol=1e-12)
+    from scipy.spatial.transform import Rotation
+
+    np.testing.assert_allclose(Rotation.from_matrix(relative[:3, :3]).as_euler("xyz"),
+                               error.rpy, atol=1e-12)
+    np.testing.assert_allclose(RigConfig().params(calibrated=True).T_WR, true)

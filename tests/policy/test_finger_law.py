@@ -78,3 +78,49 @@ def test_bad_options_are_refused_with_the_field_named():
         FingerLaw(FingerConfig(max_speed=[1.0, -1.0, 1.0, 1.0]))
     with pytest.raises(ConfigError, match=r"fingers.squeeze must be in \[0, 0.5\] rad"):
         FingerLaw(FingerConfig(squeeze=-0.1))
+
+
+def _follow(law, q_target, epsilon, seconds, q=np.array([0.2, 0.3, 0.3, 0.3])):
+    """The paper law run with fingers that follow their command exactly."""
+    command = q.copy()
+    for _ in range(int(round(seconds / law.period))):
+        blend = law.blend(q_target, q, epsilon)            # α_a: the actual angles
+        command, _ = law.command(command, blend, q)
+        q = command
+    return q
+
+
+def test_the_paper_law_closes_the_fingers_at_its_rate_times_e_to_the_minus_eps_squared():
+    law = FingerLaw(FingerConfig(law="paper", rate=2.0, squeeze=0.0))
+    q_target = np.array([0.2, 0.9, 0.9, 0.9])
+    start = np.array([0.2, 0.3, 0.3, 0.3])
+    for epsilon in (0.0, 1.0):
+        q = _follow(law, q_target, epsilon, 0.5)
+        expected = 1 - np.exp(-2.0 * np.exp(-epsilon**2) * 0.5)   # first order, at r w
+        closed = (q[1:] - start[1:]) / (q_target[1:] - start[1:])
+        np.testing.assert_allclose(closed, expected, atol=0.03)
+    far = _follow(law, q_target, 3.0, 0.5)                 # e^(−9): the fingers stay
+    np.testing.assert_allclose(far, start, atol=1e-3)
+
+
+def test_the_paper_law_leads_a_blocked_finger_by_the_squeeze_and_no_more():
+    law = FingerLaw(FingerConfig(law="paper", rate=5.0, squeeze=0.12))
+    blocked = np.array([0.2, 0.5, 0.5, 0.5])              # the fingers do not move
+    command = blocked.copy()
+    for _ in range(200):
+        blend = law.blend(np.array([0.2, 0.6, 0.6, 0.6]), blocked, 0.0, latched=True)
+        command, rate = law.command(command, blend, blocked)
+        assert np.all(np.abs(rate) <= MAX_SPEED + 1e-9)
+    lead = command - blocked
+    np.testing.assert_allclose(lead[1:], 0.12 + MAX_SPEED[1:] * law.period, atol=1e-9)
+    # The spread, never squeezed, leads by one tick's step at most.
+    spread_blocked = np.array([0.2, 0.5, 0.5, 0.5])
+    command = spread_blocked.copy()
+    for _ in range(200):
+        blend = law.blend(np.array([0.6, 0.5, 0.5, 0.5]), spread_blocked, 0.0, latched=True)
+        command, _ = law.command(command, blend, spread_blocked)
+    assert command[0] - 0.2 == pytest.approx(MAX_SPEED[0] * law.period)
+    with pytest.raises(ValueError, match="q_actual"):
+        law.command(command, blend)
+    with pytest.raises(ConfigError, match="fingers.law"):
+        FingerLaw(FingerConfig(law="literal"))

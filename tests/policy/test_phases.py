@@ -20,9 +20,9 @@ PREGRASP = pose([0.02, 0.15, 0.30], [np.pi, 0, 0.5])
 TARGET = pose([0.02, 0.15, 0.22], [np.pi, 0, 0.5])
 
 
-def walk(config, found=lambda t: True, duration=8.0):
+def walk(config, found=lambda t: True, duration=8.0, test_time=0.0):
     """Step the phases every 10 ms with fixed targets; the states at every tick."""
-    phases = GraspPhases(config, 0.01)
+    phases = GraspPhases(config, 0.01, test_time)
     state, states = phases.start(START), []
     for k in range(1, int(duration / 0.01) + 1):
         state = phases.step(state, k * 0.01, found(k * 0.01), PREGRASP, TARGET)
@@ -34,7 +34,8 @@ def test_the_phases_follow_in_order_within_the_speed_limits():
     config = SequencerConfig(close_time=0.3, hold_time=0.3)
     states = walk(config)
     phases = [s.phase for s in states]
-    assert [p for k, p in enumerate(phases) if k == 0 or p != phases[k - 1]] == list(Phase)[1:]
+    assert [p for k, p in enumerate(phases) if k == 0 or p != phases[k - 1]] == [
+        p for p in list(Phase)[1:] if p != Phase.TEST]          # no hold test: no test phase
     poses = np.array([START] + [s.T_WH for s in states])
     speeds = np.linalg.norm(np.diff(poses[:, :3, 3], axis=0), axis=1) / 0.01
     assert speeds.max() <= config.approach_speed + 1e-9
@@ -129,8 +130,20 @@ def test_the_screw_step_moves_straight_and_stops_at_the_goal():
 
 
 def test_phase_labels_and_bad_values():
-    assert Phase.APPROACH.label == "approach" and int(Phase.DONE) == 6
+    assert Phase.APPROACH.label == "approach" and int(Phase.DONE) == 7
     with pytest.raises(ConfigError, match="sequencer.approach_speed must be in"):
         GraspPhases(SequencerConfig(approach_speed=-1.0), 0.01)
     with pytest.raises(ValueError, match="period must be > 0"):
         GraspPhases(SequencerConfig(), 0.0)
+
+
+def test_a_hold_test_adds_its_test_phase_after_the_hold_with_the_grasp_still_latched():
+    states = walk(SequencerConfig(close_time=0.3, hold_time=0.3), test_time=0.6)
+    testing = [s for s in states if s.phase == Phase.TEST]
+    assert 0.59 <= len(testing) * 0.01 <= 0.62 and states[-1].phase == Phase.DONE
+    held = next(s for s in states if s.phase == Phase.HOLD)
+    assert all(s.latched for s in testing)
+    # The palm stays at the lift's goal (within the distance a goal counts as reached).
+    np.testing.assert_allclose(testing[-1].T_WH, held.T_WH_latched, atol=0.002)
+    with pytest.raises(ValueError, match="test_time"):
+        GraspPhases(SequencerConfig(), 0.01, test_time=-1.0)

@@ -31,7 +31,8 @@ def test_the_sequencer_walks_through_the_phases_within_its_speed_limits():
         assert sequencer.phase_output.Eval(context)[0] == float(phase)
         assert sequencer.latched_output.Eval(context)[0] == float(phase >= Phase.CLOSE)
     # "wait" ends at the first tick: the object is found from the start.
-    assert [p for k, p in enumerate(phases) if k == 0 or p != phases[k - 1]] == list(Phase)[1:]
+    assert [p for k, p in enumerate(phases) if k == 0 or p != phases[k - 1]] == [
+        p for p in list(Phase)[1:] if p != Phase.TEST]          # no hold test: no test phase
     rates = np.abs(np.array(rates))
     assert rates[:, :3].max(axis=1).max() <= config.approach_speed + 1e-9
     assert rates[:, 3:].max() <= config.turn_speed * 1.01    # per joint, within the screw

@@ -1,0 +1,120 @@
+"""The robust protocol of issue 17, as three sweeps (benchmarks/sweeps/): ``robust``
+(every library object at 20 places, random physics and calibration, colour masks on
+noisy images, the hand estimated, the hold test), ``rig_error`` (a 5 mm / 1° calibration
+error, the estimated hand against the measured one) and ``finger_law`` (eq. 59 as the
+paper writes it against the pre-shape law).
+
+Each sweep's trials and summary go to benchmarks/results/robust/<sweep>/; the targets and
+the finger laws' comparison to benchmarks/results/robust.json.
+Targets: held with the hold test passed in >= 95% of the robust sweep; >= 90% with the
+rig error and the estimated hand (the measured hand's figure beside it); both finger laws
+measured (held, time to grasp, peak contact force, contacts before the grasp).
+"""
+
+import argparse
+import shutil
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from drake_grasp.sweep import load_sweep, make_executor, run_sweep
+from drake_grasp.sweep.store import TrialStore
+from report import write_report
+
+HERE = Path(__file__).parent
+SWEEPS = ("robust", "rig_error", "finger_law")
+RESULTS = HERE / "results" / "robust.json"
+
+
+def records(folder: Path) -> list[dict]:
+    """The last record of each trial of a sweep's folder."""
+    return list(TrialStore(folder).latest().values())
+
+
+def group(rows: list[dict]) -> dict:
+    """Held rate and the figures of a group of trial records; medians and maxima over the
+    trials that ran."""
+    ran = [r for r in rows if r["outcome"] in ("held", "not held")]
+
+    def stats(name):
+        values = [r[name] for r in ran if r.get(name) is not None]
+        return ({"median": float(np.median(values)), "max": float(np.max(values))}
+                if values else None)
+
+    touched = [r for r in ran if r.get("first_touch_s") is not None]
+    return {"trials": len(rows), "held": sum(r["outcome"] == "held" for r in rows),
+            "grasp_time_s": stats("grasp_time_s"),
+            "peak_hand_force_n": stats("peak_hand_force_n"),
+            "hand_force_before_grasp_n": stats("hand_force_before_grasp_n"),
+            "touched_before_grasp": len(touched),
+            "reasons": {reason: sum(r.get("reason") == reason for r in rows)
+                        for reason in sorted({r.get("reason") for r in rows
+                                              if r["outcome"] != "held"})}}
+
+
+def by(rows: list[dict], path: str) -> dict[str, list[dict]]:
+    out: dict[str, list[dict]] = {}
+    for row in rows:
+        out.setdefault(str(row["config"]["overrides"].get(path)), []).append(row)
+    return out
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--sweeps", nargs="+", choices=SWEEPS, default=list(SWEEPS))
+    parser.add_argument("--workers", type=int, default=None)
+    parser.add_argument("--resume", action="store_true",
+                        help="keep the trials already in the results folders")
+    args = parser.parse_args(argv)
+    executor = make_executor("process", args.workers)
+    summaries, groups, targets = {}, {}, []
+    for name in args.sweeps:
+        folder = RESULTS.with_suffix("") / name
+        if folder.exists() and not args.resume:
+            shutil.rmtree(folder)
+        summaries[name] = run_sweep(load_sweep(HERE / "sweeps" / f"{name}.yaml"), folder,
+                                    executor, title=f"Robust protocol: {name}")
+        print((folder / "summary.md").read_text())
+        rows = records(folder)
+        if name == "robust":
+            groups[name] = {"all": group(rows), "objects": {
+                obj: group([r for r in rows if r["object"] == obj])
+                for obj in dict.fromkeys(r["object"] for r in rows)}}
+            g = groups[name]["all"]
+            targets.append(("held with the hold test, robust sweep", ">= 95%",
+                            f"{g['held']}/{g['trials']}", g["held"] >= 0.95 * g["trials"]))
+        elif name == "rig_error":
+            groups[name] = {k: group(v) for k, v in by(rows, "hand_pose").items()}
+            for hand, goal in (("estimated", 0.9), ("measured", None)):
+                g = groups[name].get(hand)
+                if g is None:
+                    continue
+                targets.append((f"held, rig error 5 mm / 1°, {hand} hand",
+                                "-" if goal is None else f">= {100 * goal:.0f}%",
+                                f"{g['held']}/{g['trials']}",
+                                None if goal is None else g["held"] >= goal * g["trials"]))
+        else:
+            groups[name] = {k: group(v) for k, v in by(rows, "fingers.law").items()}
+    print(f"\n{'target':<50}{'goal':<10}{'measured':<10}result")
+    for what, goal, measured, met in targets:
+        print(f"{what:<50}{goal:<10}{measured:<10}"
+              f"{'-' if met is None else 'met' if met else 'MISSED'}")
+    if "finger_law" in groups:
+        def show(stats, name, fmt):
+            return "-" if stats[name] is None else format(stats[name]["median"], fmt)
+
+        print(f"\n{'law':<10}{'held':<8}{'grasp s':<10}{'peak N':<10}{'touched before':<16}"
+              "push before N (median)")
+        for law, g in groups["finger_law"].items():
+            print(f"{law:<10}{g['held']}/{g['trials']:<5}{show(g, 'grasp_time_s', '.2f'):<10}"
+                  f"{show(g, 'peak_hand_force_n', '.1f'):<10}{g['touched_before_grasp']:<16}"
+                  f"{show(g, 'hand_force_before_grasp_n', '.2f')}")
+    kept = [t for t in targets if t[3] is not None]
+    return write_report(RESULTS, "robust", kept, groups=groups,
+                        measured_hand=[t for t in targets if t[3] is None],
+                        summaries=summaries, workers=getattr(executor, "workers", None))
+
+
+if __name__ == "__main__":
+    sys.exit(main())

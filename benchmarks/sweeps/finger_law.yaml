@@ -1,0 +1,10 @@
+# Eq. 59 as the paper writes it against the pre-shape law (issue 17): every library
+# object at the closed-loop benchmark's ten places, label masks, the hand measured (so
+# that the law is the only difference).
+sweep:
+  scenario_text: "{hand_pose: measured}"
+  objects: [cylinder, box, sphere, disk, bottle, cup]
+  seeds: 0-9
+  grid:
+    estimator.segmentation: [label]
+    fingers.law: [preshape, paper]

@@ -1,0 +1,145 @@
+"""CgaHandEstimator: the hand's pose from the stereo rig's label images, and the
+object's pose relative to it, placed on the hand's measured pose (the ``hand_pose:
+estimated`` loop); the fit is :class:`~drake_grasp.perception.HandPoseEstimator`'s."""
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.math import RigidTransform
+from pydrake.systems.framework import BasicVector, Context, LeafSystem, State
+from pydrake.systems.sensors import ImageLabel16I
+
+from ..perception import EstimatorConfig, PoseEstimate, StereoRigParams
+from ..perception.estimation.hand import HandPoseEstimator
+from ..perception.estimation.views import SIDES
+from .callbacks import weak
+
+
+class CgaHandEstimator(LeafSystem):
+    """Estimates the palm's pose from the hand's pixels in both views.
+
+    Input ports
+    -----------
+    left_label_image, right_label_image : abstract ImageLabel16I
+        The hand's pixels are its bodies' labels; the object's are its occluders.
+    X_WH_measured : abstract RigidTransform
+        The palm's pose by the wrist's kinematics (exact in simulation).
+    joints : vector (7)
+        The hand's measured joint angles (spread, inner 1-3, outer 1-3).
+    X_WO : abstract RigidTransform
+        The object's estimated pose (CgaPoseEstimator's).
+    object_found : vector (1)
+        CgaPoseEstimator's ``found``.
+
+    Output ports
+    ------------
+    X_WH : abstract RigidTransform
+        The palm's pose as the cameras see it: the last estimate found, carried along by
+        the wrist's motion since (the measured pose before the first).
+    found : vector (1)
+        1 if the last estimate is trusted.
+    ready : vector (1)
+        1 when the object's estimate is found and the hand has been found at least once
+        (before, the correction is the identity: the rig's calibration is trusted); the
+        sequencer's ``found`` in the ``hand_pose: estimated`` loop.
+    X_WO_relative : abstract RigidTransform
+        The object's pose relative to the seen hand, placed on the measured hand:
+        X_WH_measured X_WH⁻¹ X_WO. A rig calibration error moves the seen hand and the
+        seen object alike and drops out of it, so the wrist, servoed in its own
+        kinematics, reaches the object where the cameras see it against the hand; ε
+        between the measured hand and a target on this pose is ε between the seen hand
+        and the seen object.
+
+    The state is (the last estimate, the correction C = X_WH X_WH_measured⁻¹ at the
+    last estimate found; the identity before it), updated at initialisation and every
+    1/``rate`` s; each fit starts from C X_WH_measured.
+
+    Parameters
+    ----------
+    rig : StereoRigParams
+        The rig as calibrated.
+    config : EstimatorConfig
+    rate : float
+        Camera rate (Hz).
+    hand_labels : sequence of int
+        The label values of the hand's bodies.
+    object_label : int
+        The object's label value.
+    """
+
+    def __init__(self, rig: StereoRigParams, config: EstimatorConfig, rate: float,
+                 hand_labels: list[int], object_label: int) -> None:
+        super().__init__()
+        if not rate > 0:
+            raise ValueError(f"rate must be > 0 Hz; got {rate!r}")
+        self.estimator = HandPoseEstimator(rig, config)
+        self._hand_labels = np.array(sorted(set(int(k) for k in hand_labels)), dtype=int)
+        self._object_label = int(object_label)
+        self.label_inputs = {side: self.DeclareAbstractInputPort(
+            name=f"{side}_label_image", model_value=AbstractValue.Make(ImageLabel16I()))
+            for side in SIDES}
+        self.X_WH_measured_input = self.DeclareAbstractInputPort(
+            name="X_WH_measured", model_value=AbstractValue.Make(RigidTransform()))
+        self.joints_input = self.DeclareVectorInputPort(name="joints", size=7)
+        self.X_WO_input = self.DeclareAbstractInputPort(
+            name="X_WO", model_value=AbstractValue.Make(RigidTransform()))
+        self.object_found_input = self.DeclareVectorInputPort(name="object_found", size=1)
+        # State: (the last estimate, the correction C, whether a fit has set C).
+        self._state = self.DeclareAbstractState(AbstractValue.Make((None, np.eye(4), False)))
+        self.DeclareInitializationUnrestrictedUpdateEvent(weak(self.Estimate))
+        period = 1.0 / rate
+        self.DeclarePeriodicUnrestrictedUpdateEvent(period_sec=period, offset_sec=period,
+                                                    update=weak(self.Estimate))
+        state = {self.abstract_state_ticket(self._state)}
+        measured = {self.input_port_ticket(self.X_WH_measured_input.get_index())}
+        self.X_WH_output = self.DeclareAbstractOutputPort(
+            name="X_WH", alloc=lambda: AbstractValue.Make(RigidTransform()),
+            calc=weak(self.CalcPose), prerequisites_of_calc=state | measured)
+        self.found_output = self.DeclareVectorOutputPort(
+            name="found", size=1, calc=weak(self.CalcFound), prerequisites_of_calc=state)
+        self.ready_output = self.DeclareVectorOutputPort(
+            name="ready", size=1, calc=weak(self.CalcReady), prerequisites_of_calc=state | {
+                self.input_port_ticket(self.object_found_input.get_index())})
+        self.X_WO_relative_output = self.DeclareAbstractOutputPort(
+            name="X_WO_relative", alloc=lambda: AbstractValue.Make(RigidTransform()),
+            calc=weak(self.CalcRelative), prerequisites_of_calc=state | {
+                self.input_port_ticket(self.X_WO_input.get_index())})
+
+    def Estimate(self, context: Context, state: State) -> None:
+        _, correction, seen = context.get_abstract_state(self._state).get_value()
+        masks, occluders = [], []
+        for side in SIDES:
+            labels = self.label_inputs[side].Eval(context).data[..., 0]
+            masks.append(np.isin(labels, self._hand_labels))
+            occluders.append(labels == self._object_label)
+        measured = self.X_WH_measured_input.Eval(context).GetAsMatrix4()
+        estimate = self.estimator.estimate(masks[0], masks[1], self.joints_input.Eval(context),
+                                           correction @ measured, occluders=tuple(occluders))
+        if estimate.found:
+            correction, seen = estimate.T_WO @ np.linalg.inv(measured), True
+        state.get_mutable_abstract_state(self._state).set_value((estimate, correction, seen))
+
+    def last_estimate(self, context: Context) -> PoseEstimate | None:
+        """The last estimate (None before the first); its ``T_WO`` is the palm's T_WH."""
+        return context.get_abstract_state(self._state).get_value()[0]
+
+    def correction(self, context: Context) -> np.ndarray:
+        """C (4x4): the seen palm's pose times the measured one's inverse, at the last
+        estimate found."""
+        return context.get_abstract_state(self._state).get_value()[1]
+
+    def CalcPose(self, context: Context, output: AbstractValue) -> None:
+        measured = self.X_WH_measured_input.Eval(context).GetAsMatrix4()
+        output.set_value(RigidTransform(self.correction(context) @ measured))
+
+    def CalcFound(self, context: Context, output: BasicVector) -> None:
+        estimate = self.last_estimate(context)
+        output.SetFromVector([1.0 if estimate is not None and estimate.found else 0.0])
+
+    def CalcReady(self, context: Context, output: BasicVector) -> None:
+        seen = context.get_abstract_state(self._state).get_value()[2]
+        output.SetFromVector([1.0 if seen and self.object_found_input.Eval(context)[0] > 0.5
+                              else 0.0])
+
+    def CalcRelative(self, context: Context, output: AbstractValue) -> None:
+        T_WO = self.X_WO_input.Eval(context).GetAsMatrix4()
+        output.set_value(RigidTransform(np.linalg.solve(self.correction(context), T_WO)))
