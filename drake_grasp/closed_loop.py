@@ -31,7 +31,8 @@ object's estimate goes to them as it is, in the world of the rig's calibration; 
 ``hand_pose: estimated`` the hand is estimated from its pixels too (CgaHandEstimator),
 and they get the object where the cameras see it against the hand, placed on the
 measured hand, so that a calibration error of the rig, which moves the seen hand and the
-seen object alike, drops out; the approach waits for the hand to have been seen once.
+seen object alike, drops out (once the hand has been found: before, the calibration is
+trusted).
 The hand's joint angles are measured (the motors' encoders). Every system and connection
 is named; ``drake-grasp diagram`` draws them.
 """
@@ -88,13 +89,6 @@ class Perception:
     sensors: tuple[RgbdSensor, RgbdSensor]
     estimator: CgaPoseEstimator
     hand: CgaHandEstimator | None = None
-
-    @property
-    def found(self) -> Any:
-        """The port that says the controllers may go: the object's estimate found, and
-        with an estimated hand the hand seen at least once (CgaHandEstimator's
-        ``ready``)."""
-        return self.estimator.found_output if self.hand is None else self.hand.ready_output
 
     @property
     def object_pose(self) -> Any:
@@ -319,7 +313,6 @@ def add_perception(builder: DiagramBuilder, parts: PlantParts, scenario: Scenari
         builder.Connect(plant.get_state_output_port(parts.hand), joints.get_input_port())
         builder.Connect(joints.get_output_port(), hand.joints_input)
         builder.Connect(estimator.X_WO_output, hand.X_WO_input)
-        builder.Connect(estimator.found_output, hand.object_found_input)
     return Perception(rig, (left, right), estimator, hand)
 
 
@@ -369,7 +362,7 @@ def add_control(builder: DiagramBuilder, parts: PlantParts, perception: Percepti
         test_time=scenario.hold_test.total_time + period if scenario.hold_test.enabled else 0.0))
     builder.Connect(lookup.X_WH_pregrasp_output, sequencer.X_WH_pregrasp_input)
     builder.Connect(lookup.X_WH_target_output, sequencer.X_WH_target_input)
-    builder.Connect(perception.found, sequencer.found_input)
+    builder.Connect(estimator.found_output, sequencer.found_input)
     builder.Connect(sequencer.wrist_desired_state_output,
                     plant.get_desired_state_input_port(parts.wrist))
 

@@ -45,7 +45,6 @@ def test_every_system_and_connection_of_the_closed_loop_is_named():
     wanted = {("pose_estimator", "X_WO", "hand_estimator", "X_WO"),
               ("hand_estimator", "X_WO_relative", "target_lookup", "X_WO"),
               ("palm_pose", "X_WH", "hand_estimator", "X_WH_measured"),
-              ("hand_estimator", "ready", "sequencer", "found"),
               ("hand_joints", "y0", "hand_estimator", "joints"),
               ("motor_angles", "y0", "finger_controller", "q_actual"),
               ("target_lookup", "q_target", "finger_controller", "q_target"),

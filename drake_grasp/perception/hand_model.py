@@ -7,8 +7,9 @@ The links, joints and visual shapes are read from the hand's own SDFormat text
 renders: each link's pose is its parent's, times its pose at zero angle, times its
 joint's turn about the joint's axis (SDFormat 1.9: the axis in the child's frame, the
 joint at the child's origin); a mimic joint takes its leader's angle times its
-multiplier. Boxes become 12-triangle meshes and cylinders prisms of ``sides`` faces; each
-shape is a convex piece of the union (the silhouette's raster draws them one by one).
+multiplier. Boxes become 12-triangle meshes and cylinders prisms of
+:data:`CYLINDER_SIDES` sides; each shape is a convex piece of the union (the silhouette's
+raster draws them one by one).
 """
 
 import functools
@@ -22,7 +23,12 @@ from scipy.spatial.transform import Rotation
 from ..hand import BarrettParams
 from ..hand.sdf import ACTUATED_JOINTS, JOINT_SOURCES, barrett_hand_sdf
 
-#: Faces of a cylinder's prism: 24 keep its outline within 0.9% of its radius.
+#: Sides of a cylinder's prism: 24 keep its outline within 0.9% of its radius. Drake's
+#: renderer draws the cylinders rounder: far off, at the hand's start pose (0.45 m up, the
+#: default scenario), the fit leaves 0.39 px RMS, more than a found estimate may (0.33
+#: px), and the hand is found only as it comes nearer (0.22-0.29 px there). 200 sides
+#: left 0.32 px at the start but made the fits of a nearer hand with curled fingers worse
+#: (a third of the mask's outline unexplained), for reasons not yet understood.
 CYLINDER_SIDES = 24
 
 
@@ -67,7 +73,8 @@ def _box(size: tuple[float, ...]) -> tuple[np.ndarray, np.ndarray]:
     return corners, np.array(triangles)
 
 
-def _cylinder(radius: float, length: float, sides: int) -> tuple[np.ndarray, np.ndarray]:
+def _cylinder(radius: float, length: float, sides: int = CYLINDER_SIDES
+              ) -> tuple[np.ndarray, np.ndarray]:
     angles = 2 * np.pi * np.arange(sides) / sides
     ring = np.stack([radius * np.cos(angles), radius * np.sin(angles)], axis=1)
     vertices = np.concatenate([np.c_[ring, np.full(sides, -length / 2)],
@@ -88,12 +95,9 @@ class HandGeometry:
     Parameters
     ----------
     params : BarrettParams
-    sides : int
-        Faces of each cylinder's prism.
     """
 
-    def __init__(self, params: BarrettParams = BarrettParams(),
-                 sides: int = CYLINDER_SIDES) -> None:
+    def __init__(self, params: BarrettParams = BarrettParams()) -> None:
         root = ElementTree.fromstring(barrett_hand_sdf(params))
         model = root.find("model")
         assert model is not None
@@ -126,8 +130,7 @@ class HandGeometry:
                     size = (float(visual.findtext("geometry/cylinder/radius", "0")),
                             float(visual.findtext("geometry/cylinder/length", "0")))
                 self.shapes.append(_Shape(name, kind, size, _transform(visual.findtext("pose"))))
-        self.sides = int(sides)
-        meshes = [_box(s.size) if s.kind == "box" else _cylinder(s.size[0], s.size[1], self.sides)
+        meshes = [_box(s.size) if s.kind == "box" else _cylinder(s.size[0], s.size[1])
                   for s in self.shapes]
         self._local = [vertices for vertices, _ in meshes]
         offsets = np.cumsum([0] + [len(v) for v in self._local])

@@ -27,8 +27,6 @@ class CgaHandEstimator(LeafSystem):
         The hand's measured joint angles (spread, inner 1-3, outer 1-3).
     X_WO : abstract RigidTransform
         The object's estimated pose (CgaPoseEstimator's).
-    object_found : vector (1)
-        CgaPoseEstimator's ``found``.
 
     Output ports
     ------------
@@ -37,10 +35,7 @@ class CgaHandEstimator(LeafSystem):
         the wrist's motion since (the measured pose before the first).
     found : vector (1)
         1 if the last estimate is trusted.
-    ready : vector (1)
-        1 when the object's estimate is found and the hand has been found at least once
-        (before, the correction is the identity: the rig's calibration is trusted); the
-        sequencer's ``found`` in the ``hand_pose: estimated`` loop.
+
     X_WO_relative : abstract RigidTransform
         The object's pose relative to the seen hand, placed on the measured hand:
         X_WH_measured X_WH⁻¹ X_WO. A rig calibration error moves the seen hand and the
@@ -50,7 +45,8 @@ class CgaHandEstimator(LeafSystem):
         and the seen object.
 
     The state is (the last estimate, the correction C = X_WH X_WH_measured⁻¹ at the
-    last estimate found; the identity before it), updated at initialisation and every
+    last estimate found; the identity before it, when ``X_WO_relative`` is the estimate
+    as it is: the rig's calibration trusted), updated at initialisation and every
     1/``rate`` s; each fit starts from C X_WH_measured.
 
     Parameters
@@ -82,9 +78,7 @@ class CgaHandEstimator(LeafSystem):
         self.joints_input = self.DeclareVectorInputPort(name="joints", size=7)
         self.X_WO_input = self.DeclareAbstractInputPort(
             name="X_WO", model_value=AbstractValue.Make(RigidTransform()))
-        self.object_found_input = self.DeclareVectorInputPort(name="object_found", size=1)
-        # State: (the last estimate, the correction C, whether a fit has set C).
-        self._state = self.DeclareAbstractState(AbstractValue.Make((None, np.eye(4), False)))
+        self._state = self.DeclareAbstractState(AbstractValue.Make((None, np.eye(4))))
         self.DeclareInitializationUnrestrictedUpdateEvent(weak(self.Estimate))
         period = 1.0 / rate
         self.DeclarePeriodicUnrestrictedUpdateEvent(period_sec=period, offset_sec=period,
@@ -96,16 +90,13 @@ class CgaHandEstimator(LeafSystem):
             calc=weak(self.CalcPose), prerequisites_of_calc=state | measured)
         self.found_output = self.DeclareVectorOutputPort(
             name="found", size=1, calc=weak(self.CalcFound), prerequisites_of_calc=state)
-        self.ready_output = self.DeclareVectorOutputPort(
-            name="ready", size=1, calc=weak(self.CalcReady), prerequisites_of_calc=state | {
-                self.input_port_ticket(self.object_found_input.get_index())})
         self.X_WO_relative_output = self.DeclareAbstractOutputPort(
             name="X_WO_relative", alloc=lambda: AbstractValue.Make(RigidTransform()),
             calc=weak(self.CalcRelative), prerequisites_of_calc=state | {
                 self.input_port_ticket(self.X_WO_input.get_index())})
 
     def Estimate(self, context: Context, state: State) -> None:
-        _, correction, seen = context.get_abstract_state(self._state).get_value()
+        _, correction = context.get_abstract_state(self._state).get_value()
         masks, occluders = [], []
         for side in SIDES:
             labels = self.label_inputs[side].Eval(context).data[..., 0]
@@ -115,8 +106,8 @@ class CgaHandEstimator(LeafSystem):
         estimate = self.estimator.estimate(masks[0], masks[1], self.joints_input.Eval(context),
                                            correction @ measured, occluders=tuple(occluders))
         if estimate.found:
-            correction, seen = estimate.T_WO @ np.linalg.inv(measured), True
-        state.get_mutable_abstract_state(self._state).set_value((estimate, correction, seen))
+            correction = estimate.T_WO @ np.linalg.inv(measured)
+        state.get_mutable_abstract_state(self._state).set_value((estimate, correction))
 
     def last_estimate(self, context: Context) -> PoseEstimate | None:
         """The last estimate (None before the first); its ``T_WO`` is the palm's T_WH."""
@@ -134,11 +125,6 @@ class CgaHandEstimator(LeafSystem):
     def CalcFound(self, context: Context, output: BasicVector) -> None:
         estimate = self.last_estimate(context)
         output.SetFromVector([1.0 if estimate is not None and estimate.found else 0.0])
-
-    def CalcReady(self, context: Context, output: BasicVector) -> None:
-        seen = context.get_abstract_state(self._state).get_value()[2]
-        output.SetFromVector([1.0 if seen and self.object_found_input.Eval(context)[0] > 0.5
-                              else 0.0])
 
     def CalcRelative(self, context: Context, output: AbstractValue) -> None:
         T_WO = self.X_WO_input.Eval(context).GetAsMatrix4()

@@ -33,3 +33,15 @@ def cylinder_behind_a_bar(rig, size, across=False, sideways=0.0):
     occluders = tuple(np.isin(getattr(images, f"label_{side}"), renderer.occluder_labels)
                       for side in ("left", "right"))
     return obj, T_WO, renderer, images, occluders
+
+
+def seen_from_the_left_camera(rig, T_WO):
+    """(the rig's left camera, its centre in O, ``project(points_O)`` → its pixels) for
+    an object at T_WO."""
+    camera = rig.camera("left")
+    camera_O = np.linalg.solve(T_WO, np.append(camera.T_WC[:3, 3], 1.0))[:3]
+
+    def project(points_O):
+        return camera.project(points_O @ T_WO[:3, :3].T + T_WO[:3, 3])[0]
+
+    return camera, camera_O, project

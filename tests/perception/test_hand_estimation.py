@@ -20,6 +20,8 @@ from drake_grasp.perception.hand_model import _box, hand_geometry
 from drake_grasp.perception.silhouette import SilhouetteModel
 from drake_grasp.wrist import JOINTS, wrist_positions
 
+from .scenes import seen_from_the_left_camera
+
 JOINTS_7 = np.array([0.3, 0.8, 0.6, 0.7, 0.27, 0.2, 0.23])
 #: The palm above the object, tilted, as it is on its approach.
 X_WH = RigidTransform(RollPitchYaw(np.pi, 0.2, 0.3), [0.02, 0.15, 0.25])
@@ -59,12 +61,8 @@ def test_a_union_of_boxes_keeps_only_the_contour_samples_on_its_outline():
     T_WO = np.eye(4)                                       # face-on, 0.5 m ahead
     T_WO[:3, :3] = camera.T_WC[:3, :3]
     T_WO[:3, 3] = camera.T_WC[:3, :3] @ [0.0, 0.0, 0.5] + camera.T_WC[:3, 3]
-    camera_O = np.linalg.solve(T_WO, np.append(camera.T_WC[:3, 3], 1.0))[:3]
+    _, camera_O, project = seen_from_the_left_camera(rig, T_WO)
     samples, front = model.contour(camera_O)
-
-    def project(points_O):
-        return camera.project(points_O @ T_WO[:3, :3].T + T_WO[:3, 3])[0]
-
     keep = model.outline(samples, front, project(model.points[samples]), project,
                          (rig.height, rig.width))
     # Seen face-on, the contour is each box's front square: the side of each that lies
@@ -144,11 +142,10 @@ def test_a_rig_calibration_error_drops_out_of_the_object_seen_against_the_hand(h
     # ... and relative to the hand seen in the same images it is not.
     angle, distance = symmetry.difference(relative, true)
     assert distance < 0.0015 and np.degrees(angle) < 0.3
-    # The controllers are given the relative pose, and may go.
+    # The controllers are given the relative pose.
     lookup = loop.control.lookup
     np.testing.assert_allclose(lookup.X_WO_input.Eval(lookup.GetMyContextFromRoot(context))
                                .GetAsMatrix4(), relative)
-    assert hand.ready_output.Eval(hand_context)[0] == 1.0
     # The seen palm is where the miscalibrated rig sees it: off by the calibration too.
     palm = plant.EvalBodyPoseInWorld(plant_context, loop.parts.palm).GetAsMatrix4()
     seen_palm = hand.X_WH_output.Eval(hand_context).GetAsMatrix4()

@@ -11,6 +11,8 @@ from drake_grasp.perception.overlay import augmented_reality
 from drake_grasp.perception.poses import perturb, random_pose_in_view
 from drake_grasp.perception.silhouette import SilhouetteModel
 
+from .scenes import seen_from_the_left_camera
+
 RIG = StereoRigParams()
 
 
@@ -54,16 +56,6 @@ def test_the_bottle_neck_behind_its_body_is_not_on_the_outline():
     assert keep[radius > 0.034].mean() > 0.9              # the body's rim stays
 
 
-def _seen_from_the_left_camera(T_WO):
-    camera = RIG.camera("left")
-    camera_O = np.linalg.solve(T_WO, np.append(camera.T_WC[:3, 3], 1.0))[:3]
-
-    def project(points_O):
-        return camera.project(points_O @ T_WO[:3, :3].T + T_WO[:3, 3])[0]
-
-    return camera, camera_O, project
-
-
 def test_an_extrusions_wedges_rasterize_as_its_triangles_do():
     """The few convex wedges of a star-shaped extrusion (not its thousands of triangles)
     are the raster of the outline test: the two rasters agree but for a few edge pixels
@@ -78,7 +70,7 @@ def test_an_extrusions_wedges_rasterize_as_its_triangles_do():
     T_WO = np.eye(4)
     T_WO[:3, :3] = camera.T_WC[:3, :3] @ np.array([[1.0, 0, 0], [0, 0, -1], [0, 1, 0]])
     T_WO[:3, 3] = camera.T_WC[:3, :3] @ [0.0, 0.0, 0.45] + camera.T_WC[:3, 3]
-    _, _, project = _seen_from_the_left_camera(T_WO)
+    _, _, project = seen_from_the_left_camera(RIG, T_WO)
     shape = (RIG.height, RIG.width)
     wedges = model.rasterize(project(model.raster_vertices), shape)
     model.raster_vertices, model.pieces = model.vertices, []
@@ -106,7 +98,7 @@ def test_a_meshs_front_faces_rasterize_as_all_its_triangles_do():
         T_WO = np.eye(4)
         T_WO[:3, :3] = camera.T_WC[:3, :3] @ (rotation * np.linalg.det(rotation))
         T_WO[:3, 3] = camera.T_WC[:3, :3] @ [0.02, -0.01, distance] + camera.T_WC[:3, 3]
-        _, _, project = _seen_from_the_left_camera(T_WO)
+        _, _, project = seen_from_the_left_camera(RIG, T_WO)
         uv = 4 * project(model.raster_vertices)
         low = np.floor(uv.min(axis=0)) - 4
         shape = tuple((np.ceil(uv.max(axis=0) - low) + 4).astype(int)[::-1])
@@ -135,7 +127,7 @@ def test_the_outline_test_drops_fold_edges_a_pixel_inside_the_outline():
     T_WO = np.eye(4)
     T_WO[:2, :2] = [[np.cos(yaw), -np.sin(yaw)], [np.sin(yaw), np.cos(yaw)]]
     T_WO[:3, 3] = [-0.0497, 0.1237, 0.0]
-    _, camera_O, project = _seen_from_the_left_camera(T_WO)
+    _, camera_O, project = seen_from_the_left_camera(RIG, T_WO)
     model = SilhouetteModel(obj)
     samples, front = model.contour(camera_O)
     uv = project(model.points[samples])
