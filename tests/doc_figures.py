@@ -1011,8 +1011,62 @@ for k, label in enumerate(("objects with a feasible target", "planning + targets
         (Cell(3), f"targets[{k}].measured", minus),
         (Cell(4), f"targets[{k}].met", verdict))
 
+# ---------------------------------------------------------------- the field's protocol (issue 17)
+ROBUST = "robust.json"
+ROBUST_TABLE = "| object, robust protocol | held (hold test passed) |"
+for name in OBJECTS + ("all",):
+    g = "groups.robust.all" if name == "all" else f"groups.robust.objects.{name}"
+    s = "summaries.robust.all" if name == "all" else f"summaries.robust.objects.{name}"
+    add(RESULTS_MD, Row(ROBUST_TABLE, name), ROBUST,
+        (Cell(2), (f"{g}.held", f"{g}.trials"), held_of),
+        (Cell(4, 0), f"{s}.pose_error_mm", "{:.2f} mm"),
+        (Cell(4, 1), f"{s}.pose_error_deg", "{:.2f}°"),
+        (Cell(5), f"{g}.grasp_time_s.median", "{:.1f} s"))
+RIG_TABLE = "| hand, rig 5 mm / 1° off | held |"
+for name in ("estimated", "measured"):
+    g = f"groups.rig_error.{name}"
+    add(RESULTS_MD, Row(RIG_TABLE, name), ROBUST,
+        (Cell(2), (f"{g}.held", f"{g}.trials"), held_of),
+        (Cell(5), f"summaries.rig_error.variables.hand_pose.{name}.real_time_factor",
+         "{:.2f}"))
+LAW_TABLE = "| finger law | held |"
+for name in ("preshape", "paper"):
+    g = f"groups.finger_law.{name}"
+    add(RESULTS_MD, Row(LAW_TABLE, name), ROBUST,
+        (Cell(2), (f"{g}.held", f"{g}.trials"), held_of),
+        (Cell(4), f"{g}.grasp_time_s.median", "{:.2f} s"),
+        (Cell(5), f"{g}.peak_hand_force_n.median", "{:.1f} N"),
+        (Cell(6), f"{g}.touched_before_grasp", "{}"),
+        (Cell(7), f"{g}.hand_force_before_grasp_n.median", "{:.2f} N"))
+add(README, "above with every style allowed (the hand measured, nominal physics, no push)",
+    ROBUST, ("85 of 120", ("groups.robust.all.held", "groups.robust.all.trials"), "{} of {}"))
+add(README, "hand held 18/18 and the measured hand 8/18", ROBUST,
+    ("18/18", ("groups.rig_error.estimated.held", "groups.rig_error.estimated.trials"), held_of),
+    ("8/18", ("groups.rig_error.measured.held", "groups.rig_error.measured.trials"), held_of))
+add(README, "held 12/18 against the", ROBUST,
+    ("12/18", ("groups.finger_law.paper.held", "groups.finger_law.paper.trials"), held_of))
+add(README, "pre-shape law's 18/18 at the same places", ROBUST,
+    ("18/18", ("groups.finger_law.preshape.held", "groups.finger_law.preshape.trials"), held_of))
+add(RESULTS_MD, "**Held with the hold test passed:", ROBUST,
+    ("85 of 120", ("groups.robust.all.held", "groups.robust.all.trials"), "{} of {}"))
+README_ROBUST = "| object | easy protocol: held |"
+for name in OBJECTS + ("all",):
+    g = "groups.robust.all" if name == "all" else f"groups.robust.objects.{name}"
+    e = "summary.all" if name == "all" else f"summary.objects.{name}"
+    add(README, Row(README_ROBUST, name), "grasp_styles.json",
+        (Cell(2), (f"{e}.held", f"{e}.trials"), held_of))
+    add(README, Row(README_ROBUST, name), ROBUST,
+        (Cell(3), (f"{g}.held", f"{g}.trials"), held_of))
+
 # ================================================================ not checked
 # Quoted, but no current results file holds them (doc, quoted text, why):
+# docs/results.md  issue 17's prose: "15-27°", "0.43-0.60 kg", "5.1-5.3°", "13 mm", "0.55-0.60
+#                  kg", "179°", "0.44 kg against 0.28 kg", "0.65 against 0.68", "6 of them",
+#                  "in the +x direction", the cause counts by object, "55 of the trials"
+#                  (medians and counts over robust/robust/trials.jsonl, read by a script);
+#                  "0.87 s", "82%", "91%" (the law's arithmetic); "about 10 mm" (1° at 0.6 m)
+# README.md        issue 17's "within half a millimetre", "about 10 mm" (the rig table's
+#                  medians, rounded)
 # README.md        "15 Hz", "30 s runs", "the 2 cores", "8 cm (80% of the lift)", "1 cm",
 #                  "2 s hold" (closed-loop prose)  settings (the sweep file, the scenario's
 #                                                  defaults, the machine), not results

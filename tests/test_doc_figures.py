@@ -31,6 +31,7 @@ MUTATED = {             # one number per results file, which some figure quotes
     "sweep.json": "dask_overhead_per_trial_s",
     "places/summary.json": "all.pose_error_mm",
     "places/trials.jsonl": "[name=bottle, seed 3].yaw",
+    "robust.json": "groups.finger_law.paper.peak_hand_force_n.median",
 }
 
 
