@@ -1047,6 +1047,9 @@ add(README, "held 12/18 against the", ROBUST,
     ("12/18", ("groups.finger_law.paper.held", "groups.finger_law.paper.trials"), held_of))
 add(README, "pre-shape law's 18/18 at the same places", ROBUST,
     ("18/18", ("groups.finger_law.preshape.held", "groups.finger_law.preshape.trials"), held_of))
+add(RESULTS_MD, "force 0 for both; the largest push was the paper law's", ROBUST,
+    ("18.0 N", "groups.finger_law.paper.hand_force_before_grasp_n.max", "{:.1f} N"),
+    ("2.3 N", "groups.finger_law.preshape.hand_force_before_grasp_n.max", "{:.1f} N"))
 add(RESULTS_MD, "**Held with the hold test passed:", ROBUST,
     ("85 of 120", ("groups.robust.all.held", "groups.robust.all.trials"), "{} of {}"))
 README_ROBUST = "| object | easy protocol: held |"
@@ -1167,7 +1170,7 @@ for name in OBJECTS + ("all",):
 #                  "0.8-1.3 s", "0.1-0.2 s", "17-18 s", README's "6 mm", the re-runs'
 #                  "9.8 cm", "0.0 mm", "8.0 s", "571 and 597 s", "0.01", "2-4×"; the
 #                  library run's "0.55 overall on 2026-12-16" (its git history); README's
-#                  "536 tests in about 1 min", "567 tests", "4 min 45 s"
+#                  "554 tests in about 1 min 10 s", "588 tests", "8 min 15 s"
 #                                                  test-suite timings, not results files
 #                                                  diagnostics, one-off timings and the
 #                                                  trial records' prose
