@@ -17,10 +17,10 @@ import sys
 from pathlib import Path
 
 import numpy as np
+from report import write_report
 
 from drake_grasp.sweep import load_sweep, make_executor, run_sweep
 from drake_grasp.sweep.store import TrialStore
-from report import write_report
 
 HERE = Path(__file__).parent
 SWEEPS = ("robust", "rig_error", "finger_law")

@@ -60,9 +60,9 @@ from .objects import ParametricSurface, object_sdf
 from .objects.mesh import winding_numbers
 from .perception import StereoRigParams
 from .perception.render import add_stereo_rig
-from .systems import (BodyPose, CgaHandEstimator, CgaPoseEstimator, ExponentialBlendController, GraspSequencer,
-                      GraspTargetLookup, HoldTestForce, ImageNoise, TorqueSwitch,
-                      add_torque_switch)
+from .systems import (BodyPose, CgaHandEstimator, CgaPoseEstimator,
+                      ExponentialBlendController, GraspSequencer, GraspTargetLookup,
+                      HoldTestForce, ImageNoise, TorqueSwitch, add_torque_switch)
 from .wrist import JOINTS, add_wrist, wrist_positions
 
 
@@ -511,6 +511,6 @@ def set_initial_state(loop: ClosedLoop, context: Context, scenario: Scenario) ->
 
 __all__ = ["build_closed_loop", "set_initial_state", "release", "ClosedLoop", "PlantParts",
            "Perception", "Control", "add_plant", "add_perception", "add_control",
-           "add_hold_test", "add_logging", "add_visualization", "object_start_pose", "check_in_view",
-           "check_on_table", "check_hand_start", "check_scenario",
+           "add_hold_test", "add_logging", "add_visualization", "object_start_pose",
+           "check_in_view", "check_on_table", "check_hand_start", "check_scenario",
            "table_sdf"]

@@ -4,7 +4,6 @@ images, and eq. 59 as the paper writes it."""
 
 import json
 
-import numpy as np
 import pytest
 
 from drake_grasp.config import load_scenario

@@ -83,7 +83,8 @@ def _cylinder(radius: float, length: float, sides: int = CYLINDER_SIDES
     k = np.arange(sides)
     n = (k + 1) % sides
     bottom, top = 2 * sides, 2 * sides + 1
-    triangles = np.concatenate([np.stack([k, n, n + sides], 1), np.stack([k, n + sides, k + sides], 1),
+    triangles = np.concatenate([np.stack([k, n, n + sides], 1),
+                                np.stack([k, n + sides, k + sides], 1),
                                 np.stack([np.full(sides, bottom), n, k], 1),
                                 np.stack([np.full(sides, top), k + sides, n + sides], 1)])
     return vertices, triangles

@@ -11,5 +11,6 @@ from .hold_test_force import HoldTestForce
 from .image_noise import ImageNoise
 from .torque_switch import TorqueSwitch, add_torque_switch
 
-__all__ = ["BodyPose", "CgaHandEstimator", "CgaPoseEstimator", "ExponentialBlendController", "GraspSequencer",
-           "GraspTargetLookup", "HoldTestForce", "ImageNoise", "TorqueSwitch", "add_torque_switch"]
+__all__ = ["BodyPose", "CgaHandEstimator", "CgaPoseEstimator", "ExponentialBlendController",
+           "GraspSequencer", "GraspTargetLookup", "HoldTestForce", "ImageNoise", "TorqueSwitch",
+           "add_torque_switch"]

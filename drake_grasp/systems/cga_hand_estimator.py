@@ -68,7 +68,7 @@ class CgaHandEstimator(LeafSystem):
         if not rate > 0:
             raise ValueError(f"rate must be > 0 Hz; got {rate!r}")
         self.estimator = HandPoseEstimator(rig, config)
-        self._hand_labels = np.array(sorted(set(int(k) for k in hand_labels)), dtype=int)
+        self._hand_labels = np.array(sorted({int(k) for k in hand_labels}), dtype=int)
         self._object_label = int(object_label)
         self.label_inputs = {side: self.DeclareAbstractInputPort(
             name=f"{side}_label_image", model_value=AbstractValue.Make(ImageLabel16I()))

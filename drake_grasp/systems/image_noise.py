@@ -41,7 +41,7 @@ class ImageNoise(LeafSystem):
 
     def CalcNoisy(self, context: Context, output: AbstractValue) -> None:
         image = self.color_image_input.Eval(context)
-        rng = np.random.default_rng([self.seed, int(round(context.get_time() * 1e6))])
+        rng = np.random.default_rng([self.seed, round(context.get_time() * 1e6)])
         data = image.data.astype(np.float32)
         data[..., :3] += rng.normal(0.0, self.sigma, data[..., :3].shape).astype(np.float32)
         noisy = ImageRgba8U(image.width(), image.height())

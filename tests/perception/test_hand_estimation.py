@@ -5,8 +5,8 @@ relative to the hand)."""
 
 import numpy as np
 import pytest
-from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.geometry import Role
+from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
