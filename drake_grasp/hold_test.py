@@ -82,14 +82,18 @@ class HoldTestRecord:
     turns: list[float] = field(default_factory=lambda: [0.0] * len(DIRECTIONS))
     samples: list[int] = field(default_factory=lambda: [0] * len(DIRECTIONS))
 
+    def __post_init__(self) -> None:
+        # Symmetry.difference: the turn between two poses and the distance their
+        # ``centre`` moved.
+        self._difference = Symmetry(center=np.asarray(self.centre, dtype=float)).difference
+
     def add(self, elapsed: float, T_HO: np.ndarray) -> None:
         """Record the object's pose in the palm, T_HO (4x4), ``elapsed`` s into the test,
         against :attr:`start`."""
         k = direction_at(self.config, elapsed)
         if k is None or self.start is None:
             return
-        turn, slip = Symmetry(center=np.asarray(self.centre, dtype=float)).difference(
-            self.start, T_HO)
+        turn, slip = self._difference(self.start, T_HO)
         self.slips[k] = max(self.slips[k], slip)
         self.turns[k] = max(self.turns[k], turn)
         self.samples[k] += 1

@@ -112,9 +112,8 @@ def _simulate(loop: ClosedLoop, scenario: Scenario, meshcat: Meshcat | None,
     disturbances = sorted(scenario.disturbances, key=lambda d: d.time)
     pose_error: tuple[float, float] | None = None
     hold_start, slip = None, 0.0
-    test = HoldTestRecord(scenario.hold_test, centre) if loop.hold_test is not None else None
-    test_context = (loop.hold_test.GetMyContextFromRoot(context)
-                    if loop.hold_test is not None else None)
+    tester = loop.hold_test                 # the force system, if the scenario has a test
+    test = HoldTestRecord(scenario.hold_test, centre) if tester is not None else None
     ever_found, fallen, tilt = False, 0.0, 0.0
     errors_over_time: list = []
     poses_over_time: list = []
@@ -164,8 +163,8 @@ def _simulate(loop: ClosedLoop, scenario: Scenario, meshcat: Meshcat | None,
                 if test is not None:          # the test measures from the hold's end,
                     test.start = in_palm      # and the grasp is judged there
                     lift_at_hold = float(T_WO[2, 3] - T_WO_start[2, 3])
-            if test is not None and phase >= Phase.TEST and loop.hold_test is not None:
-                elapsed = loop.hold_test.elapsed(test_context)
+            if tester is not None and test is not None and phase >= Phase.TEST:
+                elapsed = tester.elapsed(tester.GetMyContextFromRoot(context))
                 if np.isfinite(elapsed):
                     test.add(elapsed, np.linalg.solve(T_WH, T_WO))
             if progress is not None and t >= next_report - 1e-9:

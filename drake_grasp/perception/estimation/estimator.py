@@ -42,7 +42,7 @@ from .cold_start import ColdStart
 from .config import EstimatorConfig
 from .residuals import FitOptions, OutlineResiduals
 from .solver import Solver
-from .views import SIDES, as_transform, check_mask, hidden_pixels, make_view
+from .views import as_transform, stereo_views
 
 
 class PoseEstimator:
@@ -98,20 +98,11 @@ class PoseEstimator:
         """
         config = self.config
         T_WR = self.rig.T_WR if T_WR is None else as_transform(T_WR, "T_WR")
-        if not (isinstance(occluders, (tuple, list)) and len(occluders) == 2):
-            raise ValueError("occluders must be a (left, right) pair of masks or Nones; got "
-                             f"{type(occluders).__name__}")
-        masks = [check_mask(m, self.rig, side) for m, side in zip((left_mask, right_mask),
-                                                                  SIDES)]
-        hidden = [hidden_pixels(o, self.rig, side, config.occlusion_margin)
-                  for o, side in zip(occluders, SIDES)]
-        for mask, side in zip(masks, SIDES):
-            count = int(np.count_nonzero(mask))
-            if count < config.min_pixels:
-                return not_found(f"no object in the {side} mask ({count} pixels < "
-                                 f"{config.min_pixels})")
-        views = [make_view(offset, mask, hide, config.border_px)
-                 for offset, mask, hide in zip((0.0, self.rig.baseline), masks, hidden)]
+        views, masks, empty = stereo_views(self.rig, (left_mask, right_mask), occluders,
+                                           config.min_pixels, config.occlusion_margin,
+                                           config.border_px)
+        if empty:
+            return not_found(empty)
 
         iterations = 0
         best = None

@@ -24,7 +24,7 @@ from .assessment import Assessor, PoseEstimate, not_found
 from .config import EstimatorConfig
 from .residuals import FitOptions, OutlineResiduals
 from .solver import Solver
-from .views import SIDES, as_transform, check_mask, hidden_pixels, make_view
+from .views import as_transform, stereo_views
 
 #: Joint angles (rad) within which two configurations share a silhouette model.
 JOINT_TOLERANCE = 1e-3
@@ -81,17 +81,11 @@ class HandPoseEstimator:
         config = self.config
         T_WR = self.rig.T_WR if T_WR is None else as_transform(T_WR, "T_WR")
         prior = as_transform(prior, "prior")
-        masks = [check_mask(m, self.rig, side) for m, side in zip((left_mask, right_mask),
-                                                                  SIDES)]
-        for mask, side in zip(masks, SIDES):
-            count = int(np.count_nonzero(mask))
-            if count < config.min_pixels:
-                return not_found(f"no hand in the {side} mask ({count} pixels < "
-                                 f"{config.min_pixels})", prior)
-        hidden = [hidden_pixels(o, self.rig, side, config.occlusion_margin)
-                  for o, side in zip(occluders, SIDES)]
-        views = [make_view(offset, mask, hide, config.border_px)
-                 for offset, mask, hide in zip((0.0, self.rig.baseline), masks, hidden)]
+        views, _, empty = stereo_views(self.rig, (left_mask, right_mask), occluders,
+                                       config.min_pixels, config.occlusion_margin,
+                                       config.border_px, what="hand")
+        if empty:
+            return not_found(empty, prior)
         residuals = OutlineResiduals(self.model(joints), self.rig, config)
         solver = Solver(residuals, Symmetry("none"), config)
         start = from_matrix(np.linalg.inv(T_WR) @ prior)

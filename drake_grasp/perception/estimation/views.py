@@ -48,6 +48,35 @@ def make_view(offset: float, mask: np.ndarray, hidden: np.ndarray | None,
                 np.where(mask[v, u], 1.0, -1.0))
 
 
+def stereo_views(rig: StereoRigParams, masks: tuple, occluders: tuple, min_pixels: int,
+                 occlusion_margin: int, border: float,
+                 what: str = "object") -> tuple[list[View], list[np.ndarray], str]:
+    """The two cameras' views of a fit from the (left, right) ``masks`` and
+    ``occluders`` (masks or Nones), checked; and the masks as bool arrays. With fewer than
+    ``min_pixels`` in either mask, no views and the reason ("no object in the left
+    mask ...").
+
+    Raises
+    ------
+    ValueError
+        For occluders that are not a (left, right) pair, or a mask of the wrong size or
+        type.
+    """
+    if not (isinstance(occluders, (tuple, list)) and len(occluders) == 2):
+        raise ValueError("occluders must be a (left, right) pair of masks or Nones; got "
+                         f"{type(occluders).__name__}")
+    checked = [check_mask(m, rig, side) for m, side in zip(masks, SIDES)]
+    hidden = [hidden_pixels(o, rig, side, occlusion_margin)
+              for o, side in zip(occluders, SIDES)]
+    for mask, side in zip(checked, SIDES):
+        count = int(np.count_nonzero(mask))
+        if count < min_pixels:
+            return [], checked, f"no {what} in the {side} mask ({count} pixels < {min_pixels})"
+    views = [make_view(offset, mask, hide, border)
+             for offset, mask, hide in zip((0.0, rig.baseline), checked, hidden)]
+    return views, checked, ""
+
+
 def check_mask(mask: np.ndarray, rig: StereoRigParams, side: str) -> np.ndarray:
     """``mask`` as an (h, w) bool array of the rig's image size, or ValueError."""
     mask = np.asarray(mask)
@@ -103,5 +132,5 @@ def as_transform(T: object, name: str) -> np.ndarray:
     return T
 
 
-__all__ = ["View", "make_view", "check_mask", "hidden_pixels", "project", "as_transform",
-           "SIDES"]
+__all__ = ["View", "make_view", "stereo_views", "check_mask", "hidden_pixels", "project",
+           "as_transform", "SIDES"]
