@@ -18,12 +18,12 @@ demo: $(STAMP)
 	@echo "demo: open out/grasp.html in a browser (the replay); plots: out/epsilon.png," \
 	      "out/joints.png, out/pose_error.png; the result: out/result.json"
 
+# Every test, the slow ones included, on two processes (pytest-xdist: CI has 2 cores).
 test: $(STAMP)
-	$(BIN)/python -m pytest
+	$(BIN)/python -m pytest -n 2
 
 # The edit-test loop: everything but the tests marked slow (whole closed-loop runs, the
-# examples' subprocesses, the wheel build), on two processes (pytest-xdist); about 1.5 min
-# on 2 cores. CI runs `make test`, slow tests included, in one process.
+# examples' subprocesses, the wheel build), on two processes; about 1.5 min on 2 cores.
 test-fast: $(STAMP)
 	$(BIN)/python -m pytest -m "not slow" -n 2
 

@@ -167,7 +167,10 @@ def main(argv=None):
     loop = None
     if not args.skip_loop:
         objects = [{"family": family, "seed": seed} for family in FAMILIES for seed in SIMULATED]
-        sweep = Sweep(scenario_text=f"{{hand_pose: measured, object: {{density: {DENSITY}}}}}",
+        # As the recorded results ran: the palm's pose measured, the nearest target of
+        # any style.
+        sweep = Sweep(scenario_text=f"{{hand_pose: measured, lookup: {{palm_first: false}}, "
+                                    f"object: {{density: {DENSITY}}}}}",
                       objects=objects, seeds=[o["seed"] for o in objects], pair_seeds=True)
         folder = args.output.with_suffix("")
         if folder.exists():

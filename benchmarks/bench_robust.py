@@ -1,17 +1,20 @@
-"""The robust protocol of issue 17, as three sweeps (benchmarks/sweeps/): ``robust``
+"""The robust protocol of issue 17, as four sweeps (benchmarks/sweeps/): ``robust``
 (every library object at 20 places, random physics and calibration, colour masks on
-noisy images, the hand estimated, the hold test), ``rig_error`` (a 5 mm / 1° calibration
-error, the estimated hand against the measured one) and ``finger_law`` (eq. 59 as the
-paper writes it against the pre-shape law).
+noisy images, the hand estimated, the hold test), ``robust_nearest`` (the same protocol
+at other places, the nearest target of any style taken rather than the palm first),
+``rig_error`` (a 5 mm / 1° calibration error, the estimated hand against the measured
+one) and ``finger_law`` (eq. 59 as the paper writes it against the pre-shape law).
 
 Each sweep's trials and summary go to benchmarks/results/robust/<sweep>/; the targets and
-the finger laws' comparison to benchmarks/results/robust.json.
+the comparisons, of every sweep with results there (run now or before, ``--sweeps`` picks
+which run), to benchmarks/results/robust.json.
 Targets: held with the hold test passed in >= 95% of the robust sweep; >= 90% with the
 rig error and the estimated hand (the measured hand's figure beside it); both finger laws
 measured (held, time to grasp, peak contact force, contacts before the grasp).
 """
 
 import argparse
+import json
 import shutil
 import sys
 from pathlib import Path
@@ -23,7 +26,7 @@ from drake_grasp.sweep import load_sweep, make_executor, run_sweep
 from drake_grasp.sweep.store import TrialStore
 
 HERE = Path(__file__).parent
-SWEEPS = ("robust", "rig_error", "finger_law")
+SWEEPS = ("robust", "robust_nearest", "rig_error", "finger_law")
 RESULTS = HERE / "results" / "robust.json"
 
 
@@ -73,17 +76,23 @@ def main(argv=None):
         folder = RESULTS.with_suffix("") / name
         if folder.exists() and not args.resume:
             shutil.rmtree(folder)
-        summaries[name] = run_sweep(load_sweep(HERE / "sweeps" / f"{name}.yaml"), folder,
-                                    executor, title=f"Robust protocol: {name}")
+        run_sweep(load_sweep(HERE / "sweeps" / f"{name}.yaml"), folder, executor,
+                  title=f"Robust protocol: {name}")
         print((folder / "summary.md").read_text())
+    for name in SWEEPS:
+        folder = RESULTS.with_suffix("") / name
+        if not (folder / "summary.json").is_file():
+            continue
+        summaries[name] = json.loads((folder / "summary.json").read_text())
         rows = records(folder)
-        if name == "robust":
+        if name in ("robust", "robust_nearest"):
             groups[name] = {"all": group(rows), "objects": {
                 obj: group([r for r in rows if r["object"] == obj])
                 for obj in dict.fromkeys(r["object"] for r in rows)}}
             g = groups[name]["all"]
-            targets.append(("held with the hold test, robust sweep", ">= 95%",
-                            f"{g['held']}/{g['trials']}", g["held"] >= 0.95 * g["trials"]))
+            if name == "robust":
+                targets.append(("held with the hold test, robust sweep", ">= 95%",
+                                f"{g['held']}/{g['trials']}", g["held"] >= 0.95 * g["trials"]))
         elif name == "rig_error":
             groups[name] = {k: group(v) for k, v in by(rows, "hand_pose").items()}
             for hand, goal in (("estimated", 0.9), ("measured", None)):
@@ -96,6 +105,8 @@ def main(argv=None):
                                 None if goal is None else g["held"] >= goal * g["trials"]))
         else:
             groups[name] = {k: group(v) for k, v in by(rows, "fingers.law").items()}
+    if "robust" not in summaries:
+        print("no results of the robust sweep: its target (>= 95% held) is not reported")
     print(f"\n{'target':<50}{'goal':<10}{'measured':<10}result")
     for what, goal, measured, met in targets:
         print(f"{what:<50}{goal:<10}{measured:<10}"

@@ -30,9 +30,8 @@ def test_the_default_scenario_grasps_lifts_and_holds(default_result):
     result = default_result
     assert result.held and result.reason == "" and result.completed, result
     assert result.lift_m >= LIFTED and result.slip_m is not None and result.slip_m < 0.01
-    # The cylinder has style-1 and style-3 targets; from the default start the nearest in
-    # ε is a style-1 one (as for every cylinder of the closed-loop benchmark).
-    assert result.style == 1 and result.contact_force_n > 1.0
+    # The cylinder has targets of every style; the palm's come first (lookup.palm_first).
+    assert result.style == 2 and result.contact_force_n > 1.0
     assert result.pose_error_mm < 3.0 and result.pose_error_deg < 1.0
     assert result.logs["epsilon"].shape[1] == 2 and len(result.logs["pose_error"]) > 10
     positions, forces = result.logs["object_position"], result.logs["contact_force"]

@@ -27,10 +27,12 @@ def test_every_subpackage_is_listed_in_pyproject():
 def installed(tmp_path_factory):
     """The wheel built from this checkout and installed into a folder of its own."""
     folder = tmp_path_factory.mktemp("wheel")
-    # From a copy without build/: setuptools would pack what an earlier build left there.
+    # From a copy without build/ (setuptools would pack what an earlier build left there)
+    # and without the caches that tests running beside this one write as it copies.
     source = folder / "source"
     shutil.copytree(ROOT, source, ignore=shutil.ignore_patterns(
-        ".venv", ".git", "build", "*.egg-info", "out", ".pytest_cache", "__pycache__"))
+        ".venv", ".git", "build", "*.egg-info", "out", ".pytest_cache", "__pycache__",
+        ".mypy_cache", ".ruff_cache", ".hypothesis"))
     subprocess.run([sys.executable, "-m", "pip", "wheel", "--quiet", "--no-deps", "-w",
                     str(folder / "dist"), str(source)], check=True, timeout=600)
     (wheel,) = (folder / "dist").glob("drake_grasp-*.whl")

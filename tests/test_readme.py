@@ -42,7 +42,7 @@ def test_readme_examples_run_and_their_comments_hold(tmp_path, monkeypatch):
     assert grasps[0].endswith("(3, 3) True") and grasps[1] == "[]" and grasps[2] == "True"
     assert targets == ["True True"]
     assert pose == ["True True True", "True"]
-    assert loop == ["True 1 True"]
+    assert loop == ["True 2 True"]
     assert shapes == []
     assert (tmp_path / "ar.png").stat().st_size > 1000
 

@@ -5,7 +5,8 @@ Every target of the object's catalogue also stands for its copies under the symm
 that keep the object standing as its grasps were planned (a cylinder turned over, a box
 turned a quarter; for a solid of revolution the copies spun about its axis let the hand
 take the grasp from the side it is on). The chooser takes the target, over all copies,
-whose hand pose is nearest the hand's (smallest ε); it keeps its choice until another is
+whose hand pose is nearest the hand's (smallest ε), among the palm's (style 2) when the
+catalogue has one and ``palm_first`` is set; it keeps its choice until another is
 nearer by more than ``hysteresis``, unless the object has moved or turned substantially
 since (fig. 17), when it chooses afresh.
 """
@@ -30,6 +31,11 @@ class LookupConfig:
     #: searches, and the chooser keeps the targets whose contacts show one of them
     #: (``GraspTarget.style``: a parallel pinch is style 3).
     styles: list[int] = numbers([1, 2, 3], low=1, high=3, integer=True)
+    #: Take only the style-2 targets (the palm on the object, sec. 7.2) when the styles
+    #: allow them and the catalogue has one; the nearest of the others only when it has
+    #: none. Under the hold test the palm's support keeps a tall object from turning out
+    #: of the fingertips (docs/results.md, "The palm first").
+    palm_first: bool = True
     #: A new target is taken only when it is nearer than the chosen one by more than
     #: this (in ε).
     hysteresis: float = number(0.25, low=0.0)
@@ -73,8 +79,9 @@ def hand_pose_error(T_a: np.ndarray, T_b: np.ndarray, position_scale: float = 0.
 
 @dataclass(frozen=True)
 class TargetChoice:
-    """A chosen target: its index among the chooser's targets (the catalogue's of the
-    allowed styles, in order), the object's pose T_WO when it was chosen, and the
+    """A chosen target: its index among the chooser's targets (``TargetChooser.styles``
+    gives their styles: the catalogue's of the allowed styles, in order, or only its
+    style-2 ones with the palm first), the object's pose T_WO when it was chosen, and the
     symmetry transform S (4x4) of O it is taken through (the target's hand pose is
     T_WO S T_OH)."""
 
@@ -100,6 +107,8 @@ class TargetChooser:
             raise ConfigError(f"the target catalogue of {catalog.object_name!r} has no "
                               f"feasible target of the styles {self.config.styles} "
                               f"(lookup.styles): {catalog.reasons}")
+        if self.config.palm_first and any(t.style == 2 for t in targets):
+            targets = [t for t in targets if t.style == 2]
         self.symmetry = catalog.symmetry
         self.styles = np.array([t.style for t in targets], dtype=int)
         self.T_OH = np.array([t.T_OH for t in targets])

@@ -116,7 +116,7 @@ def test_a_moved_object_is_planned_afresh(two_targets, replan_distance, switches
 def test_a_solid_of_revolution_is_taken_from_the_side_the_hand_is_on(cylinder):
     """The cylinder's copies: spun about its axis every 10°, and turned over (it stands
     either way up); the hand above a spun target takes that copy, not the planned one."""
-    chooser = TargetChooser(cylinder, LookupConfig(spins=36))
+    chooser = TargetChooser(cylinder, LookupConfig(spins=36, palm_first=False))
     T_WO = pose([0.0, 0.15, 0.0])
     copies = chooser.copies(T_WO)
     assert len(copies) == 36                     # upright: the turn-over would stand it on its head
@@ -146,3 +146,23 @@ def test_the_styles_the_lookup_may_choose(two_targets):
     with pytest.raises(ValueError, match=r"no feasible target of the styles \[2\] "
                                          r"\(lookup.styles\)"):
         TargetChooser(two_targets, LookupConfig(styles=[2]))
+
+
+def test_the_palm_first(cylinder):
+    """With the palm first (the default) a catalogue with style-2 targets gives only them,
+    even with the hand at a fingertip target; without it, or with style 2 not allowed, the
+    nearest target of the allowed styles."""
+    T_WO = pose([0.4, 0.1, 0.0])
+    ring = cylinder.for_style(1)[0]
+    T_WH = T_WO @ ring.T_OH                                  # the hand at a style-1 target
+    palm_first = TargetChooser(cylinder)
+    assert set(palm_first.styles) == {2}
+    assert palm_first.styles[palm_first.choose(T_WO, T_WH).index] == 2
+    nearest = TargetChooser(cylinder, LookupConfig(palm_first=False))
+    assert set(nearest.styles) == {1, 2, 3}
+    choice = nearest.choose(T_WO, T_WH)
+    assert nearest.styles[choice.index] == 1
+    np.testing.assert_allclose(nearest.target(choice, T_WO), T_WH, atol=1e-12)
+    no_palm = TargetChooser(cylinder, LookupConfig(styles=[1, 3]))
+    assert set(no_palm.styles) == {1, 3}
+    assert no_palm.styles[no_palm.choose(T_WO, T_WH).index] == 1

@@ -6,9 +6,14 @@ from pydrake.math import RigidTransform, RollPitchYaw
 
 from drake_grasp.grasping import build_target_catalog
 from drake_grasp.objects import make_object
+from drake_grasp.policy import LookupConfig
 from drake_grasp.systems import GraspTargetLookup
 
 from ..policy.test_target_choice import near_tie
+
+
+#: Every target of the catalogue, not only the palm's: the tests take each in turn.
+EVERY_TARGET = LookupConfig(palm_first=False)
 
 
 @pytest.fixture(scope="module")
@@ -31,7 +36,7 @@ def pose(xyz, rpy_deg=(0, 0, 0)):
 @pytest.mark.parametrize("X_WO", [pose([0.5, 0.0, 0.0]), pose([0.3, -0.2, 0.1], (0, 0, 70)),
                                   pose([-0.1, 0.4, 0.05], (20, -10, 135))])
 def test_targets_move_rigidly_with_the_object(catalog, X_WO):
-    system = GraspTargetLookup(catalog)
+    system = GraspTargetLookup(catalog, EVERY_TARGET)
     context = system.CreateDefaultContext()
     for index, target in enumerate(catalog.targets):
         X_WH = RigidTransform(X_WO.GetAsMatrix4() @ target.T_OH)
@@ -54,7 +59,7 @@ def test_the_choice_is_kept_in_the_state_between_ticks(catalog):
     X_WO = pose([0.4, 0.1, 0.0], (0, 0, 30))
     a, b = (X_WO.GetAsMatrix4() @ t.T_OH for t in catalog.targets[:2])
     tie = RigidTransform(near_tie(a, b, margin=0.1))       # target 0 nearer by 0.1 in ε
-    system = GraspTargetLookup(catalog)
+    system = GraspTargetLookup(catalog, EVERY_TARGET)
     fresh = system.CreateDefaultContext()
     evaluate(system, fresh, X_WO, tie)
     assert system.choice(fresh).index == 0
