@@ -1013,15 +1013,17 @@ for k, label in enumerate(("objects with a feasible target", "planning + targets
 
 # ---------------------------------------------------------------- the field's protocol (issue 17)
 ROBUST = "robust.json"
-ROBUST_TABLE = "| object, robust protocol | held (hold test passed) |"
-for name in OBJECTS + ("all",):
-    g = "groups.robust.all" if name == "all" else f"groups.robust.objects.{name}"
-    s = "summaries.robust.all" if name == "all" else f"summaries.robust.objects.{name}"
-    add(RESULTS_MD, Row(ROBUST_TABLE, name), ROBUST,
-        (Cell(2), (f"{g}.held", f"{g}.trials"), held_of),
-        (Cell(4, 0), f"{s}.pose_error_mm", "{:.2f} mm"),
-        (Cell(4, 1), f"{s}.pose_error_deg", "{:.2f}°"),
-        (Cell(5), f"{g}.grasp_time_s.median", "{:.1f} s"))
+ROBUST_TABLES = {"robust": "| object, robust protocol, the palm first | held (hold test passed) |",
+                 "robust_nearest": "| object, robust protocol | held (hold test passed) |"}
+for sweep, header in ROBUST_TABLES.items():
+    for name in OBJECTS + ("all",):
+        g = f"groups.{sweep}.all" if name == "all" else f"groups.{sweep}.objects.{name}"
+        s = f"summaries.{sweep}.all" if name == "all" else f"summaries.{sweep}.objects.{name}"
+        add(RESULTS_MD, Row(header, name), ROBUST,
+            (Cell(2), (f"{g}.held", f"{g}.trials"), held_of),
+            (Cell(4, 0), f"{s}.pose_error_mm", "{:.2f} mm"),
+            (Cell(4, 1), f"{s}.pose_error_deg", "{:.2f}°"),
+            (Cell(5), f"{g}.grasp_time_s.median", "{:.1f} s"))
 RIG_TABLE = "| hand, rig 5 mm / 1° off | held |"
 for name in ("estimated", "measured"):
     g = f"groups.rig_error.{name}"
@@ -1038,8 +1040,14 @@ for name in ("preshape", "paper"):
         (Cell(5), f"{g}.peak_hand_force_n.median", "{:.1f} N"),
         (Cell(6), f"{g}.touched_before_grasp", "{}"),
         (Cell(7), f"{g}.hand_force_before_grasp_n.median", "{:.2f} N"))
-add(README, "above with every style allowed (the hand measured, nominal physics, no push)",
-    ROBUST, ("85 of 120", ("groups.robust.all.held", "groups.robust.all.trials"), "{} of {}"))
+add(README, "Taking the nearest target of any style (seeds 200-219),", ROBUST,
+    ("85 of 120", ("groups.robust_nearest.all.held", "groups.robust_nearest.all.trials"),
+     "{} of {}"))
+add(README, "at 20 new places (seeds 220-239), **", ROBUST,
+    ("106 of 120", ("groups.robust.all.held", "groups.robust.all.trials"), "{} of {}"))
+add(README, "held: the target, 95%, is missed**, by the thin disk (", ROBUST,
+    ("10 of 20", ("groups.robust.objects.disk.held", "groups.robust.objects.disk.trials"),
+     "{} of {}"))
 add(README, "hand held 18/18 and the measured hand 8/18", ROBUST,
     ("18/18", ("groups.rig_error.estimated.held", "groups.rig_error.estimated.trials"), held_of),
     ("8/18", ("groups.rig_error.measured.held", "groups.rig_error.measured.trials"), held_of))
@@ -1050,24 +1058,122 @@ add(README, "pre-shape law's 18/18 at the same places", ROBUST,
 add(RESULTS_MD, "force 0 for both; the largest push was the paper law's", ROBUST,
     ("18.0 N", "groups.finger_law.paper.hand_force_before_grasp_n.max", "{:.1f} N"),
     ("2.3 N", "groups.finger_law.preshape.hand_force_before_grasp_n.max", "{:.1f} N"))
-add(RESULTS_MD, "**Held with the hold test passed:", ROBUST,
-    ("85 of 120", ("groups.robust.all.held", "groups.robust.all.trials"), "{} of {}"))
-README_ROBUST = "| object | easy protocol: held |"
+add(RESULTS_MD, "**Held with the hold test passed, the nearest target:", ROBUST,
+    ("85 of 120", ("groups.robust_nearest.all.held", "groups.robust_nearest.all.trials"),
+     "{} of {}"))
+add(RESULTS_MD, "**Held with the hold test passed, the palm first:", ROBUST,
+    ("106 of 120", ("groups.robust.all.held", "groups.robust.all.trials"), "{} of {}"))
+add(RESULTS_MD, "the side). The hand touched the object before the grasp latched in", ROBUST,
+    ("43 of the 120", ("groups.robust.all.touched_before_grasp", "groups.robust.all.trials"),
+     "{} of the {}"))
+add(RESULTS_MD, "(55 with the nearest target): every sphere and cup", ROBUST,
+    ("55 with", "groups.robust_nearest.all.touched_before_grasp", "{} with"))
+add(RESULTS_MD, "bottles, and no cylinder or box. The median real-time factor", ROBUST,
+    ("0.19", "summaries.robust.all.real_time_factor", "{:.2f}"))
+add(RESULTS_MD, "with the first run's 0.26", ROBUST,
+    ("0.26", "summaries.robust_nearest.all.real_time_factor", "{:.2f}"))
+add(RESULTS_MD, "pose error the grasp is placed with (median", ROBUST,
+    ("1.28 mm", "summaries.robust.objects.disk.pose_error_mm", "{:.2f} mm"))
+PALM_TRIALS = "robust/robust/trials.jsonl"
+PALM_EASY = "grasp_palm_first.json"
+
+
+def _overrides(records, obj, held, name):
+    return [r["config"]["overrides"][name] for r in records
+            if r["object"] == obj and (r["outcome"] == "held") == held]
+
+
+def _span(values):
+    return f"{min(values):.2f}-{max(values):.2f}"
+
+
+add(RESULTS_MD, "Without the disk,", PALM_TRIALS,
+    ("96 of the other 100", Derived("held and trials of every object but the disk",
+                                    lambda d: (sum(r["outcome"] == "held" for r in d
+                                                   if r["object"] != "disk"),
+                                               sum(r["object"] != "disk" for r in d))),
+     lambda v: f"{v[0]} of the other {v[1]}"))
+add(RESULTS_MD, "0.11-0.39 kg, friction 0.56-0.95", PALM_TRIALS,
+    ("0.11-0.39 kg", Derived("the held disks' mass range",
+                             lambda d: _span(_overrides(d, "disk", True, "object.mass"))),
+     "{} kg"),
+    ("0.56-0.95", Derived("the held disks' friction range",
+                          lambda d: _span(_overrides(d, "disk", True, "object.friction"))),
+     "{}"),
+    ("median 0.51 kg against 0.25", Derived(
+        "the median mass of the disks lost and held",
+        lambda d: [float(statistics.median(_overrides(d, "disk", held, "object.mass")))
+                   for held in (False, True)]),
+     lambda v: f"median {v[0]:.2f} kg against {v[1]:.2f}"))
+add(RESULTS_MD, "and slicker (median friction", PALM_TRIALS,
+    ("0.43 against 0.75", Derived(
+        "the median friction of the disks lost and held",
+        lambda d: [float(statistics.median(_overrides(d, "disk", held, "object.friction")))
+                   for held in (False, True)]),
+     lambda v: f"{v[0]:.2f} against {v[1]:.2f}"))
+add(RESULTS_MD, "bottle it closed on, the heaviest (", PALM_TRIALS,
+    ("5 of them at 0.5 kg", Derived("the held bottles of 0.5 kg or more",
+                                   lambda d: sum(m >= 0.5 for m in _overrides(
+                                       d, "bottle", True, "object.mass"))),
+     "{} of them at 0.5 kg"))
+add(RESULTS_MD, "most 1.0° and slipping at most 0.7 mm in the test", PALM_TRIALS,
+    ("1.0°", Derived("the held bottles' largest turn in the test",
+                     lambda d: max(math.degrees(r["hold_test"]["worst_turn_rad"]) for r in d
+                                   if r["object"] == "bottle" and r["outcome"] == "held")),
+     "{:.1f}°"),
+    ("0.7 mm", Derived("the held bottles' largest slip in the test",
+                       lambda d: max(1e3 * r["hold_test"]["worst_slip_m"] for r in d
+                                     if r["object"] == "bottle" and r["outcome"] == "held")),
+     "{:.1f} mm"))
+add(RESULTS_MD, "approach, 1.5 s in, with", PALM_TRIALS,     # record 90: the bottle at seed 230
+    ("1.5 s in", "[90].first_touch_s", "{:.1f} s in"))
+add(RESULTS_MD, "approach, 1.5 s in, with", PALM_TRIALS,
+    ("187 N and 106 N", Derived("the lost bottles' push before the grasp",
+                                lambda d: sorted((r["hand_force_before_grasp_n"] for r in d
+                                                  if r["object"] == "bottle"
+                                                  and r["outcome"] != "held"), reverse=True)),
+     lambda v: f"{v[0]:.0f} N and {v[1]:.0f} N"))
+add(RESULTS_MD, "(17 of 20 with its rings), the", PALM_TRIALS,
+    ("the 5 draws of 0.5 kg", Derived("the cylinders of 0.5 kg or more",
+                                      lambda d: sum(r["config"]["overrides"]["object.mass"]
+                                                    >= 0.5 for r in d
+                                                    if r["object"] == "cylinder")),
+     "the {} draws of 0.5 kg"))
+README_ROBUST = "| object | easy protocol, the nearest target: held |"
 for name in OBJECTS + ("all",):
-    g = "groups.robust.all" if name == "all" else f"groups.robust.objects.{name}"
     e = "summary.all" if name == "all" else f"summary.objects.{name}"
     add(README, Row(README_ROBUST, name), "grasp_styles.json",
         (Cell(2), (f"{e}.held", f"{e}.trials"), held_of))
-    add(README, Row(README_ROBUST, name), ROBUST,
-        (Cell(3), (f"{g}.held", f"{g}.trials"), held_of))
+    add(README, Row(README_ROBUST, name), PALM_EASY,
+        (Cell(3), (f"{e}.held", f"{e}.trials"), held_of))
+    for col, sweep in ((4, "robust_nearest"), (5, "robust")):
+        g = f"groups.{sweep}.all" if name == "all" else f"groups.{sweep}.objects.{name}"
+        add(README, Row(README_ROBUST, name), ROBUST,
+            (Cell(col), (f"{g}.held", f"{g}.trials"), held_of))
+add(RESULTS_MD, "grasps cost time: the median real-time factor was", PALM_EASY,
+    ("0.44", "summary.all.real_time_factor", "{:.2f}"))
+add(RESULTS_MD, "two trials at a time): held 59 of 60", PALM_EASY,
+    ("59 of 60", ("summary.all.held", "summary.all.trials"), "{} of {}"))
+add(RESULTS_MD, "the median real-time factor was 0.44, against", "grasp_styles.json",
+    ("0.54", "summary.all.real_time_factor", "{:.2f}"))
+add(README, "nearest target taken and again with the palm first (", PALM_EASY,
+    ("59 of 60", ("summary.all.held", "summary.all.trials"), "{} of {}"))
 
 # ================================================================ not checked
 # Quoted, but no current results file holds them (doc, quoted text, why):
 # docs/results.md  issue 17's prose: "15-27°", "0.43-0.60 kg", "5.1-5.3°", "13 mm", "0.55-0.60
 #                  kg", "179°", "0.44 kg against 0.28 kg", "0.65 against 0.68", "6 of them",
 #                  "in the +x direction", the cause counts by object, "55 of the trials"
-#                  (medians and counts over robust/robust/trials.jsonl, read by a script);
-#                  "0.87 s", "82%", "91%" (the law's arithmetic); "about 10 mm" (1° at 0.6 m)
+#                  (medians and counts over robust/robust_nearest/trials.jsonl, read by a
+#                  script); "0.87 s", "82%", "91%" (the law's arithmetic); "about 10 mm"
+#                  (1° at 0.6 m)
+# docs/results.md  the palm first's prose: "0.3° and 0.2°" (two re-runs of the first
+#                  run's bottles with style 2, printed); "86° and 109°", "0.1-0.2 s",
+#                  "0.58-0.59 kg" (the sphere's lost trials in
+#                  robust/robust/trials.jsonl, read by a script); "2.7 s and 2.6 s" (the
+#                  nearest run's table); the disk's replay ("10.0 mm", "10.0-10.2 mm",
+#                  "9.0-9.9 mm", "5-11 N", "0.5-2.8 N", "7.6 N", "5.4 N": Drake's contact
+#                  results printed by a script, once)
 # README.md        issue 17's "within half a millimetre", "about 10 mm" (the rig table's
 #                  medians, rounded)
 # README.md        "15 Hz", "30 s runs", "the 2 cores", "8 cm (80% of the lift)", "1 cm",

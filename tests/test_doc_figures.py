@@ -26,12 +26,14 @@ MUTATED = {             # one number per results file, which some figure quotes
     "grasp_label.json": "summary.objects.box.pose_error_mm",
     "grasp_styles.json": "summary.objects.bottle.pose_error_mm",
     "grasp_style2.json": "summary.objects.cylinder.pose_error_mm",
+    "grasp_palm_first.json": "summary.all.real_time_factor",
     "grasp.json": "summary.variables[estimator.segmentation].label.pose_error_mm",
     "grasp/trials.jsonl": "[name=bottle, seed 3, estimator.segmentation=label].yaw",
     "sweep.json": "dask_overhead_per_trial_s",
     "places/summary.json": "all.pose_error_mm",
     "places/trials.jsonl": "[name=bottle, seed 3].yaw",
     "robust.json": "groups.finger_law.paper.peak_hand_force_n.median",
+    "robust/robust/trials.jsonl": "[90].first_touch_s",   # the bottle at seed 230
 }
 
 
