@@ -72,7 +72,7 @@ def test_the_object_moved_during_the_approach_is_tracked_and_still_held():
     phase = result.logs["phase"]
     assert phase[np.searchsorted(phase[:, 0], 0.5), 1] == Phase.APPROACH   # as it was moved
     assert result.held, result
-    # The estimate at the grasp is of where the object went (4.0 mm off when measured),
+    # The estimate at the grasp is of where the object went (0.1 mm off when measured),
     # not where it stood (36 mm away).
     assert result.pose_error_mm < 10.0, result
 
