@@ -23,7 +23,7 @@ test: $(STAMP)
 	$(BIN)/python -m pytest -n 2
 
 # The edit-test loop: everything but the tests marked slow (whole closed-loop runs, the
-# examples' subprocesses, the wheel build), on two processes; about 1.5 min on 2 cores.
+# examples' subprocesses, the wheel build), on two processes; about 2 min on 2 cores.
 test-fast: $(STAMP)
 	$(BIN)/python -m pytest -m "not slow" -n 2
 
