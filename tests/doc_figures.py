@@ -1048,6 +1048,12 @@ add(README, "at 20 new places (seeds 220-239), **", ROBUST,
 add(README, "held: the target, 95%, is missed**, by the thin disk (", ROBUST,
     ("10 of 20", ("groups.robust.objects.disk.held", "groups.robust.objects.disk.trials"),
      "{} of {}"))
+add(README, "the bottle's fingertip grasps held", ROBUST,
+    ("0 of 20", ("groups.robust_nearest.objects.bottle.held",
+                 "groups.robust_nearest.objects.bottle.trials"), "{} of {}"))
+add(README, "  palm's 18 of 20).", ROBUST,
+    ("18 of 20", ("groups.robust.objects.bottle.held", "groups.robust.objects.bottle.trials"),
+     "{} of {}"))
 add(README, "hand held 18/18 and the measured hand 8/18", ROBUST,
     ("18/18", ("groups.rig_error.estimated.held", "groups.rig_error.estimated.trials"), held_of),
     ("8/18", ("groups.rig_error.measured.held", "groups.rig_error.measured.trials"), held_of))

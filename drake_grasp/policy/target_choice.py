@@ -34,7 +34,7 @@ class LookupConfig:
     #: Take only the style-2 targets (the palm on the object, sec. 7.2) when the styles
     #: allow them and the catalogue has one; the nearest of the others only when it has
     #: none. Under the hold test the palm's support keeps a tall object from turning out
-    #: of the fingertips (docs/results.md, "The palm first").
+    #: of the fingertips (docs/results.md, "The robust sweep, the palm first").
     palm_first: bool = True
     #: A new target is taken only when it is nearer than the chosen one by more than
     #: this (in ε).
