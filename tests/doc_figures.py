@@ -1054,9 +1054,9 @@ add(README, "the bottle's fingertip grasps held", ROBUST,
 add(README, "  palm's 18 of 20).", ROBUST,
     ("18 of 20", ("groups.robust.objects.bottle.held", "groups.robust.objects.bottle.trials"),
      "{} of {}"))
-add(README, "hand held 18/18 and the measured hand 8/18", ROBUST,
+add(README, "hand held 18/18 and the measured hand 7/18", ROBUST,
     ("18/18", ("groups.rig_error.estimated.held", "groups.rig_error.estimated.trials"), held_of),
-    ("8/18", ("groups.rig_error.measured.held", "groups.rig_error.measured.trials"), held_of))
+    ("7/18", ("groups.rig_error.measured.held", "groups.rig_error.measured.trials"), held_of))
 add(README, "held 12/18 against the", ROBUST,
     ("12/18", ("groups.finger_law.paper.held", "groups.finger_law.paper.trials"), held_of))
 add(README, "pre-shape law's 18/18 at the same places", ROBUST,
@@ -1179,7 +1179,8 @@ add(README, "nearest target taken and again with the palm first (", PALM_EASY,
 #                  robust/robust/trials.jsonl, read by a script); "2.7 s and 2.6 s" (the
 #                  nearest run's table); the disk's replay ("10.0 mm", "10.0-10.2 mm",
 #                  "9.0-9.9 mm", "5-11 N", "0.5-2.8 N", "7.6 N", "5.4 N": Drake's contact
-#                  results printed by a script, once)
+#                  results printed by a script, once); the rig error's "18/18 and 8/18"
+#                  with the nearest target (robust.json's git history, commit 48927cd)
 # README.md        issue 17's "within half a millimetre", "about 10 mm" (the rig table's
 #                  medians, rounded)
 # README.md        "15 Hz", "30 s runs", "the 2 cores", "8 cm (80% of the lift)", "1 cm",

@@ -3,9 +3,8 @@
 # closed-loop benchmark's places (cut from ten to fit the session), label masks (so that
 # the calibration is the only error added).
 # translation: 2.887 mm along each axis (5.0 mm); rpy: 0.01 rad about each (1.0°).
-# The nearest target of any style (lookup.palm_first: false), as the recorded results ran.
 sweep:
-  scenario_text: "{lookup: {palm_first: false}, rig: {calibration_error: {translation: [0.002887, 0.002887, 0.002887], rpy: [0.01, 0.01, 0.01]}}}"
+  scenario_text: "{rig: {calibration_error: {translation: [0.002887, 0.002887, 0.002887], rpy: [0.01, 0.01, 0.01]}}}"
   objects: [cylinder, box, sphere, disk, bottle, cup]
   seeds: 0-2
   grid:
