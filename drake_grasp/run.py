@@ -114,6 +114,7 @@ def _simulate(loop: ClosedLoop, scenario: Scenario, meshcat: Meshcat | None,
     hold_start, slip = None, 0.0
     tester = loop.hold_test                 # the force system, if the scenario has a test
     test = HoldTestRecord(scenario.hold_test, centre) if tester is not None else None
+    tester_context = tester.GetMyContextFromRoot(context) if tester is not None else None
     ever_found, fallen, tilt = False, 0.0, 0.0
     errors_over_time: list = []
     poses_over_time: list = []
@@ -164,7 +165,7 @@ def _simulate(loop: ClosedLoop, scenario: Scenario, meshcat: Meshcat | None,
                     test.start = in_palm      # and the grasp is judged there
                     lift_at_hold = float(T_WO[2, 3] - T_WO_start[2, 3])
             if tester is not None and test is not None and phase >= Phase.TEST:
-                elapsed = tester.elapsed(tester.GetMyContextFromRoot(context))
+                elapsed = tester.elapsed(tester_context)
                 if np.isfinite(elapsed):
                     test.add(elapsed, np.linalg.solve(T_WH, T_WO))
             if progress is not None and t >= next_report - 1e-9:

@@ -1040,20 +1040,23 @@ for name in ("preshape", "paper"):
         (Cell(5), f"{g}.peak_hand_force_n.median", "{:.1f} N"),
         (Cell(6), f"{g}.touched_before_grasp", "{}"),
         (Cell(7), f"{g}.hand_force_before_grasp_n.median", "{:.2f} N"))
+
+
+def robust_held(quote, group):
+    """A quoted "held of trials" of a group of robust.json, as "{} of {}"."""
+    return (quote, (f"groups.{group}.held", f"groups.{group}.trials"), "{} of {}")
+
+
 add(README, "Taking the nearest target of any style (seeds 200-219),", ROBUST,
-    ("85 of 120", ("groups.robust_nearest.all.held", "groups.robust_nearest.all.trials"),
-     "{} of {}"))
+    robust_held("85 of 120", "robust_nearest.all"))
 add(README, "at 20 new places (seeds 220-239), **", ROBUST,
-    ("106 of 120", ("groups.robust.all.held", "groups.robust.all.trials"), "{} of {}"))
+    robust_held("106 of 120", "robust.all"))
 add(README, "held: the target, 95%, is missed**, by the thin disk (", ROBUST,
-    ("10 of 20", ("groups.robust.objects.disk.held", "groups.robust.objects.disk.trials"),
-     "{} of {}"))
+    robust_held("10 of 20", "robust.objects.disk"))
 add(README, "the bottle's fingertip grasps held", ROBUST,
-    ("0 of 20", ("groups.robust_nearest.objects.bottle.held",
-                 "groups.robust_nearest.objects.bottle.trials"), "{} of {}"))
+    robust_held("0 of 20", "robust_nearest.objects.bottle"))
 add(README, "  palm's 18 of 20).", ROBUST,
-    ("18 of 20", ("groups.robust.objects.bottle.held", "groups.robust.objects.bottle.trials"),
-     "{} of {}"))
+    robust_held("18 of 20", "robust.objects.bottle"))
 add(README, "hand held 18/18 and the measured hand 7/18", ROBUST,
     ("18/18", ("groups.rig_error.estimated.held", "groups.rig_error.estimated.trials"), held_of),
     ("7/18", ("groups.rig_error.measured.held", "groups.rig_error.measured.trials"), held_of))
@@ -1065,10 +1068,9 @@ add(RESULTS_MD, "force 0 for both; the largest push was the paper law's", ROBUST
     ("18.0 N", "groups.finger_law.paper.hand_force_before_grasp_n.max", "{:.1f} N"),
     ("2.3 N", "groups.finger_law.preshape.hand_force_before_grasp_n.max", "{:.1f} N"))
 add(RESULTS_MD, "**Held with the hold test passed, the nearest target:", ROBUST,
-    ("85 of 120", ("groups.robust_nearest.all.held", "groups.robust_nearest.all.trials"),
-     "{} of {}"))
+    robust_held("85 of 120", "robust_nearest.all"))
 add(RESULTS_MD, "**Held with the hold test passed, the palm first:", ROBUST,
-    ("106 of 120", ("groups.robust.all.held", "groups.robust.all.trials"), "{} of {}"))
+    robust_held("106 of 120", "robust.all"))
 add(RESULTS_MD, "the side). The hand touched the object before the grasp latched in", ROBUST,
     ("43 of the 120", ("groups.robust.all.touched_before_grasp", "groups.robust.all.trials"),
      "{} of the {}"))
