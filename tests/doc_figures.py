@@ -1095,6 +1095,13 @@ def _span(values):
     return f"{min(values):.2f}-{max(values):.2f}"
 
 
+def _disk_medians(name):
+    """The median override ``name`` of the disks lost, then of those held."""
+    return Derived(f"the median {name} of the disks lost and held",
+                   lambda d: [float(statistics.median(_overrides(d, "disk", held, name)))
+                              for held in (False, True)])
+
+
 add(RESULTS_MD, "Without the disk,", PALM_TRIALS,
     ("96 of the other 100", Derived("held and trials of every object but the disk",
                                     lambda d: (sum(r["outcome"] == "held" for r in d
@@ -1108,16 +1115,10 @@ add(RESULTS_MD, "0.11-0.39 kg, friction 0.56-0.95", PALM_TRIALS,
     ("0.56-0.95", Derived("the held disks' friction range",
                           lambda d: _span(_overrides(d, "disk", True, "object.friction"))),
      "{}"),
-    ("median 0.51 kg against 0.25", Derived(
-        "the median mass of the disks lost and held",
-        lambda d: [float(statistics.median(_overrides(d, "disk", held, "object.mass")))
-                   for held in (False, True)]),
+    ("median 0.51 kg against 0.25", _disk_medians("object.mass"),
      lambda v: f"median {v[0]:.2f} kg against {v[1]:.2f}"))
 add(RESULTS_MD, "and slicker (median friction", PALM_TRIALS,
-    ("0.43 against 0.75", Derived(
-        "the median friction of the disks lost and held",
-        lambda d: [float(statistics.median(_overrides(d, "disk", held, "object.friction")))
-                   for held in (False, True)]),
+    ("0.43 against 0.75", _disk_medians("object.friction"),
      lambda v: f"{v[0]:.2f} against {v[1]:.2f}"))
 add(RESULTS_MD, "bottle it closed on, the heaviest (", PALM_TRIALS,
     ("5 of them at 0.5 kg", Derived("the held bottles of 0.5 kg or more",
