@@ -13,16 +13,14 @@ rig error and the estimated hand (the measured hand's figure beside it); both fi
 measured (held, time to grasp, peak contact force, contacts before the grasp).
 """
 
-import argparse
 import json
-import shutil
 import sys
 from pathlib import Path
 
 import numpy as np
-from report import write_report
+from report import by, run_sweeps, sweep_arguments, write_report
 
-from drake_grasp.sweep import load_sweep, make_executor, run_sweep
+from drake_grasp.sweep import make_executor
 from drake_grasp.sweep.store import TrialStore
 
 HERE = Path(__file__).parent
@@ -56,29 +54,12 @@ def group(rows: list[dict]) -> dict:
                                               if r["outcome"] != "held"})}}
 
 
-def by(rows: list[dict], path: str) -> dict[str, list[dict]]:
-    out: dict[str, list[dict]] = {}
-    for row in rows:
-        out.setdefault(str(row["config"]["overrides"].get(path)), []).append(row)
-    return out
-
-
 def main(argv=None):
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--sweeps", nargs="+", choices=SWEEPS, default=list(SWEEPS))
-    parser.add_argument("--workers", type=int, default=None)
-    parser.add_argument("--resume", action="store_true",
-                        help="keep the trials already in the results folders")
-    args = parser.parse_args(argv)
+    args = sweep_arguments(__doc__.splitlines()[0], SWEEPS, argv)
     executor = make_executor("process", args.workers)
+    run_sweeps(args.sweeps, HERE / "sweeps", RESULTS.with_suffix(""), executor,
+               "Robust protocol", args.resume)
     summaries, groups, targets = {}, {}, []
-    for name in args.sweeps:
-        folder = RESULTS.with_suffix("") / name
-        if folder.exists() and not args.resume:
-            shutil.rmtree(folder)
-        run_sweep(load_sweep(HERE / "sweeps" / f"{name}.yaml"), folder, executor,
-                  title=f"Robust protocol: {name}")
-        print((folder / "summary.md").read_text())
     for name in SWEEPS:
         folder = RESULTS.with_suffix("") / name
         if not (folder / "summary.json").is_file():

@@ -5,14 +5,18 @@ that a user can also call to assemble a diagram of their own:
     add_perception     the stereo rig (two RgbdSensors, ImageNoise on the colour images
                        with rig.noise) → CgaPoseEstimator, and with hand_pose:
                        estimated CgaHandEstimator (the object against the seen hand)
-    add_control        GraspTargetLookup → GraspSequencer (the wrist) and
+    add_control        ObjectMotion (the object's motion filter) → GraspTargetLookup →
+                       GraspSequencer (the wrist, by the receding-horizon servo) and
                        ExponentialBlendController (the fingers' motor commands) →
                        TorqueSwitch (the seven finger joints) → the plant's
                        desired-state ports (PD actuators)
-    add_hold_test      HoldTestForce: the hold test's pushes on the object (when enabled)
-    add_logging        vector loggers of ε, the joint angles, the phase, found, and
-                       which fingers' clutch broke away
-    add_visualization  Meshcat: the scene and the estimate's translucent copy
+    add_object_forces  HoldTestForce (the hold test's pushes, when enabled) and
+                       PushForce (the scenario's pushes) on the object
+    add_contact_record ObjectContacts: the object's contacts before the latch
+    add_logging        vector loggers of ε, the joint angles, the phase, found, which
+                       fingers' clutch broke away, the servo's solves and the filter
+    add_visualization  Meshcat: the scene, the estimate's translucent copy and the
+                       servo's planned horizon
 
     MultibodyPlant ── SceneGraph ──► stereo rig ──► CgaPoseEstimator ── X_WO, found
         ▲   palm pose X_WH, hand q, motor angles          │
@@ -45,7 +49,11 @@ from pydrake.geometry import Meshcat, SceneGraph
 from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant
-from pydrake.multibody.tree import Body, ModelInstanceIndex
+from pydrake.multibody.plant import ExternallyAppliedSpatialForceMultiplexer
+from pydrake.multibody.tree import (Body, ModelInstanceIndex, PdControllerGains,
+                                    PrismaticJoint, SpatialInertia, UnitInertia)
+from pydrake.systems.primitives import TrajectorySource
+from pydrake.trajectories import PiecewisePolynomial
 from pydrake.systems.framework import Context, Diagram, DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import LogVectorOutput, MatrixGain, VectorLogSink
 from pydrake.systems.sensors import RgbdSensor
@@ -60,9 +68,11 @@ from .objects import ParametricSurface, object_sdf
 from .objects.mesh import winding_numbers
 from .perception import StereoRigParams
 from .perception.render import add_stereo_rig
+from .servo import HorizonServo
 from .systems import (BodyPose, CgaHandEstimator, CgaPoseEstimator,
                       ExponentialBlendController, GraspSequencer, GraspTargetLookup,
-                      HoldTestForce, ImageNoise, TorqueSwitch, add_torque_switch)
+                      HoldTestForce, ImageNoise, ObjectContacts, ObjectMotion, PushForce,
+                      TorqueSwitch, add_torque_switch)
 from .wrist import JOINTS, add_wrist, wrist_positions
 
 
@@ -78,6 +88,7 @@ class PlantParts:
     wrist: ModelInstanceIndex
     palm: Body
     palm_pose: BodyPose
+    table: Body
 
 
 @dataclass
@@ -101,10 +112,11 @@ class Perception:
 
 @dataclass
 class Control:
-    """What :func:`add_control` adds: the three controllers, the palm's pose, the
-    hand's configuration q (4) read off the plant, and the TorqueSwitch that drives the
-    hand's joints from the finger controller's commands."""
+    """What :func:`add_control` adds: the object's motion filter, the three controllers,
+    the palm's pose, the hand's configuration q (4) read off the plant, and the
+    TorqueSwitch that drives the hand's joints from the finger controller's commands."""
 
+    motion: ObjectMotion
     lookup: GraspTargetLookup
     sequencer: GraspSequencer
     fingers: ExponentialBlendController
@@ -125,8 +137,10 @@ class ClosedLoop:
     perception: Perception
     control: Control
     loggers: dict[str, VectorLogSink]
+    contacts: ObjectContacts
     visualizer: Any = None
     hold_test: HoldTestForce | None = None
+    pushes: PushForce | None = None
 
 
 def table_sdf(config: TableConfig, friction: float) -> str:
@@ -257,21 +271,60 @@ def add_plant(builder: DiagramBuilder, scenario: Scenario,
     spec = scenario.object
     table_friction = spec.friction if scenario.table.friction is None else scenario.table.friction
     (table,) = parser.AddModelsFromString(table_sdf(scenario.table, table_friction), "sdf")
-    plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("table", table))
     mass, density = (None, spec.density) if spec.density > 0 else (spec.mass, None)
     (instance,) = parser.AddModels(str(object_sdf(obj, mass=mass, density=density,
                                                   friction=spec.friction,
                                                   com_offset=spec.com_offset)))
     object_body = plant.GetBodyByName(obj.name, instance)
+    if scenario.conveyor.moving:
+        _mount_conveyor(plant, table)
+    else:
+        plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("table", table))
     wrist, wrist_frame = add_wrist(plant, scenario.wrist)
     hand = add_barrett_hand(plant, wrist_frame)
     plant.set_gravity_enabled(wrist, False)
     plant.set_gravity_enabled(hand, False)
     plant.Finalize()
+    if scenario.conveyor.moving:
+        _drive_conveyor(builder, plant, table, scenario)
     palm = plant.GetFrameByName("palm", hand).body()
     palm_pose = builder.AddNamedSystem("palm_pose", BodyPose(palm, "X_WH"))
     builder.Connect(plant.get_body_poses_output_port(), palm_pose.body_poses_input)
-    return PlantParts(plant, scene_graph, object_body, hand, wrist, palm, palm_pose)
+    return PlantParts(plant, scene_graph, object_body, hand, wrist, palm, palm_pose,
+                      plant.GetBodyByName("table", table))
+
+
+#: PD gains (N/m, N s/m) of the conveyor's two joints: the belt keeps to its speed
+#: under the object's friction.
+CONVEYOR_GAINS = (2e4, 2e3)
+
+
+def _mount_conveyor(plant: MultibodyPlant, table: ModelInstanceIndex) -> None:
+    """The table on two PD-actuated prismatic joints (x, then y) from the world."""
+    carriage = plant.AddRigidBody("conveyor_carriage", table, SpatialInertia(
+        1.0, np.zeros(3), UnitInertia.SolidSphere(0.05)))
+    parent = plant.world_frame()
+    for name, axis, child in (("x", (1, 0, 0), carriage.body_frame()),
+                              ("y", (0, 1, 0), plant.GetFrameByName("table", table))):
+        joint = plant.AddJoint(PrismaticJoint(f"conveyor_{name}", parent, child, list(axis)))
+        actuator = plant.AddJointActuator(f"conveyor_{name}", joint)
+        actuator.set_controller_gains(PdControllerGains(p=CONVEYOR_GAINS[0],
+                                                        d=CONVEYOR_GAINS[1]))
+        parent = child
+
+
+def _drive_conveyor(builder: DiagramBuilder, plant: MultibodyPlant,
+                    table: ModelInstanceIndex, scenario: Scenario) -> None:
+    """The conveyor's desired state: still until ``conveyor.start``, then moving at
+    ``conveyor.velocity`` to the end of the run."""
+    start, end = scenario.conveyor.start, scenario.duration + 1.0
+    velocity = np.asarray(scenario.conveyor.velocity, dtype=float)
+    times = [0.0, start, end] if start > 0 else [0.0, end]
+    positions = np.stack([velocity * (t - start) if t > start else np.zeros(2)
+                          for t in times], axis=1)
+    source = builder.AddNamedSystem("conveyor_drive", TrajectorySource(
+        PiecewisePolynomial.FirstOrderHold(times, positions), output_derivative_order=1))
+    builder.Connect(source.get_output_port(), plant.get_desired_state_input_port(table))
 
 
 def add_perception(builder: DiagramBuilder, parts: PlantParts, scenario: Scenario,
@@ -334,10 +387,12 @@ def _motor_angles(plant: MultibodyPlant, hand: ModelInstanceIndex) -> np.ndarray
 
 
 def add_control(builder: DiagramBuilder, parts: PlantParts, perception: Perception,
-                scenario: Scenario, catalog: TargetCatalog) -> Control:
-    """The target lookup (``scenario.lookup``), the sequencer (``scenario.sequencer``,
-    the wrist) and the finger controller (``scenario.fingers``), all ticking every
-    ``scenario.control_period``, wired between the estimator and the plant."""
+                scenario: Scenario, catalog: TargetCatalog, obj: ParametricSurface) -> Control:
+    """The object's motion filter (``scenario.prediction``), the target lookup
+    (``scenario.lookup``), the sequencer (``scenario.sequencer``, the wrist, servoed as
+    ``scenario.servo`` says, clear of the object ``obj``) and the finger controller
+    (``scenario.fingers``), all ticking every ``scenario.control_period`` (the filter
+    at the estimator's rate), wired between the estimator and the plant."""
     plant, period = parts.plant, scenario.control_period
     estimator = perception.estimator
     palm_pose = parts.palm_pose
@@ -348,9 +403,14 @@ def add_control(builder: DiagramBuilder, parts: PlantParts, perception: Percepti
                                     MatrixGain(_motor_angles(plant, parts.hand)))
     builder.Connect(plant.get_state_output_port(parts.hand), motors.get_input_port())
 
+    motion = builder.AddNamedSystem("object_motion", ObjectMotion(
+        scenario.prediction, scenario.rig.rate, period))
+    builder.Connect(perception.object_pose, motion.X_WO_input)
+    builder.Connect(estimator.found_output, motion.found_input)
+    builder.Connect(estimator.confidence_output, motion.confidence_input)
     lookup = builder.AddNamedSystem("target_lookup", GraspTargetLookup(
         catalog, scenario.lookup, period))
-    builder.Connect(perception.object_pose, lookup.X_WO_input)
+    builder.Connect(motion.X_WO_output, lookup.X_WO_input)
     builder.Connect(palm_pose.pose_output, lookup.X_WH_input)
 
     wrist = scenario.wrist
@@ -359,10 +419,15 @@ def add_control(builder: DiagramBuilder, parts: PlantParts, perception: Percepti
         scenario.sequencer, period, X_WH_start,
         # The test phase runs a tick past the force's schedule, which HoldTestForce starts
         # at the tick after it sees the phase.
-        test_time=scenario.hold_test.total_time + period if scenario.hold_test.enabled else 0.0))
+        test_time=scenario.hold_test.total_time + period if scenario.hold_test.enabled else 0.0,
+        servo=(HorizonServo(scenario.servo, period, obj)
+               if scenario.servo.planner == "horizon" else None)))
     builder.Connect(lookup.X_WH_pregrasp_output, sequencer.X_WH_pregrasp_input)
     builder.Connect(lookup.X_WH_target_output, sequencer.X_WH_target_input)
     builder.Connect(estimator.found_output, sequencer.found_input)
+    builder.Connect(motion.X_WO_output, sequencer.X_WO_input)
+    builder.Connect(motion.velocity_output, sequencer.object_velocity_input)
+    builder.Connect(configuration.get_output_port(), sequencer.hand_configuration_input)
     builder.Connect(sequencer.wrist_desired_state_output,
                     plant.get_desired_state_input_port(parts.wrist))
 
@@ -376,25 +441,56 @@ def add_control(builder: DiagramBuilder, parts: PlantParts, perception: Percepti
     builder.Connect(sequencer.latched_output, fingers.latched_input)
     switch = add_torque_switch(builder, plant, parts.hand)
     builder.Connect(fingers.q_desired_output, switch.command_input)
-    return Control(lookup, sequencer, fingers, palm_pose, configuration, switch)
+    return Control(motion, lookup, sequencer, fingers, palm_pose, configuration, switch)
 
 
-def add_hold_test(builder: DiagramBuilder, parts: PlantParts, control: Control,
-                  scenario: Scenario) -> HoldTestForce:
-    """The hold test's force on the object (``scenario.hold_test``), applied through the
-    plant's spatial-force input during the sequencer's ``test`` phase."""
-    force = builder.AddNamedSystem("hold_test", HoldTestForce(
-        scenario.hold_test, parts.object_body, scenario.control_period))
-    builder.Connect(control.sequencer.phase_output, force.phase_input)
-    builder.Connect(force.force_output, parts.plant.get_applied_spatial_force_input_port())
-    return force
+def add_object_forces(builder: DiagramBuilder, parts: PlantParts, control: Control,
+                      scenario: Scenario) -> tuple[HoldTestForce | None, PushForce | None]:
+    """The forces on the object through the plant's spatial-force input: the hold test's
+    (``scenario.hold_test``, during the sequencer's ``test`` phase, when enabled) and the
+    scenario's ``pushes``; (None, None) when it has neither."""
+    ports = []
+    hold_test = pushes = None
+    if scenario.hold_test.enabled:
+        hold_test = builder.AddNamedSystem("hold_test", HoldTestForce(
+            scenario.hold_test, parts.object_body, scenario.control_period))
+        builder.Connect(control.sequencer.phase_output, hold_test.phase_input)
+        ports.append(hold_test.force_output)
+    if scenario.pushes:
+        pushes = builder.AddNamedSystem("pushes", PushForce(
+            [(p.time, p.duration, p.force) for p in scenario.pushes], parts.object_body))
+        ports.append(pushes.force_output)
+    target = parts.plant.get_applied_spatial_force_input_port()
+    if len(ports) == 1:
+        builder.Connect(ports[0], target)
+    elif ports:
+        mux = builder.AddNamedSystem("object_forces",
+                                     ExternallyAppliedSpatialForceMultiplexer(len(ports)))
+        for k, port in enumerate(ports):
+            builder.Connect(port, mux.get_input_port(k))
+        builder.Connect(mux.get_output_port(), target)
+    return hold_test, pushes
+
+
+def add_contact_record(builder: DiagramBuilder, parts: PlantParts, control: Control,
+                       period: float) -> ObjectContacts:
+    """ObjectContacts: the object's contacts with anything but the table and the
+    fingertips, before the latch, every ``period`` s."""
+    contacts = builder.AddNamedSystem("object_contacts", ObjectContacts(
+        parts.plant, parts.scene_graph.model_inspector(), parts.object_body, parts.table,
+        period))
+    builder.Connect(parts.plant.get_contact_results_output_port(),
+                    contacts.contact_results_input)
+    builder.Connect(control.sequencer.phase_output, contacts.phase_input)
+    return contacts
 
 
 def add_logging(builder: DiagramBuilder, perception: Perception, control: Control,
                 period: float) -> dict[str, VectorLogSink]:
     """Loggers, every ``period`` s, of ε, the hand's angles (actual, α_d of eq. 59,
-    α_t), the phase, whether the estimate is found (and the hand's, when estimated) and
-    which fingers' TorqueSwitch has broken away; named ``log_<signal>``."""
+    α_t), the phase, whether the estimate is found (and the hand's, when estimated),
+    which fingers' TorqueSwitch has broken away, the servo's solve (time, success,
+    slack), and the motion filter's state and variances; named ``log_<signal>``."""
     signals = {
         "epsilon": control.lookup.epsilon_output,
         "q_actual": control.hand_configuration.get_output_port(),
@@ -403,9 +499,15 @@ def add_logging(builder: DiagramBuilder, perception: Perception, control: Contro
         "phase": control.sequencer.phase_output,
         "found": perception.estimator.found_output,
         "broken": control.torque_switch.broken_output,
+        "servo": control.sequencer.servo_output,
+        "motion": control.motion.state_output,
     }
     if perception.hand is not None:
         signals["hand_found"] = perception.hand.found_output
+    variance = builder.AddNamedSystem("motion_variance", MatrixGain(
+        np.eye(144)[::13]))                           # the covariance's diagonal
+    builder.Connect(control.motion.covariance_output, variance.get_input_port())
+    signals["motion_variance"] = variance.get_output_port()
     loggers = {}
     for name, port in signals.items():
         loggers[name] = LogVectorOutput(port, builder, period)
@@ -414,13 +516,16 @@ def add_logging(builder: DiagramBuilder, perception: Perception, control: Contro
 
 
 def add_visualization(builder: DiagramBuilder, parts: PlantParts, perception: Perception,
-                      meshcat: Meshcat, obj: ParametricSurface, scenario: Scenario) -> Any:
+                      meshcat: Meshcat, obj: ParametricSurface, scenario: Scenario,
+                      control: Control | None = None) -> Any:
     """Meshcat: the scene (MeshcatVisualizer), the estimate as a translucent copy of the
-    object (EstimateVisualizer) and the two cameras (dark boxes with their axes), the
-    view framing the hand's start and the object."""
+    object (EstimateVisualizer), the two cameras (dark boxes with their axes) and, given
+    the ``control``, the servo's planned horizon (HorizonVisualizer), the view framing
+    the hand's start and the object."""
     from pydrake.geometry import Box, MeshcatVisualizer, Rgba
 
     from .systems.estimate_visualizer import EstimateVisualizer
+    from .systems.horizon_visualizer import HorizonVisualizer
 
     axes = ((Box(0.06, 0.003, 0.003), [0.03, 0.0, 0.0], Rgba(0.9, 0.1, 0.1, 1.0)),
             (Box(0.003, 0.06, 0.003), [0.0, 0.03, 0.0], Rgba(0.1, 0.8, 0.1, 1.0)),
@@ -440,6 +545,11 @@ def add_visualization(builder: DiagramBuilder, parts: PlantParts, perception: Pe
     shown = builder.AddNamedSystem("estimate_visualizer", EstimateVisualizer(meshcat, obj))
     builder.Connect(perception.estimator.X_WO_output, shown.X_WO_input)
     builder.Connect(perception.estimator.found_output, shown.found_input)
+    if control is not None:
+        horizon = builder.AddNamedSystem("horizon_visualizer", HorizonVisualizer(meshcat))
+        builder.Connect(control.sequencer.horizon_output, horizon.horizon_input)
+        builder.Connect(control.hand_configuration.get_output_port(),
+                        horizon.hand_configuration_input)
     return visualizer
 
 
@@ -462,16 +572,16 @@ def build_closed_loop(scenario: Scenario, meshcat: Meshcat | None = None) -> Clo
     builder = DiagramBuilder()
     parts = add_plant(builder, scenario, obj)
     perception = add_perception(builder, parts, scenario, obj)
-    control = add_control(builder, parts, perception, scenario, catalog)
-    hold_test = (add_hold_test(builder, parts, control, scenario)
-                 if scenario.hold_test.enabled else None)
+    control = add_control(builder, parts, perception, scenario, catalog, obj)
+    hold_test, pushes = add_object_forces(builder, parts, control, scenario)
+    contacts = add_contact_record(builder, parts, control, scenario.control_period)
     loggers = add_logging(builder, perception, control, scenario.control_period)
-    visualizer = (add_visualization(builder, parts, perception, meshcat, obj, scenario)
-                  if meshcat is not None else None)
+    visualizer = (add_visualization(builder, parts, perception, meshcat, obj, scenario,
+                                    control) if meshcat is not None else None)
     diagram = builder.Build()
     diagram.set_name("drake_grasp")
-    return ClosedLoop(diagram, obj, catalog, parts, perception, control, loggers, visualizer,
-                      hold_test)
+    return ClosedLoop(diagram, obj, catalog, parts, perception, control, loggers, contacts,
+                      visualizer, hold_test, pushes)
 
 
 def release(loop: ClosedLoop) -> None:
@@ -511,6 +621,6 @@ def set_initial_state(loop: ClosedLoop, context: Context, scenario: Scenario) ->
 
 __all__ = ["build_closed_loop", "set_initial_state", "release", "ClosedLoop", "PlantParts",
            "Perception", "Control", "add_plant", "add_perception", "add_control",
-           "add_hold_test", "add_logging", "add_visualization", "object_start_pose",
+           "add_object_forces", "add_contact_record", "add_logging", "add_visualization", "object_start_pose",
            "check_in_view", "check_on_table", "check_hand_start", "check_scenario",
            "table_sdf"]

@@ -31,10 +31,11 @@ from .hold_test import HoldTestConfig
 from .objects import (FAMILIES, GRASPABLE, LIBRARY, ParametricSurface, Symmetry,
                       check_symmetry, find_symmetry, import_surface, make_object,
                       random_object, surface_of_revolution)
-from .perception import EstimatorConfig
+from .perception import EstimatorConfig, MotionFilterConfig
 from .perception.rig import RigConfig
 from .policy import FingerConfig, LookupConfig, SequencerConfig
 from .strict_yaml import check_types, read_yaml, schema_fields
+from .servo import ServoConfig
 from .wrist import WristConfig
 
 #: The folder of the scenarios that ship with the package.
@@ -224,6 +225,33 @@ class Disturbance:
     offset: list[float] = numbers([0.0, 0.0, 0.0], size=3, low=-1.0, high=1.0)
 
 
+@dataclass
+class Push:
+    """A push on the object: ``force`` (N, world x, y, z) at its centre of mass from
+    ``time`` s for ``duration`` s (a push during the approach, say)."""
+
+    time: float = number(0.0, low=0.0, high=3600.0, unit="s")
+    duration: float = number(0.2, low=0.0, low_open=True, high=60.0, unit="s")
+    force: list[float] = numbers([0.0, 0.0, 0.0], size=3, low=-200.0, high=200.0, unit="N")
+
+
+@dataclass
+class ConveyorConfig:
+    """The table as a conveyor belt: from ``start`` s its top moves at ``velocity``
+    (m/s, along x and y), carrying the object on it (by friction); still when the
+    velocity is zero (the default). The belt is as wide as the table, so the object
+    never reaches its edge; it may leave the cameras' view (the estimate is then not
+    found), which the scenario's check does not foresee."""
+
+    start: float = number(0.0, low=0.0, high=3600.0, unit="s")
+    velocity: list[float] = numbers([0.0, 0.0], size=2, low=-0.5, high=0.5, unit="m/s")
+
+    @property
+    def moving(self) -> bool:
+        """Whether the belt moves at all."""
+        return any(v != 0.0 for v in self.velocity)
+
+
 def _plant_config() -> MultibodyPlantConfig:
     return MultibodyPlantConfig(time_step=0.002, discrete_contact_approximation="sap")
 
@@ -281,6 +309,14 @@ class Scenario:
     #: is deterministic whatever it is.
     seed: int = number(0, low=0, high=2**32 - 1, integer=True)
     disturbances: list[Disturbance] = field(default_factory=list)
+    #: Pushes on the object (:class:`Push`).
+    pushes: list[Push] = field(default_factory=list)
+    #: The table as a conveyor belt (:class:`ConveyorConfig`); still by default.
+    conveyor: ConveyorConfig = field(default_factory=ConveyorConfig)
+    #: How the palm is servoed to each phase's goal (:mod:`drake_grasp.servo`).
+    servo: ServoConfig = field(default_factory=ServoConfig)
+    #: The object's motion filter (:mod:`drake_grasp.perception.motion_filter`).
+    prediction: MotionFilterConfig = field(default_factory=MotionFilterConfig)
     #: The hold test after the hold (:mod:`drake_grasp.hold_test`); off by default.
     hold_test: HoldTestConfig = field(default_factory=HoldTestConfig)
     #: How the loop places the object against the hand: "estimated" fits the hand to
@@ -311,6 +347,13 @@ class Scenario:
             if disturbance.time > self.duration:
                 raise ConfigError(f"disturbances[{i}].time: {disturbance.time:g} s is after "
                                   f"the end of the run (duration = {self.duration:g} s)")
+        for i, push in enumerate(self.pushes):
+            if push.time > self.duration:
+                raise ConfigError(f"pushes[{i}].time: {push.time:g} s is after the end of "
+                                  f"the run (duration = {self.duration:g} s)")
+        if self.conveyor.moving and self.conveyor.start > self.duration:
+            raise ConfigError(f"conveyor.start: {self.conveyor.start:g} s is after the end of "
+                              f"the run (duration = {self.duration:g} s)")
 
     def placed_at_random(self, seed: int | np.random.Generator) -> "Scenario":
         """This scenario with the object at a random place in the rig's view (x within
@@ -459,5 +502,6 @@ def load_scenario(name: str | None = None, *, filename: str | Path | None = None
     return scenario.check()
 
 
-__all__ = ["Scenario", "ObjectConfig", "SymmetryConfig", "TableConfig", "Disturbance",
+__all__ = ["Scenario", "ObjectConfig", "SymmetryConfig", "TableConfig", "Disturbance", "Push",
+           "ConveyorConfig",
            "load_scenario", "shipped_scenarios", "SCENARIOS", "ConfigError", "HoldTestConfig"]

@@ -69,6 +69,12 @@ LOG_COLUMNS = {
                         "estimated centre z (m)"],
     "contact_force": ["time (s)", "contact force on the object (N)",
                       "of which from the hand (N)"],
+    "servo": ["time (s)", "horizon solve time (s)", "solver succeeded (0 or 1)",
+              "largest keep-out slack (m)"],
+    "motion": ["time (s)"] + [f"filter {name}" for name in (
+        "x (m)", "y (m)", "z (m)", "θx (rad)", "θy (rad)", "θz (rad)", "vx (m/s)", "vy (m/s)",
+        "vz (m/s)", "ωx (rad/s)", "ωy (rad/s)", "ωz (rad/s)")],
+    "motion_variance": ["time (s)"] + [f"variance of filter state {k}" for k in range(12)],
 }
 
 
@@ -121,6 +127,15 @@ class GraspResult:
     first_touch_s : float or None
         When the hand first touched the object before the grasp (a force above
         :data:`CONTACT_FORCE`); None if it did not.
+    contacts_before_grasp : list of dict
+        Every contact of the object before the grasp latched with anything but the
+        table and a fingertip (:class:`~drake_grasp.systems.ObjectContacts`, every control
+        period): its geometry and body, when it began (``first_s``), its peak force
+        (``peak_n``) and the phase then; empty when there was none.
+    servo : dict or None
+        The receding-horizon servo's solves: how many, their wall time's median, p95
+        and maximum (ms), how many failed, and the largest keep-out slack (mm); None
+        when the scenario's servo is the straight screw or nothing was solved.
     hold_test : dict or None
         The hold test's outcome (:meth:`~drake_grasp.hold_test.HoldTestRecord.summary`:
         passed, worst_slip_m, worst_turn_rad, complete, per_direction); None when the
@@ -157,6 +172,8 @@ class GraspResult:
     peak_hand_force_n: float = 0.0
     hand_force_before_grasp_n: float = 0.0
     first_touch_s: float | None = None
+    contacts_before_grasp: list[dict[str, Any]] = field(default_factory=list)
+    servo: dict[str, Any] | None = None
 
     def to_dict(self, scenario_name: str | None = None) -> dict[str, Any]:
         """The result as strict JSON data: its fields, the scenario (and its name, if
@@ -188,6 +205,7 @@ class GraspResult:
 
 #: What a null in a log means.
 LOG_NULLS = {"object_position": "the estimate: no trusted estimate at that time",
+             "servo": "no horizon was solved in that tick (waiting, or latched)",
              "epsilon": "ε is not finite (the hand infinitely far from the target)"}
 
 

@@ -212,6 +212,7 @@ def _simulate(loop: ClosedLoop, scenario: Scenario, meshcat: Meshcat | None,
         if record:
             Path(record).parent.mkdir(parents=True, exist_ok=True)
             Path(record).write_text(meshcat.StaticHtml())
+    contacts = loop.contacts.contacts(loop.contacts.GetMyContextFromRoot(context))
     style = int(lookup.style_output.Eval(lookup_context)[0]) if ever_found else None
     notes = {}
     if style is None:
@@ -234,7 +235,22 @@ def _simulate(loop: ClosedLoop, scenario: Scenario, meshcat: Meshcat | None,
         float(t / wall) if wall > 0 else 0.0, phase.label, scenario, obj, logs,
         hold_test, grasp_time, float(forces[:, 2].max()) if len(forces) else 0.0,
         float(forces[before, 2].max()) if np.any(before) else 0.0,
-        float(forces[touched, 0].min()) if np.any(touched) else None)
+        float(forces[touched, 0].min()) if np.any(touched) else None, contacts,
+        _servo_summary(logs["servo"]))
+
+
+def _servo_summary(log: np.ndarray) -> dict[str, Any] | None:
+    """The servo's solves from its log (time, solve time, success, slack per tick):
+    their count, the solve time's median, p95 and maximum (ms), the failed solves and
+    the largest slack (mm); None without a solve."""
+    solved = log[np.isfinite(log[:, 1])] if len(log) else log
+    if not len(solved):
+        return None
+    times = 1e3 * solved[:, 1]
+    return {"solves": int(len(solved)), "median_ms": float(np.median(times)),
+            "p95_ms": float(np.percentile(times, 95)), "max_ms": float(times.max()),
+            "failed": int(np.sum(solved[:, 2] < 0.5)),
+            "largest_slack_mm": float(1e3 * solved[:, 3].max())}
 
 
 def _centre(T_WO: np.ndarray, centre: np.ndarray) -> np.ndarray:

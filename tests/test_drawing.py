@@ -43,7 +43,10 @@ def test_every_system_and_connection_of_the_closed_loop_is_named():
     edges, hidden = connections(loop.diagram)
     assert hidden == len(loop.loggers)
     wanted = {("pose_estimator", "X_WO", "hand_estimator", "X_WO"),
-              ("hand_estimator", "X_WO_relative", "target_lookup", "X_WO"),
+              ("hand_estimator", "X_WO_relative", "object_motion", "X_WO"),
+              ("object_motion", "X_WO", "target_lookup", "X_WO"),
+              ("object_motion", "X_WO", "sequencer", "X_WO"),
+              ("object_motion", "velocity", "sequencer", "object_velocity"),
               ("palm_pose", "X_WH", "hand_estimator", "X_WH_measured"),
               ("hand_joints", "y0", "hand_estimator", "joints"),
               ("motor_angles", "y0", "finger_controller", "q_actual"),
@@ -87,8 +90,8 @@ def test_the_committed_diagram_is_the_closed_loop_as_built():
     assert "build_closed_loop (default)" in svg
 
 
-def test_with_the_hand_measured_the_object_estimate_goes_to_the_lookup_as_it_is():
+def test_with_the_hand_measured_the_object_estimate_goes_to_the_motion_filter_as_it_is():
     loop = build_closed_loop(load_scenario(text="hand_pose: measured"))
     edges, _ = connections(loop.diagram)
-    assert ("pose_estimator", "X_WO", "target_lookup", "X_WO") in edges
+    assert ("pose_estimator", "X_WO", "object_motion", "X_WO") in edges
     assert "hand_estimator" not in {system.get_name() for system in loop.diagram.GetSystems()}

@@ -15,7 +15,7 @@ LAYERS = {
     "grasping": 2, "strict_yaml": 2, "hold_test": 2,
     "perception": 3,
     "policy": 4,
-    "wrist": 5,
+    "wrist": 5, "servo": 5,
     "systems": 6,
     "config": 7,
     "closed_loop": 8, "drawing": 8, "result": 8,

@@ -138,7 +138,8 @@ def test_a_trial_is_plain_data_in_and_out_and_deterministic():
     for record in (first, second):
         assert record["outcome"] == "not held" and record["reason"] == "not reached"
         assert json.loads(json.dumps(record, allow_nan=False)) == record
-    timings = ("wall_time_s", "run_wall_time_s", "real_time_factor")
+    timings = ("wall_time_s", "run_wall_time_s", "real_time_factor", "servo")  # wall times
+    assert first["servo"]["solves"] == second["servo"]["solves"]
     assert {k: v for k, v in first.items() if k not in timings} == \
         {k: v for k, v in second.items() if k not in timings}
 

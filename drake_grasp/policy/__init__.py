@@ -4,9 +4,9 @@ and the hand pose error ε (:mod:`.target_choice`), the phases of a grasp
 :mod:`drake_grasp.systems` declare ports and make one call each into these."""
 
 from .finger_law import FingerConfig, FingerLaw
-from .phases import GraspPhases, Phase, SequencerConfig, SequencerState, screw_step
+from .phases import GraspPhases, Mover, Phase, SequencerConfig, SequencerState, screw_step
 from .target_choice import LookupConfig, TargetChoice, TargetChooser, hand_pose_error
 
 __all__ = ["TargetChooser", "TargetChoice", "LookupConfig", "hand_pose_error", "Phase",
-           "GraspPhases", "SequencerConfig", "SequencerState", "screw_step", "FingerLaw",
+           "GraspPhases", "Mover", "SequencerConfig", "SequencerState", "screw_step", "FingerLaw",
            "FingerConfig"]

@@ -6,12 +6,16 @@ hold test's ``test_time``, when there is one: :mod:`drake_grasp.hold_test`) → 
 from reach back to approach when the target leaves the reach's corridor.
 
 Every control period the commanded palm pose moves towards the phase's goal by at most
-the phase's speed (m/s) and ``turn_speed`` (rad/s) along the straight screw between
-them. The goals follow the target lookup, so a new estimate, or a new choice of target,
-changes the path. From ``close`` on the grasp is latched: the goal is the target at the
-moment the hand reached it, and the fingers close on the target angles and squeeze.
+the phase's speed (m/s) and ``turn_speed`` (rad/s): along the straight screw between
+them, or as a mover given to :meth:`GraspPhases.step` takes it (the receding-horizon
+servo of :mod:`drake_grasp.servo` follows that screw clear of the object). The goals
+follow the target lookup, so a new estimate, or a new choice of target, changes the
+path. From ``close`` on the grasp is latched: the goal is the target at the moment the
+hand reached it, carried during the close at the object's estimated velocity (still, if
+it is not moving), and the fingers close on the target angles and squeeze.
 """
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from enum import IntEnum
 
@@ -104,6 +108,11 @@ def screw_step(T_from: np.ndarray, T_to: np.ndarray, max_distance: float, max_an
     return out, distance <= reached[0] and angle <= reached[1]
 
 
+#: A mover: (phase, T_from, goal, max_distance, max_angle) → the next commanded pose
+#: (4x4), a step of about max_distance (m) and max_angle (rad) on the way to goal.
+Mover = Callable[[Phase, np.ndarray, np.ndarray, float, float], np.ndarray]
+
+
 class GraspPhases:
     """The phase machine of a grasp, stepped once per control period.
 
@@ -130,12 +139,17 @@ class GraspPhases:
         return SequencerState(Phase.WAIT, 0.0, np.asarray(T_WH, dtype=float))
 
     def step(self, state: SequencerState, time: float, found: bool,
-             T_WH_pregrasp: np.ndarray, T_WH_target: np.ndarray) -> SequencerState:
+             T_WH_pregrasp: np.ndarray, T_WH_target: np.ndarray,
+             object_velocity: np.ndarray | None = None,
+             move: Mover | None = None) -> SequencerState:
         """The state one period on, at ``time`` (s): the commanded pose moved towards the
         phase's goal, and the next phase once the goal is reached (or its time is up).
 
         ``found``: whether the object's pose estimate is trusted; ``T_WH_pregrasp``,
-        ``T_WH_target``: the chosen target's hand poses (4x4) now."""
+        ``T_WH_target``: the chosen target's hand poses (4x4) now; ``object_velocity``:
+        the object's estimated velocity (m/s, (3,)), which carries the latched goal during
+        the close; ``move``: how the commanded pose steps towards the goal before the
+        latch (:data:`Mover`; the straight screw if None)."""
         config = self.config
         phase, since = state.phase, state.since
         if phase == Phase.REACH and not self.in_corridor(state.T_WH, T_WH_pregrasp,
@@ -157,7 +171,13 @@ class GraspPhases:
         T_WH, reached = screw_step(state.T_WH, goal, speed * self.period,
                                    config.turn_speed * self.period,
                                    (config.reached_distance, config.reached_angle))
+        if move is not None and phase in (Phase.APPROACH, Phase.REACH):
+            T_WH = move(phase, state.T_WH, goal, speed * self.period,
+                        config.turn_speed * self.period)
         latched = state.T_WH_latched
+        if phase == Phase.CLOSE and object_velocity is not None and latched is not None:
+            latched = latched.copy()               # the grasp follows the moving object
+            latched[:3, 3] += np.asarray(object_velocity, dtype=float)[:3] * self.period
         if phase == Phase.WAIT and found:
             phase, since = Phase.APPROACH, time
         elif phase == Phase.APPROACH and reached:
@@ -188,4 +208,4 @@ class GraspPhases:
         return off <= self.config.corridor and angle <= self.config.corridor_angle
 
 
-__all__ = ["Phase", "SequencerConfig", "SequencerState", "GraspPhases", "screw_step"]
+__all__ = ["Phase", "SequencerConfig", "SequencerState", "GraspPhases", "Mover", "screw_step"]

@@ -101,7 +101,8 @@ def run_trial(config: dict[str, Any]) -> dict[str, Any]:
             phase=result.phase, hold_test=result.hold_test, grasp_time_s=result.grasp_time_s,
             peak_hand_force_n=result.peak_hand_force_n,
             hand_force_before_grasp_n=result.hand_force_before_grasp_n,
-            first_touch_s=result.first_touch_s)
+            first_touch_s=result.first_touch_s,
+            contacts_before_grasp=result.contacts_before_grasp, servo=result.servo)
     except ConfigError as error:                  # no feasible target, out of view, ...
         record.update(outcome="refused", reason="refused", why=str(error).splitlines()[0])
     except KeyboardInterrupt:

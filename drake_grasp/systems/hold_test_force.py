@@ -3,7 +3,6 @@ phase (:mod:`drake_grasp.hold_test`)."""
 
 import numpy as np
 from pydrake.common.value import AbstractValue
-from pydrake.multibody.math import SpatialForce
 from pydrake.multibody.plant import ExternallyAppliedSpatialForce
 from pydrake.multibody.tree import Body
 from pydrake.systems.framework import Context, DiscreteValues, LeafSystem
@@ -12,6 +11,7 @@ from ..fields import check
 from ..hold_test import HoldTestConfig, force_at
 from ..policy import Phase
 from .callbacks import weak
+from .push_force import at_centre_of_mass
 
 
 class HoldTestForce(LeafSystem):
@@ -40,9 +40,8 @@ class HoldTestForce(LeafSystem):
         if not period > 0:
             raise ValueError(f"period must be > 0 s; got {period!r}")
         self.config = check(config, "hold_test")
-        self._index = body.index()
+        self._body = body
         self._mass = float(body.default_mass())
-        self._com = np.asarray(body.default_com(), dtype=float)
         self.phase_input = self.DeclareVectorInputPort(name="phase", size=1)
         self._start = self.DeclareDiscreteState([np.nan])
         self.DeclarePeriodicDiscreteUpdateEvent(period_sec=period, offset_sec=0.0,
@@ -63,13 +62,5 @@ class HoldTestForce(LeafSystem):
 
     def CalcForce(self, context: Context, output: AbstractValue) -> None:
         elapsed = self.elapsed(context)
-        forces = []
-        if not np.isnan(elapsed):
-            f = force_at(self.config, elapsed, self._mass)
-            if np.any(f):
-                applied = ExternallyAppliedSpatialForce()
-                applied.body_index = self._index
-                applied.p_BoBq_B = self._com
-                applied.F_Bq_W = SpatialForce(np.zeros(3), f)
-                forces.append(applied)
-        output.set_value(forces)
+        f = np.zeros(3) if np.isnan(elapsed) else force_at(self.config, elapsed, self._mass)
+        output.set_value([at_centre_of_mass(self._body, f)] if np.any(f) else [])

@@ -147,3 +147,28 @@ def test_a_hold_test_adds_its_test_phase_after_the_hold_with_the_grasp_still_lat
     np.testing.assert_allclose(testing[-1].T_WH, held.T_WH_latched, atol=0.002)
     with pytest.raises(ValueError, match="test_time"):
         GraspPhases(SequencerConfig(), 0.01, test_time=-1.0)
+
+
+def test_a_mover_takes_the_approach_and_the_reach_and_the_latched_goal_follows_the_object():
+    config = SequencerConfig(close_time=0.3, hold_time=0.3)
+    phases = GraspPhases(config, 0.01)
+    moves = []
+
+    def halfway(phase, T_from, goal, distance, angle):       # half the straight step
+        moves.append(phase)
+        T, _ = screw_step(T_from, goal, distance / 2, angle / 2, (0.0, 0.0))
+        return T
+
+    state, velocity = phases.start(START), np.array([0.03, 0.0, 0.0])
+    latched_at = None
+    for k in range(1, 1500):
+        state = phases.step(state, k * 0.01, True, PREGRASP, TARGET, velocity, halfway)
+        if state.phase == Phase.CLOSE and latched_at is None:
+            latched_at = state.T_WH_latched.copy()
+        if state.phase == Phase.LIFT:
+            break
+    assert set(moves) == {Phase.APPROACH, Phase.REACH}      # never once latched
+    assert state.phase == Phase.LIFT
+    # The close carried the latched goal at the object's 3 cm/s for its 0.3 s.
+    carried = state.T_WH_latched[:3, 3] - latched_at[:3, 3]
+    assert np.allclose(carried, [0.03 * 0.3, 0.0, 0.0], atol=0.03 * 0.011)
