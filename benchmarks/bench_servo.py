@@ -32,7 +32,9 @@ RESULTS = HERE / "results" / "servo.json"
 
 def group(rows: list[dict]) -> dict:
     """Held, the trials touched before the grasp (by anything but a fingertip), the
-    reasons of the rest, and the medians of the real-time factor and the solves."""
+    reasons of the rest, the medians of the real-time factor, the time to the grasp (and
+    its maximum), the pose error at the grasp and the solves, and the hand's largest
+    push before the grasp."""
     ran = [r for r in rows if r["outcome"] in ("held", "not held")]
     solves = [r["servo"] for r in ran if r.get("servo")]
 
@@ -50,6 +52,12 @@ def group(rows: list[dict]) -> dict:
         "real_time_factor_median": median([r["real_time_factor"] for r in ran]),
         "grasp_time_s_median": median([r["grasp_time_s"] for r in ran
                                        if r.get("grasp_time_s") is not None]),
+        "grasp_time_s_max": max((r["grasp_time_s"] for r in ran
+                                 if r.get("grasp_time_s") is not None), default=None),
+        "pose_error_mm_median": median([r["pose_error_mm"] for r in ran
+                                        if r.get("pose_error_mm") is not None]),
+        "hand_force_before_grasp_n_max": max((r["hand_force_before_grasp_n"] for r in ran),
+                                             default=None),
         "solve_ms_median_of_medians": median([s["median_ms"] for s in solves]),
         "solve_ms_median_of_p95": median([s["p95_ms"] for s in solves]),
         "solve_ms_max_p95": max((s["p95_ms"] for s in solves), default=None),

@@ -357,6 +357,19 @@ class HorizonServo:
         out[:, 3:] = out[:, 3:] @ T_WH[:3, :3].T                      # to the world's frame
         return out
 
+    def _gaps_at_goal(self, T_WH_goal: np.ndarray, q: np.ndarray, T_WO: np.ndarray,
+                      parts: np.ndarray, on_object: np.ndarray) -> np.ndarray:
+        """How near (m) each of ``parts`` (k,) comes to the object (where ``on_object``) or
+        the table with the palm at the goal: the least over all the part's points, which
+        need not be the point nearest now (a link sliding along a slope to its grasp)."""
+        out = np.empty(len(parts))
+        for k, (part, object_side) in enumerate(zip(parts, on_object)):
+            end = self._starts[part + 1] if part + 1 < self.parts else len(self._frame)
+            points = self.hand_points(T_WH_goal, q, np.arange(self._starts[part], end))
+            out[k] = (self._object_distance(points, T_WO)[0].min() if object_side
+                      else points[:, 2].min())
+        return out
+
     def _keep_out_rows(self, T_WH: np.ndarray, goal: Goal, T_WO: np.ndarray,
                        object_velocity: np.ndarray,
                        q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -383,9 +396,7 @@ class HorizonServo:
         index, gap = index[chosen], gap[chosen]
         normal = np.where(on_object[:, None], np.r_[normals[nearest], np.zeros((parts, 3))][chosen],
                           [0.0, 0.0, 1.0])
-        at_goal = self.hand_points(goal.T_WH_goal, q, index)
-        goal_phi, _ = self._object_distance(at_goal, T_WO)
-        gap_at_goal = np.where(on_object, goal_phi, at_goal[:, 2])
+        gap_at_goal = self._gaps_at_goal(goal.T_WH_goal, q, T_WO, self._frame[index], on_object)
         margin = np.maximum(np.minimum(config.clearance, gap_at_goal) - config.contact_tolerance,
                             -config.contact_tolerance)
         row = np.hstack([normal, np.cross(points[index] - T_WH[:3, 3], normal)])   # (k, 6)

@@ -17,10 +17,12 @@ QUICK = "hand_pose: measured, estimator: {segmentation: label}"
 MOVE = "lookup: {palm_first: false}, disturbances: [{time: 1.0, offset: [0.04, 0.02, 0.5]}]"
 
 
-@pytest.mark.parametrize("planner", ["horizon", "straight"])
-def test_after_a_move_only_the_horizon_keeps_the_links_off_the_object(planner):
+@pytest.mark.parametrize("planner, duration", [("horizon", 30.0), ("straight", 6.0)])
+def test_after_a_move_only_the_horizon_keeps_the_links_off_the_object(planner, duration):
+    # The straight screw's strike comes in its approach and reach: 6 s of it show it.
     result = run_grasp(scenario=load_scenario(
-        text=f"{{{QUICK}, {MOVE}, servo: {{planner: {planner}}}}}"), progress=None)
+        text=f"{{{QUICK}, {MOVE}, servo: {{planner: {planner}}}, duration: {duration}}}"),
+        progress=None)
     if planner == "horizon":
         assert result.held, result.why
         assert result.contacts_before_grasp == []
