@@ -1309,3 +1309,78 @@ add(README, "nearest target taken and again with the palm first (", PALM_EASY,
 #                                                  the interrupted run: the records do not say
 #                                                  which run wrote them
 # docs/results.md  "10.5 and 15 min"               the two runs' wall times: not stored
+
+# ---------------------------------------------------------------- the servo (issue 18)
+SERVO = "servo.json"
+MOVES_TABLE = "| target, servo | held | touched before the grasp (not by a fingertip) |"
+for label, sweep in (("palm first", "servo_moves"), ("nearest", "servo_moves_nearest")):
+    for planner in ("horizon", "straight"):
+        g = f"groups.{sweep}.{planner}"
+        add(RESULTS_MD, Row(MOVES_TABLE, f"{label}, {planner}"), SERVO,
+            (Cell(2), (f"{g}.held", f"{g}.trials"), held_of),
+            (Cell(3), f"{g}.touched_before_grasp", "{}"),
+            (Cell(4), f"{g}.hand_force_before_grasp_n_max", "{:.1f} N"),
+            (Cell(5), f"{g}.grasp_time_s_median", "{:.2f} s"))
+CONVEYOR_TABLE = "| prediction | held | median / longest time to the grasp |"
+for label, key in (("on", "True"), ("off", "False")):
+    g = f"groups.servo_conveyor.{key}"
+    add(RESULTS_MD, Row(CONVEYOR_TABLE, label), SERVO,
+        (Cell(2), (f"{g}.held", f"{g}.trials"), held_of),
+        (Cell(3), (f"{g}.grasp_time_s_median", f"{g}.grasp_time_s_max"), "{:.2f} / {:.2f} s"),
+        (Cell(4), f"{g}.pose_error_mm_median", "{:.2f} mm"),
+        (Cell(5), f"{g}.real_time_factor_median", "{:.2f}"))
+STANDARD_TABLE = "| servo | held | touched before the grasp (not by a fingertip) |"
+for planner in ("horizon", "straight"):
+    g = f"groups.servo_standard.{planner}"
+    add(RESULTS_MD, Row(STANDARD_TABLE, planner), SERVO,
+        (Cell(2), (f"{g}.held", f"{g}.trials"), held_of),
+        (Cell(3), f"{g}.touched_before_grasp", "{}"),
+        (Cell(4), f"{g}.hand_force_before_grasp_n_max", "{:.1f} N"),
+        (Cell(5), f"{g}.grasp_time_s_median", "{:.2f} s"),
+        (Cell(6), f"{g}.real_time_factor_median", "{:.2f}"))
+SOLVE_TABLE = "| solve (every control period before the latch, OSQP) | measured | target |"
+add(RESULTS_MD, Row(SOLVE_TABLE, "median (ms"), SERVO,
+    (Cell(2), "targets[what=solve: median (ms)].measured", "{}"))
+add(RESULTS_MD, Row(SOLVE_TABLE, "p95 (ms"), SERVO,
+    (Cell(2), "targets[what=solve: p95 (ms, the trials' median; worst trial beside)].measured",
+     lambda v: v.split()[0]))
+add(RESULTS_MD, Row(SOLVE_TABLE, "p95 of the worst"), SERVO,
+    (Cell(2), "targets[what=solve: p95 (ms, the trials' median; worst trial beside)].measured",
+     lambda v: v.split()[1].strip("()")))
+add(RESULTS_MD, Row(SOLVE_TABLE, "failed solves"), SERVO,
+    (Cell(2), Derived("the failed solves and all the solves of the horizon's groups",
+                      lambda d: [sum(g[k] for s in d["groups"].values()
+                                     for name, g in s.items() if name != "straight")
+                                 for k in ("failed_solves", "solves")]),
+     lambda v: f"{v[0]} of {v[1]:,}"))
+add(RESULTS_MD, "**Held no worse: met (60/60 against 59/60). The real-time factor", SERVO,
+    ("0.99×", "targets[what=easy protocol: real-time factor, horizon / straight (medians)]"
+     ".measured", "{}×"))
+add(README, "10/10 with nothing but the fingertips touching it before the grasp, and 10/10",
+    SERVO,
+    ("10/10 with nothing", "groups.servo_moves.horizon.held", "{}/10 with nothing"),
+    ("and 10/10", "groups.servo_moves_nearest.horizon.held", "and {}/10"))
+add(README, "reach); on a conveyor at 3 cm/s it was held 10/10 with the prediction", SERVO,
+    ("10/10 with the prediction", "groups.servo_conveyor.True.held", "{}/10 with the prediction"))
+add(README, "the grasp 1.02 mm (10/10 without,", SERVO,
+    ("1.02 mm", "groups.servo_conveyor.True.pose_error_mm_median", "{:.2f} mm"),
+    ("1.97 mm behind", "groups.servo_conveyor.False.pose_error_mm_median", "{:.2f} mm behind"),
+    ("17.8 s late", "groups.servo_conveyor.False.grasp_time_s_max", "{:.1f} s late"))
+add(README, "solve took a median 1.87 ms (p95 5.24 ms", SERVO,
+    ("1.87 ms", "targets[what=solve: median (ms)].measured", "{} ms"))
+add(README, "protocol the horizon held 60/60, the straight screw 59/60", SERVO,
+    ("60/60", ("groups.servo_standard.horizon.held", "groups.servo_standard.horizon.trials"),
+     "{}/{}"),
+    ("59/60", ("groups.servo_standard.straight.held", "groups.servo_standard.straight.trials"),
+     "{}/{}"))
+add(README, "on the approach), at 0.99× its real-time factor", SERVO,
+    ("0.99×", "targets[what=easy protocol: real-time factor, horizon / straight (medians)]"
+     ".measured", "{}×"))
+# Not checked here (issue 18): docs/results.md's "1.53 s", "10 ms later", "111 N" (the
+# trial records' prose, servo/servo_moves_nearest/trials.jsonl), "2 mm behind" (3 cm/s over
+# a frame), "17.1-17.8 s" (servo/servo_conveyor/trials.jsonl), "79 N" (the straight arm's
+# record, servo/servo_standard/trials.jsonl), "0.21" and "0.20" (one-off runs of the
+# default scenario at one hour), "0.44" (grasp_palm_first.json, checked where README
+# quotes it), "3.3 against 3.5 ms" (a one-off sequence), "1,912 points", "a tenth of a
+# millisecond" (one-off timings); the config's values (5 mm, 3 m/s², 20 rad/s², ten
+# periods, 8 guarded rows); README's "612 tests" and its time (test-suite timings).

@@ -34,6 +34,7 @@ MUTATED = {             # one number per results file, which some figure quotes
     "places/trials.jsonl": "[name=bottle, seed 3].yaw",
     "robust.json": "groups.finger_law.paper.peak_hand_force_n.median",
     "robust/robust/trials.jsonl": "[90].first_touch_s",   # the bottle at seed 230
+    "servo.json": "groups.servo_standard.horizon.real_time_factor_median",
 }
 
 
