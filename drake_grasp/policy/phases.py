@@ -5,10 +5,11 @@ wait (until the object is found) → approach (to the pre-grasp) → reach (to t
 hold test's ``test_time``, when there is one: :mod:`drake_grasp.hold_test`) → done; and
 from reach back to approach when the target leaves the reach's corridor.
 
-Every control period the commanded palm pose moves towards the phase's goal by at most
-the phase's speed (m/s) and ``turn_speed`` (rad/s): along the straight screw between
-them, or as a mover given to :meth:`GraspPhases.step` takes it (the receding-horizon
-servo of :mod:`drake_grasp.servo` follows that screw clear of the object). The goals
+Every control period the commanded palm pose moves towards the phase's goal: along the
+straight screw between them by at most the phase's speed (m/s) and ``turn_speed``
+(rad/s), or, before the latch, as a mover given to :meth:`GraspPhases.step` takes it
+(the receding-horizon servo of :mod:`drake_grasp.servo` follows that screw clear of the
+object, within limits of its own). The goals
 follow the target lookup, so a new estimate, or a new choice of target, changes the
 path. From ``close`` on the grasp is latched: the goal is the target at the moment the
 hand reached it, carried during the close at the object's estimated velocity (still, if
