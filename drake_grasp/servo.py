@@ -36,7 +36,8 @@ margin) says how much, and a solve that fails carries the last plan on (or stays
 The program is built once with Drake's ``MathematicalProgram`` (in millimetres, for
 OSQP's absolute tolerances) and each tick only its coefficients change; it is solved
 with OSQP (or Clarabel), given the last plan shifted by one period as its initial guess.
-Every solve's wall time is in its plan.
+Every tick's wall time is in its plan. A servo holds its program and a cache of the
+hand's frames: one servo serves one simulation at a time.
 """
 
 import time
@@ -60,8 +61,9 @@ from .objects.distance import SurfaceDistance
 #: The problem's lengths are in millimetres (OSQP's tolerances are absolute).
 SCALE = 1000.0
 #: The hand's surface points are thinned to one per cube of this side (m) in their
-#: part's frame: the nearest point of a part is then at most this much farther than the
-#: part is, less than the ``clearance`` kept.
+#: part's frame. A dropped point is within the cube's diagonal (8.7 mm) of the one kept,
+#: so an edge or a corner turned to the object can come up to that much nearer than the
+#: rows hold its kept point; a face parallel to the object's surface keeps its distance.
 POINT_SPACING = 0.005
 #: The parts are placed anew when a joint angle has moved by more than this (rad): at
 #: the links' reach (at most 0.15 m from their joint) it moves a point by 0.75 mm.
@@ -78,8 +80,10 @@ class ServoConfig:
     planner: str = choice("horizon", ("horizon", "straight"))
     #: Steps N of the horizon, each a control period.
     steps: int = number(10, low=2, high=50, integer=True)
-    #: How far (m) the hand's parts keep from the object and the table, unless the phase's
-    #: goal brings them nearer.
+    #: How far (m) the hand's parts keep from the object and the table, less
+    #: ``contact_tolerance``, unless the phase's goal brings them nearer (the margin is
+    #: max(min(clearance, the distance at the goal) - contact_tolerance,
+    #: -contact_tolerance): 4 mm by default).
     clearance: float = number(0.005, low=0.0, high=0.05, unit="m")
     #: A goal's own contact may come this much (m) nearer than the goal puts it, and no
     #: part deeper than this into the object or the table, whatever the goal.
@@ -112,18 +116,18 @@ class ServoConfig:
 class Goal:
     """What a tick asks of the servo: move towards ``T_WH_goal`` (4x4) at most
     ``max_distance`` (m) and ``max_angle`` (rad) a period along the straight screw, the
-    goal moving with the object; ``keep_out``: whether the hand is kept clear."""
+    goal moving with the object."""
 
     T_WH_goal: np.ndarray
     max_distance: float
     max_angle: float
-    keep_out: bool = True
 
 
 @dataclass
 class ServoPlan:
     """One solve: the palm's next commanded pose ``T_WH_next`` (4x4), the horizon's poses
-    (N, 4, 4), the solve's wall time (s), whether the solver succeeded, the largest slack
+    (N, 4, 4), the wall time (s) of the whole tick (the reference, the hand's points and
+    distances, the rows and OSQP), whether the solver succeeded, the largest slack
     used (m: 0 when every part kept its margin), and the solution (scaled) to warm-start
     the next solve from."""
 
@@ -313,7 +317,11 @@ class HorizonServo:
         self._keep_out.evaluator().UpdateCoefficients(A, lower, np.full(len(lower), np.inf))
         guess = None
         if warm_start is not None and len(warm_start) == n + m:
-            guess = np.r_[warm_start[6:n], warm_start[n - 6:n], warm_start[n:]]
+            # The last plan from its second step on, measured from its first step (the
+            # pose commanded since, this plan's start), and its last step held.
+            steps = warm_start[:n].reshape(N, 6)
+            shifted = np.vstack([steps[1:], steps[-1:]]) - steps[0]
+            guess = np.r_[shifted.ravel(), warm_start[n:]]
         result = self.solver.Solve(self.prog, guess, self.options)
         success = bool(result.is_success())
         if success:
@@ -381,8 +389,6 @@ class HorizonServo:
         n, m, parts = 6 * N, config.guarded, self.parts
         A = np.zeros((m * N, n + m))
         lower = np.full(m * N, -np.inf)
-        if not goal.keep_out:
-            return A, lower
         points = self.hand_points(T_WH, q)
         phi, normals = self._object_distance(points, T_WO)
         nearest, lowest = self._nearest(phi), self._nearest(points[:, 2])

@@ -1366,14 +1366,14 @@ add(README, "the grasp 1.02 mm (10/10 without,", SERVO,
     ("1.02 mm", "groups.servo_conveyor.True.pose_error_mm_median", "{:.2f} mm"),
     ("1.97 mm behind", "groups.servo_conveyor.False.pose_error_mm_median", "{:.2f} mm behind"),
     ("17.8 s late", "groups.servo_conveyor.False.grasp_time_s_max", "{:.1f} s late"))
-add(README, "solve took a median 1.87 ms (p95 5.24 ms", SERVO,
+add(README, "servo's tick (its rows and its solve) took a median 1.87 ms", SERVO,
     ("1.87 ms", "targets[what=solve: median (ms)].measured", "{} ms"))
-add(README, "protocol the horizon held 60/60, the straight screw 59/60", SERVO,
+add(README, "3 and 10 ms met). On the easy protocol", SERVO,
     ("60/60", ("groups.servo_standard.horizon.held", "groups.servo_standard.horizon.trials"),
      "{}/{}"),
     ("59/60", ("groups.servo_standard.straight.held", "groups.servo_standard.straight.trials"),
      "{}/{}"))
-add(README, "on the approach), at 0.99× its real-time factor", SERVO,
+add(README, "(the bottle at seed 3 struck on the approach), at 0.99× its real-time", SERVO,
     ("0.99×", "targets[what=easy protocol: real-time factor, horizon / straight (medians)]"
      ".measured", "{}×"))
 # Not checked here (issue 18): docs/results.md's "1.53 s", "10 ms later", "111 N" (the

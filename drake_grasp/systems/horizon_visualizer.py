@@ -1,6 +1,6 @@
 """HorizonVisualizer: the servo's planned horizon drawn in Meshcat beside the hand: where
-each fingertip's centre goes over the horizon, a green tube from where it is to where it
-is planned to be, with a bead at the end."""
+each fingertip's centre goes over the horizon, a green tube from its next commanded
+position to its last planned one, with a bead at the end."""
 
 import numpy as np
 from pydrake.common.value import AbstractValue

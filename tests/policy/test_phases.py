@@ -160,13 +160,16 @@ def test_a_mover_takes_the_approach_and_the_reach_and_the_latched_goal_follows_t
         return T
 
     state, velocity = phases.start(START), np.array([0.03, 0.0, 0.0])
-    latched_at = None
+    latched_at = palm_at = None
     for k in range(1, 1500):
+        before = state
         state = phases.step(state, k * 0.01, True, PREGRASP, TARGET, velocity, halfway)
         if state.phase == Phase.CLOSE and latched_at is None:
-            latched_at = state.T_WH_latched.copy()
+            latched_at, palm_at = state.T_WH_latched.copy(), state.T_WH.copy()
         if state.phase == Phase.LIFT:
             break
+    palm_carried = before.T_WH[:3, 3] - palm_at[:3, 3]      # the palm went along with it
+    assert np.allclose(palm_carried, [0.03 * 0.3, 0.0, 0.0], atol=0.03 * 0.021)
     assert set(moves) == {Phase.APPROACH, Phase.REACH}      # never once latched
     assert state.phase == Phase.LIFT
     # The close carried the latched goal at the object's 3 cm/s for its 0.3 s.
