@@ -1362,12 +1362,12 @@ add(README, "10/10 with nothing but the fingertips touching it before the grasp,
     ("and 10/10", "groups.servo_moves_nearest.horizon.held", "and {}/10"))
 add(README, "reach); on a conveyor at 3 cm/s it was held 10/10 with the prediction", SERVO,
     ("10/10 with the prediction", "groups.servo_conveyor.True.held", "{}/10 with the prediction"))
-add(README, "the grasp 1.02 mm (10/10 without,", SERVO,
-    ("1.02 mm", "groups.servo_conveyor.True.pose_error_mm_median", "{:.2f} mm"),
-    ("1.97 mm behind", "groups.servo_conveyor.False.pose_error_mm_median", "{:.2f} mm behind"),
+add(README, "the grasp 0.73 mm (10/10 without,", SERVO,
+    ("0.73 mm", "groups.servo_conveyor.True.pose_error_mm_median", "{:.2f} mm"),
+    ("1.96 mm behind", "groups.servo_conveyor.False.pose_error_mm_median", "{:.2f} mm behind"),
     ("17.8 s late", "groups.servo_conveyor.False.grasp_time_s_max", "{:.1f} s late"))
-add(README, "servo's tick (its rows and its solve) took a median 1.87 ms", SERVO,
-    ("1.87 ms", "targets[what=solve: median (ms)].measured", "{} ms"))
+add(README, "servo's tick (its rows and its solve) took a median 2.09 ms", SERVO,
+    ("2.09 ms", "targets[what=solve: median (ms)].measured", "{} ms"))
 add(README, "3 and 10 ms met). On the easy protocol", SERVO,
     ("60/60", ("groups.servo_standard.horizon.held", "groups.servo_standard.horizon.trials"),
      "{}/{}"),
