@@ -35,7 +35,9 @@ margin) says how much, and a solve that fails carries the last plan on (or stays
 
 The program is built once with Drake's ``MathematicalProgram`` (in millimetres, for
 OSQP's absolute tolerances) and each tick only its coefficients change; it is solved
-with OSQP (or Clarabel), given the last plan shifted by one period as its initial guess.
+with OSQP (or Clarabel), given the last plan's steps from its second on as its initial
+guess (measured from the last start, so one step off; a failed solve commands that
+guess, which can be two steps in one tick: no solve failed in the benchmarks).
 Every tick's wall time is in its plan. A servo holds its program and a cache of the
 hand's frames: one servo serves one simulation at a time.
 """
@@ -317,11 +319,9 @@ class HorizonServo:
         self._keep_out.evaluator().UpdateCoefficients(A, lower, np.full(len(lower), np.inf))
         guess = None
         if warm_start is not None and len(warm_start) == n + m:
-            # The last plan from its second step on, measured from its first step (the
-            # pose commanded since, this plan's start), and its last step held.
-            steps = warm_start[:n].reshape(N, 6)
-            shifted = np.vstack([steps[1:], steps[-1:]]) - steps[0]
-            guess = np.r_[shifted.ravel(), warm_start[n:]]
+            # The last plan from its second step on (its steps are measured from the last
+            # start, one step behind this one's), its last step held.
+            guess = np.r_[warm_start[6:n], warm_start[n - 6:n], warm_start[n:]]
         result = self.solver.Solve(self.prog, guess, self.options)
         success = bool(result.is_success())
         if success:

@@ -1362,12 +1362,12 @@ add(README, "10/10 with nothing but the fingertips touching it before the grasp,
     ("and 10/10", "groups.servo_moves_nearest.horizon.held", "and {}/10"))
 add(README, "reach); on a conveyor at 3 cm/s it was held 10/10 with the prediction", SERVO,
     ("10/10 with the prediction", "groups.servo_conveyor.True.held", "{}/10 with the prediction"))
-add(README, "the grasp 0.73 mm (10/10 without,", SERVO,
-    ("0.73 mm", "groups.servo_conveyor.True.pose_error_mm_median", "{:.2f} mm"),
-    ("1.96 mm behind", "groups.servo_conveyor.False.pose_error_mm_median", "{:.2f} mm behind"),
+add(README, "the grasp 1.02 mm (10/10 without,", SERVO,
+    ("1.02 mm", "groups.servo_conveyor.True.pose_error_mm_median", "{:.2f} mm"),
+    ("1.97 mm behind", "groups.servo_conveyor.False.pose_error_mm_median", "{:.2f} mm behind"),
     ("17.8 s late", "groups.servo_conveyor.False.grasp_time_s_max", "{:.1f} s late"))
-add(README, "servo's tick (its rows and its solve) took a median 2.09 ms", SERVO,
-    ("2.09 ms", "targets[what=solve: median (ms)].measured", "{} ms"))
+add(README, "servo's tick (its rows and its solve) took a median 1.87 ms", SERVO,
+    ("1.87 ms", "targets[what=solve: median (ms)].measured", "{} ms"))
 add(README, "3 and 10 ms met). On the easy protocol", SERVO,
     ("60/60", ("groups.servo_standard.horizon.held", "groups.servo_standard.horizon.trials"),
      "{}/{}"),
@@ -1379,7 +1379,9 @@ add(README, "(the bottle at seed 3 struck on the approach), at 0.99× its real-t
 # Not checked here (issue 18): docs/results.md's "1.53 s", "10 ms later", "111 N" (the
 # trial records' prose, servo/servo_moves_nearest/trials.jsonl), "2 mm behind" (3 cm/s over
 # a frame), "17.1-17.8 s" (servo/servo_conveyor/trials.jsonl), "79 N" (the straight arm's
-# record, servo/servo_standard/trials.jsonl), "0.21" and "0.20" (one-off runs of the
+# record, servo/servo_standard/trials.jsonl), "0.73 mm", "12.9 mm" and "12.5 mm" (the palm
+# carried in the close and the guess shifted, tried and not kept: a conveyor run and
+# test runs of dbfa575), "0.21" and "0.20" (one-off runs of the
 # default scenario at one hour), "0.44" (grasp_palm_first.json, checked where README
 # quotes it), "3.3 against 3.5 ms" (a one-off sequence), "1,912 points", "a tenth of a
 # millisecond" (one-off timings); the config's values (5 mm, 3 m/s², 20 rad/s², ten

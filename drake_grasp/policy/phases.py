@@ -12,9 +12,9 @@ straight screw between them by at most the phase's speed (m/s) and ``turn_speed`
 object, within limits of its own). The goals
 follow the target lookup, so a new estimate, or a new choice of target, changes the
 path. From ``close`` on the grasp is latched: the goal is the target at the moment the
-hand reached it, the palm and that goal carried during the close at the object's
-estimated velocity (still, if it is not moving), and the fingers close on the target
-angles and squeeze.
+hand reached it, carried during the close at the object's estimated velocity (still, if
+it is not moving: the palm itself waits and catches up in the lift), and the fingers
+close on the target angles and squeeze.
 """
 
 from collections.abc import Callable
@@ -149,8 +149,8 @@ class GraspPhases:
 
         ``found``: whether the object's pose estimate is trusted; ``T_WH_pregrasp``,
         ``T_WH_target``: the chosen target's hand poses (4x4) now; ``object_velocity``:
-        the object's estimated velocity (m/s, (3,)), which carries the palm and the latched
-        goal during the close; ``move``: how the commanded pose steps towards the goal before the
+        the object's estimated velocity (m/s, (3,)), which carries the latched goal during
+        the close; ``move``: how the commanded pose steps towards the goal before the
         latch (:data:`Mover`; the straight screw if None)."""
         config = self.config
         phase, since = state.phase, state.since
@@ -178,10 +178,8 @@ class GraspPhases:
                         config.turn_speed * self.period)
         latched = state.T_WH_latched
         if phase == Phase.CLOSE and object_velocity is not None and latched is not None:
-            carried = np.asarray(object_velocity, dtype=float)[:3] * self.period
-            latched, T_WH = latched.copy(), T_WH.copy()   # the palm and its goal follow
-            latched[:3, 3] += carried                      # the moving object
-            T_WH[:3, 3] += carried
+            latched = latched.copy()               # the grasp's goal follows the object
+            latched[:3, 3] += np.asarray(object_velocity, dtype=float)[:3] * self.period
         if phase == Phase.WAIT and found:
             phase, since = Phase.APPROACH, time
         elif phase == Phase.APPROACH and reached:

@@ -168,8 +168,7 @@ def test_a_mover_takes_the_approach_and_the_reach_and_the_latched_goal_follows_t
             latched_at, palm_at = state.T_WH_latched.copy(), state.T_WH.copy()
         if state.phase == Phase.LIFT:
             break
-    palm_carried = before.T_WH[:3, 3] - palm_at[:3, 3]      # the palm went along with it
-    assert np.allclose(palm_carried, [0.03 * 0.3, 0.0, 0.0], atol=0.03 * 0.021)
+    assert np.allclose(before.T_WH, palm_at)                 # the palm waits for the lift
     assert set(moves) == {Phase.APPROACH, Phase.REACH}      # never once latched
     assert state.phase == Phase.LIFT
     # The close carried the latched goal at the object's 3 cm/s for its 0.3 s.
