@@ -233,7 +233,7 @@ class HorizonServo:
         self._W = np.diag(weights)
         first = np.eye(n) - np.eye(n, k=-6)                          # x_k - x_(k-1)
         second = first @ first                                       # x_k - 2x_(k-1) + x_(k-2)
-        self._first, self._second = first, second
+        self._effort_term = 2 * config.effort * second.T @ self._W   # of b, per c
         self._Q = 2 * (self._W + config.effort * second.T @ self._W @ second)
         self.prog = MathematicalProgram()
         self.x = self.prog.NewContinuousVariables(n, "x")
@@ -303,7 +303,7 @@ class HorizonServo:
         u = SCALE * np.asarray(velocity, dtype=float) * dt
         c = np.zeros(n)
         c[:6] = -u                                  # a_1 = x_1 - u dt (x_0 = 0)
-        b = -2 * self._W @ R + 2 * config.effort * self._second.T @ self._W @ c
+        b = -2 * self._W @ R + self._effort_term @ c
         self._cost.evaluator().UpdateCoefficients(self._Q, b)
         # Speed: each axis within c v dt (on top of the object's speed), or slowing from
         # u as fast as allowed.
