@@ -6,8 +6,9 @@ that a user can also call to assemble a diagram of their own:
                        with rig.noise) → CgaPoseEstimator, and with hand_pose:
                        estimated CgaHandEstimator (the object against the seen hand)
     add_control        ObjectMotion (the object's motion filter) → GraspTargetLookup →
-                       GraspSequencer (the wrist, by the receding-horizon servo) and
-                       ExponentialBlendController (the fingers' motor commands) →
+                       GraspSequencer (the wrist, and before the latch the fingers,
+                       by the receding-horizon servo) and ExponentialBlendController
+                       (eq. 59's α_d, the fingers' motor commands) →
                        TorqueSwitch (the seven finger joints) → the plant's
                        desired-state ports (PD actuators)
     add_object_forces  HoldTestForce (the hold test's pushes, when enabled) and
@@ -24,7 +25,7 @@ that a user can also call to assemble a diagram of their own:
         │                                 GraspTargetLookup: X_WH_pregrasp, X_WH_target,
         │                                 q_target, q_reach (α_t), q_preshape (α_a), ε
         │              GraspSequencer (approach, reach, close, lift, hold, test): latched
-        ├── wrist desired state ◄── GraspSequencer       ExponentialBlendController
+        ├── wrist desired state ◄── GraspSequencer ◄─α_d─► ExponentialBlendController
         ├── hand desired state ◄── TorqueSwitch ◄── motor commands (eq. 59, eq. 40)
         └── applied force ◄── HoldTestForce (in the test phase, with a hold test)
 
@@ -420,7 +421,8 @@ def add_control(builder: DiagramBuilder, parts: PlantParts, perception: Percepti
         # The test phase runs a tick past the force's schedule, which HoldTestForce starts
         # at the tick after it sees the phase.
         test_time=scenario.hold_test.total_time + period if scenario.hold_test.enabled else 0.0,
-        servo=(HorizonServo(scenario.servo, period, obj)
+        servo=(HorizonServo(scenario.servo, period, obj,
+                            finger_speed=scenario.fingers.max_speed)
                if scenario.servo.planner == "horizon" else None)))
     builder.Connect(lookup.X_WH_pregrasp_output, sequencer.X_WH_pregrasp_input)
     builder.Connect(lookup.X_WH_target_output, sequencer.X_WH_target_input)
@@ -439,6 +441,12 @@ def add_control(builder: DiagramBuilder, parts: PlantParts, perception: Percepti
     builder.Connect(motors.get_output_port(), fingers.q_actual_input)
     builder.Connect(lookup.epsilon_output, fingers.epsilon_input)
     builder.Connect(sequencer.latched_output, fingers.latched_input)
+    if (scenario.servo.planner == "horizon" and scenario.servo.fingers
+            and scenario.fingers.law == "preshape"):
+        # The horizon plans the fingers from their command towards eq. 59's α_d.
+        builder.Connect(fingers.q_blend_output, sequencer.q_blend_input)
+        builder.Connect(fingers.q_desired_output, sequencer.q_desired_input)
+        builder.Connect(sequencer.finger_goal_output, fingers.finger_goal_input)
     switch = add_torque_switch(builder, plant, parts.hand)
     builder.Connect(fingers.q_desired_output, switch.command_input)
     return Control(motion, lookup, sequencer, fingers, palm_pose, configuration, switch)
@@ -490,7 +498,8 @@ def add_logging(builder: DiagramBuilder, perception: Perception, control: Contro
     """Loggers, every ``period`` s, of ε, the hand's angles (actual, α_d of eq. 59,
     α_t), the phase, whether the estimate is found (and the hand's, when estimated),
     which fingers' TorqueSwitch has broken away, the servo's solve (time, success,
-    slack), and the motion filter's state and variances; named ``log_<signal>``."""
+    slack) and where it has the fingers (its ``finger_goal``), and the motion filter's
+    state and variances; named ``log_<signal>``."""
     signals = {
         "epsilon": control.lookup.epsilon_output,
         "q_actual": control.hand_configuration.get_output_port(),
@@ -500,6 +509,7 @@ def add_logging(builder: DiagramBuilder, perception: Perception, control: Contro
         "found": perception.estimator.found_output,
         "broken": control.torque_switch.broken_output,
         "servo": control.sequencer.servo_output,
+        "finger_goal": control.sequencer.finger_goal_output,
         "motion": control.motion.state_output,
     }
     if perception.hand is not None:

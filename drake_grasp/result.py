@@ -71,6 +71,8 @@ LOG_COLUMNS = {
                       "of which from the hand (N)"],
     "servo": ["time (s)", "horizon solve time (s)", "solver succeeded (0 or 1)",
               "largest keep-out slack (m)"],
+    "finger_goal": ["time (s)", "horizon's spread (rad)", "horizon's inner 1 (rad)",
+                    "horizon's inner 2 (rad)", "horizon's inner 3 (rad)"],
     "motion": ["time (s)"] + [f"filter {name}" for name in (
         "x (m)", "y (m)", "z (m)", "θx (rad)", "θy (rad)", "θz (rad)", "vx (m/s)", "vy (m/s)",
         "vz (m/s)", "ωx (rad/s)", "ωy (rad/s)", "ωz (rad/s)")],
@@ -206,6 +208,8 @@ class GraspResult:
 #: What a null in a log means.
 LOG_NULLS = {"object_position": "the estimate: no trusted estimate at that time",
              "servo": "no horizon was solved in that tick (waiting, or latched)",
+             "finger_goal": "the horizon did not plan the fingers in that tick (no solve, "
+                            "or the fingers not its unknowns)",
              "epsilon": "ε is not finite (the hand infinitely far from the target)"}
 
 

@@ -10,7 +10,7 @@ PACKAGE = Path(__file__).parents[1] / "drake_grasp"
 
 #: Each unit's layer: a unit imports only units of lower layers (and itself).
 LAYERS = {
-    "cga": 0,
+    "cga": 0, "vectors": 0,
     "fields": 1, "hand": 1, "objects": 1, "demo": 1,
     "grasping": 2, "strict_yaml": 2, "hold_test": 2,
     "perception": 3,

@@ -29,6 +29,14 @@ def test_after_a_move_only_the_horizon_keeps_the_links_off_the_object(planner, d
         assert result.servo["solves"] > 100 and result.servo["failed"] == 0
         solved = result.logs["servo"]
         assert np.isfinite(solved[:, 1]).any() and np.nanmax(solved[:, 1]) > 0.0
+        # The horizon planned the fingers until the latch, and they went where it said.
+        planned, phase = result.logs["finger_goal"], result.logs["phase"]
+        before = phase[:, 1] < Phase.CLOSE
+        assert np.isfinite(planned[before, 1:]).all(axis=1).mean() > 0.9
+        # (The latching tick's own solve, in the reach before it latched, is the last.)
+        assert not np.isfinite(planned[~before, 1:][1:]).any()
+        q_actual = result.logs["q_actual"]
+        np.testing.assert_allclose(q_actual[before][-1, 1:], planned[before][-2, 1:], atol=0.05)
     else:
         touched = {contact["body"] for contact in result.contacts_before_grasp}
         assert touched and not any(name.endswith("tip") for name in touched)

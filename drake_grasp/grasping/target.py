@@ -37,6 +37,7 @@ from ..hand import BarrettKinematics, BarrettParams, decoupled
 from ..hand.params import SPREAD_SIGNS
 from ..objects.distance import SurfaceDistance
 from ..objects.surface import ParametricSurface
+from ..vectors import cross
 from .candidates import GraspCandidate, ObjectModel
 from .planner import object_model, support_plane, unit_up
 from .styles import style_of
@@ -693,7 +694,7 @@ def _hand_frames(kinematics: BarrettKinematics, q: ArrayLike) -> np.ndarray:
 
     def frame(origin: np.ndarray, x: np.ndarray, y: np.ndarray) -> np.ndarray:
         T = np.zeros(origin.shape[:-1] + (4, 4))
-        T[..., :3, 0], T[..., :3, 1], T[..., :3, 2] = x, y, np.cross(x, y)
+        T[..., :3, 0], T[..., :3, 1], T[..., :3, 2] = x, y, cross(x, y)
         T[..., :3, 3], T[..., 3, 3] = origin, 1.0
         return T
 
@@ -704,13 +705,13 @@ def _hand_frames(kinematics: BarrettKinematics, q: ArrayLike) -> np.ndarray:
         if SPREAD_SIGNS[k]:
             axis = np.array([SPREAD_SIGNS[k] * p.Aw, 0.0, p.Dw])
             along = unit((x1 - axis) * [1.0, 1.0, 0.0])
-            frames.append(frame(np.broadcast_to(axis, along.shape), along, np.cross(up, along)))
+            frames.append(frame(np.broadcast_to(axis, along.shape), along, cross(up, along)))
         pad = (hand.fingertips[..., k, :] - x3) / p.D3     # the outer link's inner normal
         z = hand.axes.direction[..., k, 1, :]
-        flip = np.where(np.sum(np.cross(z, unit(x3 - x2)) * pad, axis=-1) < 0, -1.0, 1.0)
+        flip = np.where(np.sum(cross(z, unit(x3 - x2)) * pad, axis=-1) < 0, -1.0, 1.0)
         for origin, end in ((x1, x2), (x2, x3)):
             x = unit(end - origin)
-            frames.append(frame(origin, x, flip[..., None] * np.cross(z, x)))
+            frames.append(frame(origin, x, flip[..., None] * cross(z, x)))
         frames.append(frame(x3, frames[-1][..., :3, 0], frames[-1][..., :3, 1]))
     return np.stack(frames, axis=-3)
 

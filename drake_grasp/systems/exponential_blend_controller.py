@@ -34,6 +34,11 @@ class ExponentialBlendController(LeafSystem):
     latched : vector (1)
         GraspSequencer's ``latched``: > 0.5 once the grasp is latched, when ε counts as
         0 and the target angles are squeezed.
+    finger_goal : vector (4), optional
+        GraspSequencer's ``finger_goal``: where the receding horizon has the fingers a
+        tick on. While it is finite (before the latch, in a tick the horizon planned
+        them) the pre-shape law steps towards it instead of towards α_d, which the
+        horizon takes as its goal.
 
     Output ports
     ------------
@@ -64,6 +69,7 @@ class ExponentialBlendController(LeafSystem):
         self.q_actual_input = self.DeclareVectorInputPort(name="q_actual", size=4)
         self.epsilon_input = self.DeclareVectorInputPort(name="epsilon", size=1)
         self.latched_input = self.DeclareVectorInputPort(name="latched", size=1)
+        self.finger_goal_input = self.DeclareVectorInputPort(name="finger_goal", size=4)
         # State: the command q_c (4) and its last rate (4).
         self._state = self.DeclareDiscreteState(8)
         self.DeclareInitializationDiscreteUpdateEvent(weak(self.Initialize))
@@ -79,7 +85,7 @@ class ExponentialBlendController(LeafSystem):
 
     def Update(self, context: Context, state: DiscreteValues) -> None:
         q_command = context.get_discrete_state(self._state).value()[:4]
-        q_next, rate = self.law.command(q_command, self.blend(context),
+        q_next, rate = self.law.command(q_command, self.goal(context),
                                         self.q_actual_input.Eval(context))
         state.get_mutable_vector(self._state).SetFromVector(np.r_[q_next, rate])
 
@@ -92,6 +98,16 @@ class ExponentialBlendController(LeafSystem):
                    else self.q_preshape_input.Eval(context))
         return self.law.blend(q_target, alpha_a, self.epsilon_input.Eval(context)[0],
                               self.latched_input.Eval(context)[0] > 0.5, q_reach)
+
+    def goal(self, context: Context) -> np.ndarray:
+        """What this tick steps towards: the horizon's ``finger_goal`` where it is given
+        (finite, before the latch, with the pre-shape law), else α_d."""
+        if (self.law.config.law == "preshape" and self.finger_goal_input.HasValue(context)
+                and self.latched_input.Eval(context)[0] <= 0.5):
+            finger_goal = self.finger_goal_input.Eval(context)
+            if np.all(np.isfinite(finger_goal)):
+                return finger_goal
+        return self.blend(context)
 
     def CalcBlend(self, context: Context, output: BasicVector) -> None:
         output.SetFromVector(self.blend(context))

@@ -3,6 +3,8 @@ targets; the phases are :class:`~drake_grasp.policy.GraspPhases`', and with a
 :class:`~drake_grasp.servo.HorizonServo` its receding horizon moves the palm before the
 latch."""
 
+from typing import NamedTuple
+
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform
@@ -12,6 +14,18 @@ from ..policy import GraspPhases, Phase, SequencerConfig, SequencerState
 from ..servo import Goal, HorizonServo, ServoPlan, displacement
 from ..wrist import wrist_positions
 from .callbacks import weak
+
+
+class _Tick(NamedTuple):
+    """The sequencer's state after a tick."""
+
+    grasp: SequencerState
+    wrist: np.ndarray               # the wrist's commanded joints (6)
+    wrist_rate: np.ndarray          # and their rates (6)
+    plan: ServoPlan | None          # the last solve (the next one's warm start)
+    solved: bool                    # whether this tick solved
+    T_WH_previous: np.ndarray       # the palm's commanded pose a tick before
+    fingers_planned: bool           # whether this tick's solve planned the fingers
 
 
 class GraspSequencer(LeafSystem):
@@ -32,6 +46,9 @@ class GraspSequencer(LeafSystem):
     hand_configuration : vector (4)
         The hand's joint angles q, which place its parts in the horizon; read only with a
         servo.
+    q_blend, q_desired : vector (4), vector (8), optional
+        The finger controller's α_d of eq. 59 and its command (q_c, q̇_c). Where both are connected (and ``servo.config.fingers``) the
+        horizon plans the fingers too, from q_c towards α_d.
 
     Output ports
     ------------
@@ -47,11 +64,17 @@ class GraspSequencer(LeafSystem):
         keep-out slack (m); NaN in ticks without a solve.
     horizon : abstract (N, 4, 4) array
         This tick's planned palm poses (empty in a tick without a solve), for drawing.
+    finger_goal : vector (4)
+        Where the horizon has the fingers' command two steps on, which the finger
+        controller reaches at its next tick (its input of that name: the two tick in
+        step, each reading the other's last output); NaN in a tick without a solve of the
+        fingers.
 
     The state (abstract) is the :class:`~drake_grasp.policy.SequencerState`, the wrist's
     commanded joints and rates, the last :class:`~drake_grasp.servo.ServoPlan` (the
-    next solve's warm start), whether this tick solved, and the palm's commanded pose a
-    tick ago (its velocity), stepped every ``period`` s.
+    next solve's warm start), whether this tick solved, the palm's commanded pose a
+    tick before (its velocity) and whether this tick's solve planned the fingers,
+    stepped every ``period`` s.
 
     Parameters
     ----------
@@ -84,8 +107,10 @@ class GraspSequencer(LeafSystem):
         self.object_velocity_input = self.DeclareVectorInputPort(name="object_velocity", size=6)
         self.hand_configuration_input = self.DeclareVectorInputPort(name="hand_configuration",
                                                                     size=4)
-        initial = (self.phases.start(T_WH_start), wrist_positions(T_WH_start), np.zeros(6),
-                   None, False, T_WH_start)
+        self.q_blend_input = self.DeclareVectorInputPort(name="q_blend", size=4)
+        self.q_desired_input = self.DeclareVectorInputPort(name="q_desired", size=8)
+        initial = _Tick(self.phases.start(T_WH_start), wrist_positions(T_WH_start),
+                        np.zeros(6), None, False, T_WH_start, False)
         self._state = self.DeclareAbstractState(AbstractValue.Make(initial))
         self.DeclarePeriodicUnrestrictedUpdateEvent(period_sec=self.phases.period,
                                                     offset_sec=0.0, update=weak(self.Step))
@@ -102,9 +127,13 @@ class GraspSequencer(LeafSystem):
         self.horizon_output = self.DeclareAbstractOutputPort(
             "horizon", lambda: AbstractValue.Make(np.zeros((0, 4, 4))),
             weak(self.CalcHorizon), prerequisites_of_calc=ticket)
+        self.finger_goal_output = self.DeclareVectorOutputPort(
+            name="finger_goal", size=4, calc=weak(self.CalcFingerGoal),
+            prerequisites_of_calc=ticket)
 
     def Step(self, context: Context, state: State) -> None:
-        grasp, q, _, plan, _, T_WH_previous = context.get_abstract_state(self._state).get_value()
+        last: _Tick = context.get_abstract_state(self._state).get_value()
+        grasp, q, plan = last.grasp, last.wrist, last.plan
         period = self.phases.period
         velocity = (self.object_velocity_input.Eval(context)
                     if self.object_velocity_input.HasValue(context) else np.zeros(6))
@@ -114,15 +143,21 @@ class GraspSequencer(LeafSystem):
             servo = self.servo
             T_WO = self.X_WO_input.Eval(context).GetAsMatrix4()
             hand_q = self.hand_configuration_input.Eval(context)
-            palm_velocity = displacement(T_WH_previous, grasp.T_WH) / period
+            palm_velocity = displacement(last.T_WH_previous, grasp.T_WH) / period
+            plans_fingers = (servo.config.fingers and self.q_blend_input.HasValue(context)
+                             and self.q_desired_input.HasValue(context))
+            q_goal = self.q_blend_input.Eval(context) if plans_fingers else None
+            command = (self.q_desired_input.Eval(context) if plans_fingers
+                       else np.r_[hand_q, np.zeros(4)])
 
             def move(phase: Phase, T_from: np.ndarray, goal: np.ndarray, distance: float,
                      angle: float) -> np.ndarray:
                 if distance <= 0.0 and angle <= 0.0:
                     return T_from
                 warm = None if plan is None else plan.solution
-                solved.append(servo.plan(T_from, palm_velocity, Goal(goal, distance, angle),
-                                         T_WO, velocity, hand_q, warm))
+                solved.append(servo.plan(T_from, palm_velocity,
+                                         Goal(goal, distance, angle, q_goal), T_WO, velocity,
+                                         hand_q, warm, command[:4], command[4:]))
                 return solved[-1].T_WH_next
 
         T_WH_now = grasp.T_WH
@@ -132,20 +167,23 @@ class GraspSequencer(LeafSystem):
             self.X_WH_target_input.Eval(context).GetAsMatrix4(), velocity[:3], move)
         q_next = wrist_positions(grasp.T_WH, q)
         state.get_mutable_abstract_state(self._state).set_value(
-            (grasp, q_next, (q_next - q) / period, solved[-1] if solved else plan,
-             bool(solved), T_WH_now))
+            _Tick(grasp, q_next, (q_next - q) / period, solved[-1] if solved else plan,
+                  bool(solved), T_WH_now, bool(solved) and q_goal is not None))
 
     def grasp_state(self, context: Context) -> SequencerState:
         """The phase machine's state now."""
-        return context.get_abstract_state(self._state).get_value()[0]
+        return self._tick(context).grasp
 
     def phase(self, context: Context) -> Phase:
         """The current phase."""
         return self.grasp_state(context).phase
 
+    def _tick(self, context: Context) -> _Tick:
+        return context.get_abstract_state(self._state).get_value()
+
     def CalcWrist(self, context: Context, output: BasicVector) -> None:
-        _, q, rate, *_ = context.get_abstract_state(self._state).get_value()
-        output.SetFromVector(np.r_[q, rate])
+        tick = self._tick(context)
+        output.SetFromVector(np.r_[tick.wrist, tick.wrist_rate])
 
     def CalcLatched(self, context: Context, output: BasicVector) -> None:
         output.SetFromVector([float(self.grasp_state(context).latched)])
@@ -154,10 +192,17 @@ class GraspSequencer(LeafSystem):
         output.SetFromVector([float(self.phase(context))])
 
     def CalcServo(self, context: Context, output: BasicVector) -> None:
-        _, _, _, plan, fresh, _ = context.get_abstract_state(self._state).get_value()
-        output.SetFromVector([np.nan] * 3 if not fresh else
-                             [plan.solve_time, float(plan.success), plan.slack])
+        tick = self._tick(context)
+        plan = tick.plan
+        output.SetFromVector([plan.solve_time, float(plan.success), plan.slack]
+                             if tick.solved and plan is not None else [np.nan] * 3)
 
     def CalcHorizon(self, context: Context, output: AbstractValue) -> None:
-        _, _, _, plan, fresh, _ = context.get_abstract_state(self._state).get_value()
-        output.set_value(plan.poses if fresh else np.zeros((0, 4, 4)))
+        tick = self._tick(context)
+        output.set_value(tick.plan.poses if tick.solved and tick.plan is not None
+                         else np.zeros((0, 4, 4)))
+
+    def CalcFingerGoal(self, context: Context, output: BasicVector) -> None:
+        tick = self._tick(context)
+        output.SetFromVector(tick.plan.joints[1] if tick.fingers_planned and tick.plan is not None
+                             else np.full(4, np.nan))

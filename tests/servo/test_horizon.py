@@ -2,7 +2,9 @@
 straight screw in free space, keeps within its speed and acceleration limits, keeps the
 hand clear of the object and the table (checked with Drake's signed distances, an
 oracle independent of the servo's own sampled distance), lets the goal's own contacts
-come near, and says when a part had to be let inside its margin."""
+come near, says when a part had to be let inside its margin, and moves the fingers
+towards their goal at their top speed, within their limits, without closing them into
+the object."""
 
 import numpy as np
 import pytest
@@ -12,7 +14,7 @@ from drake_grasp.config import ConfigError
 from drake_grasp.grasping import support_plane
 from drake_grasp.grasping.clearance import HandAndObject
 from drake_grasp.objects import make_object
-from drake_grasp.policy import screw_step
+from drake_grasp.policy import FingerConfig, screw_step
 from drake_grasp.servo import Goal, HorizonServo, ServoConfig, displacement
 
 PERIOD = 0.01
@@ -167,6 +169,77 @@ def test_the_goal_moves_with_the_object():
     # At the goal already, it moves along with it at 3 cm/s.
     assert np.allclose(reference[:, 0], 0.03 * PERIOD * np.arange(1, 11))
     assert np.allclose(reference[:, 1:], 0.0)
+
+
+def test_the_fingers_go_to_their_goal_at_their_top_speed_within_their_limits(cylinder):
+    _, servo, T_WO = cylinder
+    T = pose([0.3, 0.3, 0.3])                                   # far from the cylinder
+    goal = Goal(T, SPEED, TURN, q_goal=np.array([0.5, 3.0, 1.0, 0.2]))
+    q, rate, joints = np.zeros(4), np.zeros(4), [np.zeros(4)]
+    for _ in range(200):
+        plan = servo.plan(T, np.zeros(6), goal, T_WO, np.zeros(6), q, None, q, rate)
+        rate, q = (plan.joints[0] - q) / PERIOD, plan.joints[0]
+        joints.append(q)
+    joints = np.array(joints)
+    top = np.array(FingerConfig().max_speed) * PERIOD
+    assert np.all(np.abs(np.diff(joints, axis=0)) <= top * 1.002)    # OSQP's eps_rel
+    upper = servo.kinematics.params.upper_limits
+    np.testing.assert_allclose(joints[-1], [0.5, upper[1], 1.0, 0.2], atol=1e-4)
+    # Up to speed at once but for the effort of the first step: the inner joint of
+    # finger 1 takes a tick or two longer than at top speed throughout.
+    ticks = np.argmax(joints[:, 1] >= upper[1] - 1e-4)
+    assert ticks <= np.ceil(upper[1] / top[1]) + 2
+    # Without a finger goal they are held.
+    plan = servo.plan(T, np.zeros(6), Goal(T, SPEED, TURN), T_WO, np.zeros(6), q)
+    np.testing.assert_array_equal(plan.joints, np.tile(q, (servo.config.steps, 1)))
+
+
+def test_the_parts_jacobians_move_the_points_as_the_joints_do(cylinder):
+    _, servo, _ = cylinder
+    T = pose([0.1, -0.2, 0.3], Rotation.from_euler("xyz", [2.5, 0.3, -0.7]).as_matrix())
+    q, dq = np.array([0.4, 0.9, 0.6, 1.2]), np.array([1.0, -2.0, 1.5, 0.5]) * 1e-3
+    index = np.arange(0, len(servo.hand_points(T, q)), 7)
+    J = servo.point_jacobians(T, q, index)
+    moved = HorizonServo(servo.config, PERIOD, make_object("cylinder")).hand_points(
+        T, q + dq, index) - servo.hand_points(T, q, index)
+    # A millimetre-radian step: first order to within its square times the reach.
+    np.testing.assert_allclose(J @ dq, moved, atol=0.15 * 1e-5)
+    assert np.abs(moved).max() > 1e-4                           # the step moves them
+
+
+def test_the_fingers_do_not_close_into_the_object():
+    obj = make_object("sphere")
+    servo = HorizonServo(ServoConfig(), PERIOD, obj)
+    oracle = HandAndObject(obj)
+    # The palm down, the sphere under it between the open fingers; the fingers' goal
+    # closes them through it.
+    T = pose([0.0, 0.0, 0.3])
+    T_WO = np.eye(4)
+    T_WO[:3, 3] = T[:3, :3] @ [0.0, 0.0, 0.13] + T[:3, 3]
+    q_goal = np.array([0.0, 1.8, 1.8, 1.8])
+
+    def nearest(T_WH, q):                  # Drake's signed distance, hand to object
+        return min(d for (_, other), d in oracle.distances(np.linalg.solve(T_WO, T_WH), q,
+                                                           0.1).items() if other == "object")
+
+    assert nearest(T, q_goal) < -0.01                           # the goal is inside
+    goal = Goal(T, SPEED, TURN, q_goal=q_goal)
+    poses, joints, plans = [T], [np.zeros(4)], []
+    velocity, rate, warm = np.zeros(6), np.zeros(4), None
+    for _ in range(150):
+        q = joints[-1]
+        plan = servo.plan(poses[-1], velocity, goal, T_WO, np.zeros(6), q, warm, q, rate)
+        velocity = displacement(poses[-1], plan.T_WH_next) / PERIOD
+        rate, warm = (plan.joints[0] - q) / PERIOD, plan.solution
+        poses.append(plan.T_WH_next)
+        joints.append(plan.joints[0])
+        plans.append(plan)
+    distances = [nearest(T_WH, q) for T_WH, q in zip(poses[::5], joints[::5])]
+    tolerance = servo.config.contact_tolerance
+    assert min(distances) > -tolerance - 0.001, min(distances)
+    # They closed until they touched it (the goal's own contacts come to it).
+    assert joints[-1][1:].min() > 0.8 and distances[-1] < 0.003
+    assert all(plan.success for plan in plans)
 
 
 @pytest.mark.parametrize("text, message", [

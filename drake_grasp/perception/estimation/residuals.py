@@ -11,6 +11,7 @@ from scipy.spatial import cKDTree
 from ...cga import Motor, to_matrix
 from ..rig import StereoRigParams
 from ..silhouette import SilhouetteModel
+from ...vectors import cross
 from .config import EstimatorConfig
 from .views import View, project
 
@@ -67,12 +68,6 @@ def huber_weights(r: np.ndarray, delta: float) -> np.ndarray:
     """The iteratively-reweighted least-squares weights of the Huber loss."""
     a = np.abs(r)
     return np.where(a <= delta, 1.0, delta / np.maximum(a, 1e-12))
-
-
-def cross_rows(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Row-wise a × b for (N, 3) arrays (np.cross costs more at this size)."""
-    return np.stack([a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1], a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2],
-                     a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]], axis=1)
 
 
 class OutlineResiduals:
@@ -192,7 +187,7 @@ class OutlineResiduals:
         a = np.stack([direction[:, 0] * f / z, direction[:, 1] * f / z,
                       -(direction[:, 0] * local[:, 0] + direction[:, 1] * local[:, 1])
                       * f / z**2], axis=1)
-        return np.concatenate([cross_rows(points, a), a], axis=1)
+        return np.concatenate([cross(points, a), a], axis=1)
 
     def consistency(self, view: View, samples: np.ndarray, uv: np.ndarray,
                     normals: np.ndarray, points: np.ndarray, local: np.ndarray,
@@ -237,4 +232,4 @@ class OutlineResiduals:
         return error, -weight * sides[wrong, None] * rows, pairs
 
 
-__all__ = ["FitOptions", "Fit", "OutlineResiduals", "huber", "huber_weights", "cross_rows"]
+__all__ = ["FitOptions", "Fit", "OutlineResiduals", "huber", "huber_weights"]
