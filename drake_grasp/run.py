@@ -22,6 +22,11 @@ from .config import Scenario
 from .hold_test import HoldTestRecord
 from .policy import Phase
 from .result import CONTACT_FORCE, GraspResult, judge
+from .systems.callbacks import timed
+
+#: The section of a run's :class:`~drake_grasp.systems.callbacks.CallbackTimes` that holds
+#: the simulator's own time: the plant, its contact, the framework, and the C++ systems.
+ADVANCE = "Simulator.AdvanceTo (Drake's C++)"
 
 
 def _object_contact_forces(loop: ClosedLoop, context: Context) -> tuple[float, float]:
@@ -127,10 +132,11 @@ def _simulate(loop: ClosedLoop, scenario: Scenario, meshcat: Meshcat | None,
         simulator.Initialize()
         while t < scenario.duration - 1e-9:
             t = min(t + step, scenario.duration)
-            while disturbances and disturbances[0].time <= t:   # each at its own time
-                simulator.AdvanceTo(max(disturbances[0].time, context.get_time()))
-                _move_object(loop, plant_context, disturbances.pop(0).offset)
-            simulator.AdvanceTo(t)
+            with timed(ADVANCE):           # Drake's own time, when timed (CallbackTimes)
+                while disturbances and disturbances[0].time <= t:   # each at its own time
+                    simulator.AdvanceTo(max(disturbances[0].time, context.get_time()))
+                    _move_object(loop, plant_context, disturbances.pop(0).offset)
+                simulator.AdvanceTo(t)
             phase = sequencer.phase(sequencer_context)
             T_WO = plant.EvalBodyPoseInWorld(plant_context, body).GetAsMatrix4()
             T_WH = plant.EvalBodyPoseInWorld(plant_context, loop.parts.palm).GetAsMatrix4()

@@ -161,10 +161,10 @@ class Goal:
 class ServoPlan:
     """One solve: the palm's next commanded pose ``T_WH_next`` (4x4), the horizon's poses
     (N, 4, 4) and commanded joint angles ``joints`` (N, 4: the fingers' command held
-    where they are not the horizon's), the wall time (s) of the whole tick (the reference, the hand's points and
-    distances, the rows and OSQP), whether the solver succeeded, the largest slack
-    used (m: 0 when every part kept its margin), and the solution (scaled) to warm-start
-    the next solve from."""
+    where they are not the horizon's), the wall time (s) of the whole tick (the
+    reference, the hand's points and distances, the rows and OSQP), whether the solver
+    succeeded, the largest slack used (m: 0 when every part kept its margin), and the
+    solution (scaled) to warm-start the next solve from."""
 
     T_WH_next: np.ndarray
     poses: np.ndarray
@@ -386,7 +386,8 @@ class HorizonServo:
         q_c = q if q_command is None else np.asarray(q_command, dtype=float)
         fingers = config.fingers and goal.q_goal is not None
         R = SCALE * np.hstack([self.reference(T_WH, goal, T_WO, object_velocity),
-                               self.joint_reference(q_c, goal.q_goal)]).ravel()
+                               self.joint_reference(q_c, goal.q_goal if fingers else None)
+                               ]).ravel()
         u = SCALE * np.r_[velocity,
                           np.zeros(JOINTS) if q_rate is None or not fingers else q_rate] * dt
         c = np.zeros(n)

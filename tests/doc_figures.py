@@ -1355,7 +1355,7 @@ add(RESULTS_MD, Row(SOLVE_TABLE, "failed solves"), SERVO,
                                  for k in ("failed_solves", "solves")]),
      lambda v: f"{v[0]} of {v[1]:,}"))
 add(RESULTS_MD, "**Held no worse: met (60/60 against 59/60). The real-time factor", SERVO,
-    ("0.99×", "targets[what=easy protocol: real-time factor, horizon / straight (medians)]"
+    ("0.95×", "targets[what=easy protocol: real-time factor, horizon / straight (medians)]"
      ".measured", "{}×"))
 add(README, "10/10 with nothing but the fingertips touching it before the grasp, and 10/10",
     SERVO,
@@ -1363,19 +1363,21 @@ add(README, "10/10 with nothing but the fingertips touching it before the grasp,
     ("and 10/10", "groups.servo_moves_nearest.horizon.held", "and {}/10"))
 add(README, "reach); on a conveyor at 3 cm/s it was held 10/10 with the prediction", SERVO,
     ("10/10 with the prediction", "groups.servo_conveyor.True.held", "{}/10 with the prediction"))
-add(README, "the grasp 1.02 mm (10/10 without,", SERVO,
-    ("1.02 mm", "groups.servo_conveyor.True.pose_error_mm_median", "{:.2f} mm"),
+add(README, "the grasp 0.84 mm (10/10 without,", SERVO,
+    ("0.84 mm", "groups.servo_conveyor.True.pose_error_mm_median", "{:.2f} mm"),
     ("1.97 mm behind", "groups.servo_conveyor.False.pose_error_mm_median", "{:.2f} mm behind"),
-    ("17.8 s late", "groups.servo_conveyor.False.grasp_time_s_max", "{:.1f} s late"))
-add(README, "servo's tick (its rows and its solve) took a median 1.87 ms", SERVO,
-    ("1.87 ms", "targets[what=solve: median (ms)].measured", "{} ms"))
+    ("17.6 s late", "groups.servo_conveyor.False.grasp_time_s_max", "{:.1f} s late"))
+add(README, "servo's tick (its rows and its solve) took a median 2.67 ms", SERVO,
+    ("2.67 ms", "targets[what=solve: median (ms)].measured", "{} ms"),
+    ("p95 6.56 ms", "targets[what=solve: p95 (ms, the trials' median; worst trial beside)]"
+     ".measured", lambda v: f"p95 {v.split()[0]} ms"))
 add(README, "3 and 10 ms met). On the easy protocol", SERVO,
     ("60/60", ("groups.servo_standard.horizon.held", "groups.servo_standard.horizon.trials"),
      "{}/{}"),
     ("59/60", ("groups.servo_standard.straight.held", "groups.servo_standard.straight.trials"),
      "{}/{}"))
-add(README, "(the bottle at seed 3 struck on the approach), at 0.99× its real-time", SERVO,
-    ("0.99×", "targets[what=easy protocol: real-time factor, horizon / straight (medians)]"
+add(README, "(the bottle at seed 3 struck on the approach), at 0.95× its real-time", SERVO,
+    ("0.95×", "targets[what=easy protocol: real-time factor, horizon / straight (medians)]"
      ".measured", "{}×"))
 # Not checked here (issue 18): docs/results.md's "1.53 s", "10 ms later", "111 N" (the
 # trial records' prose, servo/servo_moves_nearest/trials.jsonl), "2 mm behind" (3 cm/s over
@@ -1386,4 +1388,9 @@ add(README, "(the bottle at seed 3 struck on the approach), at 0.99× its real-t
 # default scenario at one hour), "0.44" (grasp_palm_first.json, checked where README
 # quotes it), "3.3 against 3.5 ms" (a one-off sequence), "1,912 points", "a tenth of a
 # millisecond" (one-off timings); the config's values (5 mm, 3 m/s², 20 rad/s², ten
-# periods, 8 guarded rows); README's "612 tests" and its time (test-suite timings).
+# periods, 8 guarded rows, 100 unknowns, ρ = 100, λ = 300); README's test count and time
+# (test-suite timings); "449 solves", "1.67 s of the run's 33.3 s" (one cProfile run),
+# "0.99×" of 892e7e1's run (the history of servo.json), "about 0.7 ms a tick" (the moves'
+# medians before and after, servo/servo_moves/trials.jsonl against its history), the
+# hand frames' "775-825 µs" and the rest (one-off timings), "1.5 mm" and "0.3 mm" (the
+# slack price's test case, run by hand).

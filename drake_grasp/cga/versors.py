@@ -11,12 +11,13 @@ in docs/conventions.md.
 
 from __future__ import annotations
 
+import math
 from typing import TYPE_CHECKING, TypeVar, overload
 
 import numpy as np
 from numpy.typing import ArrayLike
 
-from . import kernels
+from . import kernels, single
 from .kernels import (EUCLIDEAN_BIVECTOR, INFINITY_PSEUDOSCALAR, INFINITY_VECTOR,
                       bivector_from_vector, vector_from_bivector)
 from .multivector import Multivector
@@ -44,6 +45,7 @@ def _mask(positions: ArrayLike) -> np.ndarray:
 
 _MOTOR_MASK = _mask(COORDINATES)
 _BIVECTOR_MASK = _mask(np.r_[EUCLIDEAN_BIVECTOR, INFINITY_VECTOR])
+_NOT_BIVECTOR = tuple(int(i) for i in np.flatnonzero(~_BIVECTOR_MASK))
 _SMALL_ANGLE = 1e-3
 
 
@@ -99,8 +101,16 @@ def _motor_product_table() -> np.ndarray:
     return table.reshape(64, 8)
 
 
+def _single(m: single.Coordinates) -> Motor:
+    """The Motor of one motor's coordinates given as Python floats."""
+    return Motor(np.array(single.dense(m)))
+
+
 def _motor_product(A: Motor, B: Motor) -> Motor:
     """A B for two Motors, on their coordinates (exact for large translations)."""
+    if A.values.ndim == 1 and B.values.ndim == 1:
+        return _single(single.product(single.coordinates(A.values.tolist()),
+                                      single.coordinates(B.values.tolist())))
     a, b = coordinates(A), coordinates(B)
     outer = (a[..., :, None] * b[..., None, :]).reshape(np.broadcast_shapes(
         a.shape[:-1], b.shape[:-1]) + (64,))
@@ -298,6 +308,13 @@ def sandwich(V: Multivector, X: Multivector) -> Multivector:
     any other versor through two dense products. For reflections use :func:`reflect`.
     """
     if isinstance(V, Motor):
+        if V.values.ndim == 1 and X.values.ndim == 1:
+            x = X.values.tolist()
+            if not any(x[:1] + x[6:]):                       # grade 1 alone: a point
+                values = np.zeros(kernels.SIZE)
+                values[1:6] = single.act_on_vector(single.coordinates(V.values.tolist()),
+                                                   x[1:6])
+                return type(X)(values)
         return type(X)(_motor_action(coordinates(V), X.values))
     values = kernels.bilinear(
         kernels.bilinear(V.values, X.values, kernels.S_GEOMETRIC),
@@ -404,6 +421,13 @@ def motor_exp(B: Multivector) -> Motor:
     Motor
     """
     values = B.values
+    if values.ndim == 1:
+        b = values.tolist()
+        scale = max(map(abs, b))
+        if (math.isfinite(sum(b))
+                and max(abs(b[i]) for i in _NOT_BIVECTOR) <= 1e-12 * scale
+                and max(abs(b[i] - b[i + 1]) for i in (8, 11, 13)) <= 1e-12 * scale):
+            return _single(single.exp(b[6], b[7], b[10], b[8], b[11], b[13]))
     for bad, reason in _structure_problems(values, _BIVECTOR_MASK,
                                            "a motor bivector (e12, e13, e23, e_i∧e∞)", 1e-12):
         if np.any(bad):
@@ -451,6 +475,14 @@ def motor_log(M: Multivector) -> Multivector:
     Multivector
         Blades e12, e13, e23, e_i4 and e_i5 only.
     """
+    if isinstance(M, Motor) and M.values.ndim == 1:
+        b12, b13, b23, t1, t2, t3 = single.log(single.coordinates(M.values.tolist()))
+        out = np.zeros(kernels.SIZE)
+        out[6], out[7], out[10] = b12, b13, b23
+        out[8] = out[9] = t1
+        out[11] = out[12] = t2
+        out[13] = out[14] = t3
+        return Multivector(out)
     m = coordinates(normalize_motor(M))
     m = np.where((m[..., 0] < 0)[..., None], -m, m)
     sin_phi = np.linalg.norm(m[..., 1:4], axis=-1)
@@ -479,6 +511,8 @@ def normalize_motor(M: Multivector) -> Motor:
     ValueError
         Where M is not a motor (see :func:`as_motor`).
     """
+    if isinstance(M, Motor) and M.values.ndim == 1:
+        return _single(single.normalize(single.coordinates(M.values.tolist())))
     m = coordinates(as_motor(M))
     S = np.sum(m[..., :4] ** 2, axis=-1)
     k = -_rigidity(m) / S

@@ -11,7 +11,7 @@ from pydrake.systems.sensors import ImageLabel16I
 from ..perception import EstimatorConfig, PoseEstimate, StereoRigParams
 from ..perception.estimation.hand import HandPoseEstimator
 from ..perception.estimation.views import SIDES
-from .callbacks import weak
+from .callbacks import timed, weak
 
 
 class CgaHandEstimator(LeafSystem):
@@ -99,7 +99,8 @@ class CgaHandEstimator(LeafSystem):
         _, correction = context.get_abstract_state(self._state).get_value()
         masks, occluders = [], []
         for side in SIDES:
-            labels = self.label_inputs[side].Eval(context).data[..., 0]
+            with timed("render: label image"):
+                labels = self.label_inputs[side].Eval(context).data[..., 0]
             masks.append(np.isin(labels, self._hand_labels))
             occluders.append(labels == self._object_label)
         measured = self.X_WH_measured_input.Eval(context).GetAsMatrix4()

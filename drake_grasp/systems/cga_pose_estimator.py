@@ -15,7 +15,7 @@ from ..objects.sdf import DEFAULT_COLOR
 from ..perception import (EstimatorConfig, PoseEstimate, PoseEstimator, StereoRigParams,
                           segment_by_color, segment_by_label)
 from ..perception.estimation.views import SIDES
-from .callbacks import weak
+from .callbacks import timed, weak
 
 
 class CgaPoseEstimator(LeafSystem):
@@ -124,16 +124,19 @@ class CgaPoseEstimator(LeafSystem):
         color_segmentation = self.estimator.config.segmentation == "color"
         masks, occluders = [], []
         for side in SIDES:
-            labels = (self.label_inputs[side].Eval(context).data[..., 0]
-                      if side in self.label_inputs else None)
+            labels = None
+            if side in self.label_inputs:
+                with timed("render: label image"):
+                    labels = self.label_inputs[side].Eval(context).data[..., 0]
             if not color_segmentation:          # the constructor made sure of both
                 assert labels is not None and self._object_label is not None
                 masks.append(segment_by_label(labels, self._object_label))
             else:        # an occluder may cut the object's mask in pieces: keep them
+                with timed("render: colour image"):
+                    color = self.color_inputs[side].Eval(context).data
                 masks.append(segment_by_color(
-                    self.color_inputs[side].Eval(context).data, self._color,
-                    min_area=(self.estimator.config.min_piece_area
-                              if len(self._occluder_labels) else None)))
+                    color, self._color, min_area=(self.estimator.config.min_piece_area
+                                                  if len(self._occluder_labels) else None)))
             occluders.append(np.isin(labels, self._occluder_labels)
                              if labels is not None and len(self._occluder_labels) else None)
         return masks, occluders

@@ -47,8 +47,9 @@ class GraspSequencer(LeafSystem):
         The hand's joint angles q, which place its parts in the horizon; read only with a
         servo.
     q_blend, q_desired : vector (4), vector (8), optional
-        The finger controller's α_d of eq. 59 and its command (q_c, q̇_c). Where both are connected (and ``servo.config.fingers``) the
-        horizon plans the fingers too, from q_c towards α_d.
+        The finger controller's α_d of eq. 59 and its command (q_c, q̇_c). Where both
+        are connected (and ``servo.config.fingers``) the horizon plans the fingers too,
+        from q_c towards α_d.
 
     Output ports
     ------------
@@ -65,10 +66,10 @@ class GraspSequencer(LeafSystem):
     horizon : abstract (N, 4, 4) array
         This tick's planned palm poses (empty in a tick without a solve), for drawing.
     finger_goal : vector (4)
-        Where the horizon has the fingers' command two steps on, which the finger
-        controller reaches at its next tick (its input of that name: the two tick in
-        step, each reading the other's last output); NaN in a tick without a solve of the
-        fingers.
+        The plan's second step of the fingers' command, which the finger controller
+        reaches at its next tick (its input of that name: the two systems tick together,
+        each reading the other's output of the tick before); NaN in a tick without a
+        solve of the fingers.
 
     The state (abstract) is the :class:`~drake_grasp.policy.SequencerState`, the wrist's
     commanded joints and rates, the last :class:`~drake_grasp.servo.ServoPlan` (the
@@ -139,6 +140,7 @@ class GraspSequencer(LeafSystem):
                     if self.object_velocity_input.HasValue(context) else np.zeros(6))
         solved: list[ServoPlan] = []
         move = None
+        q_goal = None                      # eq. 59's α_d, when the horizon plans the fingers
         if self.servo is not None:
             servo = self.servo
             T_WO = self.X_WO_input.Eval(context).GetAsMatrix4()

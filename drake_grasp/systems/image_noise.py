@@ -6,7 +6,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import Context, LeafSystem
 from pydrake.systems.sensors import ImageRgba8U
 
-from .callbacks import weak
+from .callbacks import timed, weak
 
 
 class ImageNoise(LeafSystem):
@@ -40,7 +40,8 @@ class ImageNoise(LeafSystem):
                                    self.input_port_ticket(self.color_image_input.get_index())})
 
     def CalcNoisy(self, context: Context, output: AbstractValue) -> None:
-        image = self.color_image_input.Eval(context)
+        with timed("render: colour image"):
+            image = self.color_image_input.Eval(context)
         rng = np.random.default_rng([self.seed, round(context.get_time() * 1e6)])
         data = image.data.astype(np.float32)
         data[..., :3] += rng.normal(0.0, self.sigma, data[..., :3].shape).astype(np.float32)
