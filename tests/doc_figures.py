@@ -357,10 +357,18 @@ add(README, "planning (all three styles)", "grasp_planning.json",
              lambda d: [o["median_seconds"] for o in d["objects"]]),
      lambda v: f"{10 * round(100 * min(v))}–{10 * round(100 * max(v))} ms"))
 add(README, "faster per point than kingdon's", "cga.json",
-    ("3.3 µs", "results.drake_grasp.geometric_product_us", "{:.1f} µs"),
+    ("3.1 µs", "results.drake_grasp.geometric_product_us", "{:.1f} µs"),
     ("10⁶ points", "points", lambda n: f"{tens(n)} points"),
-    ("9.0 ns/point", "results.drake_grasp.motor_on_points_ns_per_point", "{:.1f} ns/point"),
-    ("10.7×", "speedup_vs_kingdon_batched", "{:.1f}×"))
+    ("6.3 ns/point", "results.drake_grasp.motor_on_points_ns_per_point", "{:.1f} ns/point"),
+    ("8.7×", "speedup_vs_kingdon_batched", "{:.1f}×"))
+add(README, "a motor's log then exp 7.6 µs, Motor × Motor", "cga.json",
+    ("7.6 µs", "results.drake_grasp.log_exp_us", "{:.1f} µs"))
+add(README, "3.2 µs and a motor on one conformal point 3.4 µs", "cga.json",
+    ("3.2 µs", "results.drake_grasp.motor_product_us", "{:.1f} µs"),
+    ("3.4 µs", "results.drake_grasp.motor_on_conformal_point_us", "{:.1f} µs"),
+    ("2.1, 23 and 3.6 µs", ("results.pygafro.log_exp_us", "results.pygafro.motor_product_us",
+                            "results.pygafro.motor_on_conformal_point_us"),
+     lambda v: f"{v[0]:.1f}, {v[1]:.0f} and {v[2]:.1f} µs"))
 add(README, "fingertips agree to", "hand.json",
     ("2e-16 m", "max_deviation_m", "{:.0e} m"),
     ("10⁴", "configurations", tens))
@@ -422,34 +430,51 @@ add(RESULTS_MD, "writes `benchmarks/results/cga.json`)", "cga.json",
     ("Python 3.11.7", "machine.python", "Python {}"),
     ("numpy 2.4.6", "machine.numpy", "numpy {}"),
     ("kingdon 3.0.0", "results.kingdon.version", "kingdon {}"))
-add(RESULTS_MD, "Latest run of", "cga.json",
+add(RESULTS_MD, "pygafro 1.3.5 (the C++", "cga.json",
+    ("pygafro 1.3.5", "results.pygafro.version", "pygafro {}"))
+add(RESULTS_MD, "of 2026-12-25, with clifford", "cga.json",
     ("clifford 1.5.1", "results.clifford.version", "clifford {}"),
-    ("2026-12-13", "date", day))
-CGA = "| measurement | drake-grasp | kingdon | clifford |"
+    ("2026-12-25", "date", day))
+CGA = "| measurement | drake-grasp | kingdon | clifford | gafro |"
 add(RESULTS_MD, Row(CGA, "one dense geometric product"), "cga.json",
     (Cell(2), "results.drake_grasp.geometric_product_us", "{:.3g} µs"),
     (Cell(3), "results.kingdon.geometric_product_us", "{:.3g} µs"),
     (Cell(4), "results.clifford.geometric_product_us", "{:.3g} µs"),
-    (Cell(5), "targets[0].goal", goal),
-    (Cell(6), "targets[0].met", yes_no))
+    (Cell(6), "targets[0].goal", goal),
+    (Cell(7), "targets[0].met", yes_no))
 add(RESULTS_MD, Row(CGA, "one motor on one point (`transform_points`)"), "cga.json",
     (Cell(2), "results.drake_grasp.motor_on_point_us", "{:.3g} µs"),
     (Cell(3), "results.kingdon.motor_on_point_us", "{:.3g} µs"),
     (Cell(4), "results.clifford.motor_on_point_us", "{:.3g} µs"),
-    (Cell(5), "targets[1].goal", goal),
-    (Cell(6), "targets[1].met", yes_no))
+    (Cell(6), "targets[1].goal", goal),
+    (Cell(7), "targets[1].met", yes_no))
 add(RESULTS_MD, Row(CGA, "one motor on one point (`sandwich"), "cga.json",
     (Cell(2), "results.drake_grasp.motor_sandwich_on_point_us", "{:.3g} µs"))
 add(RESULTS_MD, Row(CGA, "one motor on 10⁶ points"), "cga.json",
     (Cell(2), "results.drake_grasp.motor_on_points_ns_per_point", "{:.3g} ns/point"),
     (Cell(3), "results.kingdon.motor_on_points_ns_per_point", "{:.3g} ns/point"),
-    (Cell(5), "targets[2].goal", goal),
-    (Cell(6), ("targets[2].met", "speedup_vs_kingdon_batched"),
+    (Cell(6), "targets[2].goal", goal),
+    (Cell(7), ("targets[2].met", "speedup_vs_kingdon_batched"),
      lambda v: f"{yes_no(v[0])}: {v[1]:.1f}×"))
-add(RESULTS_MD, "of a Motor went from", "cga.json",
-    ("25.8 µs", "results.drake_grasp.motor_sandwich_on_point_us", "{:.1f} µs"))
+for label, metric, index in (("a motor's log, then exp", "log_exp_us", 3),
+                             ("Motor × Motor", "motor_product_us", 4),
+                             ("a motor on one conformal point", "motor_on_conformal_point_us",
+                              5)):
+    add(RESULTS_MD, Row(CGA, label), "cga.json",
+        (Cell(2), f"results.drake_grasp.{metric}", "{:.3g} µs"),
+        (Cell(5), f"results.pygafro.{metric}", "{:.3g} µs"),
+        (Cell(6), f"targets[{index}].goal", goal),
+        (Cell(7), f"targets[{index}].met", yes_no))
+add(RESULTS_MD, "and 1.5e-10 (its log then exp", "cga.json",
+    ("1.5e-10", "results.pygafro.max_deviation_from_ours.log_exp", "{:.1e}"))
 add(RESULTS_MD, "its results agree with ours to", "cga.json",
     ("9e-16 m", "results.kingdon.max_deviation_from_ours_m", "{:.0e} m"))
+# Not checked here (issues 2 and 20): docs/results.md's ranges over other runs of
+# bench_cga (47-248 µs, 10.7×-12.9×, 9.0-10 and 86-104 ns/point, 6.3-9.6 and 55-59
+# ns/point, 6.1×-8.7×, the slow state's figures, 0.9-1.6×, 3.1-3.5×, 23-45 µs, the old
+# code's 135-176 µs and the rest of that interleaved pair: runs whose JSON was not kept),
+# "about 1 µs per array operation", "1.6×" (the machine's two states); README's
+# "10.7–12.9× in issue 2's runs" (cga.json's history).
 
 # ---------------------------------------------------------------- hand (issue 3)
 
