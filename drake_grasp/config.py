@@ -328,6 +328,12 @@ class Scenario:
     #: (exact in simulation), so a calibration error moves the grasp. The wrist is
     #: servoed in its own kinematics either way.
     hand_pose: str = choice("estimated", ("estimated", "measured"))
+    #: How often (Hz) the hand is fitted with ``hand_pose: estimated`` (at most the
+    #: cameras' ``rig.rate``): between fits the last fit's correction of the measured
+    #: palm (a calibration error, which does not change) places the seen hand. At 5 Hz
+    #: rather than every 15 Hz frame the grasps under a calibration error held alike
+    #: and the loop ran 13-37% faster (docs/results.md, "Speed").
+    hand_rate: float = number(5.0, low=0.0, low_open=True, high=240.0, unit="Hz")
 
     def check_more(self, path: str) -> None:
         for name, rules in DRAKE_FIELDS.items():
@@ -339,6 +345,10 @@ class Scenario:
             raise ConfigError(f"fingers.rate ({self.fingers.rate:g} /s) times control_period "
                               f"({self.control_period:g} s) must be at most 1: a tick's step "
                               "would overshoot the fingertips' error")
+        if self.hand_rate > self.rig.rate:
+            raise ConfigError(f"hand_rate ({self.hand_rate:g} Hz) must be at most rig.rate "
+                              f"({self.rig.rate:g} Hz): the hand is fitted to the cameras' "
+                              "frames")
         if self.rig.noise > 0 and self.estimator.segmentation != "color":
             raise ConfigError(f"rig.noise ({self.rig.noise:g}) is on the colour images; "
                               "estimator.segmentation is 'label', which does not read them "

@@ -1418,3 +1418,85 @@ add(README, "(the bottle at seed 3 struck on the approach), at 0.95× its real-t
 # medians before and after, servo/servo_moves/trials.jsonl against its history), the
 # hand frames' "775-825 µs" and the rest (one-off timings), "1.5 mm" and "0.3 mm" (the
 # slack price's test case, run by hand).
+
+
+# ---------------------------------------------------------------- speed (issue 20)
+PROFILE_TABLE = "| wall s per simulated s | label, before | label, after |"
+ROWS_20 = (("rendering: colour images", ("rendering: colour images",)),
+           ("rendering: label images", ("rendering: label images",)),
+           ("object estimator", ("object estimator (segmentation, fit)",)),
+           ("hand estimator", ("hand estimator",)),
+           ("sequencer and horizon servo", ("sequencer and horizon servo",)),
+           ("target lookup", ("target lookup (ε, the choice)",)),
+           ("finger controller", ("finger controller (eq. 59, eq. 40)",)),
+           ("motion filter, contact record", ("motion filter", "contact record",
+                                              "other Python systems")),
+           ("Drake's C++", ("Drake's C++ (plant, contact, framework)",)))
+
+
+def _profile_row(segmentation, rows):
+    return Derived(f"the sum of {', '.join(rows)} in runs.{segmentation}",
+                   lambda d: sum(d["runs"][segmentation]["wall_s_per_simulated_s"][r]
+                                 for r in rows))
+
+
+for label, rows in ROWS_20:
+    for col, (source, segmentation) in enumerate(
+            (("loop_profile_before.json", "label"), ("loop_profile.json", "label"),
+             ("loop_profile_before.json", "color"), ("loop_profile.json", "color")), start=2):
+        add(RESULTS_MD, Row(PROFILE_TABLE, label), source,
+            (Cell(col), _profile_row(segmentation, rows), "{:.3f}"))
+for col, (source, segmentation) in enumerate(
+        (("loop_profile_before.json", "label"), ("loop_profile.json", "label"),
+         ("loop_profile_before.json", "color"), ("loop_profile.json", "color")), start=2):
+    add(RESULTS_MD, Row(PROFILE_TABLE, "total (1 / real-time factor)"), source,
+        (Cell(col), f"runs.{segmentation}.real_time_factor", lambda v: f"{1 / v:.2f}"))
+add(RESULTS_MD, "The default scenario runs at 0.51 and 0.36 alone on the machine", "loop_profile.json",
+    ("0.51 and 0.36", ("runs.label.real_time_factor", "runs.color.real_time_factor"),
+     "{:.2f} and {:.2f}"))
+
+HAND_RATE_TABLE = "| hand fitted at | held | median pose error at the grasp |"
+
+
+def _trials(segmentation, rate, what):
+    def of(records):
+        chosen = [r for r in records
+                  if r["config"]["overrides"].get("estimator.segmentation") == segmentation
+                  and r["config"]["overrides"].get("hand_rate") == rate]
+        if what == "held":
+            return [sum(r["outcome"] == "held" for r in chosen), len(chosen)]
+        return statistics.median(r[what] for r in chosen if r[what] is not None)
+    return Derived(f"{what} of the trials with {segmentation} masks and hand_rate {rate}", of)
+
+
+for label, source, segmentation, rate in (
+        ("15 Hz, label masks", "hand_rate_speed/trials.jsonl", "label", 15.0),
+        ("5 Hz, label masks", "hand_rate_speed/trials.jsonl", "label", 5.0),
+        ("15 Hz, colour masks", "hand_rate_speed/trials.jsonl", "color", 15.0),
+        ("5 Hz, colour masks", "hand_rate_speed/trials.jsonl", "color", 5.0),
+        ("15 Hz, rig 5 mm", "hand_rate/trials.jsonl", "label", 15.0),
+        ("5 Hz, rig 5 mm", "hand_rate/trials.jsonl", "label", 5.0)):
+    add(RESULTS_MD, Row(HAND_RATE_TABLE, label), source,
+        (Cell(2), _trials(segmentation, rate, "held"), lambda v: f"{v[0]}/{v[1]}"),
+        (Cell(3), _trials(segmentation, rate, "pose_error_mm"), "{:.2f} mm"),
+        (Cell(4), _trials(segmentation, rate, "real_time_factor"), "{:.2f}"))
+add(RESULTS_MD, "pose error at the grasp was 3.85 mm at 15 Hz and 4.40 mm at 5 Hz",
+    "hand_rate/trials.jsonl",            # the sphere at seed 2, the largest of each rate
+    ("3.85 mm", "[17].pose_error_mm", "{:.2f} mm"),
+    ("4.40 mm", "[16].pose_error_mm", "{:.2f} mm"))
+add(RESULTS_MD, "0.27-0.38 at 15 Hz and at 0.29-0.47 at 5 Hz", "hand_rate_speed/trials.jsonl",
+    ("0.29-0.47", ("[13].real_time_factor", "[0].real_time_factor"), "{:.2f}-{:.2f}"),
+    ("0.27-0.38", ("[17].real_time_factor", "[1].real_time_factor"), "{:.2f}-{:.2f}"),
+    ("0.47", "[0].real_time_factor", "{:.2f}"))
+add(RESULTS_MD, "library object at the first three places, label masks: 36 trials",
+    "hand_rate/trials.jsonl", ("36 trials", Derived("the trials", len), "{} trials"))
+add(README, "and took the real-time factor to 0.51 with label masks and 0.36 with colour",
+    "loop_profile.json",
+    ("0.51", "runs.label.real_time_factor", "{:.2f}"),
+    ("0.36", "runs.color.real_time_factor", "{:.2f}"))
+# Not checked here (issue 20): README's "half", "a quarter" and "20-22 ms" (the profile's
+# rows, checked in docs/results.md's table); "up to 20%" and "9-37%" (the tables' own spreads and
+# ratios), "35-40 ms a frame", "41 ms a frame", "12 iterations", "36 at p95" (a one-off
+# instrumented run), "20-22 ms" and "about 7 ms" (the profile's rows over 30 renders a
+# second), "0.64-0.71 s" (the table), "under 0.3 s" (the table's sum), "0.39 and 0.25"
+# (the 5 Hz rows of the table above), "8c9a2ce" (the commit the before profile ran on).

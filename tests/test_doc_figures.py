@@ -35,6 +35,10 @@ MUTATED = {             # one number per results file, which some figure quotes
     "robust.json": "groups.finger_law.paper.peak_hand_force_n.median",
     "robust/robust/trials.jsonl": "[90].first_touch_s",   # the bottle at seed 230
     "servo.json": "groups.servo_standard.horizon.real_time_factor_median",
+    "loop_profile.json": "runs.label.real_time_factor",
+    "loop_profile_before.json": "runs.color.real_time_factor",
+    "hand_rate/trials.jsonl": "[16].pose_error_mm",     # the largest, at 5 Hz
+    "hand_rate_speed/trials.jsonl": "[0].real_time_factor",
 }
 
 
