@@ -252,6 +252,12 @@ class ConveyorConfig:
         return any(v != 0.0 for v in self.velocity)
 
 
+#: How often (Hz) the hand is fitted by default (``Scenario.hand_rate``): at 5 Hz rather
+#: than every 15 Hz frame the grasps under a calibration error held alike and the loop
+#: ran 9-37% faster (docs/results.md, "Speed").
+HAND_RATE = 5.0
+
+
 def _plant_config() -> MultibodyPlantConfig:
     return MultibodyPlantConfig(time_step=0.002, discrete_contact_approximation="sap")
 
@@ -328,12 +334,16 @@ class Scenario:
     #: (exact in simulation), so a calibration error moves the grasp. The wrist is
     #: servoed in its own kinematics either way.
     hand_pose: str = choice("estimated", ("estimated", "measured"))
-    #: How often (Hz) the hand is fitted with ``hand_pose: estimated`` (at most the
-    #: cameras' ``rig.rate``): between fits the last fit's correction of the measured
-    #: palm (a calibration error, which does not change) places the seen hand. At 5 Hz
-    #: rather than every 15 Hz frame the grasps under a calibration error held alike
-    #: and the loop ran 13-37% faster (docs/results.md, "Speed").
-    hand_rate: float = number(5.0, low=0.0, low_open=True, high=240.0, unit="Hz")
+    #: How often (Hz) the hand is fitted with ``hand_pose: estimated``, at most the
+    #: cameras' ``rig.rate``; null: :data:`HAND_RATE`, or ``rig.rate`` if lower. Between
+    #: fits the last fit's correction of the measured palm (a calibration error, which
+    #: does not change) places the seen hand.
+    hand_rate: float | None = None
+
+    @property
+    def hand_fit_rate(self) -> float:
+        """The rate (Hz) the hand is fitted at: ``hand_rate``, or its default."""
+        return min(HAND_RATE, self.rig.rate) if self.hand_rate is None else self.hand_rate
 
     def check_more(self, path: str) -> None:
         for name, rules in DRAKE_FIELDS.items():
@@ -345,10 +355,16 @@ class Scenario:
             raise ConfigError(f"fingers.rate ({self.fingers.rate:g} /s) times control_period "
                               f"({self.control_period:g} s) must be at most 1: a tick's step "
                               "would overshoot the fingertips' error")
-        if self.hand_rate > self.rig.rate:
-            raise ConfigError(f"hand_rate ({self.hand_rate:g} Hz) must be at most rig.rate "
-                              f"({self.rig.rate:g} Hz): the hand is fitted to the cameras' "
-                              "frames")
+        if self.hand_rate is not None:
+            if not (isinstance(self.hand_rate, (int, float))
+                    and not isinstance(self.hand_rate, bool)
+                    and 0.0 < self.hand_rate <= 240.0):
+                raise ConfigError(f"hand_rate must be null or in (0, 240] Hz; got "
+                                  f"{self.hand_rate!r}")
+            if self.hand_rate > self.rig.rate:
+                raise ConfigError(f"hand_rate ({self.hand_rate:g} Hz) must be at most "
+                                  f"rig.rate ({self.rig.rate:g} Hz): the hand is fitted to "
+                                  "camera frames, which come no faster")
         if self.rig.noise > 0 and self.estimator.segmentation != "color":
             raise ConfigError(f"rig.noise ({self.rig.noise:g}) is on the colour images; "
                               "estimator.segmentation is 'label', which does not read them "
@@ -512,6 +528,6 @@ def load_scenario(name: str | None = None, *, filename: str | Path | None = None
     return scenario.check()
 
 
-__all__ = ["Scenario", "ObjectConfig", "SymmetryConfig", "TableConfig", "Disturbance", "Push",
+__all__ = ["Scenario", "HAND_RATE", "ObjectConfig", "SymmetryConfig", "TableConfig", "Disturbance", "Push",
            "ConveyorConfig",
            "load_scenario", "shipped_scenarios", "SCENARIOS", "ConfigError", "HoldTestConfig"]

@@ -533,9 +533,9 @@ class HorizonServo:
         v, w = np.asarray(object_velocity[:3]), np.asarray(object_velocity[3:])
         rate = np.where(on_object, np.sum(normal * (v + cross(w, points[index] - T_WO[:3, 3])),
                                           axis=1), 0.0)
-        # The parts are placed at the measured angles, the fingers' steps taken from the
-        # commanded ones.
-        lead = joint_row @ (np.asarray(q_command, dtype=float) - q)
+        # The parts are placed where their frames were last placed (within REPLACE_ANGLE
+        # of the measured angles), the fingers' steps taken from the commanded ones.
+        lead = joint_row @ (np.asarray(q_command, dtype=float) - self._now["q"])
         k = len(chosen)
         block = A.reshape(N, m, n + m)
         for step in range(N):

@@ -1494,9 +1494,12 @@ add(README, "and took the real-time factor to 0.51 with label masks and 0.36 wit
     "loop_profile.json",
     ("0.51", "runs.label.real_time_factor", "{:.2f}"),
     ("0.36", "runs.color.real_time_factor", "{:.2f}"))
-# Not checked here (issue 20): README's "half", "a quarter" and "20-22 ms" (the profile's
+add(README, "0.39 and 0.35 in the same profile", "loop_profile_before.json",
+    ("0.39 and 0.35", ("runs.label.real_time_factor", "runs.color.real_time_factor"),
+     "{:.2f} and {:.2f}"))
+# Not checked here (issue 20): README's "39-49%", "a quarter" and "20-22 ms" (the profile's
 # rows, checked in docs/results.md's table); "up to 20%" and "9-37%" (the tables' own spreads and
-# ratios), "35-40 ms a frame", "41 ms a frame", "12 iterations", "36 at p95" (a one-off
+# ratios), "0.26-0.32 s" (the table's sums), "35-40 ms a frame", "41 ms a frame", "12 iterations", "36 at p95" (a one-off
 # instrumented run), "20-22 ms" and "about 7 ms" (the profile's rows over 30 renders a
 # second), "0.64-0.71 s" (the table), "under 0.3 s" (the table's sum), "0.39 and 0.25"
 # (the 5 Hz rows of the table above), "8c9a2ce" (the commit the before profile ran on).

@@ -106,7 +106,7 @@ def test_a_file_that_is_one_scenario_rather_than_named_ones_is_explained(tmp_pat
     ("disturbances: [{time: 1.0, offset: [0.1]}]", r"disturbances\[0\].offset must be 3 numbers"),
     ("disturbances: [{time: -1.0}]", r"disturbances\[0\].time must be in \[0, 3600\] s"),
     ("hand_rate: 20", r"hand_rate \(20 Hz\) must be at most rig.rate \(15 Hz\)"),
-    ("hand_rate: 0", r"hand_rate must be in \(0, 240\] Hz; got 0"),
+    ("hand_rate: 0", r"hand_rate must be null or in \(0, 240\] Hz; got 0"),
     ("rig: {image_size: [640.5, 480]}", r"rig.image_size\[0\] must be an integer; got 640.5"),
     ("rig: {image_size: [64000, 48000]}",
      r"rig.image_size\[0\] must be an integer in \[16, 4096\]"),

@@ -13,12 +13,6 @@ terms are those of the motor product table the dense algebra generates.
 
 import math
 
-#: Dense positions of the motor coordinates and of the partners of v and q (e_i5,
-#: e1235), as versors.COORDINATES.
-_COORDINATES = (0, 6, 7, 10, 8, 11, 13, 26)
-_PARTNERS = (9, 12, 14, 27)
-#: Dense positions of a motor bivector's blades (e12, e13, e23, e_i4, e_i5).
-_BIVECTOR = (6, 7, 8, 9, 10, 11, 12, 13, 14)
 #: Below this angle the series of sinc and of (cos - sinc)/x² are used, as in versors.
 _SMALL_ANGLE = 1e-3
 
@@ -112,8 +106,17 @@ def log(m: Coordinates) -> tuple[float, float, float, float, float, float]:
     return (b12, b13, b23, (v1 - k * a1) / sinc, (v2 - k * a2) / sinc, (v3 - k * a3) / sinc)
 
 
+def rigid(m: Coordinates, tol: float = 1e-12) -> bool:
+    """Whether M is a nonzero rigid motor: M M̃ a positive scalar (its e123∧e∞ part,
+    2 (s q - a·v), zero to ``tol`` of the scale)."""
+    s, b12, b13, b23, v1, v2, v3, q = m
+    scale = s * s + b12 * b12 + b13 * b13 + b23 * b23
+    return scale > 0.0 and abs(s * q - (b23 * v1 - b13 * v2 + b12 * v3)) <= tol * scale
+
+
 def act_on_vector(m: Coordinates, x: list[float]) -> list[float]:
-    """M X M̃ for a grade-1 X of dense coefficients x = (e1, e2, e3, e4, e5).
+    """M X M̃ for a grade-1 X of dense coefficients x = (e1, e2, e3, e4, e5) and a rigid
+    M (:func:`rigid`).
 
     With M = T r (r = s + B_E its rotor, σ = r r̃, T = 1 - ½ t∧e∞) and X = x_E + α eo +
     β e∞: r X r̃ = σ (R x_E + α eo + β e∞), and T moves x_E to x_E + (x_E·t) e∞ and eo

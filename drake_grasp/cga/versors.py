@@ -310,10 +310,11 @@ def sandwich(V: Multivector, X: Multivector) -> Multivector:
     if isinstance(V, Motor):
         if V.values.ndim == 1 and X.values.ndim == 1:
             x = X.values.tolist()
-            if not any(x[:1] + x[6:]):                       # grade 1 alone: a point
+            m = single.coordinates(V.values.tolist())
+            # Grade 1 alone (a point, a plane, a sphere) and a rigid motor.
+            if not any(x[:1] + x[6:]) and single.rigid(m):
                 values = np.zeros(kernels.SIZE)
-                values[1:6] = single.act_on_vector(single.coordinates(V.values.tolist()),
-                                                   x[1:6])
+                values[1:6] = single.act_on_vector(m, x[1:6])
                 return type(X)(values)
         return type(X)(_motor_action(coordinates(V), X.values))
     values = kernels.bilinear(
@@ -475,8 +476,9 @@ def motor_log(M: Multivector) -> Multivector:
     Multivector
         Blades e12, e13, e23, e_i4 and e_i5 only.
     """
-    if isinstance(M, Motor) and M.values.ndim == 1:
-        b12, b13, b23, t1, t2, t3 = single.log(single.coordinates(M.values.tolist()))
+    m1 = single.coordinates(M.values.tolist()) if M.values.ndim == 1 else None
+    if isinstance(M, Motor) and m1 is not None and sum(v * v for v in m1[:4]) > 0.0:
+        b12, b13, b23, t1, t2, t3 = single.log(m1)
         out = np.zeros(kernels.SIZE)
         out[6], out[7], out[10] = b12, b13, b23
         out[8] = out[9] = t1
@@ -511,8 +513,9 @@ def normalize_motor(M: Multivector) -> Motor:
     ValueError
         Where M is not a motor (see :func:`as_motor`).
     """
-    if isinstance(M, Motor) and M.values.ndim == 1:
-        return _single(single.normalize(single.coordinates(M.values.tolist())))
+    m1 = single.coordinates(M.values.tolist()) if M.values.ndim == 1 else None
+    if isinstance(M, Motor) and m1 is not None and sum(v * v for v in m1[:4]) > 0.0:
+        return _single(single.normalize(m1))
     m = coordinates(as_motor(M))
     S = np.sum(m[..., :4] ** 2, axis=-1)
     k = -_rigidity(m) / S

@@ -55,7 +55,8 @@ class CgaHandEstimator(LeafSystem):
         The rig as calibrated.
     config : EstimatorConfig
     rate : float
-        Camera rate (Hz).
+        How often (Hz) the hand is fitted (the scenario's ``hand_fit_rate``, at most the
+        cameras' rate).
     hand_labels : sequence of int
         The label values of the hand's bodies.
     object_label : int

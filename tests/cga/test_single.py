@@ -47,6 +47,15 @@ def test_a_motor_on_a_point_is_the_sandwich_and_kingdons(M, x, scale):
                                atol=1e-9 * scale ** 2 * (1 + x @ x))
 
 
+def test_a_motor_that_is_not_rigid_takes_the_general_path():
+    M = motor_exp(Multivector.from_blades({"e12": 0.3, "e14": 0.2, "e15": 0.2}))
+    values = M.values.copy()
+    values[[26, 27]] += 0.05                            # an e123∧e∞ part of M M̃
+    X = up(np.array([0.1, 0.2, 0.3]))
+    np.testing.assert_allclose(sandwich(Motor(values), X).values,
+                               sandwich(batch(Motor(values)), batch(X)).values[0], atol=1e-12)
+
+
 def test_a_motor_on_more_than_a_vector_takes_the_general_path():
     M = motor_exp(Multivector.from_blades({"e12": 0.3, "e14": 0.2, "e15": 0.2}))
     X = Multivector.from_blades({"e1": 1.0, "e23": 2.0})

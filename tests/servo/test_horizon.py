@@ -236,7 +236,7 @@ def test_the_fingers_do_not_close_into_the_object():
         plans.append(plan)
     distances = [nearest(T_WH, q) for T_WH, q in zip(poses[::5], joints[::5])]
     tolerance = servo.config.contact_tolerance
-    assert min(distances) > -tolerance - 0.001, min(distances)
+    assert min(distances) > -tolerance - 0.0005, min(distances)
     # They closed until they touched it (the goal's own contacts come to it).
     assert joints[-1][1:].min() > 0.8 and distances[-1] < 0.003
     assert all(plan.success for plan in plans)

@@ -41,8 +41,9 @@ def test_each_callback_gets_its_own_time_not_its_callees():
     assert times.calls["Slow.Calc"] == 2 and times.calls["Slow's section"] == 2
     # Half of each system's time in its section, the other half its own: 0.04 s of the
     # callbacks, 0.04 s of the sections, however they nest.
-    assert times.seconds["Slow.Calc"] == pytest.approx(0.04, abs=0.01)
-    assert times.seconds["Slow's section"] == pytest.approx(0.04, abs=0.01)
+    calls, sections = times.seconds["Slow.Calc"], times.seconds["Slow's section"]
+    assert calls >= 0.04 and sections >= 0.04        # sleep never returns early
+    assert calls < 0.07 and sections < 0.07          # the callees' 0.04 s not counted twice
     diagram.GetOutputPort("y").Eval(diagram.CreateDefaultContext())     # none active
     assert times.calls["Slow.Calc"] == 2
 
