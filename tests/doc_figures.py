@@ -1497,7 +1497,23 @@ add(README, "and took the real-time factor to 0.51 with label masks and 0.36 wit
 add(README, "0.39 and 0.35 in the same profile", "loop_profile_before.json",
     ("0.39 and 0.35", ("runs.label.real_time_factor", "runs.color.real_time_factor"),
      "{:.2f} and {:.2f}"))
-# Not checked here (issue 20): README's "39-49%", "a quarter" and "20-22 ms" (the profile's
+BIAS_TABLE = "| mask | fit | found | found: mm (median / max) |"
+for bias in ("exact", "grown 1 px", "grown 2 px", "shrunk 1 px", "shrunk 2 px",
+             "right shifted 1 px"):
+    g = f"results.{bias}.track"
+    figures = [(Cell(3), (f"{g}.found", f"{g}.estimates"), "{}/{}"),
+               (Cell(6), (f"{g}.all_mm_median", f"{g}.all_deg_median"), "{:.2f} / {:.2f}")]
+    if bias in ("exact", "right shifted 1 px"):
+        figures += [(Cell(4), (f"{g}.mm_median", f"{g}.mm_max"), "{:.2f} / {:.2f}"),
+                    (Cell(5), (f"{g}.deg_median", f"{g}.deg_max"), "{:.2f} / {:.2f}")]
+    add(RESULTS_MD, Row(BIAS_TABLE, bias), "segmentation_bias.json", *figures)
+add(RESULTS_MD, "median 6.63 mm when grown by 1 px", "segmentation_bias.json",
+    ("6.63 mm", "results.grown 1 px.track.all_mm_median", "{:.2f} mm"))
+add(RESULTS_MD, "benchmarks/bench_segmentation_bias.py --poses 6", "segmentation_bias.json",
+    ("--poses 6", "poses", "--poses {}"))
+# Not checked here (issue 20): docs/results.md's "3 mm" and "19 of 30" (the table's shift
+# row), the cold starts' "28/30", "1.1 mm and 0.8°" (the JSON's cold rows); README's
+# "39-49%", "a quarter" and "20-22 ms" (the profile's
 # rows, checked in docs/results.md's table); "up to 20%" and "9-37%" (the tables' own spreads and
 # ratios), "0.26-0.32 s" (the table's sums), "35-40 ms a frame", "41 ms a frame", "12 iterations", "36 at p95" (a one-off
 # instrumented run), "20-22 ms" and "about 7 ms" (the profile's rows over 30 renders a

@@ -39,6 +39,7 @@ MUTATED = {             # one number per results file, which some figure quotes
     "loop_profile_before.json": "runs.color.real_time_factor",
     "hand_rate/trials.jsonl": "[16].pose_error_mm",     # the largest, at 5 Hz
     "hand_rate_speed/trials.jsonl": "[0].real_time_factor",
+    "segmentation_bias.json": "results.grown 1 px.track.all_mm_median",
 }
 
 
