@@ -528,6 +528,6 @@ def load_scenario(name: str | None = None, *, filename: str | Path | None = None
     return scenario.check()
 
 
-__all__ = ["Scenario", "HAND_RATE", "ObjectConfig", "SymmetryConfig", "TableConfig", "Disturbance", "Push",
-           "ConveyorConfig",
+__all__ = ["Scenario", "HAND_RATE", "ObjectConfig", "SymmetryConfig", "TableConfig",
+           "Disturbance", "Push", "ConveyorConfig",
            "load_scenario", "shipped_scenarios", "SCENARIOS", "ConfigError", "HoldTestConfig"]

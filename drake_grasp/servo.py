@@ -384,10 +384,10 @@ class HorizonServo:
         n, m = d * N, config.guarded
         q = np.asarray(q, dtype=float)
         q_c = q if q_command is None else np.asarray(q_command, dtype=float)
-        fingers = config.fingers and goal.q_goal is not None
+        q_goal = goal.q_goal if config.fingers else None
+        fingers = q_goal is not None
         R = SCALE * np.hstack([self.reference(T_WH, goal, T_WO, object_velocity),
-                               self.joint_reference(q_c, goal.q_goal if fingers else None)
-                               ]).ravel()
+                               self.joint_reference(q_c, q_goal)]).ravel()
         u = SCALE * np.r_[velocity,
                           np.zeros(JOINTS) if q_rate is None or not fingers else q_rate] * dt
         c = np.zeros(n)
@@ -412,9 +412,8 @@ class HorizonServo:
             low = high = np.zeros(JOINTS)
         self._joints.evaluator().UpdateLowerBound(np.tile(low, N))
         self._joints.evaluator().UpdateUpperBound(np.tile(high, N))
-        q_at_goal = goal.q_goal if goal.q_goal is not None and fingers else q
-        A, lower = self._keep_out_rows(T_WH, goal.T_WH_goal, q_at_goal, T_WO, object_velocity,
-                                       q, q_c if fingers else q)
+        A, lower = self._keep_out_rows(T_WH, goal.T_WH_goal, q if q_goal is None else q_goal,
+                                       T_WO, object_velocity, q, q_c if fingers else q)
         self._keep_out.evaluator().UpdateCoefficients(A, lower, np.full(len(lower), np.inf))
         guess = None
         if warm_start is not None and len(warm_start) == n + m:
@@ -500,7 +499,7 @@ class HorizonServo:
                        T_WO: np.ndarray, object_velocity: np.ndarray, q: np.ndarray,
                        q_command: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The keep-out rows (A (guarded N, n + guarded), lower bounds): of the parts
-        (placed at the measured q) nearer than ``activation`` to the object (the nearest
+        (placed at the measured q, within :data:`REPLACE_ANGLE`) nearer than ``activation`` to the object (the nearest
         point of each) or to the table (the lowest), the ``guarded`` nearest, each at
         every step, their margins from the hand at its goal (the palm at T_WH_goal, the
         joints at q_goal); the rows left over (and every row without keep-out) are

@@ -13,8 +13,9 @@ terms are those of the motor product table the dense algebra generates.
 
 import math
 
-#: Below this angle the series of sinc and of (cos - sinc)/x² are used, as in versors.
-_SMALL_ANGLE = 1e-3
+#: Below this angle the series of sinc and of (cos - sinc)/x² are used (here and in
+#: versors).
+SMALL_ANGLE = 1e-3
 
 Coordinates = tuple[float, float, float, float, float, float, float, float]
 
@@ -26,7 +27,8 @@ def coordinates(values: list[float]) -> Coordinates:
 
 
 def dense(m: Coordinates) -> list[float]:
-    """The 32 dense values of motor coordinates m (v and q repeated on e_i5, e1235)."""
+    """The 32 dense values of motor coordinates m (v and q repeated on e_i5, e1235); of
+    (0, B12, B13, B23, t1, t2, t3, 0), those of the motor bivector B_E + t∧e∞."""
     values = [0.0] * 32
     s, b12, b13, b23, v1, v2, v3, q = m
     values[0], values[6], values[7], values[10] = s, b12, b13, b23
@@ -58,13 +60,13 @@ def product(a: Coordinates, b: Coordinates) -> Coordinates:
 
 
 def _sinc(x: float) -> float:
-    if abs(x) < _SMALL_ANGLE:
+    if abs(x) < SMALL_ANGLE:
         return 1.0 - x * x / 6.0 + x ** 4 / 120.0
     return math.sin(x) / x
 
 
 def _cos_minus_sinc_over_square(x: float) -> float:
-    if abs(x) < _SMALL_ANGLE:
+    if abs(x) < SMALL_ANGLE:
         return -1.0 / 3.0 + x * x / 30.0
     return (math.cos(x) - math.sin(x) / x) / (x * x)
 

@@ -46,7 +46,6 @@ def _mask(positions: ArrayLike) -> np.ndarray:
 _MOTOR_MASK = _mask(COORDINATES)
 _BIVECTOR_MASK = _mask(np.r_[EUCLIDEAN_BIVECTOR, INFINITY_VECTOR])
 _NOT_BIVECTOR = tuple(int(i) for i in np.flatnonzero(~_BIVECTOR_MASK))
-_SMALL_ANGLE = 1e-3
 
 
 class Motor(Multivector):
@@ -104,6 +103,15 @@ def _motor_product_table() -> np.ndarray:
 def _single(m: single.Coordinates) -> Motor:
     """The Motor of one motor's coordinates given as Python floats."""
     return Motor(np.array(single.dense(m)))
+
+
+def _one_motor(M: Multivector) -> single.Coordinates | None:
+    """The coordinates of M if it is one nonzero Motor (which :mod:`.single` takes), else
+    None (the batched path)."""
+    if not isinstance(M, Motor) or M.values.ndim != 1:
+        return None
+    m = single.coordinates(M.values.tolist())
+    return m if any(m[:4]) else None
 
 
 def _motor_product(A: Motor, B: Motor) -> Motor:
@@ -388,14 +396,14 @@ def chain(*motors: Multivector) -> Motor:
 
 
 def _sinc(x: np.ndarray) -> np.ndarray:
-    small = np.abs(x) < _SMALL_ANGLE
+    small = np.abs(x) < single.SMALL_ANGLE
     safe = np.where(small, 1.0, x)
     return np.where(small, 1.0 - x * x / 6.0 + x**4 / 120.0, np.sin(safe) / safe)
 
 
 def _cos_minus_sinc_over_square(x: np.ndarray) -> np.ndarray:
     """(cos x - sin x / x) / x², with its series near 0."""
-    small = np.abs(x) < _SMALL_ANGLE
+    small = np.abs(x) < single.SMALL_ANGLE
     safe = np.where(small, 1.0, x)
     exact = (np.cos(safe) - np.sin(safe) / safe) / (safe * safe)
     return np.where(small, -1.0 / 3.0 + x * x / 30.0, exact)
@@ -476,15 +484,9 @@ def motor_log(M: Multivector) -> Multivector:
     Multivector
         Blades e12, e13, e23, e_i4 and e_i5 only.
     """
-    m1 = single.coordinates(M.values.tolist()) if M.values.ndim == 1 else None
-    if isinstance(M, Motor) and m1 is not None and sum(v * v for v in m1[:4]) > 0.0:
-        b12, b13, b23, t1, t2, t3 = single.log(m1)
-        out = np.zeros(kernels.SIZE)
-        out[6], out[7], out[10] = b12, b13, b23
-        out[8] = out[9] = t1
-        out[11] = out[12] = t2
-        out[13] = out[14] = t3
-        return Multivector(out)
+    one = _one_motor(M)
+    if one is not None:
+        return Multivector(np.array(single.dense((0.0, *single.log(one), 0.0))))
     m = coordinates(normalize_motor(M))
     m = np.where((m[..., 0] < 0)[..., None], -m, m)
     sin_phi = np.linalg.norm(m[..., 1:4], axis=-1)
@@ -513,9 +515,9 @@ def normalize_motor(M: Multivector) -> Motor:
     ValueError
         Where M is not a motor (see :func:`as_motor`).
     """
-    m1 = single.coordinates(M.values.tolist()) if M.values.ndim == 1 else None
-    if isinstance(M, Motor) and m1 is not None and sum(v * v for v in m1[:4]) > 0.0:
-        return _single(single.normalize(m1))
+    one = _one_motor(M)
+    if one is not None:
+        return _single(single.normalize(one))
     m = coordinates(as_motor(M))
     S = np.sum(m[..., :4] ** 2, axis=-1)
     k = -_rigidity(m) / S

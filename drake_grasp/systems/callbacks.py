@@ -51,14 +51,6 @@ class CallbackTimes:
         global _ACTIVE
         _ACTIVE = None
 
-    def run(self, name: str, function: Callable[..., Any], *args: Any) -> Any:
-        """``function(*args)``, its own time added to ``name``."""
-        start = self.begin()
-        try:
-            return function(*args)
-        finally:
-            self.end(name, start)
-
     def begin(self) -> float:
         """Open a timed span (its start)."""
         self._inner.append(0.0)
@@ -111,7 +103,8 @@ def weak(method: Callable[..., Any]) -> Callable[..., Any]:
             raise ReferenceError(f"{name} called after its system was freed")
         if _ACTIVE is None:
             return bound(*args)
-        return _ACTIVE.run(name, bound, *args)
+        with timed(name):
+            return bound(*args)
 
     callback.__name__ = method.__name__
     callback.__qualname__ = name
