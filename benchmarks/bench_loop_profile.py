@@ -36,10 +36,11 @@ ROWS = (
 )
 
 
-def profile(scenario_name, segmentation, text):
+def profile(scenario_name, segmentation, text, estimator=""):
     """One run: {row: wall seconds}, the simulated and the wall time, and the result."""
-    scenario = load_scenario(scenario_name, text=f"{{estimator: {{segmentation: {segmentation}}}"
-                                                 + (f", {text}" if text else "") + "}")
+    scenario = load_scenario(scenario_name, text=f"{{estimator: {{segmentation: {segmentation}"
+                                                 + (f", {estimator}" if estimator else "")
+                                                 + "}" + (f", {text}" if text else "") + "}")
     with CallbackTimes() as times:
         result = run_grasp(scenario=scenario, progress=None)
     rows = {name: 0.0 for name, _ in ROWS}
@@ -61,12 +62,14 @@ def main(argv=None):
                         choices=["label", "color"])
     parser.add_argument("--scenario-text", default="",
                         help="more overrides, e.g. 'rig: {rate: 10}'")
+    parser.add_argument("--estimator", default="",
+                        help="more estimator fields, e.g. 'tracker: outline'")
     parser.add_argument("--output", type=Path, default=RESULTS)
     args = parser.parse_args(argv)
     runs = {}
     for segmentation in args.segmentations:
         print(f"bench_loop_profile: {args.scenario}, {segmentation} masks ...", flush=True)
-        rows, result = profile(args.scenario, segmentation, args.scenario_text)
+        rows, result = profile(args.scenario, segmentation, args.scenario_text, args.estimator)
         runs[segmentation] = {
             "simulated_s": result.sim_time_s, "wall_s": result.wall_time_s,
             "real_time_factor": result.real_time_factor, "held": result.held,
@@ -84,7 +87,7 @@ def main(argv=None):
     print(f"{'total (1 / real-time factor)':<44}"
           + "".join(f"{1 / run['real_time_factor']:>22.3f}" for run in runs.values()))
     return write_report(args.output, "loop_profile", [], scenario=args.scenario,
-                        scenario_text=args.scenario_text, runs=runs)
+                        scenario_text=args.scenario_text, estimator=args.estimator, runs=runs)
 
 
 if __name__ == "__main__":

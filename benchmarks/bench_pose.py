@@ -3,11 +3,14 @@
 For each object (cylinder, bottle, box, disk, cup) and each of --poses seeded random
 poses (0.4-0.8 m from the rig, whole in both views, random orientations) the scene is
 rendered once; then the pose is estimated:
-  label        label-image masks, cold start (no prior)
-  label-track  the same masks, from the truth perturbed by 1 cm and 5 degrees
-  color        colour-segmented masks, cold start
-  color-noise  colour masks of the image with Gaussian noise (sigma 2 of 255), cold
-  noise-track  the noisy colour masks, from the perturbed truth
+  label          label-image masks, cold start (no prior)
+  label-track    the same masks, from the truth perturbed by 1 cm and 5 degrees, tracked
+                 on correspondence lines (estimator.tracker: lines, the default)
+  label-outline  the same, tracked by the contour fit (estimator.tracker: outline)
+  color          colour-segmented masks, cold start
+  color-noise    colour masks of the image with Gaussian noise (sigma 2 of 255), cold
+  noise-track    the noisy colour masks, from the perturbed truth, on lines
+  noise-outline  the same, by the contour fit
 Errors are symmetry-aware (Symmetry.difference): the smallest rotation over the object's
 symmetry group and the distance between the symmetry centres. Time per stereo pair is
 split into rendering (label and colour images, in Drake), segmentation and
@@ -16,8 +19,11 @@ optimisation; the ratio of optimisation to label rendering is the same-run yards
 Prints a table and writes benchmarks/results/pose.json. Run with `make bench`.
 Targets (issue 6): label masks max <= 0.2 deg and <= 1 mm; noisy colour masks max
 <= 0.4 deg and <= 2 mm; tracking <= 20 ms per stereo pair excluding rendering; cold
-start <= 200 ms. Views the estimator itself flags as degenerate (found = False with an
-"ambiguous view" or "degenerate view" reason) are left out of the maxima and counted;
+start <= 200 ms. Issue 20: tracking <= 5 ms p95 per stereo pair with its segmentation;
+cold start <= 100 ms p95; tracked maxima <= 0.4 deg and <= 1 mm; each tracker's
+accuracy beside the contour fit's, in the same run. Views the estimator itself flags as
+degenerate (found = False with an "ambiguous view" or "degenerate view" reason) are
+left out of the maxima and counted;
 every other estimate counts, found or not.
 """
 
@@ -32,13 +38,15 @@ import numpy as np
 from drake_grasp.objects import make_object
 from drake_grasp.perception import StereoRigParams, segment_by_color, segment_by_label
 from drake_grasp.perception import PoseEstimator
+from drake_grasp.perception.estimation import EstimatorConfig
 from drake_grasp.perception.poses import perturb, random_pose_in_view
 from drake_grasp.perception.render import StereoRenderer
 from report import write_report
 
 RESULTS = Path(__file__).parent / "results" / "pose.json"
 OBJECTS = ("cylinder", "bottle", "box", "disk", "cup")
-MODES = ("label", "label-track", "color", "color-noise", "noise-track")
+MODES = ("label", "label-track", "label-outline", "color", "color-noise", "noise-track",
+         "noise-outline")
 NOISE_SIGMA = 2.0
 PAPER = (0.4, 5.0)          # the paper's maximum error for its disk: degrees, mm
 
@@ -62,6 +70,8 @@ def run_object(kind, poses, rng, rig):
     obj = make_object(kind)
     renderer = StereoRenderer(obj, rig)
     estimator = PoseEstimator(obj, rig)
+    outline = PoseEstimator(obj, rig, EstimatorConfig(tracker="outline"))
+    estimator.lines                    # the viewpoints, built or read from the cache once
     renderer.render(np.eye(4))                     # the renderer's first image is slow
     out = {mode: [] for mode in MODES}
     render_label, render_color = [], []
@@ -78,12 +88,15 @@ def run_object(kind, poses, rng, rig):
                                               segment_by_color(images.color_right)])
         left, right = noisy(images.color_left, rng), noisy(images.color_right, rng)
         noise_masks, noise_s = timed(lambda: [segment_by_color(left), segment_by_color(right)])
-        for mode, masks, seg_s, initial in (("label", label_masks, label_s, None),
-                                            ("label-track", label_masks, label_s, start),
-                                            ("color", color_masks, color_s, None),
-                                            ("color-noise", noise_masks, noise_s, None),
-                                            ("noise-track", noise_masks, noise_s, start)):
-            estimate, fit_s = timed(lambda: estimator.estimate(*masks, initial=initial))
+        for mode, masks, seg_s, initial, fitter in (
+                ("label", label_masks, label_s, None, estimator),
+                ("label-track", label_masks, label_s, start, estimator),
+                ("label-outline", label_masks, label_s, start, outline),
+                ("color", color_masks, color_s, None, estimator),
+                ("color-noise", noise_masks, noise_s, None, estimator),
+                ("noise-track", noise_masks, noise_s, start, estimator),
+                ("noise-outline", noise_masks, noise_s, start, outline)):
+            estimate, fit_s = timed(lambda: fitter.estimate(*masks, initial=initial))
             rotation, translation = obj.symmetry.difference(estimate.T_WO, T_WO)
             degenerate = estimate.reason.startswith(("ambiguous view", "degenerate view"))
             out[mode].append((np.degrees(rotation), 1e3 * translation, estimate.found, seg_s,
@@ -189,13 +202,30 @@ def main(argv=None):
                      rotation <= degrees),
                     (f"{what}, max translation", f"<= {millimetres:g} mm",
                      f"{translation:.3f} mm", translation <= millimetres)]
+    tracked_ms = max(track_ms("label-track"), track_ms("noise-track"))
     targets += [
-        ("tracking per stereo pair (p95, no render)", "<= 20 ms",
-         f"{max(track_ms('label-track'), track_ms('noise-track')):.1f} ms",
-         max(track_ms("label-track"), track_ms("noise-track")) <= 20.0),
+        ("tracking per stereo pair (p95, no render)", "<= 20 ms", f"{tracked_ms:.1f} ms",
+         tracked_ms <= 20.0),
         ("cold start per stereo pair (p95, no render)", "<= 200 ms", f"{cold_ms:.1f} ms",
          cold_ms <= 200.0),
+        ("issue 20: tracking (p95, with segmentation)", "<= 5 ms", f"{tracked_ms:.1f} ms",
+         tracked_ms <= 5.0),
+        ("issue 20: cold start (p95, with segmentation)", "<= 100 ms", f"{cold_ms:.1f} ms",
+         cold_ms <= 100.0),
     ]
+    for what, mode in (("label masks tracked", "label-track"),
+                       ("noisy colour tracked", "noise-track")):
+        rotation, translation = worst(mode, "rotation_deg"), worst(mode, "translation_mm")
+        targets += [(f"issue 20: {what}, max rotation", "<= 0.4 deg", f"{rotation:.3f} deg",
+                     rotation <= 0.4),
+                    (f"issue 20: {what}, max translation", "<= 1 mm", f"{translation:.3f} mm",
+                     translation <= 1.0)]
+    for what, lines, contour in (("label", "label-track", "label-outline"),
+                                 ("noisy colour", "noise-track", "noise-outline")):
+        for key, unit in (("rotation_deg", "deg"), ("translation_mm", "mm")):
+            ours, theirs = worst(lines, key), worst(contour, key)
+            targets.append((f"issue 20: {what} tracked max {unit}, lines vs contour fit",
+                            "no worse", f"{ours:.3f} vs {theirs:.3f}", ours <= theirs))
     flagged = {mode: total[mode]["degenerate"] for mode in MODES}
     lost = {mode: total[mode]["not_found_otherwise"] for mode in MODES}
     print(f"degenerate views (flagged by the estimator, left out of the maxima): {flagged}")

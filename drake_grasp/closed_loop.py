@@ -343,6 +343,7 @@ def add_perception(builder: DiagramBuilder, parts: PlantParts, scenario: Scenari
     estimator = builder.AddNamedSystem("pose_estimator", CgaPoseEstimator(
         obj, rig, scenario.estimator, rate=scenario.rig.rate,
         object_label=int(parts.object_body.index()), occluder_labels=occluders))
+    estimator.estimator.lines        # its viewpoints built (or read) now, not in a frame
     for k, (sensor, side) in enumerate(((left, "left"), (right, "right"))):
         builder.Connect(sensor.label_image_output_port(), estimator.label_inputs[side])
         if side in estimator.color_inputs:

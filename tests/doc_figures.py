@@ -1519,3 +1519,108 @@ add(RESULTS_MD, "benchmarks/bench_segmentation_bias.py --poses 6", "segmentation
 # instrumented run), "20-22 ms" and "about 7 ms" (the profile's rows over 30 renders a
 # second), "0.64-0.71 s" (the table), "under 0.3 s" (the table's sum), "0.39 and 0.25"
 # (the 5 Hz rows of the table above), "8c9a2ce" (the commit the before profile ran on).
+LINES_TABLE = "| tracked from 1 cm / 5° | rotation median / p95 / max |"
+for source, seed in (("pose_lines.json", 0), ("pose_lines_seed1.json", 1)):
+    for label, mode in (("label masks, lines", "label-track"),
+                        ("label masks, contour fit", "label-outline"),
+                        ("noisy colour masks, lines", "noise-track"),
+                        ("noisy colour masks, contour fit", "noise-outline")):
+        r = f"results.all.{mode}"
+        add(RESULTS_MD, Row(LINES_TABLE, f"{label}, seed {seed}"), source,
+            (Cell(2), tuple(f"{r}.rotation_deg.{k}" for k in ("median", "p95", "max")),
+             "{:.3f}° / {:.3f}° / {:.3f}°"),
+            (Cell(3), tuple(f"{r}.translation_mm.{k}" for k in ("median", "p95", "max")),
+             "{:.3f} / {:.3f} / {:.3f} mm"),
+            (Cell(4), (f"{r}.optimisation_ms.median", f"{r}.optimisation_ms.p95"),
+             "{:.1f} / {:.1f}"))
+add(RESULTS_MD, "(Segmentation adds 0.1 ms for label masks and 4.2 ms for noisy colour",
+    "pose_lines.json",
+    ("0.1 ms", "results.all.label-track.segmentation_ms", "{:.1f} ms"),
+    ("4.2 ms", "results.all.noise-track.segmentation_ms", "{:.1f} ms"))
+# Not checked here (issue 20, part 1): the lines' ratios and differences ("2.3 times",
+# "0.004-0.006°", "0.01-0.014 mm", "half"), which are the table's; the viewpoint model's
+# build times "0.4-0.7 s" and "1.6-2.5 s" (one-off timings of build_viewpoints).
+add(RESULTS_MD, "seed 1** (0.668° and 0.844 mm against 0.303° and 0.679 mm with label masks;",
+    "pose_lines_seed1.json",
+    ("0.668°", "results.all.label-track.rotation_deg.max", "{:.3f}°"),
+    ("0.844 mm", "results.all.label-track.translation_mm.max", "{:.3f} mm"),
+    ("0.303°", "results.all.label-outline.rotation_deg.max", "{:.3f}°"),
+    ("0.679 mm", "results.all.label-outline.translation_mm.max", "{:.3f} mm"),
+    ("1.642 mm", "results.all.noise-track.translation_mm.max", "{:.3f} mm"))
+add(RESULTS_MD, "fit's (0.605° against 1.179°).", "pose_lines.json",
+    ("0.605°", "results.all.label-track.rotation_deg.max", "{:.3f}°"),
+    ("1.179°", "results.all.label-outline.rotation_deg.max", "{:.3f}°"))
+add(README, Row(POSE, "colour with noise, on correspondence lines"), "pose_lines.json",
+    (Cell(2, 0), "results.all.noise-track.rotation_deg.median", "{:.3f}°"),
+    (Cell(2, 1), "results.all.noise-track.translation_mm.median", "{:.3f} mm"),
+    (Cell(3, 0), "results.all.noise-track.found_max_rotation_deg", "{:.2f}°"),
+    (Cell(3, 1), "results.all.noise-track.found_max_translation_mm", "{:.2f} mm"),
+    (Cell(4), ("results.all.noise-track.degenerate",
+               "results.all.noise-track.not_found_otherwise"), lambda v: str(sum(v))),
+    (Cell(5), ("results.all.noise-track.optimisation_ms.median",
+               "results.all.noise-track.segmentation_ms"), "{:.1f} ms + {:.1f} ms segmentation"))
+TRACKER_TABLE = "| tracker | held | median pose error at the grasp |"
+for label, tracker in (("lines", "lines"), ("contour fit", "outline")):
+    v = f"variables[estimator.tracker].{tracker}"
+    add(RESULTS_MD, Row(TRACKER_TABLE, label), "tracker/summary.json",
+        (Cell(2), (f"{v}.held", f"{v}.trials"), "{}/{}"),
+        (Cell(3), (f"{v}.pose_error_mm", f"{v}.pose_error_deg"), "{:.2f} mm / {:.2f}°"),
+        (Cell(4), f"{v}.real_time_factor", "{:.3f}"))
+add(RESULTS_MD, "error at the grasp is larger (0.27° against 0.14°)", "tracker/summary.json",
+    ("0.27°", "variables[estimator.tracker].lines.pose_error_deg", "{:.2f}°"),
+    ("0.14°", "variables[estimator.tracker].outline.pose_error_deg", "{:.2f}°"))
+
+
+def _paired_ratio(segmentation, what):
+    def of(records):
+        pairs = {}
+        for r in records:
+            o = r["config"]["overrides"]
+            if o["estimator.segmentation"] == segmentation:
+                pairs.setdefault((r["object"], r["config"]["seed"]), {})[
+                    o["estimator.tracker"]] = r["real_time_factor"]
+        ratios = [p["lines"] / p["outline"] for p in pairs.values()]
+        return {"median": statistics.median(ratios), "min": min(ratios),
+                "max": max(ratios)}[what]
+    return Derived(f"the {what} over the {segmentation} pairs of lines' real-time factor "
+                   "over the contour fit's", of)
+
+
+all_ratios = Derived("the extremes over every pair of lines' real-time factor over the "
+                     "contour fit's", lambda records: [
+                         min(_paired_ratio(s, "min").of(records) for s in ("label", "color")),
+                         max(_paired_ratio(s, "max").of(records) for s in ("label", "color"))])
+add(RESULTS_MD, "real-time factor on lines to its pair's on the contour fit is 0.99 with label",
+    "tracker/trials.jsonl",
+    ("0.99 with label", _paired_ratio("label", "median"), "{:.2f} with label"))
+add(RESULTS_MD, "1.02 with colour masks (0.81-1.35 over the pairs; the cylinder at the first",
+    "tracker/trials.jsonl",
+    ("1.02 with colour", _paired_ratio("color", "median"), "{:.2f} with colour"),
+    ("0.81-1.35", all_ratios, lambda v: f"{v[0]:.2f}-{v[1]:.2f}"))
+add(RESULTS_MD, "0.642 on lines and 0.572 on the contour fit)", "tracker/trials.jsonl",
+    ("0.642", "[0].real_time_factor", "{:.3f}"),
+    ("0.572", "[1].real_time_factor", "{:.3f}"))
+
+
+def _held(segmentation, tracker):
+    def of(records):
+        chosen = [r for r in records
+                  if r["config"]["overrides"] == {"estimator.segmentation": segmentation,
+                                                  "estimator.tracker": tracker}]
+        return [sum(r["outcome"] == "held" for r in chosen), len(chosen)]
+    return Derived(f"the {segmentation} trials on {tracker} held", of)
+
+
+add(RESULTS_MD, "Every grasp held either way (on lines", "tracker/trials.jsonl",
+    ("lines 30/30 with label", _held("label", "lines"),
+     lambda v: f"lines {v[0]}/{v[1]} with label"),
+    ("and 30/30 with colour masks, by", _held("color", "lines"),
+     lambda v: f"and {v[0]}/{v[1]} with colour masks, by"))
+add(RESULTS_MD, "). The loop was no faster:", "tracker/trials.jsonl",
+    ("contour fit 30/30 and", _held("label", "outline"),
+     lambda v: f"contour fit {v[0]}/{v[1]} and"),
+    ("and 30/30)", _held("color", "outline"), lambda v: f"and {v[0]}/{v[1]})"))
+# Not checked here (issue 20, the loop on lines): the instrumented run's "145", "115",
+# "30", "11.5 ms", "0.15-0.3 s", "223 ms" and "22 ms" (a one-off run of the default
+# scenario with the lines' verdicts counted), "half the closed-loop benchmark's" (against
+# grasp.json's, checked where it is quoted).

@@ -3,7 +3,6 @@ each style of grasping of each object"), cached on disk."""
 
 import hashlib
 import os
-import pickle
 import time
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -12,7 +11,8 @@ from collections.abc import Iterable
 
 
 from ..hand import BarrettKinematics, BarrettParams
-from ..objects import ParametricSurface, Symmetry, cache_directory
+from ..objects import (ParametricSurface, Symmetry, cache_directory, read_cached,
+                       write_cached)
 from ..objects.distance import SurfaceDistance
 from .candidates import GraspCandidate
 from .closing import SPREADS, closing_targets
@@ -106,12 +106,9 @@ def build_target_catalog(obj: ParametricSurface, styles: Iterable[int] = (1, 2, 
     folder = Path(cache_dir or cache_directory().parent / "targets")
     key = _key(obj, styles, hand, friction, keep, pregrasp_distance, attempts)
     path = folder / f"{obj.name}_{key}.pkl"
-    if use_cache and path.is_file():
-        try:
-            with open(path, "rb") as f:
-                return replace(pickle.load(f), cached=True)
-        except (pickle.UnpicklingError, EOFError, AttributeError, TypeError, ImportError):
-            path.unlink()                       # unreadable: build it again
+    cached = read_cached(path, TargetCatalog) if use_cache else None
+    if cached is not None:
+        return replace(cached, cached=True)
     start = time.perf_counter()
     support = support_plane(obj)
     up = support[0]
@@ -182,9 +179,5 @@ def build_target_catalog(obj: ParametricSurface, styles: Iterable[int] = (1, 2, 
     catalog = TargetCatalog(obj.name, targets, reasons, time.perf_counter() - start,
                             obj.symmetry)
     if use_cache:
-        folder.mkdir(parents=True, exist_ok=True)
-        temporary = folder / f".{path.name}.{os.getpid()}"
-        with open(temporary, "wb") as out:
-            pickle.dump(catalog, out, protocol=pickle.HIGHEST_PROTOCOL)
-        temporary.replace(path)
+        write_cached(path, catalog)
     return catalog

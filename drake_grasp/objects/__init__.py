@@ -21,7 +21,7 @@ from .distance import SurfaceDistance
 from .families import FAMILIES, random_object
 from .imported import import_surface
 from .mesh import MassProperties, is_closed, mass_properties
-from .sdf import cache_directory, object_sdf
+from .sdf import cache_directory, object_sdf, read_cached, write_cached
 from .surface import ParametricSurface, Primitive
 from .symmetry import Symmetry
 from .symmetry_search import check_symmetry, find_symmetry
@@ -30,6 +30,6 @@ __all__ = [
     "ParametricSurface", "Primitive", "Symmetry", "make_object", "LIBRARY", "GRASPABLE", "cylinder",
     "box", "sphere", "disk", "bottle", "cup", "surface_of_revolution", "from_function",
     "particle", "table1_cylinder", "plane_patch", "mass_properties", "MassProperties",
-    "is_closed", "object_sdf", "cache_directory", "import_surface", "FAMILIES",
+    "is_closed", "object_sdf", "cache_directory", "read_cached", "write_cached", "import_surface", "FAMILIES",
     "random_object", "find_symmetry", "check_symmetry", "SurfaceDistance",
 ]

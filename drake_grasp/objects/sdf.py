@@ -12,8 +12,11 @@ which is also the body frame).
 
 import hashlib
 import os
+import pickle
+import tempfile
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -34,6 +37,38 @@ def cache_directory() -> Path:
     """Where generated object models go: $DRAKE_GRASP_CACHE, else ~/.cache/drake_grasp."""
     root = os.environ.get("DRAKE_GRASP_CACHE") or Path.home() / ".cache" / "drake_grasp"
     return Path(root) / "objects"
+
+
+def read_cached(path: Path, kind: type) -> Any:
+    """The ``kind`` pickled at ``path`` (a cache entry), or None when there is none; an
+    entry that cannot be read, or holds something else, is removed (to be built again)."""
+    if not path.is_file():
+        return None
+    try:
+        with open(path, "rb") as f:
+            value = pickle.load(f)
+        if isinstance(value, kind):
+            return value
+    except Exception:                   # any damage to an entry: it is built again
+        pass
+    path.unlink(missing_ok=True)
+    return None
+
+
+def write_cached(path: Path, value: Any) -> None:
+    """Pickle ``value`` to ``path`` (a cache entry) through a temporary file of its own,
+    so that a reader in another process or thread never sees half of it."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with tempfile.NamedTemporaryFile(dir=path.parent, prefix=f".{path.name}.",
+                                     delete=False) as out:
+        temporary = Path(out.name)
+        try:
+            pickle.dump(value, out, protocol=pickle.HIGHEST_PROTOCOL)
+        except BaseException:
+            out.close()
+            temporary.unlink(missing_ok=True)
+            raise
+    temporary.replace(path)
 
 
 def _n(value: float) -> str:

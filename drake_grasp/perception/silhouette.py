@@ -19,6 +19,7 @@ from scipy.spatial import ConvexHull
 
 from ..objects.mesh import mass_properties
 from ..objects.surface import ParametricSurface
+from ..vectors import cross
 
 #: Sub-pixel bits of cv2's polygon filling.
 _SHIFT = 4
@@ -230,6 +231,22 @@ class SilhouetteModel:
         inward = np.sum((project(self.vertices[front]) - a) * normal, axis=1) > 0
         normal[inward] *= -1
         return normal
+
+    def outline_tangents(self, samples: np.ndarray, front: np.ndarray,
+                         camera_O: ArrayLike) -> np.ndarray:
+        """Unit directions (N, 3), in O, of contour samples' edges, each oriented so that
+        ``tangent × (point - camera_O)`` points out of the outline seen from
+        ``camera_O`` (3,): away from the edge's face that looks at the camera (``front``,
+        from :meth:`contour`). The image normal of a sample is then the projected
+        tangent turned a quarter, to that side (:mod:`.estimation.lines`)."""
+        edges = self.edge_vertices[self.sample_edges[samples]]
+        points = self.points[samples]
+        tangent = self.vertices[edges[:, 1]] - self.vertices[edges[:, 0]]
+        tangent /= np.linalg.norm(tangent, axis=1, keepdims=True)
+        normal = cross(tangent, points - np.asarray(camera_O, dtype=float))
+        inward = np.sum((self.vertices[front] - points) * normal, axis=1) > 0
+        tangent[inward] *= -1
+        return tangent
 
     def contour_edges(self, camera_O: ArrayLike) -> np.ndarray:
         """Indices into :attr:`edge_vertices` of the contour generator seen from

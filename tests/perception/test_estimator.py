@@ -110,6 +110,23 @@ def test_a_finger_hiding_40_percent_of_the_outline_leaves_the_pose_accurate():
     assert not blind.found and "poor fit" in blind.reason, blind.reason
 
 
+def test_an_object_hidden_near_its_prior_is_not_searched_for():
+    """A bar hiding most of the object's outline: the tracked fit is refused as too
+    occluded and is the answer (search_hidden off, the default), in a few steps; with
+    search_hidden on, the contour fit and a cold start run too, and see no more of it."""
+    obj, T_WO, _, images, occluders = cylinder_behind_a_bar(RIG, (0.055, 0.2, 0.026),
+                                                            sideways=0.015)
+    masks = label_masks(images)
+    tracked = PoseEstimator(obj, RIG).estimate(*masks, initial=T_WO, occluders=occluders)
+    assert not tracked.found and tracked.reason.startswith("object too occluded"), (
+        tracked.reason)
+    searched = PoseEstimator(obj, RIG, EstimatorConfig(search_hidden=True)).estimate(
+        *masks, initial=T_WO, occluders=occluders)
+    assert not searched.found
+    assert tracked.iterations < 30 < searched.iterations, (tracked.iterations,
+                                                           searched.iterations)
+
+
 def test_a_finger_across_the_object_cuts_its_colour_mask_but_not_the_pose():
     """A bar across the middle leaves two pieces of colour mask: keeping the largest
     alone drops half the object (never a confident wrong pose), keeping both gives it."""

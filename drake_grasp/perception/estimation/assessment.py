@@ -9,9 +9,10 @@ from scipy.spatial import cKDTree
 
 from ...cga import Motor, from_matrix, normalize_motor, to_matrix
 from .config import EstimatorConfig
+from .lines import LineFit
 from .residuals import Fit, FitOptions, OutlineResiduals
 from .solver import Solver
-from .views import View, project
+from .views import View, outline_pixels, project
 
 
 @dataclass(frozen=True)
@@ -101,18 +102,50 @@ class Assessor:
                iterations: int) -> PoseEstimate:
         """The PoseEstimate of motor M (rig frame), whose full fit is ``fit``, with its
         confidence, predicted spread and verdict."""
+        model, rig = self.residuals.model, self.residuals.rig
+        T = to_matrix(M)
+        R, t = T[:3, :3], T[:3, 3]
+        outlines = []
+        for view, (samples, front) in zip(views, fit.samples[0]):
+            def projected(points_O, offset=view.offset):
+                return project(rig, points_O @ R.T + t, offset)[0]
+
+            outlines.append((view.outline_pixels, view.outline_sides,
+                             projected(model.points[samples]),
+                             model.image_normals(samples, front, projected)))
+        jacobian = self.residuals.evaluate(M, views, FitOptions(outline=True)).jacobian
+        return self.verdict(M, T_WR, iterations, fit.residuals, fit.visible, fit.occluded,
+                            fit.off_image, self.mismatch(outlines), jacobian)
+
+    def assess_lines(self, M: Motor, fit: LineFit, masks: list[np.ndarray],
+                     hidden: list[np.ndarray | None], T_WR: np.ndarray,
+                     iterations: int) -> PoseEstimate:
+        """The PoseEstimate of motor M (rig frame) tracked on correspondence lines, whose
+        finest lines are ``fit``: judged as :meth:`assess` judges a contour fit, a line
+        that crosses no outline counting as a sample off it."""
+        outlines = [outline_pixels(mask, hide, self.config.border_px) + fit.outline(k)
+                    for k, (mask, hide) in enumerate(zip(masks, hidden))]
+        return self.verdict(M, T_WR, iterations, fit.residuals, fit.lines, fit.occluded,
+                            fit.off_image, self.mismatch(outlines, sparse=True), fit.rows)
+
+    def verdict(self, M: Motor, T_WR: np.ndarray, iterations: int, residuals: np.ndarray,
+                visible: int, occluded: int, off_image: int, mismatch: float,
+                jacobian: np.ndarray | None) -> PoseEstimate:
+        """The PoseEstimate of motor M (rig frame) from its fit: the ``residuals`` (px)
+        of its ``visible`` samples (those in the images and not hidden; fewer residuals
+        than samples count the rest as misses), the samples ``occluded`` and
+        ``off_image``, the masks' ``mismatch`` and the residuals' ``jacobian``."""
         config = self.config
         T_WO = T_WR @ to_matrix(M)
-        in_image = fit.visible + fit.occluded
-        total = in_image + fit.off_image
+        in_image = visible + occluded
+        total = in_image + off_image
         visible_fraction = in_image / total if total else 0.0
-        occluded_fraction = fit.occluded / in_image if in_image else 1.0
-        rms = fit.rms
-        inliers = (float(np.mean(np.abs(fit.residuals) <= config.inlier_px)) if fit.visible
-                   else 0.0)
-        mismatch = self.mismatch(M, fit, views)
+        occluded_fraction = occluded / in_image if in_image else 1.0
+        rms = float(np.sqrt(np.mean(residuals**2))) if len(residuals) else np.inf
+        inliers = (float(np.count_nonzero(np.abs(residuals) <= config.inlier_px)) / visible
+                   if visible else 0.0)
         confidence = inliers * float(np.clip(1.0 - (mismatch - 0.1) / 0.3, 0.0, 1.0))
-        rotation_sd, translation_sd = self.spread(M, views)
+        rotation_sd, translation_sd = self.spread(M, jacobian)
         reason = ""
         if visible_fraction < config.min_visible:
             reason = (f"object partly out of view ({100 * visible_fraction:.0f}% of its outline "
@@ -132,18 +165,17 @@ class Assessor:
                             visible_fraction, occluded_fraction, mismatch, rotation_sd,
                             translation_sd)
 
-    def spread(self, M: Motor, views: list[View]) -> tuple[float, float]:
+    def spread(self, M: Motor, jacobian: np.ndarray | None) -> tuple[float, float]:
         """The predicted 1σ spread (rad, m) of the pose, largest over directions: the
-        Gauss-Newton covariance of the model samples' residuals, each with the 1/√12 px
-        of a binary outline, about the object's centre, symmetries left out."""
-        J = self.residuals.evaluate(M, views, FitOptions(outline=True)).jacobian
-        if J is None or len(J) < 6:
+        Gauss-Newton covariance of residuals with this ``jacobian`` (k, 6), each with the
+        1/√12 px of a binary outline, about the object's centre, symmetries left out."""
+        if jacobian is None or len(jacobian) < 6:
             return np.inf, np.inf
         T = to_matrix(M)
         centre = T[:3, :3] @ self.residuals.model.center + T[:3, 3]
         about_centre = np.eye(6)                    # twist about the centre → about R's origin
         about_centre[3:, :3] = _skew(centre)        # v = v_c + c × ω
-        J = J @ about_centre
+        J = jacobian @ about_centre
         H = J.T @ J
         for twist in self.solver.symmetry_twists(M):
             twist = np.linalg.solve(about_centre, twist)
@@ -155,30 +187,31 @@ class Assessor:
         return (float(np.sqrt(np.linalg.eigvalsh(covariance[:3, :3]).max())),
                 float(np.sqrt(np.linalg.eigvalsh(covariance[3:, 3:]).max())))
 
-    def mismatch(self, M: Motor, fit: Fit, views: list[View]) -> float:
+    def mismatch(self, outlines: list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]],
+                 sparse: bool = False) -> float:
         """The fraction of the masks' outline pixels (not hidden, off the border) that
-        the model's outline at M does not explain: farther than ``consistency_reach`` px
-        from every model sample, or on the wrong side of the nearest one's tangent by more
-        than half a pixel. A few per cent for a good fit; ``fit`` is M's full fit."""
-        model, rig = self.residuals.model, self.residuals.rig
-        T = to_matrix(M)
-        R, t = T[:3, :3], T[:3, 3]
+        the model's outline does not explain: farther than ``consistency_reach`` px from
+        every model sample, or on the wrong side of the nearest one's tangent by more
+        than half a pixel. A few per cent for a good fit. ``outlines``: per camera, the
+        mask's outline pixels (K, 2) and their sides (K,) (:func:`.views.outline_pixels`),
+        and the model's samples' pixels (N, 2) and outline normals (N, 2). ``sparse``:
+        the samples are thinned (correspondence lines), and the reach grows by half their
+        median spacing, the farthest an outline pixel on the model's outline can be from
+        every sample."""
         wrong = total = 0
-        for view, (samples, front) in zip(views, fit.samples[0]):
-            total += len(view.outline_pixels)
-            if len(samples) < 3:
-                wrong += len(view.outline_pixels)
+        for pixels, sides, uv, normals in outlines:
+            total += len(pixels)
+            if len(uv) < 3:
+                wrong += len(pixels)
                 continue
-
-            def projected(points_O, offset=view.offset):
-                return project(rig, points_O @ R.T + t, offset)[0]
-
-            uv = projected(model.points[samples])
-            normals = model.image_normals(samples, front, projected)
-            distance, nearest = cKDTree(uv).query(view.outline_pixels)
-            signed = np.sum(normals[nearest] * (view.outline_pixels - uv[nearest]), axis=1)
-            wrong += int(np.count_nonzero((distance >= self.config.consistency_reach)
-                                          | (view.outline_sides * signed > 0.5)))
+            tree = cKDTree(uv)
+            reach = self.config.consistency_reach
+            if sparse:
+                some = uv[::max(1, len(uv) // 32)]
+                reach += 0.5 * float(np.median(tree.query(some, k=2)[0][:, 1]))
+            distance, nearest = tree.query(pixels)
+            signed = np.sum(normals[nearest] * (pixels - uv[nearest]), axis=1)
+            wrong += int(np.count_nonzero((distance >= reach) | (sides * signed > 0.5)))
         return wrong / max(total, 1)
 
 

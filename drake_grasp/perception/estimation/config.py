@@ -69,6 +69,41 @@ class EstimatorConfig:
     #: makes the view ambiguous (found = False).
     ambiguity: float = number(1.25, low=1.0)
 
+    # ---- tracking on correspondence lines ------------------------------------------------
+    #: How a prior pose is followed: ``lines``, on correspondence lines of the
+    #: sparse-viewpoint model (:mod:`.lines`; a fit its verdict does not trust falls
+    #: back to ``outline``), or ``outline``, the contour fit of the cold start.
+    tracker: str = choice("lines", ("lines", "outline"))
+    #: Viewing directions of the sparse-viewpoint model (cached on disk per object).
+    viewpoints: int = number(2000, low=20, high=20000, integer=True)
+    #: Outline points kept per viewpoint.
+    viewpoint_points: int = number(200, low=20, high=2000, integer=True)
+    #: Distance (m) from the object's centre of the virtual camera the viewpoints'
+    #: outlines are computed from.
+    viewpoint_distance: float = number(0.6, low=0.05, high=10.0, unit="m")
+    #: Length (px) of a correspondence line either side of its point at the first scale.
+    line_px: float = number(20.0, low=2.0, high=200.0, unit="px")
+    #: Scales, the lines halving from one to the next.
+    line_scales: int = number(3, low=1, high=6, integer=True)
+    #: Most Gauss-Newton steps per coarse scale.
+    line_iterations: int = number(4, low=1, high=50, integer=True)
+    #: Most Gauss-Newton steps at the finest scale, where the mask's side joins the
+    #: lines, and a view that pins a direction loosely converges slowly along it.
+    line_polish_iterations: int = number(15, low=1, high=100, integer=True)
+    #: A scale ends on a step that moves the outline points by less than this (px, RMS;
+    #: doubled for each coarser scale).
+    line_settle_px: float = number(0.005, low=0.0, low_open=True, unit="px")
+    #: Lines whose RMS residual (px) exceeds this at the finest scale are probed for a
+    #: better minimum (:meth:`.lines.LineTracker.probe`); at the truth they leave
+    #: 0.20-0.26 px (p90) on binary masks.
+    line_probe_px: float = number(0.28, low=0.0, low_open=True, unit="px")
+
+    #: Whether a tracked fit refused because the object is partly out of view or too
+    #: occluded near its prior goes on to the contour fit and a cold start (they see no
+    #: more of it; in the default grasp, a fifth of the frames, the hand round the object,
+    #: cost a 0.25 s search each).
+    search_hidden: bool = False
+
     # ---- the verdict ---------------------------------------------------------------------------
     #: Smallest mask (pixels) worth fitting.
     min_pixels: int = number(50, low=1, integer=True, unit="px")

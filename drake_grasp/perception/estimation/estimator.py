@@ -16,9 +16,16 @@ Without a prior pose, hypotheses come from the masks and are refined coarse to f
 (:mod:`.cold_start`); a runner-up that is another pose with a cost within
 ``ambiguity`` of the best makes the view ambiguous. Step acceptance compares the two
 poses on the same contour samples, since the contour generator of a mesh jumps from
-edge to edge as the pose changes. With a prior pose (tracking) the fit starts there, is
-probed along its weakest direction only when its RMS residual exceeds ``probe_rms_px``,
-and falls back to a cold start if it is not found.
+edge to edge as the pose changes.
+
+With a prior pose (tracking) the pose is first followed on correspondence lines of the
+sparse-viewpoint model (:mod:`.lines`, ``tracker: lines``), coarse to fine, and judged
+by the same verdict. A fit it does not trust, or ``tracker: outline``, goes to the
+contour fit from the prior, which is probed along its weakest direction only when its
+RMS residual exceeds ``probe_rms_px``; and that falls back to a cold start if it is not
+found. A tracked fit refused because the object is partly out of view or too occluded
+there is the answer (``search_hidden: false``, the default): a hand closed round the
+object hides it from every fit alike.
 
 Samples that land on pixels hidden by something in front of the object (an
 ``occluder`` mask) or near the image border are left out. An object not in view, too
@@ -37,12 +44,14 @@ from ...fields import check
 from ...objects import ParametricSurface
 from ..rig import StereoRigParams
 from ..silhouette import SilhouetteModel
+from ..viewpoints import cached_viewpoints
 from .assessment import Assessor, PoseEstimate, not_found
 from .cold_start import ColdStart
 from .config import EstimatorConfig
+from .lines import LineTracker
 from .residuals import FitOptions, OutlineResiduals
 from .solver import Solver
-from .views import as_transform, stereo_views
+from .views import as_transform, checked_masks, views_of
 
 
 class PoseEstimator:
@@ -73,6 +82,37 @@ class PoseEstimator:
         self.assessor = Assessor(self.residuals, self.solver, self.config)
         self.cold_start = ColdStart(self.solver, self.assessor, self.model, rig,
                                     obj.symmetry, self.config)
+        self._lines: LineTracker | None = None
+        if self.config.tracker == "lines":
+            radius = float(np.max(np.linalg.norm(self.model.vertices - self.model.center,
+                                                 axis=1)))
+            if not self.config.viewpoint_distance > radius:
+                raise ValueError(f"estimator.viewpoint_distance must exceed the object's "
+                                 f"radius ({radius:.3f} m); got "
+                                 f"{self.config.viewpoint_distance}")
+
+    @property
+    def lines(self) -> LineTracker | None:
+        """The correspondence-line tracker (``config.tracker == "lines"``; None for
+        ``outline``). Its sparse-viewpoint model is built on first use, or read from the
+        cache (:func:`~drake_grasp.perception.viewpoints.cached_viewpoints`)."""
+        config = self.config
+        if self._lines is None and config.tracker == "lines":
+            viewpoints = cached_viewpoints(self.model, self.obj.name, config.viewpoints,
+                                           config.viewpoint_points, config.viewpoint_distance)
+            self._lines = LineTracker(self.model, viewpoints, self.rig, config,
+                                      self.solver.symmetry_twists)
+        return self._lines
+
+    def unseen(self, tracked: PoseEstimate) -> bool:
+        """Whether a tracked fit was refused because too little of the object is seen
+        near its prior (partly out of view, or too occluded: a hand round it), and
+        ``search_hidden`` is off: another fit or a search sees no more of it, so none is
+        made."""
+        config = self.config
+        return (not config.search_hidden
+                and (tracked.visible_fraction < config.min_visible
+                     or tracked.occluded_fraction > config.max_occluded))
 
     def estimate(self, left_mask: np.ndarray, right_mask: np.ndarray, initial: Any = None,
                  T_WR: Any = None, occluders: tuple = (None, None)) -> PoseEstimate:
@@ -98,9 +138,8 @@ class PoseEstimator:
         """
         config = self.config
         T_WR = self.rig.T_WR if T_WR is None else as_transform(T_WR, "T_WR")
-        views, masks, empty = stereo_views(self.rig, (left_mask, right_mask), occluders,
-                                           config.min_pixels, config.occlusion_margin,
-                                           config.border_px)
+        masks, hidden, empty = checked_masks(self.rig, (left_mask, right_mask), occluders,
+                                             config.min_pixels, config.occlusion_margin)
         if empty:
             return not_found(empty)
 
@@ -109,7 +148,17 @@ class PoseEstimator:
         if initial is not None:
             prior = (initial.T_WO if isinstance(initial, PoseEstimate)
                      else as_transform(initial, "initial"))
-            M, n, _ = self.solver.refine(from_matrix(np.linalg.inv(T_WR) @ prior), views, 10,
+            M = from_matrix(np.linalg.inv(T_WR) @ prior)
+            lines = self.lines
+            if lines is not None:
+                tracked, line_fit, iterations = lines.track(M, masks, hidden)
+                best = self.assessor.assess_lines(tracked, line_fit, masks, hidden, T_WR,
+                                                  iterations)
+                if best.found or self.unseen(best):
+                    return best
+        views = views_of(self.rig, masks, hidden, config.border_px)
+        if initial is not None:
+            M, n, _ = self.solver.refine(M, views, 10,
                                          FitOptions(2 * config.coarse_samples, outline=False))
             M, polish, fit = self.solver.refine(M, views, config.polish_iterations,
                                                 FitOptions(consistency=True))
@@ -118,7 +167,7 @@ class PoseEstimator:
                 M, fit, n = self.solver.probe(M, fit, views)
                 iterations += n
             best = self.assessor.assess(M, fit, views, T_WR, iterations)
-            if best.found:
+            if best.found or self.unseen(best):
                 return best
         starts, reason = self.cold_start.hypotheses(masks)
         if not starts:

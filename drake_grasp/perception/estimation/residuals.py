@@ -70,6 +70,17 @@ def huber_weights(r: np.ndarray, delta: float) -> np.ndarray:
     return np.where(a <= delta, 1.0, delta / np.maximum(a, 1e-12))
 
 
+def pixel_jacobian(direction: np.ndarray, points: np.ndarray, local: np.ndarray,
+                   z: np.ndarray, focal: float) -> np.ndarray:
+    """Rows (N, 6) of d(direction · uv)/dξ for rig-frame points (N, 3), at camera-frame
+    points ``local`` of depth z: the pinhole Jacobian along a pixel direction (N, 2),
+    a, times [P × a, a]."""
+    a = np.stack([direction[:, 0] * focal / z, direction[:, 1] * focal / z,
+                  -(direction[:, 0] * local[:, 0] + direction[:, 1] * local[:, 1])
+                  * focal / z**2], axis=1)
+    return np.concatenate([cross(points, a), a], axis=1)
+
+
 class OutlineResiduals:
     """The model's outline residuals in the two views, at a pose M (a motor of the object
     in the rig frame).
@@ -181,13 +192,8 @@ class OutlineResiduals:
 
     def pixel_jacobian(self, direction: np.ndarray, points: np.ndarray, local: np.ndarray,
                        z: np.ndarray) -> np.ndarray:
-        """Rows (N, 6) of d(direction · uv)/dξ for rig-frame points seen at depth z: the
-        pinhole Jacobian along a pixel direction (N, 2), times [P × a, a]."""
-        f = self.rig.focal
-        a = np.stack([direction[:, 0] * f / z, direction[:, 1] * f / z,
-                      -(direction[:, 0] * local[:, 0] + direction[:, 1] * local[:, 1])
-                      * f / z**2], axis=1)
-        return np.concatenate([cross(points, a), a], axis=1)
+        """:func:`pixel_jacobian` with the rig's focal length."""
+        return pixel_jacobian(direction, points, local, z, self.rig.focal)
 
     def consistency(self, view: View, samples: np.ndarray, uv: np.ndarray,
                     normals: np.ndarray, points: np.ndarray, local: np.ndarray,
@@ -232,4 +238,5 @@ class OutlineResiduals:
         return error, -weight * sides[wrong, None] * rows, pairs
 
 
-__all__ = ["FitOptions", "Fit", "OutlineResiduals", "huber", "huber_weights"]
+__all__ = ["FitOptions", "Fit", "OutlineResiduals", "huber", "huber_weights",
+           "pixel_jacobian"]

@@ -6,6 +6,7 @@ import numpy as np
 
 from ...cga import Motor, normalize_motor, to_matrix, twist_motor
 from ...objects import Symmetry
+from ...vectors import cross
 from .config import EstimatorConfig
 from .residuals import Fit, FitOptions, OutlineResiduals, huber_weights
 from .views import View
@@ -36,7 +37,7 @@ class Solver:
         T = to_matrix(M)
         axes = self.symmetry.unseen_axes(T[:3, :3])
         centre = T[:3, :3] @ self.symmetry.center + T[:3, 3]
-        twists = np.concatenate([axes, np.cross(centre, axes)], axis=1)
+        twists = np.concatenate([axes, cross(centre, axes)], axis=1)
         return twists / np.linalg.norm(twists, axis=1, keepdims=True)
 
     def refine(self, M: Motor, views: list[View], iterations: int, options: FitOptions,

@@ -27,10 +27,26 @@ class View:
 
 def make_view(offset: float, mask: np.ndarray, hidden: np.ndarray | None,
               border: float) -> View:
-    """A camera's view: the mask, its signed distance and its outline pixels (those
-    with a 4-neighbour on the other side), less hidden ones and those near the border."""
+    """A camera's view: the mask, its signed distance and its outline pixels
+    (:func:`outline_pixels`)."""
     distance = SignedDistance(mask)
-    u0, v0, u1, v1 = distance.bbox
+    pixels, sides = outline_pixels(mask, hidden, border, distance.bbox)
+    return View(offset, mask, distance, hidden, pixels, sides)
+
+
+def outline_pixels(mask: np.ndarray, hidden: np.ndarray | None, border: float,
+                   bbox: tuple[int, int, int, int] | None = None
+                   ) -> tuple[np.ndarray, np.ndarray]:
+    """The pixels (K, 2) (u, v) next to the mask's outline (those with a 4-neighbour on
+    the other side), less hidden ones and those within ``border`` px of the image's
+    border; and their sides (K,), +1 inside the mask and -1 outside. ``bbox``: the
+    mask's bounding box (u_min, v_min, u_max, v_max), if known."""
+    if bbox is None:
+        rows, cols = np.flatnonzero(np.any(mask, axis=1)), np.flatnonzero(np.any(mask, axis=0))
+        if not len(rows):
+            return np.zeros((0, 2)), np.zeros(0)
+        bbox = (int(cols[0]), int(rows[0]), int(cols[-1]), int(rows[-1]))
+    u0, v0, u1, v1 = bbox
     u0, v0 = max(u0 - 1, 0), max(v0 - 1, 0)
     window = mask[v0:v1 + 2, u0:u1 + 2]
     cross = cv2.getStructuringElement(cv2.MORPH_CROSS, (3, 3))
@@ -44,17 +60,15 @@ def make_view(offset: float, mask: np.ndarray, hidden: np.ndarray | None,
     if hidden is not None:
         keep &= ~hidden[v, u]
     u, v = u[keep], v[keep]
-    return View(offset, mask, distance, hidden, np.stack([u, v], axis=1).astype(float),
-                np.where(mask[v, u], 1.0, -1.0))
+    return np.stack([u, v], axis=1).astype(float), np.where(mask[v, u], 1.0, -1.0)
 
 
-def stereo_views(rig: StereoRigParams, masks: tuple, occluders: tuple, min_pixels: int,
-                 occlusion_margin: int, border: float,
-                 what: str = "object") -> tuple[list[View], list[np.ndarray], str]:
-    """The two cameras' views of a fit from the (left, right) ``masks`` and
-    ``occluders`` (masks or Nones), checked; and the masks as bool arrays. With fewer than
-    ``min_pixels`` in either mask, no views and the reason ("no object in the left
-    mask ...").
+def checked_masks(rig: StereoRigParams, masks: tuple, occluders: tuple, min_pixels: int,
+                  occlusion_margin: int, what: str = "object"
+                  ) -> tuple[list[np.ndarray], list[np.ndarray | None], str]:
+    """The (left, right) ``masks`` as bool arrays and the ``occluders`` grown by
+    ``occlusion_margin`` (masks or Nones), checked; with fewer than ``min_pixels`` in
+    either mask, the reason ("no object in the left mask ...").
 
     Raises
     ------
@@ -71,10 +85,29 @@ def stereo_views(rig: StereoRigParams, masks: tuple, occluders: tuple, min_pixel
     for mask, side in zip(checked, SIDES):
         count = int(np.count_nonzero(mask))
         if count < min_pixels:
-            return [], checked, f"no {what} in the {side} mask ({count} pixels < {min_pixels})"
-    views = [make_view(offset, mask, hide, border)
-             for offset, mask, hide in zip((0.0, rig.baseline), checked, hidden)]
-    return views, checked, ""
+            return checked, hidden, (f"no {what} in the {side} mask ({count} pixels < "
+                                     f"{min_pixels})")
+    return checked, hidden, ""
+
+
+def stereo_views(rig: StereoRigParams, masks: tuple, occluders: tuple, min_pixels: int,
+                 occlusion_margin: int, border: float,
+                 what: str = "object") -> tuple[list[View], list[np.ndarray], str]:
+    """The two cameras' views of a fit from the (left, right) ``masks`` and
+    ``occluders``, checked (:func:`checked_masks`); and the masks as bool arrays. With
+    fewer than ``min_pixels`` in either mask, no views and the reason."""
+    checked, hidden, empty = checked_masks(rig, masks, occluders, min_pixels,
+                                           occlusion_margin, what)
+    if empty:
+        return [], checked, empty
+    return views_of(rig, checked, hidden, border), checked, ""
+
+
+def views_of(rig: StereoRigParams, masks: list[np.ndarray], hidden: list[np.ndarray | None],
+             border: float) -> list[View]:
+    """The two cameras' views of checked masks and grown occluders."""
+    return [make_view(offset, mask, hide, border)
+            for offset, mask, hide in zip((0.0, rig.baseline), masks, hidden)]
 
 
 def check_mask(mask: np.ndarray, rig: StereoRigParams, side: str) -> np.ndarray:
@@ -132,5 +165,5 @@ def as_transform(T: object, name: str) -> np.ndarray:
     return T
 
 
-__all__ = ["View", "make_view", "stereo_views", "check_mask", "hidden_pixels", "project",
-           "as_transform", "SIDES"]
+__all__ = ["View", "make_view", "outline_pixels", "checked_masks", "stereo_views", "views_of",
+           "check_mask", "hidden_pixels", "project", "as_transform", "SIDES"]

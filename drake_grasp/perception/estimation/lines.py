@@ -1,0 +1,372 @@
+"""Tracking on correspondence lines (the scheme of RBOT, SRT3D and ICG, on binary masks).
+
+The model's outline points are projected into each camera with their image normals:
+at the first, coarsest scale those of the viewpoint nearest the camera (the
+sparse-viewpoint model, :mod:`..viewpoints`), at the finer ones the mesh's contour
+generator from the camera itself (:func:`..viewpoints.exact_outline`; a viewpoint is a
+mesh edge or so off the camera's own outline). Along each normal a line of the mask is
+sampled bilinearly, ``line_px`` px each side at the first scale; the mask's outline on
+it is the crossing of ½ nearest the point, refined by regula falsi on the bilinear
+profile to a few thousandths of a pixel. A point's residual is its signed distance (px)
+along the line to that crossing, positive outside the mask, and its Jacobian row is the
+pinhole Jacobian along the line times [P × a, a] (:func:`~.residuals.pixel_jacobian`).
+At the finest scale the mask's side is added: the pixel centres either side of each
+crossing must lie on their own side of the model's outline there (the consistency of
+:mod:`.residuals`, on the lines).
+
+Gauss-Newton steps on both views at once, with Huber weights and the object's unseen
+symmetry turns held, update the pose motor in the algebra, M ← exp(-½ (ω I_e + v∧e∞))
+M (eqs. 17-19); the lines halve from scale to scale, coarse to fine. Nothing is
+rendered, and no outline test runs in the loop.
+"""
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from ...cga import Motor, normalize_motor, to_matrix, twist_motor
+from ...vectors import cross
+from ..rig import StereoRigParams
+from ..silhouette import Projection, SilhouetteModel
+from ..viewpoints import Viewpoints, exact_outline, interior_edges
+from .config import EstimatorConfig
+from .residuals import huber_weights, pixel_jacobian
+from .views import project
+
+#: Regula-falsi steps that refine each line's crossing.
+_FALSI_STEPS = 2
+#: Samples each side of a line's centre at every scale (the step is the half-length
+#: over this, at least a pixel).
+_SAMPLES_PER_SIDE = 8
+
+
+@dataclass
+class LineFit:
+    """The correspondence lines of the model at one pose, over both cameras."""
+
+    residuals: np.ndarray          # (k,) px, of the lines that cross the mask's outline
+    rows: np.ndarray               # (k, 6) their Jacobian
+    errors: np.ndarray             # what is minimised: the residuals and the mask's side
+    jacobian: np.ndarray           # (m, 6) of ``errors``
+    lines: int                     # lines inside the images and not hidden
+    #: Points off the images (or within border_px of their border), behind the camera,
+    #: or whose edge is seen end on (no image normal).
+    off_image: int
+    occluded: int                  # points on hidden pixels
+    #: The points in the images and not hidden: their cameras (n,) (0 left, 1 right),
+    #: pixels (n, 2) and outline normals (n, 2).
+    in_image: tuple[np.ndarray, np.ndarray, np.ndarray]
+    #: Which of those (indices, (k,)) have a line that crosses the outline: the
+    #: residuals' and rows' points.
+    crossed: np.ndarray
+
+    def outline(self, camera: int) -> tuple[np.ndarray, np.ndarray]:
+        """(pixels, normals) of the points in the images seen by ``camera`` (0, 1)."""
+        which, uv, normals = self.in_image
+        return uv[which == camera], normals[which == camera]
+
+    @property
+    def rms(self) -> float:
+        """RMS residual (px) of the lines that cross the outline; inf with none."""
+        return float(np.sqrt(np.mean(self.residuals**2))) if len(self.residuals) else np.inf
+
+
+def image_direction(directions: np.ndarray, local: np.ndarray, focal: float
+                    ) -> tuple[np.ndarray, np.ndarray]:
+    """(du, dv): the image motion of camera-frame points ``local`` (N, 3) moved along
+    ``directions`` (N, 3), per unit of length."""
+    z = local[:, 2]
+    return (focal / z * (directions[:, 0] - local[:, 0] * directions[:, 2] / z),
+            focal / z * (directions[:, 1] - local[:, 1] * directions[:, 2] / z))
+
+
+def image_normals(tangents: np.ndarray, local: np.ndarray, focal: float
+                  ) -> tuple[np.ndarray, np.ndarray]:
+    """(du, dv), not normalised: the outline's outward image normals at camera-frame
+    points ``local`` (N, 3) whose edges run along ``tangents`` (N, 3, camera frame,
+    oriented as :meth:`~..silhouette.SilhouetteModel.outline_tangents` orients them):
+    the projected tangent turned a quarter, towards the image of tangent × ray."""
+    du, dv = image_direction(tangents, local, focal)
+    out_u, out_v = image_direction(cross(tangents, local), local, focal)
+    flip = np.where(dv * out_u - du * out_v < 0, -1.0, 1.0)
+    return dv * flip, -du * flip
+
+
+def bilinear(image: np.ndarray, u: np.ndarray, v: np.ndarray,
+             layer: np.ndarray | int = 0) -> np.ndarray:
+    """Bilinear samples of images (c, h, w) (or one, (h, w)) at points (u, v) of image
+    ``layer``, pixel centres at integers; points beyond an image take its edge's values."""
+    h, w = image.shape[-2:]
+    u = np.clip(u, 0.0, w - 1.000001)
+    v = np.clip(v, 0.0, h - 1.000001)
+    i, j = u.astype(np.intp), v.astype(np.intp)
+    fu, fv = u - i, v - j
+    flat = image.ravel()
+    index = (layer * h + j) * w + i
+    top = flat[index] + fu * (flat[index + 1] - flat[index].astype(float))
+    bottom = flat[index + w] + fu * (flat[index + w + 1] - flat[index + w].astype(float))
+    return top + fv * (bottom - top)
+
+
+def crossings(masks: np.ndarray, u: np.ndarray, v: np.ndarray, nu: np.ndarray,
+              nv: np.ndarray, layer: np.ndarray, half_length: float
+              ) -> tuple[np.ndarray, np.ndarray]:
+    """Where the masks' outlines cross the lines through points (u, v) along unit
+    directions (nu, nv), within ``half_length`` px of the points: the crossings of ½,
+    from inside to outside, of the masks (c, h, w) (``layer`` the points' images)
+    sampled bilinearly, the one nearest each point.
+
+    Returns
+    -------
+    (found, edge) : ((k,) int, (k,) float)
+        The indices of the lines that cross, and the crossing's signed distance (px)
+        along each from its point, refined by two steps of regula falsi on the bilinear
+        profile (piecewise linear between the pixel grid's lines). There the profile is
+        within a few thousandths of ½; it rises by about 1 a pixel across the outline, so
+        the crossing is as many pixels off.
+    """
+    step = max(1.0, half_length / _SAMPLES_PER_SIDE)
+    count = int(np.ceil(half_length / step))
+    offsets = step * np.arange(-count, count + 1)
+    values = bilinear(masks, u[:, None] + offsets * nu[:, None],
+                      v[:, None] + offsets * nv[:, None], layer[:, None])
+    high = values >= 0.5
+    crossing = high[:, :-1] & ~high[:, 1:]
+    gap = np.where(crossing, np.abs(np.arange(2 * count) - (count - 0.5)), np.inf)
+    j = np.argmin(gap, axis=1)
+    found = np.flatnonzero(np.isfinite(gap[np.arange(len(j)), j]))
+    j = j[found]
+    u, v, nu, nv, layer = u[found], v[found], nu[found], nv[found], layer[found]
+    low, high_end = offsets[j], offsets[j] + step
+    a, c = values[found, j], values[found, j + 1]
+    for _ in range(_FALSI_STEPS):
+        edge = low + (a - 0.5) / np.maximum(a - c, 1e-12) * (high_end - low)
+        value = bilinear(masks, u + edge * nu, v + edge * nv, layer)
+        above = value >= 0.5
+        low, a = np.where(above, edge, low), np.where(above, value, a)
+        high_end, c = np.where(above, high_end, edge), np.where(above, c, value)
+    return found, low + (a - 0.5) / np.maximum(a - c, 1e-12) * (high_end - low)
+
+
+@dataclass
+class Cameras:
+    """The two cameras' masks and hidden pixels, stacked for one pass over both."""
+
+    masks: np.ndarray              # (2, h, w) uint8
+    hidden: np.ndarray | None      # (2, h, w) bool, or None with no occluders
+
+    @classmethod
+    def of(cls, masks: list[np.ndarray], hidden: list[np.ndarray | None]) -> "Cameras":
+        """From the checked masks (bool) and grown occluders (bool or None)."""
+        stacked = np.stack(masks).astype(np.uint8)
+        if all(hide is None for hide in hidden):
+            return cls(stacked, None)
+        return cls(stacked, np.stack([np.zeros(stacked.shape[1:], dtype=bool) if hide is None
+                                      else hide for hide in hidden]))
+
+
+class LineTracker:
+    """Tracks an object's pose on correspondence lines of its two masks.
+
+    Parameters
+    ----------
+    model : SilhouetteModel
+        The object's, for its exact outline at the finest scale.
+    viewpoints : Viewpoints
+        Its sparse-viewpoint model (the coarse scales' outlines; the outline test of a
+        non-convex model).
+    rig : StereoRigParams
+    config : EstimatorConfig
+        ``line_px``, ``line_scales``, ``line_iterations``, ``line_polish_iterations``,
+        ``line_settle_px``,
+        ``line_probe_px``, ``viewpoint_points``, ``huber_px``, ``border_px``,
+        ``consistency_weight``.
+    symmetry_twists : callable
+        ``symmetry_twists(M) -> (k, 6)`` unit twists (rig frame) the object's symmetry
+        leaves unseen (:meth:`~.solver.Solver.symmetry_twists`); they get no step.
+    """
+
+    def __init__(self, model: SilhouetteModel, viewpoints: Viewpoints, rig: StereoRigParams,
+                 config: EstimatorConfig,
+                 symmetry_twists: Callable[[Motor], np.ndarray]) -> None:
+        self.model = model
+        self.viewpoints = viewpoints
+        self.rig = rig
+        self.config = config
+        self.symmetry_twists = symmetry_twists
+
+    def evaluate(self, M: Motor, cameras: Cameras, half_length: float,
+                 finest: bool = True, exact: bool = True,
+                 interior: list[np.ndarray] | None = None) -> LineFit:
+        """The lines of the model at M (object in the rig frame) in both ``cameras``,
+        each ``half_length`` px either side of its point: of the exact outlines
+        (:func:`~..viewpoints.exact_outline`, less each camera's ``interior`` edges if
+        given), or of the nearest viewpoints' if not ``exact``; with the mask's side if
+        ``finest``."""
+        rig, config = self.rig, self.config
+        T = to_matrix(M)
+        R, t = T[:3, :3], T[:3, 3]
+        f, b = rig.focal, config.border_px
+        (cx, cy), baseline = rig.principal_point, rig.baseline
+        _, h, w = cameras.masks.shape
+        seen = self.seen_from(T)
+        if exact:
+            count = self.config.viewpoint_points
+            outlines = [exact_outline(self.model, self.viewpoints, centre, count, projection,
+                                      None if interior is None else interior[k])
+                        for k, (centre, projection) in enumerate(seen)]
+        else:
+            outlines = [self.viewpoints.outline(centre) for centre, _ in seen]
+        split = len(outlines[0][0])
+        points = np.concatenate([outlines[0][0], outlines[1][0]]) @ R.T + t
+        tangents = np.concatenate([outlines[0][1], outlines[1][1]]) @ R.T
+        camera = np.zeros(len(points), dtype=np.intp)
+        camera[split:] = 1
+        local = points.copy()
+        local[split:, 0] -= baseline
+        z = local[:, 2]
+        u, v = f * local[:, 0] / z + cx, f * local[:, 1] / z + cy
+        du, dv = image_normals(tangents, local, f)
+        norm = np.hypot(du, dv)
+        inside = ((z > 1e-3) & (norm > 1e-9) & (u >= b) & (v >= b) & (u <= w - 1 - b)
+                  & (v <= h - 1 - b))
+        off_image = int(len(u) - np.count_nonzero(inside))
+        occluded = 0
+        if cameras.hidden is not None:
+            pixel_u = np.round(u[inside]).astype(np.intp)
+            pixel_v = np.round(v[inside]).astype(np.intp)
+            covered = np.zeros(len(u), dtype=bool)
+            covered[inside] = cameras.hidden[camera[inside], pixel_v, pixel_u]
+            occluded = int(np.count_nonzero(covered))
+            inside &= ~covered
+        keep = np.flatnonzero(inside)
+        lines = len(keep)
+        u, v, camera = u[keep], v[keep], camera[keep]
+        nu, nv = du[keep] / norm[keep], dv[keep] / norm[keep]
+        in_image = (camera, np.stack([u, v], axis=1), np.stack([nu, nv], axis=1))
+        found, edge = crossings(cameras.masks, u, v, nu, nv, camera, half_length)
+        camera, u, v, nu, nv = camera[found], u[found], v[found], nu[found], nv[found]
+        index = keep[found]
+        row = pixel_jacobian(in_image[2][found], points[index], local[index], z[index], f)
+        errors, jacobian = [-edge], [row]
+        weight = config.consistency_weight
+        if finest and weight > 0:
+            for along in (-0.5, 0.5):
+                pu = np.clip(np.round(u + (edge + along) * nu).astype(np.intp), 0, w - 1)
+                pv = np.clip(np.round(v + (edge + along) * nv).astype(np.intp), 0, h - 1)
+                side = np.where(cameras.masks[camera, pv, pu] > 0, 1.0, -1.0)
+                signed = side * ((pu - u) * nu + (pv - v) * nv)
+                wrong = signed > 0
+                errors.append(weight * signed[wrong])
+                jacobian.append(-weight * side[wrong, None] * row[wrong])
+        return LineFit(-edge, row, np.concatenate(errors), np.concatenate(jacobian), lines,
+                       off_image, occluded, in_image, found)
+
+    def track(self, M: Motor, masks: list[np.ndarray], hidden: list[np.ndarray | None]
+              ) -> tuple[Motor, LineFit, int]:
+        """Gauss-Newton on the lines from M, coarse to fine: ``line_scales`` scales of
+        up to ``line_iterations`` steps, the lines halving from ``line_px``; then, if the
+        finest lines' RMS exceeds ``line_probe_px``, the probe (:meth:`probe`).
+        ``masks``: the checked (left, right) masks; ``hidden``: their grown occluders or
+        Nones. Returns (motor, the finest lines at it, steps taken)."""
+        config = self.config
+        cameras = Cameras.of(masks, hidden)
+        steps = 0
+        half = config.line_px
+        for scale in range(config.line_scales - 1):
+            M, _, n = self.descend(M, cameras, half, scale)
+            steps += n
+            half /= 2
+        M, fit, n = self.descend(M, cameras, half, config.line_scales - 1)
+        steps += n
+        if fit.rms > config.line_probe_px and len(fit.rows) >= 6:
+            M, fit, n = self.probe(M, fit, cameras, half)
+            steps += n
+        return M, fit, steps
+
+    def descend(self, M: Motor, cameras: Cameras, half: float, scale: int
+                ) -> tuple[Motor, LineFit, int]:
+        """Up to ``line_iterations`` Gauss-Newton steps of one scale (0 the coarsest, on
+        the viewpoints' outlines unless it is also the finest; ``line_polish_iterations``
+        at the finest, on the exact outline), its lines ``half`` px each side. The scale
+        ends on a step that moves the points by less than ``line_settle_px`` RMS, doubled
+        for each scale coarser than the finest; at the finest such a step is not taken,
+        so the fit returned is M's own. The Huber threshold is ``huber_px`` at the finest
+        scale and doubles with each coarser one. Returns (motor, its fit, steps taken)."""
+        config = self.config
+        coarser = config.line_scales - 1 - scale
+        finest = coarser == 0
+        delta = config.huber_px * 2.0**coarser
+        settle = config.line_settle_px * 2.0**coarser
+        steps = 0
+        exact = finest or scale > 0
+        interior = self.interior(M) if finest and not self.model.convex else None
+        for _ in range(config.line_polish_iterations if finest else config.line_iterations):
+            fit = self.evaluate(M, cameras, half, finest, exact, interior)
+            if len(fit.residuals) < 6:
+                return M, fit, steps
+            weights = huber_weights(fit.errors, delta)
+            JW = fit.jacobian * weights[:, None]
+            H = fit.jacobian.T @ JW
+            g = JW.T @ fit.errors
+            trace = np.trace(H)
+            for twist in self.symmetry_twists(M):
+                H = H + trace * np.outer(twist, twist)
+            step = -np.linalg.solve(H + 1e-9 * trace * np.eye(6), g)
+            motion = float(np.sqrt(np.mean((fit.rows @ step) ** 2)))
+            if finest and motion < settle:
+                return M, fit, steps
+            M = normalize_motor(twist_motor(step) * M)
+            steps += 1
+            if motion < settle:
+                break
+        return M, (self.evaluate(M, cameras, half, True, exact, interior) if finest
+                   else fit), steps
+
+    def interior(self, M: Motor) -> list[np.ndarray]:
+        """Per camera, the contour edges a non-convex model's solid hides at M, by its own
+        outline test (:func:`~..viewpoints.interior_edges`): the finest scale's, taken
+        once at its start (its steps are a fraction of a pixel)."""
+        shape = (self.rig.height, self.rig.width)
+        return [interior_edges(self.model, centre, projection, shape)
+                for centre, projection in self.seen_from(to_matrix(M))]
+
+    def seen_from(self, T: np.ndarray) -> list[tuple[np.ndarray, Projection]]:
+        """For the left and the right camera, with the object at T (4x4, rig frame): the
+        camera's centre in O and the projection of points of O into its image."""
+        rig = self.rig
+        R, t = T[:3, :3], T[:3, 3]
+
+        def projection(offset: float) -> Projection:
+            def project_O(points_O: np.ndarray) -> np.ndarray:
+                return project(rig, points_O @ R.T + t, offset)[0]
+            return project_O
+
+        return [(R.T @ ([offset, 0.0, 0.0] - t), projection(offset))
+                for offset in (0.0, rig.baseline)]
+
+    def probe(self, M: Motor, fit: LineFit, cameras: Cameras, half: float
+              ) -> tuple[Motor, LineFit, int]:
+        """Restart the finest scale from either side of M along the direction its
+        lines pin least, a step that moves them by 1 px RMS, and keep the fit of
+        smallest RMS: a cap seen nearly edge-on leaves shallow false minima a degree or
+        so from the true one, as it does for the contour fit (:meth:`.solver.Solver.probe`).
+        Returns (motor, fit, steps taken)."""
+        H = fit.rows.T @ fit.rows
+        for twist in self.symmetry_twists(M):
+            H = H + np.trace(H) * np.outer(twist, twist)
+        values, vectors = np.linalg.eigh(H)
+        step = vectors[:, 0] * np.sqrt(len(fit.rows) / max(values[0], 1e-12))
+        best, spent = (M, fit), 0
+        for sign in (1.0, -1.0):
+            start = normalize_motor(twist_motor(sign * step) * M)
+            candidate, candidate_fit, n = self.descend(start, cameras, half,
+                                                       self.config.line_scales - 1)
+            spent += n
+            if candidate_fit.rms < best[1].rms:
+                best = (candidate, candidate_fit)
+        return best[0], best[1], spent
+
+
+__all__ = ["Cameras", "LineFit", "LineTracker", "bilinear", "crossings", "image_normals"]

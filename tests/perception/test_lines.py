@@ -1,0 +1,188 @@
+"""Tracking on correspondence lines: the crossings on synthetic masks, the Jacobian
+against finite differences, and the tracker against Drake's renderings."""
+
+import cv2
+import numpy as np
+import pytest
+
+from drake_grasp.cga import from_matrix, to_matrix, twist_motor
+from drake_grasp.objects import make_object
+from drake_grasp.perception import (EstimatorConfig, PoseEstimator, StereoRigParams,
+                                    segment_by_label)
+from drake_grasp.perception.estimation.lines import Cameras, bilinear, crossings
+from drake_grasp.perception.estimation.views import checked_masks
+from drake_grasp.perception.poses import perturb, random_pose_in_view
+from drake_grasp.perception.render import StereoRenderer
+
+RIG = StereoRigParams()
+
+
+def label_masks(images):
+    return (segment_by_label(images.label_left, images.object_label),
+            segment_by_label(images.label_right, images.object_label))
+
+
+def test_a_crossing_is_where_the_bilinear_mask_is_one_half():
+    """On a disc's mask, lines through points near its rim, in random directions
+    outwards, cross the bilinear profile's level ½ (to 5e-3, which is as many pixels:
+    the profile rises by about 1 a pixel across the outline), and within a pixel of the
+    true circle (a binary mask's quantisation)."""
+    h, w = 120, 160
+    v, u = np.mgrid[0:h, 0:w]
+    radius, centre = 37.3, np.array([80.4, 60.2])
+    mask = ((u - centre[0]) ** 2 + (v - centre[1]) ** 2 <= radius**2)[None]
+    rng = np.random.default_rng(0)
+    angle = rng.uniform(0, 2 * np.pi, 300)
+    outward = np.stack([np.cos(angle), np.sin(angle)], axis=1)
+    tilt = rng.uniform(-0.5, 0.5, 300)                 # lines up to 29 deg off the normal
+    direction = np.stack([np.cos(angle + tilt), np.sin(angle + tilt)], axis=1)
+    start = centre + (radius + rng.uniform(-4, 4, 300))[:, None] * outward
+    found, edge = crossings(mask.view(np.uint8), start[:, 0], start[:, 1], direction[:, 0],
+                            direction[:, 1], np.zeros(300, dtype=np.intp), 8.0)
+    assert len(found) == 300
+    at = start[found] + edge[:, None] * direction[found]
+    value = bilinear(mask.view(np.uint8), at[:, 0], at[:, 1])
+    np.testing.assert_allclose(value, 0.5, atol=5e-3)
+    assert np.all(np.abs(np.linalg.norm(at - centre, axis=1) - radius) < 1.0)
+
+
+def test_a_line_that_meets_no_outline_going_out_is_not_found():
+    """Deep inside, far outside, and across the outline the wrong way (from outside in):
+    no crossing; the same line the right way round has one."""
+    mask = np.zeros((1, 40, 40), dtype=np.uint8)
+    mask[0, 10:30, 10:30] = 1
+    found, _ = crossings(mask, np.array([20.0, 3.0, 29.6]), np.array([20.0, 3.0, 20.0]),
+                         np.array([1.0, 1.0, -1.0]), np.array([0.0, 0.0, 0.0]),
+                         np.zeros(3, dtype=np.intp), 4.0)
+    assert found.size == 0
+    found, edge = crossings(mask, np.array([29.6]), np.array([20.0]), np.array([1.0]),
+                            np.array([0.0]), np.zeros(1, dtype=np.intp), 4.0)
+    assert found.tolist() == [0] and abs(edge[0] - (29.5 - 29.6)) < 0.01
+
+
+@pytest.fixture(scope="module")
+def cylinder():
+    obj = make_object("cylinder")
+    renderer = StereoRenderer(obj, RIG)
+    return obj, renderer, PoseEstimator(obj, RIG)
+
+
+def test_the_lines_jacobian_moves_the_residuals_as_the_pose_does(cylinder):
+    """rows · ξ against the change of the residuals under a small twist ξ, on the
+    viewpoints' outline (the same points at both poses). The masks are smoothed (a
+    Gaussian of 2 px) so that the residual is a smooth function of the pose: on a binary
+    mask the crossing's staircase moves it by up to half a pixel as a line slides along
+    the outline. The rows take a line as square to the mask's outline; where it crosses
+    a little aslant, a point's slide along the outline moves the crossing too, by a few
+    per cent of the slide (a missing factor or a wrong sign would be all of it)."""
+    obj, renderer, estimator = cylinder
+    rng = np.random.default_rng(1)
+    T_WO = random_pose_in_view(rng, estimator.model, RIG)
+    masks = label_masks(renderer.render(T_WO, color=False))
+    cameras = Cameras(np.stack([cv2.GaussianBlur(m.astype(float), (0, 0), 2.0)
+                                for m in masks]), None)
+    M = from_matrix(np.linalg.inv(RIG.T_WR) @ T_WO)
+    tracker = estimator.lines
+    base = tracker.evaluate(M, cameras, 8.0, finest=False, exact=False)
+    twist = np.array([3e-4, -2e-4, 2e-4, 1e-4, -1.5e-4, 1e-4])
+    moved = tracker.evaluate(twist_motor(twist) * M, cameras, 8.0, finest=False,
+                             exact=False)
+    assert moved.lines == base.lines                   # the same points, all in the images
+    common, here, there = np.intersect1d(base.crossed, moved.crossed, return_indices=True)
+    assert len(common) > 300
+    predicted = base.rows[here] @ twist
+    change = moved.residuals[there] - base.residuals[here]
+    assert np.percentile(np.abs(predicted), 90) > 0.1     # the twist moves the points
+    error = np.abs(change - predicted) / np.abs(predicted).max()
+    assert np.median(error) < 0.04 and np.percentile(error, 95) < 0.12, (
+        np.median(error), np.percentile(error, 95))
+    assert np.corrcoef(change, predicted)[0, 1] > 0.998
+
+
+@pytest.mark.parametrize("kind", ["cylinder", "box", "bottle"])
+def test_lines_track_a_perturbed_pose_as_the_contour_fit_does(kind):
+    """From the truth perturbed by 1 cm and 5 degrees (bench_pose's tracking set), the
+    lines alone find the pose, and their own verdict trusts it: within 0.3 deg and
+    0.6 mm at seeded poses, and no farther from the truth than the contour fit's from
+    the same start plus 0.2 deg and 0.3 mm."""
+    obj = make_object(kind)
+    renderer = StereoRenderer(obj, RIG)
+    lines = PoseEstimator(obj, RIG)
+    contour = PoseEstimator(obj, RIG, EstimatorConfig(tracker="outline"))
+    rng = np.random.default_rng(11)
+    for _ in range(3):
+        T_WO = random_pose_in_view(rng, lines.model, RIG)
+        masks = label_masks(renderer.render(T_WO, color=False))
+        start = perturb(rng, T_WO)
+        checked, hidden, _ = checked_masks(RIG, masks, (None, None), 50, 3)
+        M, fit, steps = lines.lines.track(from_matrix(np.linalg.inv(RIG.T_WR) @ start),
+                                          checked, hidden)
+        tracked = lines.assessor.assess_lines(M, fit, checked, hidden, RIG.T_WR, steps)
+        assert tracked.found, tracked.reason
+        rotation, translation = obj.symmetry.difference(tracked.T_WO, T_WO)
+        fitted = contour.estimate(*masks, initial=start)
+        theirs = obj.symmetry.difference(fitted.T_WO, T_WO)
+        assert np.degrees(rotation) < 0.3 and 1e3 * translation < 0.6, (
+            np.degrees(rotation), 1e3 * translation)
+        assert rotation < theirs[0] + np.radians(0.2) and translation < theirs[1] + 3e-4
+
+
+def test_a_prior_the_lines_cannot_follow_falls_back_to_the_contour_fit(cylinder):
+    """A prior 6 cm off: the lines' verdict refuses their fit, and the estimate is the
+    contour fit's or the cold start's, found and accurate."""
+    obj, renderer, estimator = cylinder
+    rng = np.random.default_rng(2)
+    T_WO = random_pose_in_view(rng, estimator.model, RIG)
+    masks = label_masks(renderer.render(T_WO, color=False))
+    prior = T_WO.copy()
+    prior[:3, 3] += [0.06, 0.0, 0.0]
+    checked, hidden, _ = checked_masks(RIG, masks, (None, None), 50, 3)
+    M = from_matrix(np.linalg.inv(RIG.T_WR) @ prior)
+    tracked, fit, steps = estimator.lines.track(M, checked, hidden)
+    verdict = estimator.assessor.assess_lines(tracked, fit, checked, hidden, RIG.T_WR, steps)
+    assert not verdict.found
+    estimate = estimator.estimate(*masks, initial=prior)
+    assert estimate.found
+    rotation, translation = obj.symmetry.difference(estimate.T_WO, T_WO)
+    assert np.degrees(rotation) < 0.5 and 1e3 * translation < 2.0
+
+
+def test_hidden_pixels_take_their_lines_out(cylinder):
+    obj, renderer, estimator = cylinder
+    rng = np.random.default_rng(4)
+    T_WO = random_pose_in_view(rng, estimator.model, RIG)
+    masks, _, _ = checked_masks(RIG, label_masks(renderer.render(T_WO, color=False)),
+                                (None, None), 50, 3)
+    M = from_matrix(np.linalg.inv(RIG.T_WR) @ T_WO)
+    clear = estimator.lines.evaluate(M, Cameras.of(masks, [None, None]), 5.0)
+    cover = np.zeros_like(masks[0])
+    cover[:, : RIG.width // 2 + 20] = True                # the left half, and a little more
+    hidden = estimator.lines.evaluate(M, Cameras.of(masks, [cover, None]), 5.0)
+    assert hidden.occluded > 0
+    assert hidden.lines + hidden.occluded == clear.lines
+    _, uv, _ = hidden.in_image
+    assert not np.any(cover[np.round(uv[hidden.in_image[0] == 0, 1]).astype(int),
+                            np.round(uv[hidden.in_image[0] == 0, 0]).astype(int)])
+
+
+def test_one_scale_fits_and_judges_on_the_same_outline(cylinder):
+    """With line_scales 1 the only scale is the finest: it fits on the exact outline,
+    and the fit it returns is of that outline."""
+    obj, renderer, _ = cylinder
+    estimator = PoseEstimator(obj, RIG, EstimatorConfig(line_scales=1, line_px=8.0))
+    rng = np.random.default_rng(5)
+    T_WO = random_pose_in_view(rng, estimator.model, RIG)
+    masks, hidden, _ = checked_masks(RIG, label_masks(renderer.render(T_WO, color=False)),
+                                     (None, None), 50, 3)
+    start = perturb(rng, T_WO, translation=0.002, angle=np.radians(1.0))
+    M, fit, _ = estimator.lines.track(from_matrix(np.linalg.inv(RIG.T_WR) @ start),
+                                      masks, hidden)
+    again = estimator.lines.evaluate(M, Cameras.of(masks, hidden), 8.0)
+    np.testing.assert_allclose(fit.residuals, again.residuals)
+    rotation, translation = obj.symmetry.difference(RIG.T_WR @ to_matrix(M), T_WO)
+    assert np.degrees(rotation) < 0.3 and 1e3 * translation < 0.6
+
+
+def test_a_viewpoint_distance_inside_the_object_names_the_field():
+    with pytest.raises(ValueError, match="estimator.viewpoint_distance must exceed"):
+        PoseEstimator(make_object("box"), RIG, EstimatorConfig(viewpoint_distance=0.05))
