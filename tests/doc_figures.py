@@ -1440,15 +1440,14 @@ def _profile_row(segmentation, rows):
                                  for r in rows))
 
 
+PROFILE_COLUMNS = (("loop_profile_before.json", "label"), ("loop_profile.json", "label"),
+                   ("loop_profile_before.json", "color"), ("loop_profile.json", "color"),
+                   ("loop_profile_lines.json", "label"), ("loop_profile_lines.json", "color"))
 for label, rows in ROWS_20:
-    for col, (source, segmentation) in enumerate(
-            (("loop_profile_before.json", "label"), ("loop_profile.json", "label"),
-             ("loop_profile_before.json", "color"), ("loop_profile.json", "color")), start=2):
+    for col, (source, segmentation) in enumerate(PROFILE_COLUMNS, start=2):
         add(RESULTS_MD, Row(PROFILE_TABLE, label), source,
             (Cell(col), _profile_row(segmentation, rows), "{:.3f}"))
-for col, (source, segmentation) in enumerate(
-        (("loop_profile_before.json", "label"), ("loop_profile.json", "label"),
-         ("loop_profile_before.json", "color"), ("loop_profile.json", "color")), start=2):
+for col, (source, segmentation) in enumerate(PROFILE_COLUMNS, start=2):
     add(RESULTS_MD, Row(PROFILE_TABLE, "total (1 / real-time factor)"), source,
         (Cell(col), f"runs.{segmentation}.real_time_factor", lambda v: f"{1 / v:.2f}"))
 add(RESULTS_MD, "The default scenario runs at 0.51 and 0.36 alone on the machine", "loop_profile.json",
@@ -1624,3 +1623,76 @@ add(RESULTS_MD, "). The loop was no faster:", "tracker/trials.jsonl",
 # "30", "11.5 ms", "0.15-0.3 s", "223 ms" and "22 ms" (a one-off run of the default
 # scenario with the lines' verdicts counted), "half the closed-loop benchmark's" (against
 # grasp.json's, checked where it is quoted).
+HIDDEN_TABLE = "| search_hidden | held, label / colour |"
+
+
+def _hidden(segmentation, hidden, what):
+    def of(records):
+        chosen = [r for r in records
+                  if r["config"]["overrides"] == {"estimator.segmentation": segmentation,
+                                                  "estimator.search_hidden": hidden}]
+        if what == "held":
+            return [sum(r["outcome"] == "held" for r in chosen), len(chosen)]
+        return statistics.median(r[what] for r in chosen)
+    return Derived(f"{what} of the {segmentation} trials with search_hidden {hidden}", of)
+
+
+for label, hidden in (("false (the default)", False), ("true (as before)", True)):
+    add(RESULTS_MD, Row(HIDDEN_TABLE, label), "search_hidden/trials.jsonl",
+        (Cell(2, 0), _hidden("label", hidden, "held"), lambda v: f"{v[0]}/{v[1]}"),
+        (Cell(2, 1), _hidden("color", hidden, "held"), lambda v: f"{v[0]}/{v[1]}"),
+        (Cell(3, 0), _hidden("label", hidden, "pose_error_mm"), "{:.2f}"),
+        (Cell(3, 1), _hidden("color", hidden, "pose_error_mm"), "{:.2f} mm"),
+        (Cell(4, 0), _hidden("label", hidden, "real_time_factor"), "{:.3f}"),
+        (Cell(4, 1), _hidden("color", hidden, "real_time_factor"), "{:.3f}"))
+
+
+def _hidden_ratio(segmentation):
+    def of(records):
+        pairs = {}
+        for r in records:
+            o = r["config"]["overrides"]
+            if o["estimator.segmentation"] == segmentation:
+                pairs.setdefault((r["object"], r["config"]["seed"]), {})[
+                    o["estimator.search_hidden"]] = r["real_time_factor"]
+        return [p[False] / p[True] for p in pairs.values()]
+    return of
+
+
+add(RESULTS_MD, "1.04 with label masks and 1.01 with colour (0.69-1.34 over the pairs)",
+    "search_hidden/trials.jsonl",
+    ("1.04 with label", Derived("the label pairs' median ratio",
+                                lambda r: statistics.median(_hidden_ratio("label")(r))),
+     "{:.2f} with label"),
+    ("1.01 with colour", Derived("the colour pairs' median ratio",
+                                 lambda r: statistics.median(_hidden_ratio("color")(r))),
+     "{:.2f} with colour"),
+    ("0.69-1.34", Derived("the extremes of the pairs' ratios", lambda r: [
+        min(_hidden_ratio("label")(r) + _hidden_ratio("color")(r)),
+        max(_hidden_ratio("label")(r) + _hidden_ratio("color")(r))]),
+     lambda v: f"{v[0]:.2f}-{v[1]:.2f}"))
+add(RESULTS_MD, "within the machine's noise (the cylinder at the first place: 0.368 with it off,",
+    "search_hidden/trials.jsonl", ("0.368", "[0].real_time_factor", "{:.3f}"),
+    ("0.325", "[1].real_time_factor", "{:.3f}"))
+add(RESULTS_MD, "from 0.524 to 0.128 s a simulated second with label masks", "loop_profile_lines.json",
+    ("0.128 s", Derived("the object estimator in runs.label", lambda d: d["runs"]["label"][
+        "wall_s_per_simulated_s"]["object estimator (segmentation, fit)"]), "{:.3f} s"))
+add(RESULTS_MD, "0.308 with colour masks (half: the colour segmentation stays",
+    "loop_profile_lines.json",
+    ("0.308 with", Derived("the object estimator in runs.color", lambda d: d["runs"]["color"][
+        "wall_s_per_simulated_s"]["object estimator (segmentation, fit)"]), "{:.3f} with"))
+add(RESULTS_MD, "default scenario ran at a real-time factor of 0.58 and 0.40.",
+    "loop_profile_lines.json",
+    ("0.58 and 0.40", ("runs.label.real_time_factor", "runs.color.real_time_factor"),
+     "{:.2f} and {:.2f}"))
+add(README, "masks) and a half (colour) of its time: 0.58 and 0.40 in a later profile (the",
+    "loop_profile_lines.json",
+    ("0.58 and 0.40", ("runs.label.real_time_factor", "runs.color.real_time_factor"),
+     "{:.2f} and {:.2f}"))
+add(RESULTS_MD, "at 0.58 and 0.40 in this session's profile.", "loop_profile_lines.json",
+    ("0.58 and 0.40", ("runs.label.real_time_factor", "runs.color.real_time_factor"),
+     "{:.2f} and {:.2f}"))
+# Not checked here (issue 20, the profile with lines): "a quarter" and "half" (the table's
+# ratios), "4 ms a pair" (bench_pose's segmentation, checked there), "0.70-0.79 s", "0.2 s"
+# and "0.84 s" (the table's rows); "about 0.4-0.6 ms a Gauss-Newton step of 400 lines"
+# (one-off timings of LineTracker.evaluate).

@@ -44,6 +44,8 @@ MUTATED = {             # one number per results file, which some figure quotes
     "pose_lines_seed1.json": "results.all.noise-track.translation_mm.max",
     "tracker/summary.json": "variables[estimator.tracker].lines.real_time_factor",
     "tracker/trials.jsonl": "[0].real_time_factor",
+    "search_hidden/trials.jsonl": "[0].real_time_factor",
+    "loop_profile_lines.json": "runs.label.real_time_factor",
 }
 
 
