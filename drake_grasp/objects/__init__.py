@@ -30,6 +30,6 @@ __all__ = [
     "ParametricSurface", "Primitive", "Symmetry", "make_object", "LIBRARY", "GRASPABLE", "cylinder",
     "box", "sphere", "disk", "bottle", "cup", "surface_of_revolution", "from_function",
     "particle", "table1_cylinder", "plane_patch", "mass_properties", "MassProperties",
-    "is_closed", "object_sdf", "cache_directory", "read_cached", "write_cached", "import_surface", "FAMILIES",
-    "random_object", "find_symmetry", "check_symmetry", "SurfaceDistance",
+    "is_closed", "object_sdf", "cache_directory", "read_cached", "write_cached",
+    "import_surface", "FAMILIES", "random_object", "find_symmetry", "check_symmetry", "SurfaceDistance",
 ]

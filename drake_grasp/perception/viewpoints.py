@@ -9,8 +9,8 @@ own (the contour generator of the rendered mesh, less the samples a non-convex s
 hides, :meth:`~drake_grasp.perception.silhouette.SilhouetteModel.outline`), seen by a
 virtual pinhole camera ``distance`` from the model's centre. A viewpoint stands for the
 cameras within a few degrees of it and tens of centimetres nearer or farther, so its
-outline is a mesh edge or so off theirs; :func:`exact_outline` is the contour generator from the camera itself,
-with the viewpoint's outline test, for a tracker's finest steps.
+outline is a mesh edge or so off theirs; :func:`exact_outline` is the contour generator
+from the camera itself, for a tracker's finer steps.
 """
 
 import hashlib
