@@ -1570,15 +1570,22 @@ add(RESULTS_MD, "error at the grasp is larger (0.27° against 0.14°)", "tracker
     ("0.14°", "variables[estimator.tracker].outline.pose_error_deg", "{:.2f}°"))
 
 
+def paired_ratios(records, segmentation, field, ours, theirs):
+    """A sweep's paired real-time factors: for each place (object, seed) of the
+    ``segmentation`` trials, the one with ``field`` = ``ours`` over the one with
+    ``theirs``."""
+    pairs = {}
+    for r in records:
+        o = r["config"]["overrides"]
+        if o["estimator.segmentation"] == segmentation:
+            pairs.setdefault((r["object"], r["config"]["seed"]), {})[o[field]] = (
+                r["real_time_factor"])
+    return [p[ours] / p[theirs] for p in pairs.values()]
+
+
 def _paired_ratio(segmentation, what):
     def of(records):
-        pairs = {}
-        for r in records:
-            o = r["config"]["overrides"]
-            if o["estimator.segmentation"] == segmentation:
-                pairs.setdefault((r["object"], r["config"]["seed"]), {})[
-                    o["estimator.tracker"]] = r["real_time_factor"]
-        ratios = [p["lines"] / p["outline"] for p in pairs.values()]
+        ratios = paired_ratios(records, segmentation, "estimator.tracker", "lines", "outline")
         return {"median": statistics.median(ratios), "min": min(ratios),
                 "max": max(ratios)}[what]
     return Derived(f"the {what} over the {segmentation} pairs of lines' real-time factor "
@@ -1649,13 +1656,7 @@ for label, hidden in (("false (the default)", False), ("true (as before)", True)
 
 def _hidden_ratio(segmentation):
     def of(records):
-        pairs = {}
-        for r in records:
-            o = r["config"]["overrides"]
-            if o["estimator.segmentation"] == segmentation:
-                pairs.setdefault((r["object"], r["config"]["seed"]), {})[
-                    o["estimator.search_hidden"]] = r["real_time_factor"]
-        return [p[False] / p[True] for p in pairs.values()]
+        return paired_ratios(records, segmentation, "estimator.search_hidden", False, True)
     return of
 
 
