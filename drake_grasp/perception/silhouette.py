@@ -107,8 +107,10 @@ class SilhouetteModel:
         a, b = self.vertices[edges[self.sample_edges, 0]], self.vertices[edges[self.sample_edges, 1]]
         #: Contour sample points (S, 3) in O, ``sample_edges`` (S,) their edges.
         self.points = a + fractions[:, None] * (b - a)
-        #: The centre of the mesh's bounding box, in O.
+        #: The centre of the mesh's bounding box, in O, and the largest distance (m) of
+        #: a vertex from it.
         self.center = 0.5 * (self.vertices.min(axis=0) + self.vertices.max(axis=0))
+        self.radius = float(np.max(np.linalg.norm(self.vertices - self.center, axis=1)))
 
     def _raster(self, pieces: list[np.ndarray] | None) -> None:
         """What the outline test's raster is drawn from (see :meth:`rasterize`)."""

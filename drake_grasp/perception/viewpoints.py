@@ -105,7 +105,7 @@ def exact_outline(model: SilhouetteModel, viewpoints: Viewpoints, camera_O: np.n
     the mesh's contour generator there, thinned evenly to at most ``count`` samples.
 
     A non-convex model's contour samples that its solid hides are dropped: those on the
-    ``interior`` edges (sorted indices into the model's ``edge_vertices``, from
+    ``interior`` edges (indices into the model's ``edge_vertices``, from
     :func:`interior_edges` at a nearby pose), or without them by the nearest viewpoint:
     a sample is kept when its projection (``project(points_O) -> (N, 2)`` pixels) lies
     within one spacing of the viewpoint's projected points, within
@@ -114,12 +114,10 @@ def exact_outline(model: SilhouetteModel, viewpoints: Viewpoints, camera_O: np.n
     meets it at an angle.
     """
     samples, front = model.contour(camera_O)
-    if interior is not None and len(interior):
-        ids = model.sample_edges[samples]
-        at = np.minimum(np.searchsorted(interior, ids), len(interior) - 1)
-        keep = interior[at] != ids
+    if interior is not None:
+        keep = ~np.isin(model.sample_edges[samples], interior)
         samples, front = samples[keep], front[keep]
-    elif interior is None and not model.convex and len(samples):
+    elif not model.convex and len(samples):
         points, tangents = viewpoints.outline(camera_O)
         if len(points) < 2:
             return np.zeros((0, 3)), np.zeros((0, 3))
@@ -170,7 +168,7 @@ def _outline_of(model: SilhouetteModel, direction: np.ndarray, distance: float,
     """Up to ``count`` outline points and their tangents (in O) from ``direction``."""
     R_OC = _camera_frame(direction)
     camera = model.center + distance * direction
-    radius = float(np.max(np.linalg.norm(model.vertices - model.center, axis=1)))
+    radius = model.radius
     focal = min(_FOCAL, _MAX_HALF * (distance - radius) / radius)
     half = int(np.ceil(focal * radius / (distance - radius))) + _MARGIN
     size = 2 * half + 1
@@ -192,10 +190,9 @@ def build_viewpoints(model: SilhouetteModel, count: int = 2000, points: int = 20
     contour's samples, evenly thinned), seen from ``distance`` (m)."""
     if not (isinstance(points, (int, np.integer)) and points >= 3):
         raise ValueError(f"points must be an integer >= 3; got {points!r}")
-    radius = float(np.max(np.linalg.norm(model.vertices - model.center, axis=1)))
-    if not distance > radius:
-        raise ValueError(f"distance must exceed the model's radius ({radius:.3f} m); got "
-                         f"{distance!r}")
+    if not distance > model.radius:
+        raise ValueError(f"distance must exceed the model's radius ({model.radius:.3f} m); "
+                         f"got {distance!r}")
     directions = sphere_directions(count)
     all_points = np.zeros((count, points, 3), dtype=np.float32)
     all_tangents = np.zeros((count, points, 3), dtype=np.float32)

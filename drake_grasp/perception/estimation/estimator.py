@@ -84,11 +84,9 @@ class PoseEstimator:
                                     obj.symmetry, self.config)
         self._lines: LineTracker | None = None
         if self.config.tracker == "lines":
-            radius = float(np.max(np.linalg.norm(self.model.vertices - self.model.center,
-                                                 axis=1)))
-            if not self.config.viewpoint_distance > radius:
+            if not self.config.viewpoint_distance > self.model.radius:
                 raise ValueError(f"estimator.viewpoint_distance must exceed the object's "
-                                 f"radius ({radius:.3f} m); got "
+                                 f"radius ({self.model.radius:.3f} m); got "
                                  f"{self.config.viewpoint_distance}")
 
     @property
@@ -101,7 +99,7 @@ class PoseEstimator:
             viewpoints = cached_viewpoints(self.model, self.obj.name, config.viewpoints,
                                            config.viewpoint_points, config.viewpoint_distance)
             self._lines = LineTracker(self.model, viewpoints, self.rig, config,
-                                      self.solver.symmetry_twists)
+                                      self.solver.hold_unseen)
         return self._lines
 
     def unseen(self, tracked: PoseEstimate) -> bool:

@@ -24,7 +24,7 @@ from .assessment import Assessor, PoseEstimate, not_found
 from .config import EstimatorConfig
 from .residuals import FitOptions, OutlineResiduals
 from .solver import Solver
-from .views import as_transform, stereo_views
+from .views import as_transform, checked_masks, views_of
 
 #: Joint angles (rad) within which two configurations share a silhouette model.
 JOINT_TOLERANCE = 1e-3
@@ -81,11 +81,12 @@ class HandPoseEstimator:
         config = self.config
         T_WR = self.rig.T_WR if T_WR is None else as_transform(T_WR, "T_WR")
         prior = as_transform(prior, "prior")
-        views, _, empty = stereo_views(self.rig, (left_mask, right_mask), occluders,
-                                       config.min_pixels, config.occlusion_margin,
-                                       config.border_px, what="hand")
+        masks, hidden, empty = checked_masks(self.rig, (left_mask, right_mask), occluders,
+                                             config.min_pixels, config.occlusion_margin,
+                                             what="hand")
         if empty:
             return not_found(empty, prior)
+        views = views_of(self.rig, masks, hidden, config.border_px)
         residuals = OutlineResiduals(self.model(joints), self.rig, config)
         solver = Solver(residuals, Symmetry("none"), config)
         start = from_matrix(np.linalg.inv(T_WR) @ prior)

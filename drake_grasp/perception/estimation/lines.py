@@ -182,19 +182,20 @@ class LineTracker:
         ``line_settle_px``,
         ``line_probe_px``, ``viewpoint_points``, ``huber_px``, ``border_px``,
         ``consistency_weight``.
-    symmetry_twists : callable
-        ``symmetry_twists(M) -> (k, 6)`` unit twists (rig frame) the object's symmetry
-        leaves unseen (:meth:`~.solver.Solver.symmetry_twists`); they get no step.
+    hold_unseen : callable
+        ``hold_unseen(H, M) -> H``: the Gauss-Newton matrix stiffened along the turns the
+        object's symmetry leaves unseen (:meth:`~.solver.Solver.hold_unseen`), so they
+        get no step.
     """
 
     def __init__(self, model: SilhouetteModel, viewpoints: Viewpoints, rig: StereoRigParams,
                  config: EstimatorConfig,
-                 symmetry_twists: Callable[[Motor], np.ndarray]) -> None:
+                 hold_unseen: Callable[[np.ndarray, Motor], np.ndarray]) -> None:
         self.model = model
         self.viewpoints = viewpoints
         self.rig = rig
         self.config = config
-        self.symmetry_twists = symmetry_twists
+        self.hold_unseen = hold_unseen
 
     def evaluate(self, M: Motor, cameras: Cameras, half_length: float,
                  finest: bool = True, exact: bool = True,
@@ -308,12 +309,9 @@ class LineTracker:
                 return M, fit, steps
             weights = huber_weights(fit.errors, delta)
             JW = fit.jacobian * weights[:, None]
-            H = fit.jacobian.T @ JW
+            H = self.hold_unseen(fit.jacobian.T @ JW, M)
             g = JW.T @ fit.errors
-            trace = np.trace(H)
-            for twist in self.symmetry_twists(M):
-                H = H + trace * np.outer(twist, twist)
-            step = -np.linalg.solve(H + 1e-9 * trace * np.eye(6), g)
+            step = -np.linalg.solve(H + 1e-9 * np.trace(H) * np.eye(6), g)
             motion = float(np.sqrt(np.mean((fit.rows @ step) ** 2)))
             if finest and motion < settle:
                 return M, fit, steps
@@ -353,9 +351,7 @@ class LineTracker:
         smallest RMS: a cap seen nearly edge-on leaves shallow false minima a degree or
         so from the true one, as it does for the contour fit (:meth:`.solver.Solver.probe`).
         Returns (motor, fit, steps taken)."""
-        H = fit.rows.T @ fit.rows
-        for twist in self.symmetry_twists(M):
-            H = H + np.trace(H) * np.outer(twist, twist)
+        H = self.hold_unseen(fit.rows.T @ fit.rows, M)
         values, vectors = np.linalg.eigh(H)
         step = vectors[:, 0] * np.sqrt(len(fit.rows) / max(values[0], 1e-12))
         best, spent = (M, fit), 0

@@ -166,7 +166,7 @@ class OutlineResiduals:
             errors.append(value)
             visible += len(value)
             if jacobian:
-                jacobians.append(self.pixel_jacobian(gradient, points, local, z))
+                jacobians.append(pixel_jacobian(gradient, points, local, z, rig.focal))
             if options.consistency and len(uv) >= 3:
                 normals = model.image_normals(samples, front, projected)
                 error, rows, pair = self.consistency(
@@ -189,11 +189,6 @@ class OutlineResiduals:
                 / max(total, 1)) if total else np.inf
         return Fit(r, e, J, cost, visible, off_image, occluded, (used, found_pairs),
                    interior if len(interior) == len(views) else None)
-
-    def pixel_jacobian(self, direction: np.ndarray, points: np.ndarray, local: np.ndarray,
-                       z: np.ndarray) -> np.ndarray:
-        """:func:`pixel_jacobian` with the rig's focal length."""
-        return pixel_jacobian(direction, points, local, z, self.rig.focal)
 
     def consistency(self, view: View, samples: np.ndarray, uv: np.ndarray,
                     normals: np.ndarray, points: np.ndarray, local: np.ndarray,
@@ -234,7 +229,7 @@ class OutlineResiduals:
         if not jacobian:
             return error, None, pairs
         i = index[wrong]
-        rows = self.pixel_jacobian(normals[i], points[i], local[i], z[i])
+        rows = pixel_jacobian(normals[i], points[i], local[i], z[i], self.rig.focal)
         return error, -weight * sides[wrong, None] * rows, pairs
 
 

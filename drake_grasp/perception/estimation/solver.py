@@ -40,6 +40,15 @@ class Solver:
         twists = np.concatenate([axes, cross(centre, axes)], axis=1)
         return twists / np.linalg.norm(twists, axis=1, keepdims=True)
 
+    def hold_unseen(self, H: np.ndarray, M: Motor) -> np.ndarray:
+        """The Gauss-Newton matrix H (6x6, twists in the rig frame) stiffened by its
+        trace along each turn the object's symmetry leaves unseen at M, so that those
+        get no step (a faceted model would otherwise wander along them from facet to
+        facet)."""
+        for twist in self.symmetry_twists(M):
+            H = H + np.trace(H) * np.outer(twist, twist)
+        return H
+
     def refine(self, M: Motor, views: list[View], iterations: int, options: FitOptions,
                checked: bool = True) -> tuple[Motor, int, Fit]:
         """Levenberg-Marquardt on the Huber-weighted residuals from M. ``checked=False``
@@ -59,10 +68,7 @@ class Solver:
             H = fit.jacobian.T @ JW
             g = JW.T @ fit.errors
             scale = np.diag(H) + 1e-12 * np.trace(H) + 1e-30
-            # Turns the object's symmetry leaves unseen get no step (a faceted model
-            # would otherwise wander along them from facet to facet).
-            for twist in self.symmetry_twists(M):
-                H = H + np.trace(H) * np.outer(twist, twist)
+            H = self.hold_unseen(H, M)
             if not checked:
                 step = -np.linalg.solve(H + damping * np.diag(scale), g)
                 M = normalize_motor(twist_motor(step) * M)
@@ -98,9 +104,7 @@ class Solver:
         J = fit.jacobian
         if J is None or len(J) < 6:
             return M, fit, 0
-        H = J.T @ J
-        for twist in self.symmetry_twists(M):
-            H = H + np.trace(H) * np.outer(twist, twist)
+        H = self.hold_unseen(J.T @ J, M)
         values, vectors = np.linalg.eigh(H)
         step = vectors[:, 0] * np.sqrt(len(J) / max(values[0], 1e-12))
         best, spent = (M, fit), 0

@@ -90,19 +90,6 @@ def checked_masks(rig: StereoRigParams, masks: tuple, occluders: tuple, min_pixe
     return checked, hidden, ""
 
 
-def stereo_views(rig: StereoRigParams, masks: tuple, occluders: tuple, min_pixels: int,
-                 occlusion_margin: int, border: float,
-                 what: str = "object") -> tuple[list[View], list[np.ndarray], str]:
-    """The two cameras' views of a fit from the (left, right) ``masks`` and
-    ``occluders``, checked (:func:`checked_masks`); and the masks as bool arrays. With
-    fewer than ``min_pixels`` in either mask, no views and the reason."""
-    checked, hidden, empty = checked_masks(rig, masks, occluders, min_pixels,
-                                           occlusion_margin, what)
-    if empty:
-        return [], checked, empty
-    return views_of(rig, checked, hidden, border), checked, ""
-
-
 def views_of(rig: StereoRigParams, masks: list[np.ndarray], hidden: list[np.ndarray | None],
              border: float) -> list[View]:
     """The two cameras' views of checked masks and grown occluders."""
@@ -165,5 +152,5 @@ def as_transform(T: object, name: str) -> np.ndarray:
     return T
 
 
-__all__ = ["View", "make_view", "outline_pixels", "checked_masks", "stereo_views", "views_of",
-           "check_mask", "hidden_pixels", "project", "as_transform", "SIDES"]
+__all__ = ["View", "make_view", "outline_pixels", "checked_masks", "views_of", "check_mask",
+           "hidden_pixels", "project", "as_transform", "SIDES"]
