@@ -34,6 +34,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+import yaml
 
 from drake_grasp.objects import make_object
 from drake_grasp.perception import StereoRigParams, segment_by_color, segment_by_label
@@ -64,12 +65,13 @@ def timed(function):
     return out, time.perf_counter() - start
 
 
-def run_object(kind, poses, rng, rig):
+def run_object(kind, poses, rng, rig, fields):
     """Per-mode lists of (rotation deg, translation mm, found, segmentation s, fit s),
-    and the rendering times (s) of label and colour images."""
+    and the rendering times (s) of label and colour images. ``fields``: the estimator's
+    config fields beyond the defaults (not the contour fit's)."""
     obj = make_object(kind)
     renderer = StereoRenderer(obj, rig)
-    estimator = PoseEstimator(obj, rig)
+    estimator = PoseEstimator(obj, rig, EstimatorConfig(**fields))
     outline = PoseEstimator(obj, rig, EstimatorConfig(tracker="outline"))
     estimator.lines                    # the viewpoints, built or read from the cache once
     renderer.render(np.eye(4))                     # the renderer's first image is slow
@@ -146,9 +148,13 @@ def main(argv=None):
     parser.add_argument("--seed", type=int, default=0,
                         help="seed of the random poses and noise (docs report seeds 0 and 1)")
     parser.add_argument("--output", type=Path, default=RESULTS)
+    parser.add_argument("--estimator", default="",
+                        help="estimator fields beyond the defaults (not the contour fit's "
+                             "of the *-outline modes), e.g. 'mask_bias: offset'")
     args = parser.parse_args(argv)
     if args.poses < 1:
         parser.error("--poses must be positive")
+    fields = yaml.safe_load(f"{{{args.estimator}}}")
     rig = StereoRigParams()
     rng = np.random.default_rng(args.seed)
     print(f"bench_pose: {len(args.objects)} objects x {args.poses} poses, seed {args.seed} ...",
@@ -156,7 +162,7 @@ def main(argv=None):
     results, all_rows = {}, {mode: [] for mode in MODES}
     renders = {"label": [], "color": []}
     for kind in args.objects:
-        rows, render_label, render_color = run_object(kind, args.poses, rng, rig)
+        rows, render_label, render_color = run_object(kind, args.poses, rng, rig, fields)
         renders["label"] += render_label
         renders["color"] += render_color
         results[kind] = {mode: summarize(rows[mode]) for mode in MODES}
@@ -235,7 +241,7 @@ def main(argv=None):
         print(f"{what:<46}{goal:<13}{measured:<13}{'met' if ok else 'MISSED'}")
     return write_report(args.output, "pose", targets, poses=args.poses, seed=args.seed,
                         noise_sigma=NOISE_SIGMA, paper_max_error=list(PAPER),
-                        rendering_ms=render_ms, results=results)
+                        rendering_ms=render_ms, estimator=fields, results=results)
 
 
 if __name__ == "__main__":

@@ -1,7 +1,7 @@
 """The verdict on a fitted pose: its confidence, its predicted spread and whether it can
 be trusted (``found``), as a :class:`PoseEstimate`."""
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -47,6 +47,9 @@ class PoseEstimate:
         The predicted 1σ spread of the estimate (rad, m; largest over directions, about
         the object's centre) from the fit's Gauss-Newton covariance with the 1/√12 px
         of a binary outline per sample (samples share pixels, so it is a rough guide).
+    mask_bias : dict
+        The masks' bias (px) fitted with the pose on correspondence lines, by name
+        (``estimator.mask_bias``: ``offset``, ``shift``); empty when none was.
     """
 
     T_WO: np.ndarray
@@ -61,6 +64,7 @@ class PoseEstimate:
     mismatch: float = np.inf
     rotation_sd: float = np.inf
     translation_sd: float = np.inf
+    mask_bias: dict[str, float] = field(default_factory=dict)
 
     @property
     def X_WO(self) -> Any:
@@ -122,11 +126,14 @@ class Assessor:
                      iterations: int) -> PoseEstimate:
         """The PoseEstimate of motor M (rig frame) tracked on correspondence lines, whose
         finest lines are ``fit``: judged as :meth:`assess` judges a contour fit, a line
-        that crosses no outline counting as a sample off it."""
+        that crosses no outline counting as a sample off it, the spread marginal over
+        the masks' bias fitted with it."""
         outlines = [outline_pixels(mask, hide, self.config.border_px) + fit.outline(k)
                     for k, (mask, hide) in enumerate(zip(masks, hidden))]
-        return self.verdict(M, T_WR, iterations, fit.residuals, fit.lines, fit.occluded,
-                            fit.off_image, self.mismatch(outlines, sparse=True), fit.rows)
+        verdict = self.verdict(M, T_WR, iterations, fit.residuals, fit.lines, fit.occluded,
+                               fit.off_image, self.mismatch(outlines, sparse=True),
+                               fit.full_rows)
+        return replace(verdict, mask_bias=fit.bias.as_dict())
 
     def verdict(self, M: Motor, T_WR: np.ndarray, iterations: int, residuals: np.ndarray,
                 visible: int, occluded: int, off_image: int, mismatch: float,
@@ -167,25 +174,28 @@ class Assessor:
 
     def spread(self, M: Motor, jacobian: np.ndarray | None) -> tuple[float, float]:
         """The predicted 1σ spread (rad, m) of the pose, largest over directions: the
-        Gauss-Newton covariance of residuals with this ``jacobian`` (k, 6), each with the
-        1/√12 px of a binary outline, about the object's centre, symmetries left out."""
-        if jacobian is None or len(jacobian) < 6:
+        Gauss-Newton covariance of residuals with this ``jacobian`` (k, 6 + b: the twist's
+        columns, then any of the masks' bias, which the spread is marginal over), each
+        with the 1/√12 px of a binary outline, about the object's centre, symmetries left
+        out."""
+        if jacobian is None or len(jacobian) < jacobian.shape[1]:
             return np.inf, np.inf
         T = to_matrix(M)
         centre = T[:3, :3] @ self.residuals.model.center + T[:3, 3]
         about_centre = np.eye(6)                    # twist about the centre → about R's origin
         about_centre[3:, :3] = _skew(centre)        # v = v_c + c × ω
-        J = jacobian @ about_centre
+        J = jacobian.copy()
+        J[:, :6] = jacobian[:, :6] @ about_centre
         H = J.T @ J
         for twist in self.solver.symmetry_twists(M):
             twist = np.linalg.solve(about_centre, twist)
-            H = H + np.trace(H) * np.outer(twist, twist) / (twist @ twist)
+            H[:6, :6] += np.trace(H[:6, :6]) * np.outer(twist, twist) / (twist @ twist)
         try:
             covariance = np.linalg.inv(H) / 12.0
         except np.linalg.LinAlgError:
             return np.inf, np.inf
         return (float(np.sqrt(np.linalg.eigvalsh(covariance[:3, :3]).max())),
-                float(np.sqrt(np.linalg.eigvalsh(covariance[3:, 3:]).max())))
+                float(np.sqrt(np.linalg.eigvalsh(covariance[3:6, 3:6]).max())))
 
     def mismatch(self, outlines: list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]],
                  sparse: bool = False) -> float:

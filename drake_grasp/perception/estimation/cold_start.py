@@ -7,6 +7,7 @@ each) or along the viewing ray, both ways round unless a symmetry turns the axis
 with spins about it when the symmetry leaves them observable.
 """
 
+from collections.abc import Callable
 from dataclasses import replace
 
 import cv2
@@ -129,7 +130,9 @@ class ColdStart:
         return starts, ""
 
     def search(self, starts: list[Motor], views: list[View], T_WR: np.ndarray,
-               thorough: bool, coarse: list | None = None) -> tuple[PoseEstimate, int, list]:
+               thorough: bool, coarse: list | None = None,
+               polish: Callable[[Motor], PoseEstimate] | None = None
+               ) -> tuple[PoseEstimate, int, list]:
         """The best pose from the starting motors, coarse to fine. Returns (PoseEstimate,
         iterations, coarse): ``coarse``, the first stage's (cost, motor) pairs, can be
         passed back in to skip that stage.
@@ -143,6 +146,11 @@ class ColdStart:
         end over end (:meth:`turned_over`). The lowest cost wins; the other makes the
         view ambiguous if it is another pose that also fits confidently, with a cost
         within ``ambiguity`` of the winner's (a bottle seen end-on: top or bottom?).
+
+        ``polish(M)``, given, refits each of those last poses (M in the rig frame) with
+        the masks' bias and judges it (:meth:`.estimator.PoseEstimator.track_lines`): the
+        found one of smallest RMS wins, made ambiguous by another found pose whose RMS²
+        is within ``ambiguity`` of its; with none found, the contour fit's verdict stands.
         """
         config, refine = self.config, self.solver.refine
         samples = config.coarse_samples
@@ -195,6 +203,23 @@ class ColdStart:
                     f"ambiguous view: a pose {np.degrees(angle):.0f} deg and "
                     f"{1e3 * distance:.0f} mm away fits as well (cost ratio "
                     f"{refined[1][0] / cost:.2f}, confidence {other.confidence:.2f})"))
+        if polish is not None:
+            polished = [polish(M) for _, M, _ in refined]
+            iterations += sum(estimate.iterations for estimate in polished)
+            found = sorted((estimate for estimate in polished if estimate.found),
+                           key=lambda estimate: estimate.residual_px)
+            if found:
+                result = replace(found[0], iterations=iterations)
+                for other in found[1:]:
+                    angle, distance = self.symmetry.difference(other.T_WO, result.T_WO)
+                    if (other.residual_px**2 <= config.ambiguity * result.residual_px**2
+                            and not (angle < np.radians(1.0) and distance < 0.002)):
+                        result = replace(result, found=False, reason=(
+                            f"ambiguous view: a pose {np.degrees(angle):.0f} deg and "
+                            f"{1e3 * distance:.0f} mm away fits as well with the masks' "
+                            f"bias (RMS {other.residual_px:.2f} px against "
+                            f"{result.residual_px:.2f})"))
+                        break
         return result, iterations, scored
 
     def turned_over(self, M: Motor) -> Motor | None:

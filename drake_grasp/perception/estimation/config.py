@@ -97,6 +97,17 @@ class EstimatorConfig:
     #: better minimum (:meth:`.lines.LineTracker.probe`); at the truth they leave
     #: 0.20-0.26 px (p90) on binary masks.
     line_probe_px: float = number(0.28, low=0.0, low_open=True, unit="px")
+    #: The masks' bias the lines fit with the pose (:class:`.lines.MaskBias`): ``none``;
+    #: ``offset``, an offset (px) of both outlines along their normals and its fourfold
+    #: anisotropy on the pixel lattice (a segmentation that grows or shrinks the
+    #: object); ``shift``, the right mask's shift along u (a disparity error); or
+    #: ``offset or shift``, each fitted and the better kept (one view cannot tell both
+    #: at once from the object's distance).
+    mask_bias: str = choice("none", ("none", "offset", "shift", "offset or shift"))
+    #: The largest outline offset (px) the lines fit, and of its anisotropy.
+    mask_offset_px: float = number(3.0, low=0.0, low_open=True, high=10.0, unit="px")
+    #: The largest shift (px) of the right mask the lines fit.
+    mask_shift_px: float = number(1.5, low=0.0, low_open=True, high=10.0, unit="px")
 
     #: Whether a tracked fit refused because the object is partly out of view or too
     #: occluded near its prior goes on to the contour fit and a cold start (they see no

@@ -35,11 +35,12 @@ gives ``found = False`` and a reason (:mod:`.assessment`). Every tuning value is
 """
 
 from dataclasses import replace
+from functools import partial
 from typing import Any
 
 import numpy as np
 
-from ...cga import from_matrix
+from ...cga import Motor, from_matrix
 from ...fields import check
 from ...objects import ParametricSurface
 from ..rig import StereoRigParams
@@ -48,7 +49,7 @@ from ..viewpoints import cached_viewpoints
 from .assessment import Assessor, PoseEstimate, not_found
 from .cold_start import ColdStart
 from .config import EstimatorConfig
-from .lines import LineTracker
+from .lines import BIAS_MODELS, LineTracker
 from .residuals import FitOptions, OutlineResiduals
 from .solver import Solver
 from .views import as_transform, checked_masks, views_of
@@ -147,11 +148,9 @@ class PoseEstimator:
             prior = (initial.T_WO if isinstance(initial, PoseEstimate)
                      else as_transform(initial, "initial"))
             M = from_matrix(np.linalg.inv(T_WR) @ prior)
-            lines = self.lines
-            if lines is not None:
-                tracked, line_fit, iterations = lines.track(M, masks, hidden)
-                best = self.assessor.assess_lines(tracked, line_fit, masks, hidden, T_WR,
-                                                  iterations)
+            if self.lines is not None:
+                best = self.track_lines(M, masks, hidden, T_WR)
+                iterations = best.iterations
                 if best.found or self.unseen(best):
                     return best
         views = views_of(self.rig, masks, hidden, config.border_px)
@@ -171,8 +170,11 @@ class PoseEstimator:
         if not starts:
             return best or not_found(reason)
         coarse = None
+        refit = (partial(self.track_lines, masks=masks, hidden=hidden, T_WR=T_WR)
+                 if self.lines is not None and config.mask_bias != "none" else None)
         for thorough in (False, True):                   # a hard view: search harder
-            result, n, coarse = self.cold_start.search(starts, views, T_WR, thorough, coarse)
+            result, n, coarse = self.cold_start.search(starts, views, T_WR, thorough, coarse,
+                                                       refit)
             iterations += n
             if best is None or (result.found, result.confidence) > (best.found,
                                                                      best.confidence):
@@ -181,6 +183,24 @@ class PoseEstimator:
                 break
         assert best is not None                          # the search ran at least once
         return replace(best, iterations=iterations)
+
+    def track_lines(self, M: Motor, masks: list[np.ndarray], hidden: list[np.ndarray | None],
+                    T_WR: np.ndarray) -> PoseEstimate:
+        """The fit on correspondence lines from motor M (rig frame), judged, with each
+        model of the masks' bias ``mask_bias`` names (:data:`.lines.BIAS_MODELS`): of two,
+        the found one, or the one of smaller RMS residual. Its iterations are all the
+        models' steps."""
+        assert self.lines is not None
+        best, steps = None, 0
+        for biases in BIAS_MODELS[self.config.mask_bias]:
+            tracked, fit, n = self.lines.track(M, masks, hidden, biases)
+            steps += n
+            estimate = self.assessor.assess_lines(tracked, fit, masks, hidden, T_WR, n)
+            if best is None or ((estimate.found, -estimate.residual_px)
+                                > (best.found, -best.residual_px)):
+                best = estimate
+        assert best is not None                          # every model has a fit
+        return replace(best, iterations=steps)
 
 
 __all__ = ["PoseEstimator"]

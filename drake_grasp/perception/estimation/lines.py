@@ -21,9 +21,10 @@ rendered, and no outline test runs in the loop.
 """
 
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 
 import numpy as np
+from scipy.spatial import cKDTree
 
 from ...cga import Motor, normalize_motor, to_matrix, twist_motor
 from ...vectors import cross
@@ -36,9 +37,92 @@ from .views import project
 
 #: Regula-falsi steps that refine each line's crossing.
 _FALSI_STEPS = 2
+#: The bias models each ``mask_bias`` fits with the pose, each the names of the values
+#: it fits (:class:`MaskBias`); of two, the one judged better is kept.
+BIAS_MODELS: dict[str, tuple[tuple[str, ...], ...]] = {
+    "none": ((),), "offset": (("offset", "grid"),), "shift": (("shift",),),
+    "offset or shift": (("offset", "grid"), ("shift",))}
+#: Neighbouring outline normals turned by more than 45 degrees make a corner
+#: (:meth:`MaskBias.at_corners`).
+_CORNER_COSINE = float(np.cos(np.radians(45.0)))
 #: Samples each side of a line's centre at every scale (the step is the half-length
 #: over this, at least a pixel).
 _SAMPLES_PER_SIDE = 8
+
+
+@dataclass(frozen=True)
+class MaskBias:
+    """The masks' bias (px) the lines fit with the pose, by name: ``offset`` moves both
+    cameras' outlines outward along their normals (a segmentation that grows or shrinks
+    the object), and ``grid`` by a further cos 4θ, θ the normal's angle in the image (the
+    fourfold anisotropy of anything done to a mask on the square pixel lattice: a
+    distance or a structuring element reaches farther along the axes or the
+    diagonals); ``shift`` moves the right camera's along +u (a disparity error)."""
+
+    names: tuple[str, ...] = ()
+    values: np.ndarray = field(default_factory=lambda: np.zeros(0))
+
+    @classmethod
+    def none(cls, names: tuple[str, ...]) -> "MaskBias":
+        """No bias yet, of the values ``names``."""
+        return cls(names, np.zeros(len(names)))
+
+    def columns(self, camera: np.ndarray, nu: np.ndarray, nv: np.ndarray) -> np.ndarray:
+        """(n, b): how far each point's line centre moves along its unit normal (nu, nv)
+        per pixel of each value; ``camera`` 0 left, 1 right."""
+        if not self.names:
+            return np.zeros((len(camera), 0))
+        each = {"offset": np.ones(len(camera)), "grid": nu**4 - 6 * nu**2 * nv**2 + nv**4,
+                "shift": np.where(camera == 1, nu, 0.0)}
+        return np.stack([each[name] for name in self.names], axis=1)
+
+    def moved(self, u: np.ndarray, v: np.ndarray, nu: np.ndarray, nv: np.ndarray,
+              camera: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The line centres (u, v) of points with unit normals (nu, nv) moved by the bias:
+        along the normals by the offset and grid terms, the right camera's along +u by
+        the shift."""
+        columns = self.columns(camera, nu, nv)
+        along = np.zeros(len(u))
+        for k, (name, value) in enumerate(zip(self.names, self.values)):
+            if name == "shift":
+                u = u + value * (camera == 1)
+            else:
+                along += value * columns[:, k]
+        return u + along * nu, v + along * nv
+
+    def at_corners(self, u: np.ndarray, v: np.ndarray, du: np.ndarray, dv: np.ndarray,
+                   camera: np.ndarray) -> np.ndarray:
+        """Which points (pixels u, v; outline normals du, dv, not normalised) are at a
+        corner of their camera's outline, where the outline offset is not each point
+        moved along its own normal: a shrunk mask cuts a convex corner off (and a grown
+        one fills a concave one), so a point within about the offset of it meets the
+        other side. Those whose neighbours within 2 |offset| + 1 px have normals turned
+        by more than 45 degrees from theirs; none without an offset."""
+        near = np.zeros(len(u), dtype=bool)
+        if "offset" not in self.names:
+            return near
+        radius = 2.0 * abs(self.values[self.names.index("offset")]) + 1.0
+        normals = np.stack([du, dv], axis=1) / np.hypot(du, dv)[:, None]
+        for k in (0, 1):
+            index = np.flatnonzero(camera == k)
+            pairs = cKDTree(np.stack([u[index], v[index]], axis=1)).query_pairs(
+                radius, output_type="ndarray")
+            if len(pairs):
+                turned = np.sum(normals[index[pairs[:, 0]]] * normals[index[pairs[:, 1]]],
+                                axis=1) < _CORNER_COSINE
+                near[index[pairs[turned].ravel()]] = True
+        return near
+
+    def stepped(self, step: np.ndarray, config: EstimatorConfig) -> "MaskBias":
+        """The bias moved by ``step`` (b,), each value held within its limit
+        (``mask_shift_px`` for the shift, ``mask_offset_px`` for the rest)."""
+        limit = np.array([config.mask_shift_px if name == "shift" else config.mask_offset_px
+                          for name in self.names])
+        return MaskBias(self.names, np.clip(self.values + step, -limit, limit))
+
+    def as_dict(self) -> dict[str, float]:
+        """{name: px}."""
+        return {name: float(value) for name, value in zip(self.names, self.values)}
 
 
 @dataclass
@@ -46,10 +130,14 @@ class LineFit:
     """The correspondence lines of the model at one pose, over both cameras."""
 
     residuals: np.ndarray          # (k,) px, of the lines that cross the mask's outline
-    rows: np.ndarray               # (k, 6) their Jacobian
+    rows: np.ndarray               # (k, 6) their Jacobian in the pose's twist
+    #: (k, b) their Jacobian in the masks' bias (:meth:`MaskBias.columns`).
+    bias_rows: np.ndarray
     errors: np.ndarray             # what is minimised: the residuals and the mask's side
-    jacobian: np.ndarray           # (m, 6) of ``errors``
-    lines: int                     # lines inside the images and not hidden
+    jacobian: np.ndarray           # (m, 6 + b) of ``errors``, in the twist and the bias
+    #: Lines inside the images, not hidden and not at a corner an offset cuts
+    #: (:meth:`MaskBias.at_corners`).
+    lines: int
     #: Points off the images (or within border_px of their border), behind the camera,
     #: or whose edge is seen end on (no image normal).
     off_image: int
@@ -60,6 +148,12 @@ class LineFit:
     #: Which of those (indices, (k,)) have a line that crosses the outline: the
     #: residuals' and rows' points.
     crossed: np.ndarray
+    bias: MaskBias                 # the masks' bias the lines were taken at
+
+    @property
+    def full_rows(self) -> np.ndarray:
+        """(k, 6 + b): the residuals' Jacobian in the twist and the bias."""
+        return np.hstack([self.rows, self.bias_rows])
 
     def outline(self, camera: int) -> tuple[np.ndarray, np.ndarray]:
         """(pixels, normals) of the points in the images seen by ``camera`` (0, 1)."""
@@ -199,12 +293,14 @@ class LineTracker:
 
     def evaluate(self, M: Motor, cameras: Cameras, half_length: float,
                  finest: bool = True, exact: bool = True,
-                 interior: list[np.ndarray] | None = None) -> LineFit:
+                 interior: list[np.ndarray] | None = None,
+                 bias: MaskBias = MaskBias()) -> LineFit:
         """The lines of the model at M (object in the rig frame) in both ``cameras``,
         each ``half_length`` px either side of its point: of the exact outlines
         (:func:`~..viewpoints.exact_outline`, less each camera's ``interior`` edges if
         given), or of the nearest viewpoints' if not ``exact``; with the mask's side if
-        ``finest``."""
+        ``finest``. ``bias``: the masks' bias, which moves the points' line centres; none
+        by default."""
         rig, config = self.rig, self.config
         T = to_matrix(M)
         R, t = T[:3, :3], T[:3, 3]
@@ -241,16 +337,22 @@ class LineTracker:
             covered[inside] = cameras.hidden[camera[inside], pixel_v, pixel_u]
             occluded = int(np.count_nonzero(covered))
             inside &= ~covered
+        inside[inside] = ~bias.at_corners(u[inside], v[inside], du[inside], dv[inside],
+                                          camera[inside])
         keep = np.flatnonzero(inside)
         lines = len(keep)
         u, v, camera = u[keep], v[keep], camera[keep]
         nu, nv = du[keep] / norm[keep], dv[keep] / norm[keep]
+        columns = bias.columns(camera, nu, nv)
+        u, v = bias.moved(u, v, nu, nv, camera)
         in_image = (camera, np.stack([u, v], axis=1), np.stack([nu, nv], axis=1))
         found, edge = crossings(cameras.masks, u, v, nu, nv, camera, half_length)
         camera, u, v, nu, nv = camera[found], u[found], v[found], nu[found], nv[found]
         index = keep[found]
         row = pixel_jacobian(in_image[2][found], points[index], local[index], z[index], f)
-        errors, jacobian = [-edge], [row]
+        columns = columns[found]
+        full = np.hstack([row, columns])
+        errors, jacobian = [-edge], [full]
         weight = config.consistency_weight
         if finest and weight > 0:
             for along in (-0.5, 0.5):
@@ -260,67 +362,91 @@ class LineTracker:
                 signed = side * ((pu - u) * nu + (pv - v) * nv)
                 wrong = signed > 0
                 errors.append(weight * signed[wrong])
-                jacobian.append(-weight * side[wrong, None] * row[wrong])
-        return LineFit(-edge, row, np.concatenate(errors), np.concatenate(jacobian), lines,
-                       off_image, occluded, in_image, found)
+                jacobian.append(-weight * side[wrong, None] * full[wrong])
+        return LineFit(-edge, row, columns, np.concatenate(errors), np.concatenate(jacobian),
+                       lines, off_image, occluded, in_image, found, bias)
 
-    def track(self, M: Motor, masks: list[np.ndarray], hidden: list[np.ndarray | None]
-              ) -> tuple[Motor, LineFit, int]:
+    def track(self, M: Motor, masks: list[np.ndarray], hidden: list[np.ndarray | None],
+              biases: tuple[str, ...] = ()) -> tuple[Motor, LineFit, int]:
         """Gauss-Newton on the lines from M, coarse to fine: ``line_scales`` scales of
         up to ``line_iterations`` steps, the lines halving from ``line_px``; then, if the
         finest lines' RMS exceeds ``line_probe_px``, the probe (:meth:`probe`).
         ``masks``: the checked (left, right) masks; ``hidden``: their grown occluders or
-        Nones. Returns (motor, the finest lines at it, steps taken)."""
+        Nones. The masks' bias values ``biases`` (:class:`MaskBias`) are fitted with the
+        pose, from none. Returns (motor, the finest lines at it, with the bias, steps
+        taken)."""
         config = self.config
         cameras = Cameras.of(masks, hidden)
         steps = 0
         half = config.line_px
+        bias = MaskBias.none(biases)
         for scale in range(config.line_scales - 1):
-            M, _, n = self.descend(M, cameras, half, scale)
+            M, fit, n = self.descend(M, bias, cameras, half, scale)
+            bias = fit.bias
             steps += n
             half /= 2
-        M, fit, n = self.descend(M, cameras, half, config.line_scales - 1)
+        M, fit, n = self.descend(M, bias, cameras, half, config.line_scales - 1)
         steps += n
-        if fit.rms > config.line_probe_px and len(fit.rows) >= 6:
+        if fit.rms > config.line_probe_px and len(fit.rows) >= 6 + len(biases):
             M, fit, n = self.probe(M, fit, cameras, half)
             steps += n
         return M, fit, steps
 
-    def descend(self, M: Motor, cameras: Cameras, half: float, scale: int
+    def descend(self, M: Motor, bias: MaskBias, cameras: Cameras, half: float, scale: int
                 ) -> tuple[Motor, LineFit, int]:
         """Up to ``line_iterations`` Gauss-Newton steps of one scale (0 the coarsest, on
         the viewpoints' outlines unless it is also the finest; ``line_polish_iterations``
-        at the finest, on the exact outline), its lines ``half`` px each side. The scale
-        ends on a step that moves the points by less than ``line_settle_px`` RMS, doubled
-        for each scale coarser than the finest; at the finest such a step is not taken,
-        so the fit returned is M's own. The Huber threshold is ``huber_px`` at the finest
-        scale and doubles with each coarser one. Returns (motor, its fit, steps taken)."""
+        at the finest, on the exact outline), its lines ``half`` px each side, from M and
+        the masks' ``bias``. The scale ends on a step that moves the points by less than
+        ``line_settle_px`` RMS, doubled for each scale coarser than the finest; at the
+        finest such a step is not taken, so the fit returned is M's own. The Huber
+        threshold is ``huber_px`` at the finest scale and doubles with each coarser one.
+        Each bias value is held within its limit (:meth:`MaskBias.stepped`). A non-convex model's hidden
+        edges (:meth:`interior`) are taken at the finest scale's start and again where it
+        settles; if they changed there, the finest scale runs once more on the new ones.
+        Returns (motor, its fit, which holds the bias, steps taken)."""
+        coarser = self.config.line_scales - 1 - scale
+        if coarser or self.model.convex:
+            return self.steps(M, bias, cameras, half, coarser, None)
+        interior = self.interior(M)
+        M, fit, steps = self.steps(M, bias, cameras, half, 0, interior)
+        fresh = self.interior(M)
+        if all(np.array_equal(old, new) for old, new in zip(interior, fresh)):
+            return M, fit, steps
+        M, fit, more = self.steps(M, fit.bias, cameras, half, 0, fresh)
+        return M, fit, steps + more
+
+    def steps(self, M: Motor, bias: MaskBias, cameras: Cameras, half: float, coarser: int,
+              interior: list[np.ndarray] | None) -> tuple[Motor, LineFit, int]:
+        """The Gauss-Newton steps of :meth:`descend` on a scale ``coarser`` scales above
+        the finest, with the ``interior`` edges of a non-convex model left out."""
         config = self.config
-        coarser = config.line_scales - 1 - scale
         finest = coarser == 0
         delta = config.huber_px * 2.0**coarser
         settle = config.line_settle_px * 2.0**coarser
+        exact = finest or coarser < config.line_scales - 1
+        unknowns = 6 + len(bias.names)
         steps = 0
-        exact = finest or scale > 0
-        interior = self.interior(M) if finest and not self.model.convex else None
         for _ in range(config.line_polish_iterations if finest else config.line_iterations):
-            fit = self.evaluate(M, cameras, half, finest, exact, interior)
-            if len(fit.residuals) < 6:
+            fit = self.evaluate(M, cameras, half, finest, exact, interior, bias)
+            if len(fit.residuals) < unknowns:
                 return M, fit, steps
             weights = huber_weights(fit.errors, delta)
             JW = fit.jacobian * weights[:, None]
-            H = self.hold_unseen(fit.jacobian.T @ JW, M)
+            H = fit.jacobian.T @ JW
+            H[:6, :6] = self.hold_unseen(H[:6, :6], M)
             g = JW.T @ fit.errors
-            step = -np.linalg.solve(H + 1e-9 * np.trace(H) * np.eye(6), g)
-            motion = float(np.sqrt(np.mean((fit.rows @ step) ** 2)))
+            step = -np.linalg.solve(H + 1e-9 * np.trace(H) * np.eye(unknowns), g)
+            motion = float(np.sqrt(np.mean((fit.full_rows @ step) ** 2)))
             if finest and motion < settle:
                 return M, fit, steps
-            M = normalize_motor(twist_motor(step) * M)
+            M = normalize_motor(twist_motor(step[:6]) * M)
+            bias = bias.stepped(step[6:], config)
             steps += 1
             if motion < settle:
                 break
-        return M, (self.evaluate(M, cameras, half, True, exact, interior) if finest
-                   else fit), steps
+        return M, (self.evaluate(M, cameras, half, True, exact, interior, bias) if finest
+                   else fit if steps == 0 else replace(fit, bias=bias)), steps
 
     def interior(self, M: Motor) -> list[np.ndarray]:
         """Per camera, the contour edges a non-convex model's solid hides at M, by its own
@@ -350,14 +476,16 @@ class LineTracker:
         lines pin least, a step that moves them by 1 px RMS, and keep the fit of
         smallest RMS: a cap seen nearly edge-on leaves shallow false minima a degree or
         so from the true one, as it does for the contour fit (:meth:`.solver.Solver.probe`).
-        Returns (motor, fit, steps taken)."""
-        H = self.hold_unseen(fit.rows.T @ fit.rows, M)
+        The masks' bias starts from the fit's. Returns (motor, fit, steps taken)."""
+        H = fit.full_rows.T @ fit.full_rows
+        H[:6, :6] = self.hold_unseen(H[:6, :6], M)
         values, vectors = np.linalg.eigh(H)
         step = vectors[:, 0] * np.sqrt(len(fit.rows) / max(values[0], 1e-12))
         best, spent = (M, fit), 0
         for sign in (1.0, -1.0):
-            start = normalize_motor(twist_motor(sign * step) * M)
-            candidate, candidate_fit, n = self.descend(start, cameras, half,
+            start = normalize_motor(twist_motor(sign * step[:6]) * M)
+            bias = fit.bias.stepped(sign * step[6:], self.config)
+            candidate, candidate_fit, n = self.descend(start, bias, cameras, half,
                                                        self.config.line_scales - 1)
             spent += n
             if candidate_fit.rms < best[1].rms:
@@ -365,4 +493,4 @@ class LineTracker:
         return best[0], best[1], spent
 
 
-__all__ = ["Cameras", "LineFit", "LineTracker", "bilinear", "crossings", "image_normals"]
+__all__ = ["BIAS_MODELS", "Cameras", "LineFit", "LineTracker", "MaskBias", "bilinear", "crossings", "image_normals"]
