@@ -1506,6 +1506,20 @@ for bias in ("exact", "grown 1 px", "grown 2 px", "shrunk 1 px", "shrunk 2 px",
         figures += [(Cell(4), (f"{g}.mm_median", f"{g}.mm_max"), "{:.2f} / {:.2f}"),
                     (Cell(5), (f"{g}.deg_median", f"{g}.deg_max"), "{:.2f} / {:.2f}")]
     add(RESULTS_MD, Row(BIAS_TABLE, bias), "segmentation_bias.json", *figures)
+BIAS_MODELS = ("none", "offset", "shift", "offset or shift")
+BIAS_ROWS = {"exact": "exact", "grown 1 px": "grown 1 px", "grown 2 px": "grown 2 px",
+             "shrunk 1 px": "shrunk 1 px", "shrunk 2 px": "shrunk 2 px",
+             "right shifted 1 px": "right shifted 1 px",
+             "round, grown 2 px": "grown 2 px, round",
+             "round, shrunk 2 px": "shrunk 2 px, round"}
+for table, count in (("| mask: within 2 mm and 0.5°, seed 0 / seed 1 |", "within_target"),
+                     ("| mask: found but outside the target", "found_outside_target")):
+    for label, bias in BIAS_ROWS.items():
+        for part, source in enumerate(("segmentation_bias_models.json",
+                                       "segmentation_bias_models_seed1.json")):
+            add(RESULTS_MD, Row(table, label), source,
+                *((Cell(col, part), f"results.{model}.{bias}.track.{count}", "{}")
+                  for col, model in enumerate(BIAS_MODELS, start=2)))
 add(RESULTS_MD, "median 6.63 mm when grown by 1 px", "segmentation_bias.json",
     ("6.63 mm", "results.grown 1 px.track.all_mm_median", "{:.2f} mm"))
 add(RESULTS_MD, "benchmarks/bench_segmentation_bias.py --poses 6", "segmentation_bias.json",

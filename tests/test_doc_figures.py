@@ -40,6 +40,8 @@ MUTATED = {             # one number per results file, which some figure quotes
     "hand_rate/trials.jsonl": "[16].pose_error_mm",     # the largest, at 5 Hz
     "hand_rate_speed/trials.jsonl": "[0].real_time_factor",
     "segmentation_bias.json": "results.grown 1 px.track.all_mm_median",
+    "segmentation_bias_models.json": "results.offset.grown 1 px.track.within_target",
+    "segmentation_bias_models_seed1.json": "results.offset.grown 1 px.track.within_target",
     "pose_lines.json": "results.all.label-track.rotation_deg.max",
     "pose_lines_seed1.json": "results.all.noise-track.translation_mm.max",
     "tracker/summary.json": "variables[estimator.tracker].lines.real_time_factor",

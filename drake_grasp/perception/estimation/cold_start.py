@@ -211,9 +211,9 @@ class ColdStart:
             if found:
                 result = replace(found[0], iterations=iterations)
                 for other in found[1:]:
-                    angle, distance = self.symmetry.difference(other.T_WO, result.T_WO)
                     if (other.residual_px**2 <= config.ambiguity * result.residual_px**2
-                            and not (angle < np.radians(1.0) and distance < 0.002)):
+                            and not self.same_pose(other.M_WO, result.M_WO)):
+                        angle, distance = self.symmetry.difference(other.T_WO, result.T_WO)
                         result = replace(result, found=False, reason=(
                             f"ambiguous view: a pose {np.degrees(angle):.0f} deg and "
                             f"{1e3 * distance:.0f} mm away fits as well with the masks' "

@@ -25,7 +25,9 @@ contour fit from the prior, which is probed along its weakest direction only whe
 RMS residual exceeds ``probe_rms_px``; and that falls back to a cold start if it is not
 found. A tracked fit refused because the object is partly out of view or too occluded
 there is the answer (``search_hidden: false``, the default): a hand closed round the
-object hides it from every fit alike.
+object hides it from every fit alike. With ``mask_bias`` the lines also fit how the masks
+are off (an outline offset, the right mask's shift; :class:`.lines.MaskBias`), and a cold
+start's last poses are refitted so.
 
 Samples that land on pixels hidden by something in front of the object (an
 ``occluder`` mask) or near the image border are left out. An object not in view, too

@@ -401,9 +401,10 @@ class LineTracker:
         ``line_settle_px`` RMS, doubled for each scale coarser than the finest; at the
         finest such a step is not taken, so the fit returned is M's own. The Huber
         threshold is ``huber_px`` at the finest scale and doubles with each coarser one.
-        Each bias value is held within its limit (:meth:`MaskBias.stepped`). A non-convex model's hidden
-        edges (:meth:`interior`) are taken at the finest scale's start and again where it
-        settles; if they changed there, the finest scale runs once more on the new ones.
+        Each bias value is held within its limit (:meth:`MaskBias.stepped`). A non-convex
+        model's hidden edges (:meth:`interior`) are taken at the finest scale's start and
+        again where it settles; if they changed there, the finest scale runs once more on
+        the new ones.
         Returns (motor, its fit, which holds the bias, steps taken)."""
         coarser = self.config.line_scales - 1 - scale
         if coarser or self.model.convex:
@@ -493,4 +494,5 @@ class LineTracker:
         return best[0], best[1], spent
 
 
-__all__ = ["BIAS_MODELS", "Cameras", "LineFit", "LineTracker", "MaskBias", "bilinear", "crossings", "image_normals"]
+__all__ = ["BIAS_MODELS", "Cameras", "LineFit", "LineTracker", "MaskBias", "bilinear",
+           "crossings", "image_normals"]
