@@ -36,6 +36,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from drake_grasp.fields import check
 from drake_grasp.objects import make_object
 from drake_grasp.perception import StereoRigParams, segment_by_color, segment_by_label
 from drake_grasp.perception import PoseEstimator
@@ -71,7 +72,7 @@ def run_object(kind, poses, rng, rig, fields):
     config fields beyond the defaults (not the contour fit's)."""
     obj = make_object(kind)
     renderer = StereoRenderer(obj, rig)
-    estimator = PoseEstimator(obj, rig, EstimatorConfig(**fields))
+    estimator = PoseEstimator(obj, rig, check(EstimatorConfig(**fields), "estimator"))
     outline = PoseEstimator(obj, rig, EstimatorConfig(tracker="outline"))
     estimator.lines                    # the viewpoints, built or read from the cache once
     renderer.render(np.eye(4))                     # the renderer's first image is slow

@@ -7,7 +7,8 @@ perturbed by 1 cm and 5° and cold-started, by the estimator with each of the ma
 models (``estimator.mask_bias``: none, offset, shift, offset or shift) on the same masks.
 
 Prints a table per model (found, the errors of the found estimates: median and max, the
-median error of every estimate, found or not, the tracked fits' time) and writes
+median error of every estimate, found or not, and the time of each estimate, its
+fallbacks included) and writes
 benchmarks/results/segmentation_bias_models.json. Targets (issue 20): every biased mask
 still gives a found estimate within 2 mm and 0.5°.
 """

@@ -1520,6 +1520,37 @@ for table, count in (("| mask: within 2 mm and 0.5°, seed 0 / seed 1 |", "withi
             add(RESULTS_MD, Row(table, label), source,
                 *((Cell(col, part), f"results.{model}.{bias}.track.{count}", "{}")
                   for col, model in enumerate(BIAS_MODELS, start=2)))
+BIAS_POSE = "| bench_pose, 250 poses | rotation median / p95 / max |"
+
+
+def over_contour_fit(mode):
+    """A mode's median fit time over the contour fit's tracking in the same run."""
+    return Derived(f"results.all.{mode} over label-outline, median ms",
+                   lambda data: data["results"]["all"][mode]["optimisation_ms"]["median"]
+                   / data["results"]["all"]["label-outline"]["optimisation_ms"]["median"])
+
+
+for model in ("none", "offset"):
+    for seed, source in ((0, f"pose_bias_{model}.json"), (1, f"pose_bias_{model}_seed1.json")):
+        for label, mode in (("label masks tracked", "label-track"),
+                            ("noisy colour tracked", "noise-track"),
+                            ("label masks, cold start", "label")):
+            r = f"results.all.{mode}"
+            add(RESULTS_MD, Row(BIAS_POSE, f"{label}, {model}, seed {seed}"), source,
+                *((Cell(2, part), f"{r}.rotation_deg.{k}", "{:.3f}°")
+                  for part, k in enumerate(("median", "p95", "max"))),
+                *((Cell(3, part), f"{r}.translation_mm.{k}", "{:.3f}")
+                  for part, k in enumerate(("median", "p95", "max"))),
+                (Cell(4), f"{r}.not_found_otherwise", "{}"),
+                (Cell(5), (f"{r}.optimisation_ms.median", f"{r}.optimisation_ms.p95"),
+                 "{:.1f} / {:.1f}"),
+                (Cell(6), over_contour_fit(mode), "{:.2f}"))
+# Not checked here (issue 20, part 2): the differences and ratios in the bullets under
+# the bench_pose table ("0.005-0.011°", "0.02-0.025 mm", "1.3 times", "1.4 times"), which
+# are the table's, and the segmentation tables' sums and ranges ("55 of 60", "47 and 45",
+# "5.5-6.2 mm", "10-11.5 mm", "12-14 of 30", "2.9-3.8 mm", "up to 7.8 mm", "3.3 mm",
+# "0.5-1.3°", the times "11.2-11.3" and so on, in the JSONs' rows), and seed 7's figures
+# ("0.83 mm", "7 of 20", "0.51 px", "0.23 px": development runs).
 add(RESULTS_MD, "median 6.63 mm when grown by 1 px", "segmentation_bias.json",
     ("6.63 mm", "results.grown 1 px.track.all_mm_median", "{:.2f} mm"))
 add(RESULTS_MD, "benchmarks/bench_segmentation_bias.py --poses 6", "segmentation_bias.json",

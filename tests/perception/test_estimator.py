@@ -144,12 +144,15 @@ def test_a_finger_across_the_object_cuts_its_colour_mask_but_not_the_pose():
     assert rotation <= 1.0 and translation <= 3.0
 
 
+@pytest.mark.parametrize("mask_bias", ["none", "offset or shift"])
 @pytest.mark.parametrize("kind", ["bottle", "cup"])
-def test_solids_seen_end_on_are_never_a_confident_wrong_pose(kind):
+def test_solids_seen_end_on_are_never_a_confident_wrong_pose(kind, mask_bias):
     """Along its axis a bottle's outline is the same either way round: the estimate is
-    right, or flagged (ambiguous, degenerate or a poor fit)."""
+    right, or flagged (ambiguous, degenerate or a poor fit); also when the cold start's
+    poses are refitted with the masks' bias."""
     obj = make_object(kind)
-    renderer, estimator = StereoRenderer(obj, RIG), PoseEstimator(obj, RIG)
+    renderer = StereoRenderer(obj, RIG)
+    estimator = PoseEstimator(obj, RIG, EstimatorConfig(mask_bias=mask_bias))
     found = 0
     for turned in (False, True):
         for tilt in (0.0, 3.0, 8.0):

@@ -190,6 +190,10 @@ class Assessor:
         for twist in self.solver.symmetry_twists(M):
             twist = np.linalg.solve(about_centre, twist)
             H[:6, :6] += np.trace(H[:6, :6]) * np.outer(twist, twist) / (twist @ twist)
+        # A bias the outline cannot tell apart (the offset's two terms on an outline of
+        # right angles) is left free, not singular.
+        bias = np.arange(6, len(H))
+        H[bias, bias] += 1e-9 * np.trace(H)
         try:
             covariance = np.linalg.inv(H) / 12.0
         except np.linalg.LinAlgError:

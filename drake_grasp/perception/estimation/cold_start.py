@@ -148,9 +148,10 @@ class ColdStart:
         within ``ambiguity`` of the winner's (a bottle seen end-on: top or bottom?).
 
         ``polish(M)``, given, refits each of those last poses (M in the rig frame) with
-        the masks' bias and judges it (:meth:`.estimator.PoseEstimator.track_lines`): the
-        found one of smallest RMS wins, made ambiguous by another found pose whose RMS²
-        is within ``ambiguity`` of its; with none found, the contour fit's verdict stands.
+        the masks' bias and judges it (:meth:`.estimator.PoseEstimator.track_lines`),
+        unless the contour fit found the view ambiguous: the found one of smallest RMS
+        wins, made ambiguous by another found pose whose RMS² is within ``ambiguity`` of
+        its; with none found, the contour fit's verdict stands.
         """
         config, refine = self.config, self.solver.refine
         samples = config.coarse_samples
@@ -194,16 +195,18 @@ class ColdStart:
                    if not any(self.same_pose(item[1], other[1]) for other in refined[:k])]
         cost, M, fit = refined[0]
         result = self.assessor.assess(M, fit, views, T_WR, iterations)
+        ambiguous = False
         if result.found and len(refined) > 1 and refined[1][0] <= config.ambiguity * cost \
                 and not self.same_pose(refined[1][1], M):
             other = self.assessor.assess(refined[1][1], refined[1][2], views, T_WR, iterations)
             if other.found:
+                ambiguous = True
                 angle, distance = self.symmetry.difference(other.T_WO, result.T_WO)
                 result = replace(result, found=False, reason=(
                     f"ambiguous view: a pose {np.degrees(angle):.0f} deg and "
                     f"{1e3 * distance:.0f} mm away fits as well (cost ratio "
                     f"{refined[1][0] / cost:.2f}, confidence {other.confidence:.2f})"))
-        if polish is not None:
+        if polish is not None and not ambiguous:
             polished = [polish(M) for _, M, _ in refined]
             iterations += sum(estimate.iterations for estimate in polished)
             found = sorted((estimate for estimate in polished if estimate.found),

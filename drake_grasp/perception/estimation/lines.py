@@ -50,7 +50,7 @@ _CORNER_COSINE = float(np.cos(np.radians(45.0)))
 _SAMPLES_PER_SIDE = 8
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class MaskBias:
     """The masks' bias (px) the lines fit with the pose, by name: ``offset`` moves both
     cameras' outlines outward along their normals (a segmentation that grows or shrinks
@@ -63,7 +63,7 @@ class MaskBias:
     values: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
     @classmethod
-    def none(cls, names: tuple[str, ...]) -> "MaskBias":
+    def zero(cls, names: tuple[str, ...]) -> "MaskBias":
         """No bias yet, of the values ``names``."""
         return cls(names, np.zeros(len(names)))
 
@@ -96,12 +96,13 @@ class MaskBias:
         corner of their camera's outline, where the outline offset is not each point
         moved along its own normal: a shrunk mask cuts a convex corner off (and a grown
         one fills a concave one), so a point within about the offset of it meets the
-        other side. Those whose neighbours within 2 |offset| + 1 px have normals turned
-        by more than 45 degrees from theirs; none without an offset."""
+        other side. Those whose neighbours within 2 (|offset| + |grid|) + 1 px have normals
+        turned by more than 45 degrees from theirs; none without an offset."""
         near = np.zeros(len(u), dtype=bool)
         if "offset" not in self.names:
             return near
-        radius = 2.0 * abs(self.values[self.names.index("offset")]) + 1.0
+        radius = 2.0 * sum(abs(value) for name, value in zip(self.names, self.values)
+                           if name != "shift") + 1.0
         normals = np.stack([du, dv], axis=1) / np.hypot(du, dv)[:, None]
         for k in (0, 1):
             index = np.flatnonzero(camera == k)
@@ -113,11 +114,19 @@ class MaskBias:
                 near[index[pairs[turned].ravel()]] = True
         return near
 
+    def limits(self, config: EstimatorConfig) -> np.ndarray:
+        """(b,) px: each value's limit, ``mask_shift_px`` for the shift and
+        ``mask_offset_px`` for the rest."""
+        return np.array([config.mask_shift_px if name == "shift" else config.mask_offset_px
+                         for name in self.names])
+
+    def pushed_past(self, step: np.ndarray, config: EstimatorConfig) -> np.ndarray:
+        """(b,) bool: the values at their limits that ``step`` would push beyond them."""
+        return (np.abs(self.values) >= self.limits(config) - 1e-9) & (step * self.values > 0)
+
     def stepped(self, step: np.ndarray, config: EstimatorConfig) -> "MaskBias":
-        """The bias moved by ``step`` (b,), each value held within its limit
-        (``mask_shift_px`` for the shift, ``mask_offset_px`` for the rest)."""
-        limit = np.array([config.mask_shift_px if name == "shift" else config.mask_offset_px
-                          for name in self.names])
+        """The bias moved by ``step`` (b,), each value held within its limit."""
+        limit = self.limits(config)
         return MaskBias(self.names, np.clip(self.values + step, -limit, limit))
 
     def as_dict(self) -> dict[str, float]:
@@ -273,9 +282,8 @@ class LineTracker:
     rig : StereoRigParams
     config : EstimatorConfig
         ``line_px``, ``line_scales``, ``line_iterations``, ``line_polish_iterations``,
-        ``line_settle_px``,
-        ``line_probe_px``, ``viewpoint_points``, ``huber_px``, ``border_px``,
-        ``consistency_weight``.
+        ``line_settle_px``, ``line_probe_px``, ``viewpoint_points``, ``huber_px``,
+        ``border_px``, ``consistency_weight``, ``mask_offset_px``, ``mask_shift_px``.
     hold_unseen : callable
         ``hold_unseen(H, M) -> H``: the Gauss-Newton matrix stiffened along the turns the
         object's symmetry leaves unseen (:meth:`~.solver.Solver.hold_unseen`), so they
@@ -379,7 +387,7 @@ class LineTracker:
         cameras = Cameras.of(masks, hidden)
         steps = 0
         half = config.line_px
-        bias = MaskBias.none(biases)
+        bias = MaskBias.zero(biases)
         for scale in range(config.line_scales - 1):
             M, fit, n = self.descend(M, bias, cameras, half, scale)
             bias = fit.bias
@@ -437,7 +445,13 @@ class LineTracker:
             H = fit.jacobian.T @ JW
             H[:6, :6] = self.hold_unseen(H[:6, :6], M)
             g = JW.T @ fit.errors
-            step = -np.linalg.solve(H + 1e-9 * np.trace(H) * np.eye(unknowns), g)
+            H += 1e-9 * np.trace(H) * np.eye(unknowns)
+            step = -np.linalg.solve(H, g)
+            held = bias.pushed_past(step[6:], config)
+            if held.any():                  # at their limits: solved for the rest alone
+                free = np.concatenate([np.ones(6, dtype=bool), ~held])
+                step = np.zeros(unknowns)
+                step[free] = -np.linalg.solve(H[np.ix_(free, free)], g[free])
             motion = float(np.sqrt(np.mean((fit.full_rows @ step) ** 2)))
             if finest and motion < settle:
                 return M, fit, steps
@@ -446,13 +460,14 @@ class LineTracker:
             steps += 1
             if motion < settle:
                 break
-        return M, (self.evaluate(M, cameras, half, True, exact, interior, bias) if finest
-                   else fit if steps == 0 else replace(fit, bias=bias)), steps
+        if finest:
+            return M, self.evaluate(M, cameras, half, True, exact, interior, bias), steps
+        return M, replace(fit, bias=bias), steps
 
     def interior(self, M: Motor) -> list[np.ndarray]:
         """Per camera, the contour edges a non-convex model's solid hides at M, by its own
-        outline test (:func:`~..viewpoints.interior_edges`): the finest scale's, taken
-        once at its start (its steps are a fraction of a pixel)."""
+        outline test (:func:`~..viewpoints.interior_edges`): the finest scale's, taken at
+        its start and where it settles (:meth:`descend`)."""
         shape = (self.rig.height, self.rig.width)
         return [interior_edges(self.model, centre, projection, shape)
                 for centre, projection in self.seen_from(to_matrix(M))]
@@ -480,12 +495,14 @@ class LineTracker:
         The masks' bias starts from the fit's. Returns (motor, fit, steps taken)."""
         H = fit.full_rows.T @ fit.full_rows
         H[:6, :6] = self.hold_unseen(H[:6, :6], M)
-        values, vectors = np.linalg.eigh(H)
-        step = vectors[:, 0] * np.sqrt(len(fit.rows) / max(values[0], 1e-12))
+        # The pose's direction with the bias refitted along it (the Schur complement).
+        to_bias = -np.linalg.pinv(H[6:, 6:]) @ H[6:, :6]
+        values, vectors = np.linalg.eigh(H[:6, :6] + H[:6, 6:] @ to_bias)
+        twist = vectors[:, 0] * np.sqrt(len(fit.rows) / max(values[0], 1e-12))
         best, spent = (M, fit), 0
         for sign in (1.0, -1.0):
-            start = normalize_motor(twist_motor(sign * step[:6]) * M)
-            bias = fit.bias.stepped(sign * step[6:], self.config)
+            start = normalize_motor(twist_motor(sign * twist) * M)
+            bias = fit.bias.stepped(sign * to_bias @ twist, self.config)
             candidate, candidate_fit, n = self.descend(start, bias, cameras, half,
                                                        self.config.line_scales - 1)
             spent += n
