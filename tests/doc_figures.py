@@ -1678,25 +1678,34 @@ add(RESULTS_MD, "). The loop was no faster:", "tracker/trials.jsonl",
 HIDDEN_TABLE = "| search_hidden | held, label / colour |"
 
 
-def _hidden(segmentation, hidden, what):
+def sweep_arm(field, value, segmentation, what):
+    """Of a two-way sweep's trials with ``field`` = ``value`` and ``segmentation``: the
+    held count and total (``what`` "held"), or the median of a trial's ``what``."""
     def of(records):
         chosen = [r for r in records
                   if r["config"]["overrides"] == {"estimator.segmentation": segmentation,
-                                                  "estimator.search_hidden": hidden}]
+                                                  field: value}]
         if what == "held":
             return [sum(r["outcome"] == "held" for r in chosen), len(chosen)]
         return statistics.median(r[what] for r in chosen)
-    return Derived(f"{what} of the {segmentation} trials with search_hidden {hidden}", of)
+    return Derived(f"{what} of the {segmentation} trials with {field} {value}", of)
+
+
+def sweep_arm_row(table, label, source, field, value):
+    """A table row of a two-way sweep's arm: held, pose error at the grasp and real-time
+    factor, each label / colour."""
+    add(RESULTS_MD, Row(table, label), source,
+        (Cell(2, 0), sweep_arm(field, value, "label", "held"), lambda v: f"{v[0]}/{v[1]}"),
+        (Cell(2, 1), sweep_arm(field, value, "color", "held"), lambda v: f"{v[0]}/{v[1]}"),
+        (Cell(3, 0), sweep_arm(field, value, "label", "pose_error_mm"), "{:.2f}"),
+        (Cell(3, 1), sweep_arm(field, value, "color", "pose_error_mm"), "{:.2f} mm"),
+        (Cell(4, 0), sweep_arm(field, value, "label", "real_time_factor"), "{:.3f}"),
+        (Cell(4, 1), sweep_arm(field, value, "color", "real_time_factor"), "{:.3f}"))
 
 
 for label, hidden in (("false (the default)", False), ("true (as before)", True)):
-    add(RESULTS_MD, Row(HIDDEN_TABLE, label), "search_hidden/trials.jsonl",
-        (Cell(2, 0), _hidden("label", hidden, "held"), lambda v: f"{v[0]}/{v[1]}"),
-        (Cell(2, 1), _hidden("color", hidden, "held"), lambda v: f"{v[0]}/{v[1]}"),
-        (Cell(3, 0), _hidden("label", hidden, "pose_error_mm"), "{:.2f}"),
-        (Cell(3, 1), _hidden("color", hidden, "pose_error_mm"), "{:.2f} mm"),
-        (Cell(4, 0), _hidden("label", hidden, "real_time_factor"), "{:.3f}"),
-        (Cell(4, 1), _hidden("color", hidden, "real_time_factor"), "{:.3f}"))
+    sweep_arm_row(HIDDEN_TABLE, label, "search_hidden/trials.jsonl", "estimator.search_hidden",
+                  hidden)
 
 
 def _hidden_ratio(segmentation):
