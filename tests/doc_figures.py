@@ -1729,6 +1729,32 @@ add(RESULTS_MD, "1.04 with label masks and 1.01 with colour (0.69-1.34 over the 
 add(RESULTS_MD, "within the machine's noise (the cylinder at the first place: 0.368 with it off,",
     "search_hidden/trials.jsonl", ("0.368", "[0].real_time_factor", "{:.3f}"),
     ("0.325", "[1].real_time_factor", "{:.3f}"))
+MASK_BIAS_TABLE = "| mask_bias | held, label / colour |"
+for label, model in (("none (the default)", "none"), ("offset", "offset")):
+    sweep_arm_row(MASK_BIAS_TABLE, label, "mask_bias/trials.jsonl", "estimator.mask_bias", model)
+
+
+def _offset_ratio(segmentation):
+    return lambda records: paired_ratios(records, segmentation, "estimator.mask_bias",
+                                         "offset", "none")
+
+
+add(RESULTS_MD, "offset over none, is 0.92 with label masks and 0.96 with colour (0.43-2.06 over the",
+    "mask_bias/trials.jsonl",
+    ("0.92 with label", Derived("the label pairs' median ratio",
+                                lambda r: statistics.median(_offset_ratio("label")(r))),
+     "{:.2f} with label"),
+    ("0.96 with colour", Derived("the colour pairs' median ratio",
+                                 lambda r: statistics.median(_offset_ratio("color")(r))),
+     "{:.2f} with colour"),
+    ("0.43-2.06", Derived("the extremes of the pairs' ratios", lambda r: [
+        min(_offset_ratio("label")(r) + _offset_ratio("color")(r)),
+        max(_offset_ratio("label")(r) + _offset_ratio("color")(r))]),
+     lambda v: f"{v[0]:.2f}-{v[1]:.2f}"))
+add(RESULTS_MD, "with label masks, 0.663 with none and 0.429 with offset). A colour default",
+    "mask_bias/trials.jsonl", ("0.663", "[0].real_time_factor", "{:.3f}"),
+    ("0.429", "[1].real_time_factor", "{:.3f}"))
+# Not checked here: "22 of the 30 places" and "0.04 mm" (the sweep's pairs and the table).
 add(RESULTS_MD, "from 0.524 to 0.128 s a simulated second with label masks", "loop_profile_lines.json",
     ("0.128 s", Derived("the object estimator in runs.label", lambda d: d["runs"]["label"][
         "wall_s_per_simulated_s"]["object estimator (segmentation, fit)"]), "{:.3f} s"))

@@ -51,6 +51,7 @@ MUTATED = {             # one number per results file, which some figure quotes
     "tracker/summary.json": "variables[estimator.tracker].lines.real_time_factor",
     "tracker/trials.jsonl": "[0].real_time_factor",
     "search_hidden/trials.jsonl": "[0].real_time_factor",
+    "mask_bias/trials.jsonl": "[0].real_time_factor",
     "loop_profile_lines.json": "runs.label.real_time_factor",
 }
 
