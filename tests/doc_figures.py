@@ -1708,24 +1708,28 @@ for label, hidden in (("false (the default)", False), ("true (as before)", True)
                   hidden)
 
 
-def _hidden_ratio(segmentation):
-    def of(records):
-        return paired_ratios(records, segmentation, "estimator.search_hidden", False, True)
-    return of
+def paired_ratio_figures(anchor, source, field, ours, theirs, label, colour, extremes):
+    """The figures of a line quoting a two-way sweep's paired real-time factors (``field``
+    = ``ours`` over ``theirs``): the label pairs' median, the colour pairs' median and the
+    extremes over every pair, as ``label``, ``colour`` and ``extremes`` quote them."""
+    def ratios(segmentation):
+        return lambda records: paired_ratios(records, segmentation, field, ours, theirs)
+
+    add(RESULTS_MD, anchor, source,
+        (label, Derived("the label pairs' median ratio",
+                        lambda r: statistics.median(ratios("label")(r))), "{:.2f} with label"),
+        (colour, Derived("the colour pairs' median ratio",
+                         lambda r: statistics.median(ratios("color")(r))),
+         "{:.2f} with colour"),
+        (extremes, Derived("the extremes of the pairs' ratios", lambda r: [
+            min(ratios("label")(r) + ratios("color")(r)),
+            max(ratios("label")(r) + ratios("color")(r))]),
+         lambda v: f"{v[0]:.2f}-{v[1]:.2f}"))
 
 
-add(RESULTS_MD, "1.04 with label masks and 1.01 with colour (0.69-1.34 over the pairs)",
-    "search_hidden/trials.jsonl",
-    ("1.04 with label", Derived("the label pairs' median ratio",
-                                lambda r: statistics.median(_hidden_ratio("label")(r))),
-     "{:.2f} with label"),
-    ("1.01 with colour", Derived("the colour pairs' median ratio",
-                                 lambda r: statistics.median(_hidden_ratio("color")(r))),
-     "{:.2f} with colour"),
-    ("0.69-1.34", Derived("the extremes of the pairs' ratios", lambda r: [
-        min(_hidden_ratio("label")(r) + _hidden_ratio("color")(r)),
-        max(_hidden_ratio("label")(r) + _hidden_ratio("color")(r))]),
-     lambda v: f"{v[0]:.2f}-{v[1]:.2f}"))
+paired_ratio_figures("1.04 with label masks and 1.01 with colour (0.69-1.34 over the pairs)",
+                     "search_hidden/trials.jsonl", "estimator.search_hidden", False, True,
+                     "1.04 with label", "1.01 with colour", "0.69-1.34")
 add(RESULTS_MD, "within the machine's noise (the cylinder at the first place: 0.368 with it off,",
     "search_hidden/trials.jsonl", ("0.368", "[0].real_time_factor", "{:.3f}"),
     ("0.325", "[1].real_time_factor", "{:.3f}"))
@@ -1734,23 +1738,9 @@ for label, model in (("none (the default)", "none"), ("offset", "offset")):
     sweep_arm_row(MASK_BIAS_TABLE, label, "mask_bias/trials.jsonl", "estimator.mask_bias", model)
 
 
-def _offset_ratio(segmentation):
-    return lambda records: paired_ratios(records, segmentation, "estimator.mask_bias",
-                                         "offset", "none")
-
-
-add(RESULTS_MD, "offset over none, is 0.92 with label masks and 0.96 with colour (0.43-2.06 over the",
-    "mask_bias/trials.jsonl",
-    ("0.92 with label", Derived("the label pairs' median ratio",
-                                lambda r: statistics.median(_offset_ratio("label")(r))),
-     "{:.2f} with label"),
-    ("0.96 with colour", Derived("the colour pairs' median ratio",
-                                 lambda r: statistics.median(_offset_ratio("color")(r))),
-     "{:.2f} with colour"),
-    ("0.43-2.06", Derived("the extremes of the pairs' ratios", lambda r: [
-        min(_offset_ratio("label")(r) + _offset_ratio("color")(r)),
-        max(_offset_ratio("label")(r) + _offset_ratio("color")(r))]),
-     lambda v: f"{v[0]:.2f}-{v[1]:.2f}"))
+paired_ratio_figures("offset over none, is 0.92 with label masks and 0.96 with colour (0.43-2.06",
+                     "mask_bias/trials.jsonl", "estimator.mask_bias", "offset", "none",
+                     "0.92 with label", "0.96 with colour", "0.43-2.06")
 add(RESULTS_MD, "with label masks, 0.663 with none and 0.429 with offset). A colour default",
     "mask_bias/trials.jsonl", ("0.663", "[0].real_time_factor", "{:.3f}"),
     ("0.429", "[1].real_time_factor", "{:.3f}"))

@@ -77,11 +77,10 @@ class MaskBias:
         return np.stack([each[name] for name in self.names], axis=1)
 
     def moved(self, u: np.ndarray, v: np.ndarray, nu: np.ndarray, nv: np.ndarray,
-              camera: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+              camera: np.ndarray, columns: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The line centres (u, v) of points with unit normals (nu, nv) moved by the bias:
         along the normals by the offset and grid terms, the right camera's along +u by
-        the shift."""
-        columns = self.columns(camera, nu, nv)
+        the shift; ``columns`` are :meth:`columns` of the points."""
         along = np.zeros(len(u))
         for k, (name, value) in enumerate(zip(self.names, self.values)):
             if name == "shift":
@@ -352,7 +351,7 @@ class LineTracker:
         u, v, camera = u[keep], v[keep], camera[keep]
         nu, nv = du[keep] / norm[keep], dv[keep] / norm[keep]
         columns = bias.columns(camera, nu, nv)
-        u, v = bias.moved(u, v, nu, nv, camera)
+        u, v = bias.moved(u, v, nu, nv, camera, columns)
         in_image = (camera, np.stack([u, v], axis=1), np.stack([nu, nv], axis=1))
         found, edge = crossings(cameras.masks, u, v, nu, nv, camera, half_length)
         camera, u, v, nu, nv = camera[found], u[found], v[found], nu[found], nv[found]
