@@ -357,7 +357,7 @@ def add_perception(builder: DiagramBuilder, parts: PlantParts, scenario: Scenari
     hand = None
     if scenario.hand_pose == "estimated":
         hand = builder.AddNamedSystem("hand_estimator", CgaHandEstimator(
-            rig, scenario.estimator, scenario.hand_fit_rate,
+            rig, scenario.estimator, scenario.rig.rate, scenario.frames_per_hand_fit,
             hand_labels=[int(i) for i in plant.GetBodyIndices(parts.hand)],
             object_label=int(parts.object_body.index())))
         for sensor, side in ((left, "left"), (right, "right")):

@@ -15,6 +15,7 @@ and wrong types refused), then loaded, then every field's range is checked
 
 import copy
 import inspect
+import math
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
@@ -335,15 +336,20 @@ class Scenario:
     #: servoed in its own kinematics either way.
     hand_pose: str = choice("estimated", ("estimated", "measured"))
     #: How often (Hz) the hand is fitted with ``hand_pose: estimated``, at most the
-    #: cameras' ``rig.rate``; null: :data:`HAND_RATE`, or ``rig.rate`` if lower. Between
-    #: fits the last fit's correction of the measured palm (a calibration error, which
-    #: does not change) places the seen hand.
+    #: cameras' ``rig.rate``; null: :data:`HAND_RATE`, or ``rig.rate`` if lower. The fits
+    #: fall on camera frames (:attr:`frames_per_hand_fit`). Between fits the last fit's
+    #: correction of the measured palm (a calibration error, which does not change)
+    #: places the seen hand.
     hand_rate: float | None = None
 
     @property
-    def hand_fit_rate(self) -> float:
-        """The rate (Hz) the hand is fitted at: ``hand_rate``, or its default."""
-        return min(HAND_RATE, self.rig.rate) if self.hand_rate is None else self.hand_rate
+    def frames_per_hand_fit(self) -> int:
+        """The camera frames from one fit of the hand to the next: ``rig.rate`` over
+        ``hand_rate`` (or its default) rounded down, so the hand is fitted at least as
+        often as asked, and at least 1. A fit on a frame the object's fit also reads
+        shares its rendered images."""
+        rate = min(HAND_RATE, self.rig.rate) if self.hand_rate is None else self.hand_rate
+        return max(1, math.floor(self.rig.rate / rate + 1e-9))
 
     def check_more(self, path: str) -> None:
         for name, rules in DRAKE_FIELDS.items():

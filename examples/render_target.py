@@ -35,6 +35,7 @@ def render(obj, target, path, azimuth):
 
     from drake_grasp.hand import add_barrett_hand, set_hand_positions
     from drake_grasp.objects import object_sdf
+    from drake_grasp.perception.render import BACKEND
 
     builder = DiagramBuilder()
     plant, scene_graph = AddMultibodyPlant(MultibodyPlantConfig(
@@ -43,7 +44,7 @@ def render(obj, target, path, azimuth):
     plant.WeldFrames(plant.world_frame(), plant.GetFrameByName(obj.name, instance))
     hand = add_barrett_hand(plant, plant.world_frame(), target.X_OH)
     plant.Finalize()
-    scene_graph.AddRenderer("vtk", MakeRenderEngineVtk(RenderEngineVtkParams()))
+    scene_graph.AddRenderer("vtk", MakeRenderEngineVtk(RenderEngineVtkParams(backend=BACKEND)))
     centre = np.asarray(obj.mesh(16)[0]).mean(axis=0)
     eye = centre + DISTANCE * np.array([np.cos(ELEVATION) * np.cos(azimuth),
                                         np.cos(ELEVATION) * np.sin(azimuth),

@@ -1767,3 +1767,156 @@ add(RESULTS_MD, "at 0.58 and 0.40 in this session's profile.", "loop_profile_lin
 # ratios), "4 ms a pair" (bench_pose's segmentation, checked there), "0.70-0.79 s", "0.2 s"
 # and "0.84 s" (the table's rows); "about 0.4-0.6 ms a Gauss-Newton step of 400 lines"
 # (one-off timings of LineTracker.evaluate).
+
+
+# Issue 20, part 4: the contact model (benchmarks/sweeps/contact_model.yaml, stopped after
+# 39 trials) and the profiles of the plant's settings.
+CONTACT = "plant.contact_model"
+CONTACT_TABLE = "| contact model | held | median pose error at the grasp"
+
+
+def contact_pairs(records):
+    """The sweep's places run with both contact models: {place: {model: record}}."""
+    pairs: dict = {}
+    for r in records:
+        pairs.setdefault((r["object"], r["config"]["seed"]), {})[
+            r["config"]["overrides"][CONTACT]] = r
+    return [p for p in pairs.values() if len(p) == 2]
+
+
+def contact_held_pairs(records):
+    return [p for p in contact_pairs(records)
+            if all(r["outcome"] == "held" for r in p.values())]
+
+
+def contact_ratios(records):
+    """Point contact's real-time factor over hydroelastic's, on the places both held."""
+    return [p["point"]["real_time_factor"] / p["hydroelastic_with_fallback"]["real_time_factor"]
+            for p in contact_held_pairs(records)]
+
+
+def contact_arm(model, what):
+    def of(records):
+        chosen = [r for r in records if r["config"]["overrides"][CONTACT] == model]
+        if what == "held":
+            return [sum(r["outcome"] == "held" for r in chosen), len(chosen)]
+        return statistics.median(p[model]["pose_error_mm"] for p in contact_held_pairs(records))
+    return Derived(f"{what} of the trials with {CONTACT} {model}", of)
+
+
+for label, model in (("hydroelastic with the point fallback", "hydroelastic_with_fallback"),
+                     ("point", "point")):
+    add(RESULTS_MD, Row(CONTACT_TABLE, label), "contact_model/trials.jsonl",
+        (Cell(2), contact_arm(model, "held"), lambda v: f"{v[0]}/{v[1]}"),
+        (Cell(3), contact_arm(model, "pose"), "{:.2f} mm"))
+add(RESULTS_MD, "places, both contact models side by side). I stopped it after 39 of its 60",
+    "contact_model/trials.jsonl", ("39 of its", Derived("the trials run", len), "{} of its"))
+add(RESULTS_MD, "(the servo's slack was 3.7-5.4 mm, in the approach or the reach).",
+    "contact_model/trials.jsonl",
+    ("3.7-5.4 mm", Derived("the extremes of the servo's largest slack in the trials not held",
+                           lambda rs: [f(r["servo"]["largest_slack_mm"] for r in rs
+                                         if r["outcome"] != "held") for f in (min, max)]),
+     lambda v: f"{v[0]:.1f}-{v[1]:.1f} mm"))
+add(RESULTS_MD, "- **The speed.** On the 15 pairs that held, point contact ran 1.35 times",
+    "contact_model/trials.jsonl",
+    ("15 pairs", Derived("the places both held", lambda rs: len(contact_held_pairs(rs))),
+     "{} pairs"),
+    ("1.35 times", Derived("the median ratio", lambda rs: statistics.median(contact_ratios(rs))),
+     "{:.2f} times"))
+add(RESULTS_MD, "median ratio of the real-time factors; 0.88-1.99).", "contact_model/trials.jsonl",
+    ("0.88-1.99", Derived("the ratios' extremes", lambda rs: [min(contact_ratios(rs)),
+                                                             max(contact_ratios(rs))]),
+     lambda v: f"{v[0]:.2f}-{v[1]:.2f}"))
+add(RESULTS_MD, "at 0.517 with point contact and 0.384 with hydroelastic contact.",
+    "contact_model/trials.jsonl", ("0.517", "[0].real_time_factor", "{:.3f}"),
+    ("0.384", "[1].real_time_factor", "{:.3f}"))
+# Not checked here: the plant's profiles (benchmarks/results/loop_profile_plant/, one run
+# each, quoted in their table), the rigid pads' one-off runs and the render counts (one-off
+# scripts), and the profile rows of the hand's fit on frames (one-off paired runs).
+
+
+# Issue 20, part 2: the colour masks' offset under the robust protocol
+# (benchmarks/sweeps/mask_bias_robust.yaml).
+ROBUST_BIAS_TABLE = "| mask_bias (robust protocol) | held, with the hold test |"
+ROBUST_BIAS = "estimator.mask_bias"
+
+
+def robust_bias_arm(model, what):
+    def of(records):
+        chosen = [r for r in records if r["config"]["overrides"][ROBUST_BIAS] == model]
+        if what == "held":
+            return [sum(r["outcome"] == "held" for r in chosen), len(chosen)]
+        return statistics.median(r[what] for r in chosen if r[what] is not None)
+    return Derived(f"{what} of the trials with {ROBUST_BIAS} {model}", of)
+
+
+def robust_bias_pairs(records):
+    """{place (object, seed): {model: record}} of the sweep."""
+    pairs: dict = {}
+    for r in records:
+        pairs.setdefault((r["object"], r["config"]["seed"]), {})[
+            r["config"]["overrides"][ROBUST_BIAS]] = r
+    return list(pairs.values())
+
+
+def robust_bias_ratios(records):
+    return [p["offset"]["real_time_factor"] / p["none"]["real_time_factor"]
+            for p in robust_bias_pairs(records)]
+
+
+for label, model in (("none (the default)", "none"), ("offset", "offset")):
+    add(RESULTS_MD, Row(ROBUST_BIAS_TABLE, label), "mask_bias_robust/trials.jsonl",
+        (Cell(2), robust_bias_arm(model, "held"), lambda v: f"{v[0]}/{v[1]}"),
+        (Cell(3), robust_bias_arm(model, "pose_error_mm"), "{:.2f} mm"),
+        (Cell(4), robust_bias_arm(model, "real_time_factor"), "{:.3f}"))
+add(RESULTS_MD, "to 1.05 mm, and the offset's error was the smaller at only 10 of the 30 places.",
+    "mask_bias_robust/trials.jsonl",
+    ("10 of the 30", Derived("the places where the offset's pose error is the smaller", lambda rs: [
+        sum(p["offset"]["pose_error_mm"] < p["none"]["pose_error_mm"]
+            for p in robust_bias_pairs(rs)), len(robust_bias_pairs(rs))]),
+     lambda v: f"{v[0]} of the {v[1]}"))
+add(RESULTS_MD, "  (0.77-1.22). The cylinder at the first place ran at 0.133 with none and",
+    "mask_bias_robust/trials.jsonl",
+    ("0.77-1.22", Derived("the paired ratios' extremes", lambda rs: [
+        min(robust_bias_ratios(rs)), max(robust_bias_ratios(rs))]),
+     lambda v: f"{v[0]:.2f}-{v[1]:.2f}"),
+    ("0.133", "[0].real_time_factor", "{:.3f}"), ("0.114", "[1].real_time_factor", "{:.3f}"))
+add(RESULTS_MD, "- **The speed.** The paired ratio of the real-time factors, offset over none,",
+    "mask_bias_robust/trials.jsonl",
+    ("was 0.98", Derived("the paired ratios' median",
+                         lambda rs: statistics.median(robust_bias_ratios(rs))), "was {:.2f}"))
+
+
+# Issue 20, part 4: the profile before and after the hand's fit on camera frames.
+FRAMES_TABLE = "| wall s per simulated s, label / colour masks | before | after |"
+
+
+def profile_row(row, segmentation):
+    """A profile's row, wall s per simulated s ("total": the run's wall time over its
+    simulated time)."""
+    def of(data):
+        run = data["runs"][segmentation]
+        return (run["wall_s"] / run["simulated_s"] if row == "total"
+                else run["wall_s_per_simulated_s"][row])
+    return Derived(f"the {row} row with {segmentation} masks", of)
+
+
+for label, row in (("rendering: label images", "rendering: label images"),
+                   ("hand estimator", "hand estimator"),
+                   ("Drake's C++", "Drake's C++ (plant, contact, framework)"),
+                   ("total", "total")):
+    for column, source in ((2, "loop_profile_frames_before.json"), (3, "loop_profile_frames.json"),
+                           (4, "loop_profile_frames_again.json")):
+        add(RESULTS_MD, Row(FRAMES_TABLE, label), source,
+            (Cell(column, 0), profile_row(row, "label"), "{:.3f}"),
+            (Cell(column, 1), profile_row(row, "color"), "{:.3f}"))
+for anchor, source, (label_rtf, colour_rtf) in (
+        ("(real-time factors 0.401 and 0.297 before,", "loop_profile_frames_before.json",
+         ("0.401", "0.297")),
+        ("0.423 and 0.308 after, and 0.398 and 0.257 again).", "loop_profile_frames.json",
+         ("0.423", "0.308")),
+        ("0.423 and 0.308 after, and 0.398 and 0.257 again).", "loop_profile_frames_again.json",
+         ("0.398", "0.257"))):
+    add(RESULTS_MD, anchor, source, (label_rtf, "runs.label.real_time_factor", "{:.3f}"),
+        (colour_rtf, "runs.color.real_time_factor", "{:.3f}"))
+# Not checked here: "15-20%" and "5-11%" (the table's label-image row).

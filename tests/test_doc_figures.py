@@ -53,6 +53,11 @@ MUTATED = {             # one number per results file, which some figure quotes
     "search_hidden/trials.jsonl": "[0].real_time_factor",
     "mask_bias/trials.jsonl": "[0].real_time_factor",
     "loop_profile_lines.json": "runs.label.real_time_factor",
+    "contact_model/trials.jsonl": "[0].real_time_factor",     # the cylinder, point contact
+    "mask_bias_robust/trials.jsonl": "[0].real_time_factor",  # the cylinder, none
+    "loop_profile_frames_before.json": "runs.label.real_time_factor",
+    "loop_profile_frames.json": "runs.label.real_time_factor",
+    "loop_profile_frames_again.json": "runs.color.real_time_factor",
 }
 
 

@@ -30,11 +30,17 @@ LIGHT_DIRECTIONS = ((0, 0, -1), (0, 0, 1), (1, 0, 0), (-1, 0, 0), (0, 1, 0), (0,
 LIGHT_INTENSITY = 0.45
 
 
+#: VTK's graphics library: EGL, which needs no display (Drake's default on Linux, named
+#: so that no future default can ask for an X server).
+BACKEND = "EGL"
+
+
 def render_engine_params() -> RenderEngineVtkParams:
-    """RenderEngineVtkParams with the studio lights (:data:`LIGHT_DIRECTIONS`)."""
+    """RenderEngineVtkParams with the studio lights (:data:`LIGHT_DIRECTIONS`) on the
+    headless :data:`BACKEND`."""
     lights = [LightParameter(type="directional", frame="world", direction=list(d),
                              intensity=LIGHT_INTENSITY) for d in LIGHT_DIRECTIONS]
-    return RenderEngineVtkParams(lights=lights)
+    return RenderEngineVtkParams(lights=lights, backend=BACKEND)
 
 
 def _cameras(params: StereoRigParams) -> tuple[ColorRenderCamera, DepthRenderCamera]:

@@ -46,28 +46,37 @@ class CgaHandEstimator(LeafSystem):
 
     The state is (the last estimate, the correction C = X_WH X_WH_measured⁻¹ at the
     last estimate found; the identity before it, when ``X_WO_relative`` is the estimate
-    as it is: the rig's calibration trusted), updated at initialisation and every
-    1/``rate`` s; each fit starts from C X_WH_measured.
+    as it is: the rig's calibration trusted), updated at initialisation and then every
+    ``frames_per_fit`` camera frames (the frames fall at k/``frame_rate`` s, the object
+    estimator's instants, so a fit reads the images that estimator reads); each fit
+    starts from C X_WH_measured.
 
     Parameters
     ----------
     rig : StereoRigParams
         The rig as calibrated.
     config : EstimatorConfig
-    rate : float
-        How often (Hz) the hand is fitted (the scenario's ``hand_fit_rate``, at most the
-        cameras' rate).
+    frame_rate : float
+        The cameras' frame rate (Hz; the scenario's ``rig.rate``).
+    frames_per_fit : int
+        The camera frames from one fit to the next (the scenario's
+        ``frames_per_hand_fit``).
     hand_labels : sequence of int
         The label values of the hand's bodies.
     object_label : int
         The object's label value.
     """
 
-    def __init__(self, rig: StereoRigParams, config: EstimatorConfig, rate: float,
-                 hand_labels: list[int], object_label: int) -> None:
+    def __init__(self, rig: StereoRigParams, config: EstimatorConfig, frame_rate: float,
+                 frames_per_fit: int, hand_labels: list[int], object_label: int) -> None:
         super().__init__()
-        if not rate > 0:
-            raise ValueError(f"rate must be > 0 Hz; got {rate!r}")
+        if not frame_rate > 0:
+            raise ValueError(f"frame_rate must be > 0 Hz; got {frame_rate!r}")
+        if not (isinstance(frames_per_fit, (int, np.integer))
+                and not isinstance(frames_per_fit, bool) and frames_per_fit >= 1):
+            raise ValueError(f"frames_per_fit must be a whole number of frames, at least 1; "
+                             f"got {frames_per_fit!r}")
+        self._frame_rate, self._frames_per_fit = float(frame_rate), int(frames_per_fit)
         self.estimator = HandPoseEstimator(rig, config)
         self._hand_labels = np.array(sorted({int(k) for k in hand_labels}), dtype=int)
         self._object_label = int(object_label)
@@ -81,9 +90,9 @@ class CgaHandEstimator(LeafSystem):
             name="X_WO", model_value=AbstractValue.Make(RigidTransform()))
         self._state = self.DeclareAbstractState(AbstractValue.Make((None, np.eye(4))))
         self.DeclareInitializationUnrestrictedUpdateEvent(weak(self.Estimate))
-        period = 1.0 / rate
+        period = 1.0 / frame_rate
         self.DeclarePeriodicUnrestrictedUpdateEvent(period_sec=period, offset_sec=period,
-                                                    update=weak(self.Estimate))
+                                                    update=weak(self.OnFrame))
         state = {self.abstract_state_ticket(self._state)}
         measured = {self.input_port_ticket(self.X_WH_measured_input.get_index())}
         self.X_WH_output = self.DeclareAbstractOutputPort(
@@ -95,6 +104,11 @@ class CgaHandEstimator(LeafSystem):
             name="X_WO_relative", alloc=lambda: AbstractValue.Make(RigidTransform()),
             calc=weak(self.CalcRelative), prerequisites_of_calc=state | {
                 self.input_port_ticket(self.X_WO_input.get_index())})
+
+    def OnFrame(self, context: Context, state: State) -> None:
+        """A camera frame: the hand is fitted on every ``frames_per_fit``-th one."""
+        if round(context.get_time() * self._frame_rate) % self._frames_per_fit == 0:
+            self.Estimate(context, state)
 
     def Estimate(self, context: Context, state: State) -> None:
         _, correction = context.get_abstract_state(self._state).get_value()

@@ -18,6 +18,7 @@ from drake_grasp.hand.model import get_hand_positions, set_hand_positions
 from drake_grasp.perception import HandPoseEstimator, StereoRigParams
 from drake_grasp.perception.hand_model import _box, hand_geometry
 from drake_grasp.perception.silhouette import SilhouetteModel
+from drake_grasp.systems import CgaHandEstimator
 from drake_grasp.wrist import JOINTS, wrist_positions
 
 from .scenes import seen_from_the_left_camera
@@ -152,3 +153,33 @@ def test_a_rig_calibration_error_drops_out_of_the_object_seen_against_the_hand(h
     assert _error(seen_palm, palm)[0] > 4.0
     np.testing.assert_allclose(np.linalg.solve(seen_palm, seen), np.linalg.solve(palm, relative),
                                atol=1e-9)
+
+
+def test_the_hand_is_fitted_every_third_frame_at_the_object_estimators_instants():
+    """At 5 Hz under 15 Hz cameras the hand's fits fall on the object's fit instants
+    (the same times to the bit, so both read one rendering of each frame), every third
+    frame; a rate that does not divide the cameras' is fitted at least as often as asked."""
+    scenario = load_scenario(text="{hand_pose: estimated}")
+    assert scenario.frames_per_hand_fit == 3
+    for rate, rig_rate, frames in ((4.0, 15.0, 3), (6.0, 15.0, 2), (10.0, 15.0, 1),
+                                   (15.0, 15.0, 1), (5.0, 30.0, 6), (0.3, 15.0, 50)):
+        assert load_scenario(text=f"{{hand_rate: {rate}, rig: {{rate: {rig_rate}}}}}"
+                             ).frames_per_hand_fit == frames, (rate, rig_rate)
+    for bad in (0, 1.5, True):
+        with pytest.raises(ValueError, match="frames_per_fit must be a whole number"):
+            CgaHandEstimator(scenario.rig.params(), scenario.estimator, 15.0, bad, [1], 2)
+    loop = build_closed_loop(scenario)
+    context = loop.diagram.CreateDefaultContext()
+    set_initial_state(loop, context, scenario)
+    simulator = Simulator(loop.diagram, context)
+    fits: dict[str, list[float]] = {"object": [], "hand": []}
+    for name, estimator in (("object", loop.perception.estimator.estimator),
+                            ("hand", loop.perception.hand.estimator)):
+        def recorded(*args, _fit=estimator.estimate, _times=fits[name], **kwargs):
+            _times.append(simulator.get_context().get_time())
+            return _fit(*args, **kwargs)
+        estimator.estimate = recorded
+    simulator.AdvanceTo(0.65)
+    frames = np.arange(10) / 15.0
+    np.testing.assert_allclose(fits["object"], frames, atol=1e-12)
+    assert fits["hand"] == [fits["object"][k] for k in (0, 3, 6, 9)]

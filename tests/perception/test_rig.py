@@ -1,11 +1,15 @@
 """The stereo rig's pinhole model against what Drake renders, and segmentation."""
 
+import os
+import subprocess
+import sys
+
 import numpy as np
 import pytest
 
 from drake_grasp.objects import make_object
 from drake_grasp.perception import StereoRigParams, segment_by_color, segment_by_label
-from drake_grasp.perception.render import render_stereo
+from drake_grasp.perception.render import BACKEND, render_engine_params, render_stereo
 
 PARAMS = StereoRigParams()
 
@@ -63,6 +67,22 @@ def test_colour_segmentation_finds_the_object():
     assert overlap > 0.95
     empty = segment_by_color(np.zeros((48, 64, 4), dtype=np.uint8))
     assert not empty.any()
+
+
+def test_the_cameras_render_with_no_display():
+    """The renderer asks for EGL by name, so an unreachable X display changes nothing."""
+    assert render_engine_params().backend == BACKEND == "EGL"
+    script = ("import numpy as np; from drake_grasp.objects import make_object; "
+              "from drake_grasp.perception.render import render_stereo; "
+              "from drake_grasp.perception import StereoRigParams; "
+              "T = np.eye(4); T[1, 3] = 0.15; "
+              "i = render_stereo(make_object('sphere'), T, StereoRigParams()); "
+              "print(int((i.label_left == i.object_label).sum()))")
+    env = dict(os.environ, DISPLAY=":97")
+    run = subprocess.run([sys.executable, "-c", script], env=env, capture_output=True,
+                         text=True, timeout=300)
+    assert run.returncode == 0, run.stderr[-2000:]
+    assert int(run.stdout.split()[-1]) > 1000
 
 
 def test_rig_parameters_are_checked():
