@@ -1769,8 +1769,8 @@ add(RESULTS_MD, "at 0.58 and 0.40 in this session's profile.", "loop_profile_lin
 # (one-off timings of LineTracker.evaluate).
 
 
-# Issue 20, part 4: the contact model (benchmarks/sweeps/contact_model.yaml, stopped after
-# 39 trials) and the profiles of the plant's settings.
+# Issue 20, part 4: the contact model (benchmarks/sweeps/contact_model.yaml) and the
+# profiles of the plant's settings.
 CONTACT = "plant.contact_model"
 CONTACT_TABLE = "| contact model | held | median pose error at the grasp"
 
@@ -1809,25 +1809,25 @@ for label, model in (("hydroelastic with the point fallback", "hydroelastic_with
     add(RESULTS_MD, Row(CONTACT_TABLE, label), "contact_model/trials.jsonl",
         (Cell(2), contact_arm(model, "held"), lambda v: f"{v[0]}/{v[1]}"),
         (Cell(3), contact_arm(model, "pose"), "{:.2f} mm"))
-add(RESULTS_MD, "places, both contact models side by side). I stopped it after 39 of its 60",
-    "contact_model/trials.jsonl", ("39 of its", Derived("the trials run", len), "{} of its"))
-add(RESULTS_MD, "(the servo's slack was 3.7-5.4 mm, in the approach or the reach).",
+add(RESULTS_MD, "places, both contact models side by side: 60 trials). I stopped it after 39,",
+    "contact_model/trials.jsonl", ("60 trials", Derived("the trials run", len), "{} trials"))
+add(RESULTS_MD, "(the servo's slack was 3.6-5.4 mm, in the approach or the reach).",
     "contact_model/trials.jsonl",
-    ("3.7-5.4 mm", Derived("the extremes of the servo's largest slack in the trials not held",
+    ("3.6-5.4 mm", Derived("the extremes of the servo's largest slack in the trials not held",
                            lambda rs: [f(r["servo"]["largest_slack_mm"] for r in rs
                                          if r["outcome"] != "held") for f in (min, max)]),
      lambda v: f"{v[0]:.1f}-{v[1]:.1f} mm"))
-add(RESULTS_MD, "- **The speed.** On the 15 pairs that held, point contact ran 1.35 times",
+add(RESULTS_MD, "- **The speed.** On the 25 pairs that held, point contact ran 1.84 times",
     "contact_model/trials.jsonl",
-    ("15 pairs", Derived("the places both held", lambda rs: len(contact_held_pairs(rs))),
+    ("25 pairs", Derived("the places both held", lambda rs: len(contact_held_pairs(rs))),
      "{} pairs"),
-    ("1.35 times", Derived("the median ratio", lambda rs: statistics.median(contact_ratios(rs))),
+    ("1.84 times", Derived("the median ratio", lambda rs: statistics.median(contact_ratios(rs))),
      "{:.2f} times"))
-add(RESULTS_MD, "median ratio of the real-time factors; 0.88-1.99).", "contact_model/trials.jsonl",
-    ("0.88-1.99", Derived("the ratios' extremes", lambda rs: [min(contact_ratios(rs)),
+add(RESULTS_MD, "median ratio of the real-time factors; 0.88-3.39).", "contact_model/trials.jsonl",
+    ("0.88-3.39", Derived("the ratios' extremes", lambda rs: [min(contact_ratios(rs)),
                                                              max(contact_ratios(rs))]),
      lambda v: f"{v[0]:.2f}-{v[1]:.2f}"))
-add(RESULTS_MD, "at 0.517 with point contact and 0.384 with hydroelastic contact.",
+add(RESULTS_MD, "cylinder at the first place ran at 0.517 with point contact and 0.384 with",
     "contact_model/trials.jsonl", ("0.517", "[0].real_time_factor", "{:.3f}"),
     ("0.384", "[1].real_time_factor", "{:.3f}"))
 # Not checked here: the plant's profiles (benchmarks/results/loop_profile_plant/, one run
