@@ -1769,117 +1769,110 @@ add(RESULTS_MD, "at 0.58 and 0.40 in this session's profile.", "loop_profile_lin
 # (one-off timings of LineTracker.evaluate).
 
 
-# Issue 20, part 4: the contact model (benchmarks/sweeps/contact_model.yaml) and the
-# profiles of the plant's settings.
+# Issue 20: two-way sweeps without a segmentation arm, the contact model
+# (benchmarks/sweeps/contact_model.yaml) and the colour masks' offset under the robust
+# protocol (benchmarks/sweeps/mask_bias_robust.yaml).
+def places(records, field):
+    """A two-way sweep's places (object, seed), each {its value of ``field``: record}."""
+    found: dict = {}
+    for r in records:
+        found.setdefault((r["object"], r["config"]["seed"]), {})[
+            r["config"]["overrides"][field]] = r
+    return list(found.values())
+
+
+def held_places(records, field):
+    """The places held with both values of ``field``."""
+    return [p for p in places(records, field)
+            if len(p) == 2 and all(r["outcome"] == "held" for r in p.values())]
+
+
+def factor_ratios(pairs, ours, theirs):
+    """Each place's real-time factor with ``ours`` over its factor with ``theirs``."""
+    return [p[ours]["real_time_factor"] / p[theirs]["real_time_factor"] for p in pairs]
+
+
+def arm(field, value, what, over_held=False):
+    """Of the trials with ``field`` = ``value``: the held count and total (``what``
+    "held"), or the median of a trial's ``what``, over the places held both ways if
+    ``over_held``."""
+    def of(records):
+        if what == "held":
+            chosen = [r for r in records if r["config"]["overrides"][field] == value]
+            return [sum(r["outcome"] == "held" for r in chosen), len(chosen)]
+        chosen = ([p[value] for p in held_places(records, field)] if over_held else
+                  [r for r in records if r["config"]["overrides"][field] == value])
+        return statistics.median(r[what] for r in chosen if r[what] is not None)
+    return Derived(f"{what} of the trials with {field} {value}"
+                   + (", the places held both ways" if over_held else ""), of)
+
+
+def extremes(values):
+    return [min(values), max(values)]
+
+
 CONTACT = "plant.contact_model"
 CONTACT_TABLE = "| contact model | held | median pose error at the grasp"
-
-
-def contact_pairs(records):
-    """The sweep's places run with both contact models: {place: {model: record}}."""
-    pairs: dict = {}
-    for r in records:
-        pairs.setdefault((r["object"], r["config"]["seed"]), {})[
-            r["config"]["overrides"][CONTACT]] = r
-    return [p for p in pairs.values() if len(p) == 2]
-
-
-def contact_held_pairs(records):
-    return [p for p in contact_pairs(records)
-            if all(r["outcome"] == "held" for r in p.values())]
+HYDRO = "hydroelastic_with_fallback"
 
 
 def contact_ratios(records):
     """Point contact's real-time factor over hydroelastic's, on the places both held."""
-    return [p["point"]["real_time_factor"] / p["hydroelastic_with_fallback"]["real_time_factor"]
-            for p in contact_held_pairs(records)]
+    return factor_ratios(held_places(records, CONTACT), "point", HYDRO)
 
 
-def contact_arm(model, what):
-    def of(records):
-        chosen = [r for r in records if r["config"]["overrides"][CONTACT] == model]
-        if what == "held":
-            return [sum(r["outcome"] == "held" for r in chosen), len(chosen)]
-        return statistics.median(p[model]["pose_error_mm"] for p in contact_held_pairs(records))
-    return Derived(f"{what} of the trials with {CONTACT} {model}", of)
-
-
-for label, model in (("hydroelastic with the point fallback", "hydroelastic_with_fallback"),
-                     ("point", "point")):
+for label, model in (("hydroelastic with the point fallback", HYDRO), ("point", "point")):
     add(RESULTS_MD, Row(CONTACT_TABLE, label), "contact_model/trials.jsonl",
-        (Cell(2), contact_arm(model, "held"), lambda v: f"{v[0]}/{v[1]}"),
-        (Cell(3), contact_arm(model, "pose"), "{:.2f} mm"))
+        (Cell(2), arm(CONTACT, model, "held"), lambda v: f"{v[0]}/{v[1]}"),
+        (Cell(3), arm(CONTACT, model, "pose_error_mm", over_held=True), "{:.2f} mm"))
 add(RESULTS_MD, "places, both contact models side by side: 60 trials). I stopped it after 39,",
     "contact_model/trials.jsonl", ("60 trials", Derived("the trials run", len), "{} trials"))
 add(RESULTS_MD, "(the servo's slack was 3.6-5.4 mm, in the approach or the reach).",
     "contact_model/trials.jsonl",
     ("3.6-5.4 mm", Derived("the extremes of the servo's largest slack in the trials not held",
-                           lambda rs: [f(r["servo"]["largest_slack_mm"] for r in rs
-                                         if r["outcome"] != "held") for f in (min, max)]),
+                           lambda rs: extremes([r["servo"]["largest_slack_mm"] for r in rs
+                                                if r["outcome"] != "held"])),
      lambda v: f"{v[0]:.1f}-{v[1]:.1f} mm"))
 add(RESULTS_MD, "- **The speed.** On the 25 pairs that held, point contact ran 1.84 times",
     "contact_model/trials.jsonl",
-    ("25 pairs", Derived("the places both held", lambda rs: len(contact_held_pairs(rs))),
+    ("25 pairs", Derived("the places both held", lambda rs: len(held_places(rs, CONTACT))),
      "{} pairs"),
     ("1.84 times", Derived("the median ratio", lambda rs: statistics.median(contact_ratios(rs))),
      "{:.2f} times"))
 add(RESULTS_MD, "median ratio of the real-time factors; 0.88-3.39).", "contact_model/trials.jsonl",
-    ("0.88-3.39", Derived("the ratios' extremes", lambda rs: [min(contact_ratios(rs)),
-                                                             max(contact_ratios(rs))]),
+    ("0.88-3.39", Derived("the ratios' extremes", lambda rs: extremes(contact_ratios(rs))),
      lambda v: f"{v[0]:.2f}-{v[1]:.2f}"))
 add(RESULTS_MD, "cylinder at the first place ran at 0.517 with point contact and 0.384 with",
     "contact_model/trials.jsonl", ("0.517", "[0].real_time_factor", "{:.3f}"),
     ("0.384", "[1].real_time_factor", "{:.3f}"))
 # Not checked here: the plant's profiles (benchmarks/results/loop_profile_plant/, one run
 # each, quoted in their table), the rigid pads' one-off runs and the render counts (one-off
-# scripts), and the profile rows of the hand's fit on frames (one-off paired runs).
+# scripts).
 
-
-# Issue 20, part 2: the colour masks' offset under the robust protocol
-# (benchmarks/sweeps/mask_bias_robust.yaml).
 ROBUST_BIAS_TABLE = "| mask_bias (robust protocol) | held, with the hold test |"
 ROBUST_BIAS = "estimator.mask_bias"
 
 
-def robust_bias_arm(model, what):
-    def of(records):
-        chosen = [r for r in records if r["config"]["overrides"][ROBUST_BIAS] == model]
-        if what == "held":
-            return [sum(r["outcome"] == "held" for r in chosen), len(chosen)]
-        return statistics.median(r[what] for r in chosen if r[what] is not None)
-    return Derived(f"{what} of the trials with {ROBUST_BIAS} {model}", of)
-
-
-def robust_bias_pairs(records):
-    """{place (object, seed): {model: record}} of the sweep."""
-    pairs: dict = {}
-    for r in records:
-        pairs.setdefault((r["object"], r["config"]["seed"]), {})[
-            r["config"]["overrides"][ROBUST_BIAS]] = r
-    return list(pairs.values())
-
-
 def robust_bias_ratios(records):
-    return [p["offset"]["real_time_factor"] / p["none"]["real_time_factor"]
-            for p in robust_bias_pairs(records)]
+    """The offset's real-time factor over none's, at every place."""
+    return factor_ratios(places(records, ROBUST_BIAS), "offset", "none")
 
 
 for label, model in (("none (the default)", "none"), ("offset", "offset")):
     add(RESULTS_MD, Row(ROBUST_BIAS_TABLE, label), "mask_bias_robust/trials.jsonl",
-        (Cell(2), robust_bias_arm(model, "held"), lambda v: f"{v[0]}/{v[1]}"),
-        (Cell(3), robust_bias_arm(model, "pose_error_mm"), "{:.2f} mm"),
-        (Cell(4), robust_bias_arm(model, "real_time_factor"), "{:.3f}"))
+        (Cell(2), arm(ROBUST_BIAS, model, "held"), lambda v: f"{v[0]}/{v[1]}"),
+        (Cell(3), arm(ROBUST_BIAS, model, "pose_error_mm"), "{:.2f} mm"),
+        (Cell(4), arm(ROBUST_BIAS, model, "real_time_factor"), "{:.3f}"))
 add(RESULTS_MD, "to 1.05 mm, and the offset's error was the smaller at only 10 of the 30 places.",
     "mask_bias_robust/trials.jsonl",
     ("10 of the 30", Derived("the places where the offset's pose error is the smaller", lambda rs: [
         sum(p["offset"]["pose_error_mm"] < p["none"]["pose_error_mm"]
-            for p in robust_bias_pairs(rs)), len(robust_bias_pairs(rs))]),
+            for p in places(rs, ROBUST_BIAS)), len(places(rs, ROBUST_BIAS))]),
      lambda v: f"{v[0]} of the {v[1]}"))
 add(RESULTS_MD, "  (0.77-1.22). The cylinder at the first place ran at 0.133 with none and",
     "mask_bias_robust/trials.jsonl",
-    ("0.77-1.22", Derived("the paired ratios' extremes", lambda rs: [
-        min(robust_bias_ratios(rs)), max(robust_bias_ratios(rs))]),
-     lambda v: f"{v[0]:.2f}-{v[1]:.2f}"),
+    ("0.77-1.22", Derived("the paired ratios' extremes", lambda rs: extremes(
+        robust_bias_ratios(rs))), lambda v: f"{v[0]:.2f}-{v[1]:.2f}"),
     ("0.133", "[0].real_time_factor", "{:.3f}"), ("0.114", "[1].real_time_factor", "{:.3f}"))
 add(RESULTS_MD, "- **The speed.** The paired ratio of the real-time factors, offset over none,",
     "mask_bias_robust/trials.jsonl",
