@@ -83,6 +83,28 @@ def exp(b12: float, b13: float, b23: float, t1: float, t2: float, t3: float) -> 
             sinc * t1 + k * a1, sinc * t2 + k * a2, sinc * t3 + k * a3, sinc * at)
 
 
+def from_rotation(R: list[list[float]], t: list[float]) -> Coordinates:
+    """The coordinates of the motor T(t) r(R) of a rotation matrix R (rows) and a
+    translation t (versors.from_matrix's closed form): r's quaternion (w, x, y, z) by
+    Shepperd's method, the row of its largest component, is the rotor w - (x, y, z) I_e,
+    and T(t) = 1 - ½ t∧e∞."""
+    (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = R
+    trace = r00 + r11 + r22
+    pivot = max(range(4), key=(trace, r00, r11, r22).__getitem__)
+    if pivot == 0:
+        q = (1 + trace, r21 - r12, r02 - r20, r10 - r01)
+    elif pivot == 1:
+        q = (r21 - r12, 1 + 2 * r00 - trace, r01 + r10, r02 + r20)
+    elif pivot == 2:
+        q = (r02 - r20, r01 + r10, 1 + 2 * r11 - trace, r12 + r21)
+    else:
+        q = (r10 - r01, r02 + r20, r12 + r21, 1 + 2 * r22 - trace)
+    norm = math.sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3])
+    w, x, y, z = (value / norm for value in q)
+    return product((1.0, 0.0, 0.0, 0.0, -0.5 * t[0], -0.5 * t[1], -0.5 * t[2], 0.0),
+                   (w, -z, y, -x, 0.0, 0.0, 0.0, 0.0))
+
+
 def normalize(m: Coordinates) -> Coordinates:
     """M (M M̃)^(-1/2) (versors.normalize_motor's closed form)."""
     s, b12, b13, b23, v1, v2, v3, q = m
@@ -114,6 +136,25 @@ def rigid(m: Coordinates, tol: float = 1e-12) -> bool:
     s, b12, b13, b23, v1, v2, v3, q = m
     scale = s * s + b12 * b12 + b13 * b13 + b23 * b23
     return scale > 0.0 and abs(s * q - (b23 * v1 - b13 * v2 + b12 * v3)) <= tol * scale
+
+
+def matrix(m: Coordinates) -> list[list[float]]:
+    """The top three rows of M's homogeneous transform [R | t] for a rigid M
+    (:func:`rigid`; versors.to_matrix's closed form): R the rotor's quaternion (s, -a)
+    matrix and t from M r̃'s v coordinates, as :func:`act_on_vector` has them, each over
+    σ = r r̃ (which removes a scale of M)."""
+    s, b12, b13, b23, v1, v2, v3, q = m
+    w, i, j, k = s, -b23, b13, -b12
+    sigma = w * w + i * i + j * j + k * k
+    u1 = -2 * (v1 * s + v2 * b12 + v3 * b13 + q * b23)
+    u2 = -2 * (-v1 * b12 + v2 * s + v3 * b23 - q * b13)
+    u3 = -2 * (-v1 * b13 - v2 * b23 + v3 * s + q * b12)
+    return [[(w * w + i * i - j * j - k * k) / sigma, 2 * (i * j - w * k) / sigma,
+             2 * (i * k + w * j) / sigma, u1 / sigma],
+            [2 * (i * j + w * k) / sigma, (w * w - i * i + j * j - k * k) / sigma,
+             2 * (j * k - w * i) / sigma, u2 / sigma],
+            [2 * (i * k - w * j) / sigma, 2 * (j * k + w * i) / sigma,
+             (w * w - i * i - j * j + k * k) / sigma, u3 / sigma]]
 
 
 def act_on_vector(m: Coordinates, x: list[float]) -> list[float]:

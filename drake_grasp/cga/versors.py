@@ -465,6 +465,10 @@ def twist_motor(twist: ArrayLike) -> Motor:
     twist = np.asarray(twist, dtype=float)
     if twist.shape[-1:] != (6,) or not np.all(np.isfinite(twist)):
         raise ValueError(f"twist must be finite with shape (..., 6); got {twist.shape}")
+    if twist.ndim == 1:                     # B = -½ (ω I_e + v∧e∞) on coordinates
+        w1, w2, w3, v1, v2, v3 = twist.tolist()
+        return _single(single.exp(-0.5 * w3, 0.5 * w2, -0.5 * w1, -0.5 * v1, -0.5 * v2,
+                                  -0.5 * v3))
     values = np.zeros(twist.shape[:-1] + (kernels.SIZE,))
     values[..., EUCLIDEAN_BIVECTOR] = bivector_from_vector(-0.5 * twist[..., :3])
     values[..., INFINITY_VECTOR] = -0.5 * twist[..., 3:]
@@ -573,6 +577,9 @@ def to_matrix(M: Multivector) -> np.ndarray:
     ``to_matrix(A * B) == to_matrix(A) @ to_matrix(B)``. A positive scale of M is
     removed.
     """
+    m = _one_motor(M)
+    if m is not None and single.rigid(m):
+        return np.array(single.matrix(m) + [[0.0, 0.0, 0.0, 1.0]])
     scaled, scale = _scaled_rigid_parts(M)
     T = np.zeros(scale.shape + (4, 4))
     T[..., :3, :] = scaled / scale[..., None, None]
@@ -600,6 +607,24 @@ def _quaternion_from_rotation(R: np.ndarray) -> np.ndarray:
     return best / np.linalg.norm(best, axis=-1, keepdims=True)
 
 
+def _rigid_transform(T: list[list[float]], tol: float) -> bool:
+    """Whether one 4x4 transform (rows) is finite and rigid within ``tol``: the checks
+    :func:`from_matrix` makes, on floats (a transform that fails takes the batched path,
+    which names the failure)."""
+    if not all(math.isfinite(value) for row in T for value in row):
+        return False
+    if max(abs(a - b) for a, b in zip(T[3], (0.0, 0.0, 0.0, 1.0))) > tol:
+        return False
+    R = [row[:3] for row in T[:3]]
+    for i in range(3):
+        for j in range(3):
+            dot = R[i][0] * R[j][0] + R[i][1] * R[j][1] + R[i][2] * R[j][2]
+            if not abs(dot - (i == j)) <= tol:
+                return False
+    (a, b, c), (d, e, f), (g, h, k) = R
+    return a * (e * k - f * h) - b * (d * k - f * g) + c * (d * h - e * g) >= 0
+
+
 def from_matrix(T: ArrayLike, tol: float = 1e-6) -> Motor:
     """The motor of homogeneous transforms T, (..., 4, 4); inverse of :func:`to_matrix`.
 
@@ -612,6 +637,10 @@ def from_matrix(T: ArrayLike, tol: float = 1e-6) -> Motor:
     T = np.asarray(T, dtype=float)
     if T.ndim < 2 or T.shape[-2:] != (4, 4):
         raise ValueError(f"T must have shape (..., 4, 4); got {T.shape}")
+    if T.ndim == 2 and _rigid_transform(T.tolist(), tol):
+        rows = T.tolist()
+        return _single(single.from_rotation([row[:3] for row in rows[:3]],
+                                            [row[3] for row in rows[:3]]))
     R = T[..., :3, :3]
     finite = np.all(np.isfinite(T), axis=(-2, -1))
     if not np.all(finite):

@@ -10,6 +10,7 @@ the window.
 
 import cv2
 import numpy as np
+from numba import njit
 from numpy.typing import ArrayLike
 
 
@@ -51,7 +52,8 @@ class SignedDistance:
                            borderType=cv2.BORDER_REPLICATE)
         self.shape = self.field.shape
         # The field and its gradient side by side, flat, for one gather per corner.
-        self._stacked = np.stack([self.field, grad_u, grad_v], axis=-1).reshape(-1, 3)
+        self._stacked = np.ascontiguousarray(
+            np.stack([self.field, grad_u, grad_v], axis=-1).reshape(-1, 3))
 
     def sample(self, uv: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         """Bilinear samples at image points (N, 2) (u, v).
@@ -62,23 +64,36 @@ class SignedDistance:
             The signed distance (px) and its gradient in (u, v).
         """
         uv = np.asarray(uv, dtype=float)
-        x = uv[:, 0] - self.u0
-        y = uv[:, 1] - self.v0
-        h, w = self.shape
-        cx, cy = np.clip(x, 0, w - 1.000001), np.clip(y, 0, h - 1.000001)
-        i, j = cx.astype(int), cy.astype(int)
-        fx, fy = (cx - i)[:, None], (cy - j)[:, None]
+        if uv.ndim != 2 or uv.shape[1] != 2:
+            raise ValueError(f"uv must be (N, 2); got shape {uv.shape}")
+        return _sample(self._stacked, self.shape[1], self.shape[0], self.u0, self.v0,
+                       np.ascontiguousarray(uv))
+
+
+@njit(cache=True, nogil=True)
+def _sample(table: np.ndarray, w: int, h: int, u0: int, v0: int, uv: np.ndarray
+            ) -> tuple[np.ndarray, np.ndarray]:
+    """:meth:`SignedDistance.sample`, compiled: ``table`` the field and its gradient
+    (h w, 3) on a window w wide and h high whose corner is the image's (u0, v0). Beyond
+    the window, the distance to it is added and the gradient points away from it."""
+    value = np.empty(len(uv))
+    gradient = np.empty((len(uv), 2))
+    for k in range(len(uv)):
+        x, y = uv[k, 0] - u0, uv[k, 1] - v0
+        cx, cy = min(max(x, 0.0), w - 1.000001), min(max(y, 0.0), h - 1.000001)
+        i, j = int(cx), int(cy)
+        fx, fy = cx - i, cy - j
         index = j * w + i
-        table = self._stacked
-        top = table[index] * (1 - fx) + table[index + 1] * fx
-        bottom = table[index + w] * (1 - fx) + table[index + w + 1] * fx
-        out = top * (1 - fy) + bottom * fy
-        value, gradient = out[:, 0], out[:, 1:]
-        # Beyond the window: add the distance to it, and point the gradient away from it.
+        for c in range(3):
+            top = table[index, c] * (1 - fx) + table[index + 1, c] * fx
+            bottom = table[index + w, c] * (1 - fx) + table[index + w + 1, c] * fx
+            if c == 0:
+                value[k] = top * (1 - fy) + bottom * fy
+            else:
+                gradient[k, c - 1] = top * (1 - fy) + bottom * fy
         dx, dy = x - cx, y - cy
-        beyond = np.hypot(dx, dy)
-        far = beyond > 1e-6
-        if np.any(far):
-            value[far] += beyond[far]
-            gradient[far] = np.stack([dx[far], dy[far]], axis=1) / beyond[far, None]
-        return value, gradient
+        beyond = np.sqrt(dx * dx + dy * dy)
+        if beyond > 1e-6:
+            value[k] += beyond
+            gradient[k, 0], gradient[k, 1] = dx / beyond, dy / beyond
+    return value, gradient

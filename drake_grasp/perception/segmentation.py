@@ -68,10 +68,19 @@ def segment_by_color(color_image: ArrayLike, color: Sequence[float] | np.ndarray
     if close > 0:
         kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (close, close))
         mask = cv2.morphologyEx(mask, cv2.MORPH_CLOSE, kernel)
-    count, labels, stats, _ = cv2.connectedComponentsWithStats(mask, connectivity=8)
+    out = np.zeros(mask.shape, dtype=bool)
+    # The components of the box round every pixel in range are the image's, and
+    # labelling that box alone costs a third of labelling the image (docs/results.md).
+    u, v, w, h = cv2.boundingRect(mask)
+    if w == 0:
+        return out
+    count, labels, stats, _ = cv2.connectedComponentsWithStats(mask[v:v + h, u:u + w],
+                                                               connectivity=8)
     if count <= 1:
-        return np.zeros(mask.shape, dtype=bool)
+        return out
     areas = stats[1:, cv2.CC_STAT_AREA]
     if min_area is not None:
-        return np.isin(labels, 1 + np.flatnonzero(areas >= min_area))
-    return labels == 1 + int(np.argmax(areas))
+        out[v:v + h, u:u + w] = np.isin(labels, 1 + np.flatnonzero(areas >= min_area))
+    else:
+        out[v:v + h, u:u + w] = labels == 1 + int(np.argmax(areas))
+    return out

@@ -14,12 +14,12 @@ from collections.abc import Callable
 
 import cv2
 import numpy as np
+from numba import njit
 from numpy.typing import ArrayLike
 from scipy.spatial import ConvexHull
 
 from ..objects.mesh import mass_properties
 from ..objects.surface import ParametricSurface
-from ..vectors import cross
 
 #: Sub-pixel bits of cv2's polygon filling.
 _SHIFT = 4
@@ -36,6 +36,74 @@ COARSE_OUTLINE = (1.5, 1)
 
 #: ``project(points_O) -> (M, 2)``: pixels of points (M, 3) of O in one camera.
 Projection = Callable[[np.ndarray], np.ndarray]
+
+
+@njit(cache=True, nogil=True)
+def _contour(face_normals: np.ndarray, face_offsets: np.ndarray, edge_faces: np.ndarray,
+             edge_thirds: np.ndarray, sample_starts: np.ndarray, sample_counts: np.ndarray,
+             camera: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """:meth:`SilhouetteModel.contour`, compiled: one pass over the faces, two over the
+    edges, none over the samples of edges off the contour."""
+    facing = np.empty(len(face_offsets), dtype=np.bool_)
+    for f in range(len(face_offsets)):
+        facing[f] = (face_normals[f, 0] * camera[0] + face_normals[f, 1] * camera[1]
+                     + face_normals[f, 2] * camera[2] > face_offsets[f])
+    total = 0
+    for e in range(len(edge_faces)):
+        a, b = edge_faces[e, 0], edge_faces[e, 1]
+        if facing[a] != facing[b] or a == b:
+            total += sample_counts[e]
+    samples = np.empty(total, dtype=np.intp)
+    front = np.empty(total, dtype=np.intp)
+    k = 0
+    for e in range(len(edge_faces)):
+        a, b = edge_faces[e, 0], edge_faces[e, 1]
+        if facing[a] != facing[b] or a == b:
+            third = edge_thirds[e, 0] if facing[a] else edge_thirds[e, 1]
+            for sample in range(sample_starts[e], sample_starts[e] + sample_counts[e]):
+                samples[k] = sample
+                front[k] = third
+                k += 1
+    return samples, front
+
+
+@njit(cache=True, nogil=True)
+def _outline_tangents(vertices: np.ndarray, edge_vertices: np.ndarray,
+                      sample_edges: np.ndarray, points: np.ndarray, samples: np.ndarray,
+                      front: np.ndarray, camera: np.ndarray) -> np.ndarray:
+    """:meth:`SilhouetteModel.outline_tangents`, compiled."""
+    out = np.empty((len(samples), 3))
+    for k in range(len(samples)):
+        sample = samples[k]
+        a, b = edge_vertices[sample_edges[sample], 0], edge_vertices[sample_edges[sample], 1]
+        tx, ty, tz = (vertices[b, 0] - vertices[a, 0], vertices[b, 1] - vertices[a, 1],
+                      vertices[b, 2] - vertices[a, 2])
+        length = np.sqrt(tx * tx + ty * ty + tz * tz)
+        tx, ty, tz = tx / length, ty / length, tz / length
+        rx, ry, rz = (points[sample, 0] - camera[0], points[sample, 1] - camera[1],
+                      points[sample, 2] - camera[2])
+        nx, ny, nz = ty * rz - tz * ry, tz * rx - tx * rz, tx * ry - ty * rx
+        inward = ((vertices[front[k], 0] - points[sample, 0]) * nx
+                  + (vertices[front[k], 1] - points[sample, 1]) * ny
+                  + (vertices[front[k], 2] - points[sample, 2]) * nz) > 0
+        sign = -1.0 if inward else 1.0
+        out[k, 0], out[k, 1], out[k, 2] = sign * tx, sign * ty, sign * tz
+    return out
+
+
+@njit(cache=True, nogil=True)
+def _image_normals(a: np.ndarray, b: np.ndarray, front: np.ndarray) -> np.ndarray:
+    """Unit normals (N, 2) of projected edges from a to b (N, 2), away from the
+    projected ``front`` vertices (:meth:`SilhouetteModel.image_normals`)."""
+    normal = np.empty_like(a)
+    for k in range(len(a)):
+        nu, nv = b[k, 1] - a[k, 1], a[k, 0] - b[k, 0]
+        length = max(np.sqrt(nu * nu + nv * nv), 1e-12)
+        nu, nv = nu / length, nv / length
+        if (front[k, 0] - a[k, 0]) * nu + (front[k, 1] - a[k, 1]) * nv > 0:
+            nu, nv = -nu, -nv
+        normal[k, 0], normal[k, 1] = nu, nv
+    return normal
 
 
 class SilhouetteModel:
@@ -102,7 +170,11 @@ class SilhouetteModel:
         lengths = np.linalg.norm(self.vertices[edges[:, 1]] - self.vertices[edges[:, 0]], axis=1)
         counts = np.maximum(1, np.ceil(lengths / spacing).astype(int))
         self.sample_edges = np.repeat(np.arange(len(edges)), counts)
-        starts = np.repeat(np.cumsum(counts) - counts, counts)
+        #: Each edge's samples are ``edge_sample_counts`` of them from
+        #: ``edge_sample_starts``: ``sample_edges`` is sorted.
+        self.edge_sample_starts = np.cumsum(counts) - counts
+        self.edge_sample_counts = counts
+        starts = np.repeat(self.edge_sample_starts, counts)
         fractions = (np.arange(counts.sum()) - starts + 0.5) / counts[self.sample_edges]
         a, b = self.vertices[edges[self.sample_edges, 0]], self.vertices[edges[self.sample_edges, 1]]
         #: Contour sample points (S, 3) in O, ``sample_edges`` (S,) their edges.
@@ -196,43 +268,33 @@ class SilhouetteModel:
             wedges.append(self.vertices[inside | ~rim])
         return wedges
 
-    def _silhouette_edges(self, camera_O: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
-        """Per edge, whether it is on the contour generator seen from ``camera_O`` (3,)
-        in O, and per edge whether each of its two faces looks at the camera."""
-        facing = self.face_normals @ np.asarray(camera_O, dtype=float) > self.face_offsets
-        faces_facing = facing[self.edge_faces]
-        silhouette = faces_facing[:, 0] != faces_facing[:, 1]
-        silhouette |= self.edge_faces[:, 0] == self.edge_faces[:, 1]
-        return silhouette, faces_facing
-
     def contour(self, camera_O: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
-        """The contour samples seen from ``camera_O``, the camera centre (3,) in O.
+        """The contour samples seen from ``camera_O``, the camera centre (3,) in O: those
+        on edges whose two faces face it differently (an open edge's one face counts
+        twice, and its edge always is).
 
         Returns
         -------
         (samples, front) : ((N,) int, (N,) int)
-            Indices into :attr:`points`, and for each the vertex, off its edge, of the
-            edge's face that looks at the camera (it projects inside the outline).
+            Indices into :attr:`points`, ascending, and for each the vertex, off its edge,
+            of the edge's face that looks at the camera (it projects inside the outline).
         """
-        silhouette, faces_facing = self._silhouette_edges(camera_O)
-        samples = np.flatnonzero(silhouette[self.sample_edges])
-        edges = self.sample_edges[samples]
-        front = self.edge_thirds[edges, np.where(faces_facing[edges, 0], 0, 1)]
-        return samples, front
+        camera = np.asarray(camera_O, dtype=float)
+        if camera.shape != (3,):
+            raise ValueError(f"camera_O must be a point (3,); got shape {camera.shape}")
+        return _contour(self.face_normals, self.face_offsets, self.edge_faces,
+                        self.edge_thirds, self.edge_sample_starts, self.edge_sample_counts,
+                        camera)
 
     def image_normals(self, samples: np.ndarray, front: np.ndarray,
                       project: Projection) -> np.ndarray:
         """Outward unit normals (N, 2) of the projected outline at contour samples:
         perpendicular to each sample's projected edge, away from the projection of the
         edge's face that looks at the camera (``front``, from :meth:`contour`)."""
-        edges = self.sample_edges[samples]
-        a = project(self.vertices[self.edge_vertices[edges, 0]])
-        direction = project(self.vertices[self.edge_vertices[edges, 1]]) - a
-        normal = np.stack([direction[:, 1], -direction[:, 0]], axis=1)
-        normal /= np.maximum(np.linalg.norm(normal, axis=1, keepdims=True), 1e-12)
-        inward = np.sum((project(self.vertices[front]) - a) * normal, axis=1) > 0
-        normal[inward] *= -1
-        return normal
+        ends = self.edge_vertices[self.sample_edges[samples]]
+        a, b, c = project(self.vertices[np.concatenate([ends[:, 0], ends[:, 1], front])]
+                          ).reshape(3, len(samples), 2)
+        return _image_normals(a, b, c)
 
     def outline_tangents(self, samples: np.ndarray, front: np.ndarray,
                          camera_O: ArrayLike) -> np.ndarray:
@@ -241,19 +303,15 @@ class SilhouetteModel:
         ``camera_O`` (3,): away from the edge's face that looks at the camera (``front``,
         from :meth:`contour`). The image normal of a sample is then the projected
         tangent turned a quarter, to that side (:mod:`.estimation.lines`)."""
-        edges = self.edge_vertices[self.sample_edges[samples]]
-        points = self.points[samples]
-        tangent = self.vertices[edges[:, 1]] - self.vertices[edges[:, 0]]
-        tangent /= np.linalg.norm(tangent, axis=1, keepdims=True)
-        normal = cross(tangent, points - np.asarray(camera_O, dtype=float))
-        inward = np.sum((self.vertices[front] - points) * normal, axis=1) > 0
-        tangent[inward] *= -1
-        return tangent
+        return _outline_tangents(self.vertices, self.edge_vertices, self.sample_edges,
+                                 self.points, np.asarray(samples, dtype=np.intp),
+                                 np.asarray(front, dtype=np.intp),
+                                 np.asarray(camera_O, dtype=float))
 
     def contour_edges(self, camera_O: ArrayLike) -> np.ndarray:
         """Indices into :attr:`edge_vertices` of the contour generator seen from
         ``camera_O`` (3,) in O."""
-        return np.flatnonzero(self._silhouette_edges(camera_O)[0])
+        return np.unique(self.sample_edges[self.contour(camera_O)[0]])
 
     def rasterize(self, vertices_uv: ArrayLike, shape: tuple[int, int],
                   origin: ArrayLike = (0, 0)) -> np.ndarray:

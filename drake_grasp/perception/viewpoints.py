@@ -22,6 +22,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from ..objects import cache_directory, read_cached, write_cached
+from .nearest import nearest_within
 from .silhouette import Projection, SilhouetteModel
 
 #: How near (px) the nearest viewpoint's outline a contour sample of a non-convex model
@@ -121,21 +122,25 @@ def exact_outline(model: SilhouetteModel, viewpoints: Viewpoints, camera_O: np.n
         points, tangents = viewpoints.outline(camera_O)
         if len(points) < 2:
             return np.zeros((0, 3)), np.zeros((0, 3))
-        near = project(points)
-        along = project(points + 1e-4 * tangents) - near
-        along /= np.maximum(np.linalg.norm(along, axis=1, keepdims=True), 1e-12)
-        tree = cKDTree(near)
-        spacing = float(np.median(tree.query(near, k=2)[0][:, 1]))
-        uv = project(model.points[samples])
         edges = model.edge_vertices[model.sample_edges[samples]]
-        direction = project(model.vertices[edges[:, 1]]) - project(model.vertices[edges[:, 0]])
+        n, m = len(points), len(samples)
+        near, ahead, uv, start, end = np.split(project(np.concatenate([
+            points, points + 1e-4 * tangents, model.points[samples],
+            model.vertices[edges[:, 0]], model.vertices[edges[:, 1]]])),
+            [n, 2 * n, 2 * n + m, 2 * n + 2 * m])
+        along = ahead - near
+        along /= np.maximum(np.linalg.norm(along, axis=1, keepdims=True), 1e-12)
+        spacing = float(np.median(cKDTree(near).query(near, k=2)[0][:, 1]))
+        direction = end - start
         direction /= np.maximum(np.linalg.norm(direction, axis=1, keepdims=True), 1e-12)
-        distance, nearest = tree.query(uv)
-        offset = uv - near[nearest]
-        across = np.abs(offset[:, 0] * along[nearest, 1] - offset[:, 1] * along[nearest, 0])
-        turn = np.abs(direction[:, 0] * along[nearest, 1] - direction[:, 1] * along[nearest, 0])
-        keep = ((across <= OUTLINE_REACH) & (distance <= max(OUTLINE_REACH, spacing))
-                & (turn <= OUTLINE_TURN))
+        # Within max(OUTLINE_REACH, spacing) px of a viewpoint point, that one included.
+        nearest, _ = nearest_within(near, uv, np.nextafter(max(OUTLINE_REACH, spacing), np.inf))
+        found = np.flatnonzero(nearest >= 0)
+        offset = uv[found] - near[nearest[found]]
+        at = along[nearest[found]]
+        across = np.abs(offset[:, 0] * at[:, 1] - offset[:, 1] * at[:, 0])
+        turn = np.abs(direction[found, 0] * at[:, 1] - direction[found, 1] * at[:, 0])
+        keep = found[(across <= OUTLINE_REACH) & (turn <= OUTLINE_TURN)]
         samples, front = samples[keep], front[keep]
     samples, front = _thin(samples, front, count)
     return model.points[samples], model.outline_tangents(samples, front, camera_O)

@@ -7,8 +7,8 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from drake_grasp.cga import (Motor, Multivector, motor_exp, motor_log, normalize_motor,
-                             sandwich, up)
+from drake_grasp.cga import (Motor, Multivector, from_matrix, motor_exp, motor_log,
+                             normalize_motor, sandwich, to_matrix, twist_motor, up)
 
 from .strategies import motors, points, to_oracle
 
@@ -82,3 +82,34 @@ def test_log_exp_and_normalize_are_the_batched_ones(M, scale):
 def test_exp_of_one_bad_bivector_says_why(blades, message):
     with pytest.raises(ValueError, match=message):
         motor_exp(Multivector.from_blades(blades))
+
+
+@given(motors(), points)
+def test_a_twists_motor_and_a_transforms_motor_are_the_batched_ones(M, twist_half):
+    """twist_motor, to_matrix and from_matrix of one twist, motor or transform take the
+    closed forms (to_matrix removing the motor's scale):
+    equal to a batch of one (whose numpy path tests/cga/test_versors checks against
+    the matrix exponential and to_matrix), and from_matrix inverts to_matrix."""
+    twist = np.concatenate([0.3 * twist_half, twist_half[::-1]])
+    np.testing.assert_allclose(twist_motor(twist).values, twist_motor(twist[None]).values[0],
+                               atol=1e-12)
+    T = to_matrix(normalize_motor(M))
+    np.testing.assert_allclose(T, to_matrix(batch(normalize_motor(M)))[0], atol=1e-12)
+    np.testing.assert_allclose(to_matrix(Motor(3.0 * M.values)), to_matrix(batch(M))[0],
+                               atol=1e-12)
+    single = from_matrix(T)
+    np.testing.assert_allclose(single.values, from_matrix(T[None]).values[0], atol=1e-12)
+    np.testing.assert_allclose(to_matrix(single), T, atol=1e-12)
+
+
+def test_a_transform_that_is_not_rigid_is_refused_by_name():
+    """One transform that fails a check takes the batched path, which names it."""
+    sheared = np.eye(4)
+    sheared[0, 1] = 0.1
+    with pytest.raises(ValueError, match="not orthonormal"):
+        from_matrix(sheared)
+    flipped = np.diag([1.0, 1.0, -1.0, 1.0])
+    with pytest.raises(ValueError, match="reflection"):
+        from_matrix(flipped)
+    with pytest.raises(ValueError, match="non-finite"):
+        from_matrix(np.full((4, 4), np.nan))

@@ -4,12 +4,13 @@ against finite differences, and the tracker against Drake's renderings."""
 import cv2
 import numpy as np
 import pytest
+from scipy.ndimage import map_coordinates
 
 from drake_grasp.cga import from_matrix, to_matrix, twist_motor
 from drake_grasp.objects import make_object
 from drake_grasp.perception import (EstimatorConfig, PoseEstimator, StereoRigParams,
                                     segment_by_label)
-from drake_grasp.perception.estimation.lines import Cameras, bilinear, crossings
+from drake_grasp.perception.estimation.lines import Cameras, crossings
 from drake_grasp.perception.estimation.views import checked_masks
 from drake_grasp.perception.poses import perturb, random_pose_in_view
 from drake_grasp.perception.render import StereoRenderer
@@ -24,9 +25,9 @@ def label_masks(images):
 
 def test_a_crossing_is_where_the_bilinear_mask_is_one_half():
     """On a disc's mask, lines through points near its rim, in random directions
-    outwards, cross the bilinear profile's level ½ (to 5e-3, which is as many pixels:
-    the profile rises by about 1 a pixel across the outline), and within a pixel of the
-    true circle (a binary mask's quantisation)."""
+    outwards, cross the bilinear profile's level ½ (SciPy's linear interpolation, to
+    5e-3, which is as many pixels: the profile rises by about 1 a pixel across the
+    outline), and within a pixel of the true circle (a binary mask's quantisation)."""
     h, w = 120, 160
     v, u = np.mgrid[0:h, 0:w]
     radius, centre = 37.3, np.array([80.4, 60.2])
@@ -41,7 +42,7 @@ def test_a_crossing_is_where_the_bilinear_mask_is_one_half():
                             direction[:, 1], np.zeros(300, dtype=np.intp), 8.0)
     assert len(found) == 300
     at = start[found] + edge[:, None] * direction[found]
-    value = bilinear(mask.view(np.uint8), at[:, 0], at[:, 1])
+    value = map_coordinates(mask[0].astype(float), [at[:, 1], at[:, 0]], order=1)
     np.testing.assert_allclose(value, 0.5, atol=5e-3)
     assert np.all(np.abs(np.linalg.norm(at - centre, axis=1) - radius) < 1.0)
 

@@ -7,6 +7,7 @@ import pytest
 from drake_grasp.objects import make_object
 from drake_grasp.perception import StereoRigParams, segment_by_label
 from drake_grasp.perception.distance import SignedDistance
+from drake_grasp.perception.estimation.lines import project_outline
 from drake_grasp.perception.poses import random_pose_in_view
 from drake_grasp.perception.render import StereoRenderer
 from drake_grasp.perception.silhouette import SilhouetteModel
@@ -92,23 +93,24 @@ def test_the_exact_outline_of_a_bottle_leaves_out_what_the_bottle_hides():
 
 def test_tangents_turn_into_the_models_image_normals():
     """The lines' image normals of the tangents (the projected tangent turned a quarter
-    outwards) are the outline's image normals of SilhouetteModel.image_normals, which
-    come from the projected edges and their front faces."""
-    from drake_grasp.perception.estimation.lines import image_normals
-
+    outwards, :func:`project_outline`) are the outline's image normals of
+    SilhouetteModel.image_normals, which come from the projected edges and their front
+    faces; and the points project as the pinhole model does."""
     model = SilhouetteModel(make_object("cup"))
     T_WO = np.eye(4)
     T_WO[:3, 3] = [0.02, 0.12, 0.01]
     camera, camera_O, project = seen_from_the_left_camera(RIG, T_WO)
     samples, front = model.contour(camera_O)
     tangents = model.outline_tangents(samples, front, camera_O)
-    T_CO = np.linalg.solve(camera.T_WC, T_WO)
-    local = model.points[samples] @ T_CO[:3, :3].T + T_CO[:3, 3]
-    du, dv = image_normals(tangents @ T_CO[:3, :3].T, local, RIG.focal)
-    normal = np.stack([du, dv], axis=1)
+    seen = project_outline(model.points[samples], tangents, len(samples),
+                           np.linalg.solve(RIG.T_WR, T_WO), RIG, 0.0)
+    normal = np.stack([seen.du, seen.dv], axis=1)
     normal /= np.linalg.norm(normal, axis=1, keepdims=True)
     np.testing.assert_allclose(normal, model.image_normals(samples, front, project),
                                atol=1e-6)
+    np.testing.assert_allclose(np.stack([seen.u, seen.v], axis=1),
+                               project(model.points[samples]), atol=1e-9)
+    assert seen.inside.all() and not seen.camera.any()
 
 
 def test_viewpoints_are_cached_and_a_damaged_cache_is_rebuilt(tmp_path, monkeypatch):

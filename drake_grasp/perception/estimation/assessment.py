@@ -8,6 +8,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from ...cga import Motor, from_matrix, normalize_motor, to_matrix
+from ..nearest import nearest_within
 from .config import EstimatorConfig
 from .lines import LineFit
 from .residuals import Fit, FitOptions, OutlineResiduals
@@ -218,14 +219,14 @@ class Assessor:
             if len(uv) < 3:
                 wrong += len(pixels)
                 continue
-            tree = cKDTree(uv)
             reach = self.config.consistency_reach
             if sparse:
                 some = uv[::max(1, len(uv) // 32)]
-                reach += 0.5 * float(np.median(tree.query(some, k=2)[0][:, 1]))
-            distance, nearest = tree.query(pixels)
-            signed = np.sum(normals[nearest] * (pixels - uv[nearest]), axis=1)
-            wrong += int(np.count_nonzero((distance >= reach) | (sides * signed > 0.5)))
+                reach += 0.5 * float(np.median(cKDTree(uv).query(some, k=2)[0][:, 1]))
+            nearest, _ = nearest_within(uv, pixels, reach)
+            near = np.flatnonzero(nearest >= 0)
+            signed = np.sum(normals[nearest[near]] * (pixels[near] - uv[nearest[near]]), axis=1)
+            wrong += len(pixels) - len(near) + int(np.count_nonzero(sides[near] * signed > 0.5))
         return wrong / max(total, 1)
 
 

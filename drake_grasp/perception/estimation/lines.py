@@ -24,10 +24,10 @@ from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 
 import numpy as np
+from numba import njit
 from scipy.spatial import cKDTree
 
 from ...cga import Motor, normalize_motor, to_matrix, twist_motor
-from ...vectors import cross
 from ..rig import StereoRigParams
 from ..silhouette import Projection, SilhouetteModel
 from ..viewpoints import Viewpoints, exact_outline, interior_edges
@@ -174,41 +174,132 @@ class LineFit:
         return float(np.sqrt(np.mean(self.residuals**2))) if len(self.residuals) else np.inf
 
 
-def image_direction(directions: np.ndarray, local: np.ndarray, focal: float
-                    ) -> tuple[np.ndarray, np.ndarray]:
-    """(du, dv): the image motion of camera-frame points ``local`` (N, 3) moved along
-    ``directions`` (N, 3), per unit of length."""
-    z = local[:, 2]
-    return (focal / z * (directions[:, 0] - local[:, 0] * directions[:, 2] / z),
-            focal / z * (directions[:, 1] - local[:, 1] * directions[:, 2] / z))
+@dataclass
+class ProjectedOutline:
+    """Outline points of O projected into the two cameras (:func:`project_outline`)."""
+
+    points: np.ndarray             # (n, 3) in the rig frame
+    local: np.ndarray              # (n, 3) in their camera's frame
+    camera: np.ndarray             # (n,) 0 left, 1 right
+    u: np.ndarray                  # (n,) px
+    v: np.ndarray
+    #: (n,) the outline's outward image normals, not normalised: the projected tangent
+    #: turned a quarter, towards the image of tangent × ray.
+    du: np.ndarray
+    dv: np.ndarray
+    #: (n,) in front of the camera, with an image normal (an edge not seen end on), and
+    #: at least ``border`` px inside the image.
+    inside: np.ndarray
 
 
-def image_normals(tangents: np.ndarray, local: np.ndarray, focal: float
-                  ) -> tuple[np.ndarray, np.ndarray]:
-    """(du, dv), not normalised: the outline's outward image normals at camera-frame
-    points ``local`` (N, 3) whose edges run along ``tangents`` (N, 3, camera frame,
-    oriented as :meth:`~..silhouette.SilhouetteModel.outline_tangents` orients them):
-    the projected tangent turned a quarter, towards the image of tangent × ray."""
-    du, dv = image_direction(tangents, local, focal)
-    out_u, out_v = image_direction(cross(tangents, local), local, focal)
-    flip = np.where(dv * out_u - du * out_v < 0, -1.0, 1.0)
-    return dv * flip, -du * flip
+def project_outline(points_O: np.ndarray, tangents_O: np.ndarray, split: int,
+                    T: np.ndarray, rig: StereoRigParams, border: float) -> ProjectedOutline:
+    """The outline points ``points_O`` (n, 3) of O and their edges' directions
+    ``tangents_O`` (n, 3), oriented as
+    :meth:`~..silhouette.SilhouetteModel.outline_tangents` orients them, with the object
+    at T (4x4, rig frame): the first ``split`` seen by the left camera, the rest by the
+    right (the pinhole model of :func:`.views.project`). Compiled with Numba."""
+    return ProjectedOutline(*_project_outline(
+        np.ascontiguousarray(points_O, dtype=float), np.ascontiguousarray(tangents_O, dtype=float),
+        int(split), np.ascontiguousarray(T, dtype=float), float(rig.focal),
+        float(rig.principal_point[0]), float(rig.principal_point[1]), float(rig.baseline),
+        int(rig.width), int(rig.height), float(border)))
 
 
-def bilinear(image: np.ndarray, u: np.ndarray, v: np.ndarray,
-             layer: np.ndarray | int = 0) -> np.ndarray:
-    """Bilinear samples of images (c, h, w) (or one, (h, w)) at points (u, v) of image
-    ``layer``, pixel centres at integers; points beyond an image take its edge's values."""
-    h, w = image.shape[-2:]
-    u = np.clip(u, 0.0, w - 1.000001)
-    v = np.clip(v, 0.0, h - 1.000001)
-    i, j = u.astype(np.intp), v.astype(np.intp)
+@njit(cache=True, nogil=True)
+def _project_outline(points_O, tangents_O, split, T, focal, cx, cy, baseline, width, height,
+                     border):
+    n = len(points_O)
+    points, local = np.empty((n, 3)), np.empty((n, 3))
+    camera = np.zeros(n, dtype=np.intp)
+    u, v, du, dv = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
+    inside = np.empty(n, dtype=np.bool_)
+    for k in range(n):
+        p, d = points_O[k], tangents_O[k]
+        x = T[0, 0] * p[0] + T[0, 1] * p[1] + T[0, 2] * p[2] + T[0, 3]
+        y = T[1, 0] * p[0] + T[1, 1] * p[1] + T[1, 2] * p[2] + T[1, 3]
+        z = T[2, 0] * p[0] + T[2, 1] * p[1] + T[2, 2] * p[2] + T[2, 3]
+        tx = T[0, 0] * d[0] + T[0, 1] * d[1] + T[0, 2] * d[2]
+        ty = T[1, 0] * d[0] + T[1, 1] * d[1] + T[1, 2] * d[2]
+        tz = T[2, 0] * d[0] + T[2, 1] * d[1] + T[2, 2] * d[2]
+        points[k, 0], points[k, 1], points[k, 2] = x, y, z
+        if k >= split:
+            camera[k] = 1
+            x -= baseline
+        local[k, 0], local[k, 1], local[k, 2] = x, y, z
+        u[k], v[k] = focal * x / z + cx, focal * y / z + cy
+        # The image motions of the point along the tangent and along tangent × ray.
+        tu, tv = focal / z * (tx - x * tz / z), focal / z * (ty - y * tz / z)
+        ox, oy, oz = ty * z - tz * y, tz * x - tx * z, tx * y - ty * x
+        out_u, out_v = focal / z * (ox - x * oz / z), focal / z * (oy - y * oz / z)
+        flip = -1.0 if tv * out_u - tu * out_v < 0 else 1.0
+        du[k], dv[k] = tv * flip, -tu * flip
+        inside[k] = (z > 1e-3 and tu * tu + tv * tv > 1e-18 and u[k] >= border
+                     and v[k] >= border and u[k] <= width - 1 - border
+                     and v[k] <= height - 1 - border)
+    return points, local, camera, u, v, du, dv, inside
+
+
+@njit(cache=True, nogil=True)
+def _sample(masks: np.ndarray, layer: int, u: float, v: float) -> float:
+    """The bilinear sample of mask ``layer`` of ``masks`` (c, h, w) at (u, v), pixel
+    centres at integers; beyond the mask, its edge's value."""
+    h, w = masks.shape[1], masks.shape[2]
+    u = min(max(u, 0.0), w - 1.000001)
+    v = min(max(v, 0.0), h - 1.000001)
+    i, j = int(u), int(v)
     fu, fv = u - i, v - j
-    flat = image.ravel()
-    index = (layer * h + j) * w + i
-    top = flat[index] + fu * (flat[index + 1] - flat[index].astype(float))
-    bottom = flat[index + w] + fu * (flat[index + w + 1] - flat[index + w].astype(float))
+    top = masks[layer, j, i] + fu * (float(masks[layer, j, i + 1]) - masks[layer, j, i])
+    bottom = masks[layer, j + 1, i] + fu * (float(masks[layer, j + 1, i + 1])
+                                            - masks[layer, j + 1, i])
     return top + fv * (bottom - top)
+
+
+@njit(cache=True, nogil=True)
+def _crossings(masks: np.ndarray, u: np.ndarray, v: np.ndarray, nu: np.ndarray,
+               nv: np.ndarray, layer: np.ndarray, half_length: float
+               ) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`crossings`, compiled: one line at a time, its samples taken from the
+    point outwards until the nearest crossing is found (of two as near, the inner
+    one's of the lower index, as a scan from one end would keep)."""
+    step = max(1.0, half_length / _SAMPLES_PER_SIDE)
+    count = int(np.ceil(half_length / step))
+    found = np.empty(len(u), dtype=np.intp)
+    edge = np.empty(len(u))
+    values = np.empty(2 * count + 1)
+    crossed = 0
+    for p in range(len(u)):
+        values[:] = np.nan
+        nearest = -1
+        # The gaps between samples s and s + 1, nearest the point first: count - 1 - d
+        # and count + d are both d + ½ steps from it.
+        for d in range(count):
+            for s in (count - 1 - d, count + d):
+                for at in (s, s + 1):
+                    if np.isnan(values[at]):
+                        offset = step * (at - count)
+                        values[at] = _sample(masks, layer[p], u[p] + offset * nu[p],
+                                             v[p] + offset * nv[p])
+                if values[s] >= 0.5 > values[s + 1]:
+                    nearest = s
+                    break
+            if nearest >= 0:
+                break
+        if nearest < 0:
+            continue
+        low, high = step * (nearest - count), step * (nearest - count + 1)
+        a, c = values[nearest], values[nearest + 1]
+        for _ in range(_FALSI_STEPS):
+            at = low + (a - 0.5) / max(a - c, 1e-12) * (high - low)
+            value = _sample(masks, layer[p], u[p] + at * nu[p], v[p] + at * nv[p])
+            if value >= 0.5:
+                low, a = at, value
+            else:
+                high, c = at, value
+        found[crossed] = p
+        edge[crossed] = low + (a - 0.5) / max(a - c, 1e-12) * (high - low)
+        crossed += 1
+    return found[:crossed], edge[:crossed]
 
 
 def crossings(masks: np.ndarray, u: np.ndarray, v: np.ndarray, nu: np.ndarray,
@@ -217,7 +308,8 @@ def crossings(masks: np.ndarray, u: np.ndarray, v: np.ndarray, nu: np.ndarray,
     """Where the masks' outlines cross the lines through points (u, v) along unit
     directions (nu, nv), within ``half_length`` px of the points: the crossings of ½,
     from inside to outside, of the masks (c, h, w) (``layer`` the points' images)
-    sampled bilinearly, the one nearest each point.
+    sampled bilinearly (pixel centres at integers, the edge's value beyond a mask) at
+    ``half_length / 8`` px steps (at least 1 px), the one nearest each point.
 
     Returns
     -------
@@ -227,28 +319,41 @@ def crossings(masks: np.ndarray, u: np.ndarray, v: np.ndarray, nu: np.ndarray,
         profile (piecewise linear between the pixel grid's lines). There the profile is
         within a few thousandths of ½; it rises by about 1 a pixel across the outline, so
         the crossing is as many pixels off.
+
+    Compiled with Numba: 400 lines take 45-60 µs, against 275-310 µs for the same
+    arithmetic in numpy (docs/results.md).
     """
-    step = max(1.0, half_length / _SAMPLES_PER_SIDE)
-    count = int(np.ceil(half_length / step))
-    offsets = step * np.arange(-count, count + 1)
-    values = bilinear(masks, u[:, None] + offsets * nu[:, None],
-                      v[:, None] + offsets * nv[:, None], layer[:, None])
-    high = values >= 0.5
-    crossing = high[:, :-1] & ~high[:, 1:]
-    gap = np.where(crossing, np.abs(np.arange(2 * count) - (count - 0.5)), np.inf)
-    j = np.argmin(gap, axis=1)
-    found = np.flatnonzero(np.isfinite(gap[np.arange(len(j)), j]))
-    j = j[found]
-    u, v, nu, nv, layer = u[found], v[found], nu[found], nv[found], layer[found]
-    low, high_end = offsets[j], offsets[j] + step
-    a, c = values[found, j], values[found, j + 1]
-    for _ in range(_FALSI_STEPS):
-        edge = low + (a - 0.5) / np.maximum(a - c, 1e-12) * (high_end - low)
-        value = bilinear(masks, u + edge * nu, v + edge * nv, layer)
-        above = value >= 0.5
-        low, a = np.where(above, edge, low), np.where(above, value, a)
-        high_end, c = np.where(above, high_end, edge), np.where(above, c, value)
-    return found, low + (a - 0.5) / np.maximum(a - c, 1e-12) * (high_end - low)
+    if masks.ndim != 3 or masks.dtype.kind not in "uif":
+        raise ValueError(f"masks must be (c, h, w) numbers; got {masks.shape} {masks.dtype}")
+    return _crossings(masks, np.ascontiguousarray(u, dtype=float),
+                      np.ascontiguousarray(v, dtype=float),
+                      np.ascontiguousarray(nu, dtype=float),
+                      np.ascontiguousarray(nv, dtype=float),
+                      np.ascontiguousarray(layer, dtype=np.intp), float(half_length))
+
+
+def _revisited(visited: list[tuple[Motor, LineFit]], M: Motor, fit: LineFit, settle: float
+               ) -> list[tuple[Motor, LineFit]] | None:
+    """The cycle Gauss-Newton has entered at the finest scale, if M (whose lines are
+    ``fit``) is within ``settle`` px RMS of a pose it ``visited`` before, with the same
+    masks' bias: the visited poses from that one on (the outline jumps from mesh edge to
+    edge, and the mask's side term switches on and off, so the steps can alternate
+    between two or three poses for good); None if M is new."""
+    if not visited:
+        return None
+    T = to_matrix(M)
+    earlier = np.stack([to_matrix(old) for old, _ in visited])
+    turn = T[:3, :3] @ np.transpose(earlier[:, :3, :3], (0, 2, 1))
+    # The twist from each earlier pose to M, to first order (x -> R x + t is
+    # x + ω × x + v; ω from R's skew part), for turns under a right angle; a larger one
+    # is no revisit.
+    omega = 0.5 * np.stack([turn[:, 2, 1] - turn[:, 1, 2], turn[:, 0, 2] - turn[:, 2, 0],
+                            turn[:, 1, 0] - turn[:, 0, 1]], axis=1)
+    twists = np.hstack([omega, T[:3, 3] - np.einsum("kij,kj->ki", turn, earlier[:, :3, 3])])
+    bias = fit.bias.values - np.stack([old.bias.values for _, old in visited])
+    motion = np.sqrt(np.mean((twists @ fit.rows.T + bias @ fit.bias_rows.T) ** 2, axis=1))
+    again = np.flatnonzero((motion < settle) & (np.trace(turn, axis1=1, axis2=2) > 1.0))
+    return None if not len(again) else visited[int(again[0]):]
 
 
 @dataclass
@@ -310,9 +415,6 @@ class LineTracker:
         by default."""
         rig, config = self.rig, self.config
         T = to_matrix(M)
-        R, t = T[:3, :3], T[:3, 3]
-        f, b = rig.focal, config.border_px
-        (cx, cy), baseline = rig.principal_point, rig.baseline
         _, h, w = cameras.masks.shape
         seen = self.seen_from(T)
         if exact:
@@ -323,18 +425,13 @@ class LineTracker:
         else:
             outlines = [self.viewpoints.outline(centre) for centre, _ in seen]
         split = len(outlines[0][0])
-        points = np.concatenate([outlines[0][0], outlines[1][0]]) @ R.T + t
-        tangents = np.concatenate([outlines[0][1], outlines[1][1]]) @ R.T
-        camera = np.zeros(len(points), dtype=np.intp)
-        camera[split:] = 1
-        local = points.copy()
-        local[split:, 0] -= baseline
-        z = local[:, 2]
-        u, v = f * local[:, 0] / z + cx, f * local[:, 1] / z + cy
-        du, dv = image_normals(tangents, local, f)
+        seen_points = project_outline(np.concatenate([outlines[0][0], outlines[1][0]]),
+                                      np.concatenate([outlines[0][1], outlines[1][1]]),
+                                      split, T, rig, config.border_px)
+        points, local, camera = seen_points.points, seen_points.local, seen_points.camera
+        u, v, du, dv = seen_points.u, seen_points.v, seen_points.du, seen_points.dv
+        inside, z = seen_points.inside, local[:, 2]
         norm = np.hypot(du, dv)
-        inside = ((z > 1e-3) & (norm > 1e-9) & (u >= b) & (v >= b) & (u <= w - 1 - b)
-                  & (v <= h - 1 - b))
         off_image = int(len(u) - np.count_nonzero(inside))
         occluded = 0
         if cameras.hidden is not None:
@@ -356,7 +453,8 @@ class LineTracker:
         found, edge = crossings(cameras.masks, u, v, nu, nv, camera, half_length)
         camera, u, v, nu, nv = camera[found], u[found], v[found], nu[found], nv[found]
         index = keep[found]
-        row = pixel_jacobian(in_image[2][found], points[index], local[index], z[index], f)
+        row = pixel_jacobian(in_image[2][found], points[index], local[index], z[index],
+                             rig.focal)
         columns = columns[found]
         full = np.hstack([row, columns])
         errors, jacobian = [-edge], [full]
@@ -406,7 +504,9 @@ class LineTracker:
         at the finest, on the exact outline), its lines ``half`` px each side, from M and
         the masks' ``bias``. The scale ends on a step that moves the points by less than
         ``line_settle_px`` RMS, doubled for each scale coarser than the finest; at the
-        finest such a step is not taken, so the fit returned is M's own. The Huber
+        finest such a step is not taken, so the fit returned is M's own; the finest also
+        ends where its steps come back to a pose they visited, on the pose of that
+        cycle whose lines have the smallest RMS residual (:func:`_revisited`). The Huber
         threshold is ``huber_px`` at the finest scale and doubles with each coarser one.
         Each bias value is held within its limit (:meth:`MaskBias.stepped`). A non-convex
         model's hidden edges (:meth:`interior`) are taken at the finest scale's start and
@@ -435,10 +535,17 @@ class LineTracker:
         exact = finest or coarser < config.line_scales - 1
         unknowns = 6 + len(bias.names)
         steps = 0
+        visited: list[tuple[Motor, LineFit]] = []
         for _ in range(config.line_polish_iterations if finest else config.line_iterations):
             fit = self.evaluate(M, cameras, half, finest, exact, interior, bias)
             if len(fit.residuals) < unknowns:
                 return M, fit, steps
+            if finest:
+                cycle = _revisited(visited, M, fit, settle)
+                if cycle is not None:
+                    best_M, best_fit = min(cycle + [(M, fit)], key=lambda pair: pair[1].rms)
+                    return best_M, best_fit, steps
+                visited.append((M, fit))
             weights = huber_weights(fit.errors, delta)
             JW = fit.jacobian * weights[:, None]
             H = fit.jacobian.T @ JW
@@ -510,5 +617,5 @@ class LineTracker:
         return best[0], best[1], spent
 
 
-__all__ = ["BIAS_MODELS", "Cameras", "LineFit", "LineTracker", "MaskBias", "bilinear",
-           "crossings", "image_normals"]
+__all__ = ["BIAS_MODELS", "Cameras", "LineFit", "LineTracker", "MaskBias", "ProjectedOutline",
+           "crossings", "project_outline"]

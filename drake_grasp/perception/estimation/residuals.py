@@ -6,12 +6,12 @@ side of the fit (the consistency residuals)."""
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.spatial import cKDTree
+from numba import njit
 
 from ...cga import Motor, to_matrix
+from ..nearest import nearest_within
 from ..rig import StereoRigParams
 from ..silhouette import SilhouetteModel
-from ...vectors import cross
 from .config import EstimatorConfig
 from .views import View, project
 
@@ -75,10 +75,24 @@ def pixel_jacobian(direction: np.ndarray, points: np.ndarray, local: np.ndarray,
     """Rows (N, 6) of d(direction · uv)/dξ for rig-frame points (N, 3), at camera-frame
     points ``local`` of depth z: the pinhole Jacobian along a pixel direction (N, 2),
     a, times [P × a, a]."""
-    a = np.stack([direction[:, 0] * focal / z, direction[:, 1] * focal / z,
-                  -(direction[:, 0] * local[:, 0] + direction[:, 1] * local[:, 1])
-                  * focal / z**2], axis=1)
-    return np.concatenate([cross(points, a), a], axis=1)
+    return _pixel_jacobian(np.ascontiguousarray(direction, dtype=float),
+                           np.ascontiguousarray(points, dtype=float),
+                           np.ascontiguousarray(local, dtype=float),
+                           np.ascontiguousarray(z, dtype=float), float(focal))
+
+
+@njit(cache=True, nogil=True)
+def _pixel_jacobian(direction: np.ndarray, points: np.ndarray, local: np.ndarray,
+                    z: np.ndarray, focal: float) -> np.ndarray:
+    """:func:`pixel_jacobian`, compiled."""
+    rows = np.empty((len(z), 6))
+    for k in range(len(z)):
+        a0, a1 = direction[k, 0] * focal / z[k], direction[k, 1] * focal / z[k]
+        a2 = -(direction[k, 0] * local[k, 0] + direction[k, 1] * local[k, 1]) * focal / z[k]**2
+        p0, p1, p2 = points[k, 0], points[k, 1], points[k, 2]
+        rows[k, 0], rows[k, 1], rows[k, 2] = p1 * a2 - p2 * a1, p2 * a0 - p0 * a2, p0 * a1 - p1 * a0
+        rows[k, 3], rows[k, 4], rows[k, 5] = a0, a1, a2
+    return rows
 
 
 class OutlineResiduals:
@@ -213,10 +227,10 @@ class OutlineResiduals:
         """
         weight = self.config.consistency_weight
         if pairs is None:
-            distance, nearest = cKDTree(uv).query(view.outline_pixels)
-            pixel = np.flatnonzero(distance < self.config.consistency_reach)
-            pairs = (pixel, samples[nearest[pixel]])
+            nearest, _ = nearest_within(uv, view.outline_pixels, self.config.consistency_reach)
+            pixel = np.flatnonzero(nearest >= 0)
             index = nearest[pixel]
+            pairs = (pixel, samples[index])
         else:
             pixel, ids = pairs
             index = np.searchsorted(samples, ids)

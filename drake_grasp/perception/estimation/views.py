@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 import cv2
 import numpy as np
+from numba import njit
 
 from ..distance import SignedDistance
 from ..rig import StereoRigParams
@@ -129,11 +130,21 @@ def project(rig: StereoRigParams, points_R: np.ndarray,
             offset: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Pixels (N, 2), camera-frame points (N, 3) and depths (N,) of rig-frame points
     seen by the camera ``offset`` along the rig's x."""
-    local = points_R - [offset, 0.0, 0.0]
-    z = local[:, 2]
-    f = rig.focal
     cx, cy = rig.principal_point
-    uv = np.stack([f * local[:, 0] / z + cx, f * local[:, 1] / z + cy], axis=1)
+    return _project(np.ascontiguousarray(points_R, dtype=float), float(offset),
+                    float(rig.focal), float(cx), float(cy))
+
+
+@njit(cache=True, nogil=True)
+def _project(points_R: np.ndarray, offset: float, focal: float, cx: float, cy: float
+             ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`project`, compiled."""
+    n = len(points_R)
+    uv, local, z = np.empty((n, 2)), np.empty((n, 3)), np.empty(n)
+    for k in range(n):
+        x, y, depth = points_R[k, 0] - offset, points_R[k, 1], points_R[k, 2]
+        local[k, 0], local[k, 1], local[k, 2], z[k] = x, y, depth, depth
+        uv[k, 0], uv[k, 1] = focal * x / depth + cx, focal * y / depth + cy
     return uv, local, z
 
 

@@ -1,0 +1,45 @@
+"""The nearest image point within a reach, against SciPy's k-d tree."""
+
+import numpy as np
+import pytest
+from scipy.spatial import cKDTree
+
+from drake_grasp.perception.nearest import nearest_within
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_the_nearest_within_the_reach_is_the_k_d_trees(seed):
+    """Points clustered on a ring (an outline's samples) and pixels round it: where
+    the tree's nearest point is closer than the reach, the same point at the same
+    distance; elsewhere -1 and inf."""
+    rng = np.random.default_rng(seed)
+    angle = rng.uniform(0, 2 * np.pi, 300)
+    points = np.stack([200 + 60 * np.cos(angle), 150 + 40 * np.sin(angle)], axis=1)
+    queries = points[rng.integers(0, 300, 2000)] + rng.normal(0, 3, (2000, 2))
+    queries[:100] = rng.uniform(-100, 500, (100, 2))           # some far off
+    reach = rng.uniform(0.5, 6.0)
+    index, distance = nearest_within(points, queries, reach)
+    truth_distance, truth_index = cKDTree(points).query(queries)
+    near = truth_distance < reach
+    assert 0 < near.sum() < len(queries)
+    np.testing.assert_array_equal(index[near], truth_index[near])
+    np.testing.assert_allclose(distance[near], truth_distance[near], rtol=1e-12)
+    assert np.all(index[~near] == -1) and np.all(np.isinf(distance[~near]))
+
+
+def test_ties_take_the_first_point_and_no_points_find_nothing():
+    points = np.array([[0.0, 1.0], [0.0, -1.0], [5.0, 5.0]])
+    index, distance = nearest_within(points, np.array([[0.0, 0.0], [9.0, 9.0]]), 2.0)
+    assert index.tolist() == [0, -1] and distance[0] == 1.0
+    index, distance = nearest_within(np.zeros((0, 2)), np.ones((3, 2)), 2.0)
+    assert index.tolist() == [-1, -1, -1] and np.all(np.isinf(distance))
+
+
+@pytest.mark.parametrize("points, queries, reach, message", [
+    (np.zeros((3, 3)), np.zeros((2, 2)), 1.0, "must be \\(N, 2\\)"),
+    (np.zeros((3, 2)), np.zeros((2, 2)), 0.0, "reach must be > 0 px"),
+    (np.full((3, 2), np.nan), np.zeros((2, 2)), 1.0, "must be finite"),
+])
+def test_bad_input_is_refused_by_name(points, queries, reach, message):
+    with pytest.raises(ValueError, match=message):
+        nearest_within(points, queries, reach)
