@@ -32,7 +32,7 @@ test-fast: $(STAMP)
 bench: $(STAMP)
 	$(BIN)/python -m pip install --quiet -e '.[test,bench]'
 	status=0; \
-	for b in bench_cga bench_hand bench_grasp_planning bench_pose bench_segmentation_bias \
+	for b in bench_cga bench_hand bench_grasp_planning bench_pose bench_kernels bench_segmentation_bias \
 	         bench_loop_profile bench_memory bench_sweep bench_grasp; do \
 		$(BIN)/python benchmarks/$$b.py || status=1; \
 	done; \

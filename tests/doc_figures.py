@@ -1913,3 +1913,171 @@ for anchor, source, (label_rtf, colour_rtf) in (
     add(RESULTS_MD, anchor, source, (label_rtf, "runs.label.real_time_factor", "{:.3f}"),
         (colour_rtf, "runs.color.real_time_factor", "{:.3f}"))
 # Not checked here: "15-20%" and "5-11%" (the table's label-image row).
+
+
+# Issue 20, part 5: the inner loops compiled. bench_pose before and after, side by side
+# (seeds 0 and 1) and alone (seed 0).
+COMPILED_TABLE = "| fit ms, median / p95 | seed 0, before |"
+COMPILED_MODES = (("tracked on lines, label masks", "label-track"),
+                  ("tracked on lines, noisy colour masks", "noise-track"),
+                  ("tracked by the contour fit, label masks", "label-outline"),
+                  ("cold start, label masks", "label"),
+                  ("cold start, noisy colour masks", "color-noise"))
+for label, mode in COMPILED_MODES:
+    r = f"results.all.{mode}.optimisation_ms"
+    for column, source in ((2, "pose_compiled_before.json"), (3, "pose_compiled.json"),
+                           (4, "pose_compiled_before_seed1.json"),
+                           (5, "pose_compiled_seed1.json")):
+        add(RESULTS_MD, Row(COMPILED_TABLE, label), source,
+            (Cell(column, 0), f"{r}.median", "{:.1f}"), (Cell(column, 1), f"{r}.p95", "{:.1f}"))
+add(RESULTS_MD, "- **The noisy colour masks' segmentation takes 2.66 ms a pair, from 6.41**",
+    "pose_compiled.json", ("2.66 ms", "results.all.noise-track.segmentation_ms", "{:.2f} ms"))
+add(RESULTS_MD, "- **The noisy colour masks' segmentation takes 2.66 ms a pair, from 6.41**",
+    "pose_compiled_before.json", ("6.41", "results.all.noise-track.segmentation_ms", "{:.2f}"))
+add(RESULTS_MD, "1.89 from 5.67 on seed 1).", "pose_compiled_seed1.json",
+    ("1.89", "results.all.noise-track.segmentation_ms", "{:.2f}"))
+add(RESULTS_MD, "1.89 from 5.67 on seed 1).", "pose_compiled_before_seed1.json",
+    ("5.67", "results.all.noise-track.segmentation_ms", "{:.2f}"))
+add(RESULTS_MD, "rotation error is 0.016° against 0.121°. But it is 0.983 mm off, against 0.844 mm,",
+    "pose_compiled_seed1.json",
+    ("0.983 mm", "results.all.label-track.translation_mm.max", "{:.3f} mm"))
+add(RESULTS_MD, "rotation error is 0.016° against 0.121°. But it is 0.983 mm off, against 0.844 mm,",
+    "pose_compiled_before_seed1.json",
+    ("0.844 mm", "results.all.label-track.translation_mm.max", "{:.3f} mm"))
+add(RESULTS_MD, "rotation p95 fell from 0.119° to 0.100°, and the noisy colour masks' tracked",
+    "pose_compiled_before_seed1.json",
+    ("0.119°", "results.disk.label-track.rotation_deg.p95", "{:.3f}°"))
+add(RESULTS_MD, "rotation p95 fell from 0.119° to 0.100°, and the noisy colour masks' tracked",
+    "pose_compiled_seed1.json", ("0.100°", "results.disk.label-track.rotation_deg.p95", "{:.3f}°"))
+add(RESULTS_MD, "translation median rose from 0.090 to 0.092 mm.", "pose_compiled_before_seed1.json",
+    ("0.090", "results.all.noise-track.translation_mm.median", "{:.3f}"))
+add(RESULTS_MD, "translation median rose from 0.090 to 0.092 mm.", "pose_compiled_seed1.json",
+    ("0.092 mm", "results.all.noise-track.translation_mm.median", "{:.3f} mm"))
+ALONE_TABLE = "| seed 0, alone, ms median / p95 | before | after |"
+for label, mode in COMPILED_MODES[:2] + COMPILED_MODES[3:]:
+    r = f"results.all.{mode}.optimisation_ms"
+    for column, source in ((2, "pose_compiled_alone_before.json"),
+                           (3, "pose_compiled_alone.json")):
+        add(RESULTS_MD, Row(ALONE_TABLE, label), source,
+            (Cell(column, 0), f"{r}.median", "{:.1f}"), (Cell(column, 1), f"{r}.p95", "{:.1f}"))
+
+
+def target_figure(what):
+    """The number of a benchmark target's measured figure ("14.6 ms" -> 14.6)."""
+    return Derived(f"the measured figure of the target {what!r}", lambda data: float(next(
+        t for t in data["targets"] if t["what"] == what)["measured"].split()[0]))
+
+
+TRACKING_TARGET = target_figure("issue 20: tracking (p95, with segmentation)")
+COLD_TARGET = target_figure("issue 20: cold start (p95, with segmentation)")
+add(RESULTS_MD, "the targets' figures are 14.6 ms for tracking at p95 (from 35.5) and 174.7 ms",
+    "pose_compiled_alone.json", ("14.6 ms", TRACKING_TARGET, "{:.1f} ms"),
+    ("174.7 ms", COLD_TARGET, "{:.1f} ms"))
+add(RESULTS_MD, "the targets' figures are 14.6 ms for tracking at p95 (from 35.5) and 174.7 ms",
+    "pose_compiled_alone_before.json", ("35.5", TRACKING_TARGET, "{:.1f}"))
+add(RESULTS_MD, "start at p95 (from 405.6). The bottle is the slowest object",
+    "pose_compiled_alone_before.json", ("405.6", COLD_TARGET, "{:.1f}"))
+add(RESULTS_MD, "With the segmentation (1.81 ms for the noisy colour masks, 0.08 ms for label masks),",
+    "pose_compiled_alone.json",
+    ("1.81 ms", "results.all.noise-track.segmentation_ms", "{:.2f} ms"),
+    ("0.08 ms", "results.all.label-track.segmentation_ms", "{:.2f} ms"))
+add(RESULTS_MD, "start at p95 (from 405.6). The bottle is the slowest object: its tracking takes 9.5 / 16.8",
+    "pose_compiled_alone.json",
+    ("9.5", "results.bottle.label-track.optimisation_ms.median", "{:.1f}"),
+    ("16.8", "results.bottle.label-track.optimisation_ms.p95", "{:.1f}"))
+add(RESULTS_MD, "ms and its cold start 140 / 197 ms. Its non-convex outline is tested at the middle scale",
+    "pose_compiled_alone.json",
+    ("140", "results.bottle.label.optimisation_ms.median", "{:.0f}"),
+    ("197 ms", "results.bottle.label.optimisation_ms.p95", "{:.0f} ms"))
+# Not checked here (issue 20, part 5): the table's ratios "0.54-0.61", "0.47-0.48",
+# "0.55-0.77"; "252 error figures", "three", "nine", "0.0013" (counted from the JSONs'
+# rows); the disk's "0.197 against 0.198 px", "0.016° against 0.121°" (a one-off replay
+# of seed 1's disk poses); seed 7's "20 to 11" (a development run).
+add(README, "equal to the numpy it replaced, `benchmarks/bench_kernels.py`): tracking takes 4.7 ms",
+    "pose_compiled_alone.json",
+    ("4.7 ms", "results.all.label-track.optimisation_ms.median", "{:.1f} ms"))
+add(README, "at the median and 13.6 ms at p95 with label masks, and a cold start 80 and 169 ms,",
+    "pose_compiled_alone.json",
+    ("13.6 ms", "results.all.label-track.optimisation_ms.p95", "{:.1f} ms"),
+    ("80", "results.all.label.optimisation_ms.median", "{:.0f}"),
+    ("169 ms", "results.all.label.optimisation_ms.p95", "{:.0f} ms"))
+KERNELS_TABLE = "| µs a call: ours / the peer's (the peer's over ours) | cylinder | bottle |"
+for k, label in enumerate(("crossings of the 200 lines", "the contour generator",
+                           "200 outline tangents", "200 signed-distance samples",
+                           "the nearest sample within 3 px", "the colour mask")):
+    for column, first in ((2, 0), (3, 6)):
+        r = f"rows[{first + k}]"
+        add(RESULTS_MD, Row(KERNELS_TABLE, label), "kernels.json",
+            (Cell(column, 0), f"{r}.ours_us", "{:.1f}"),
+            (Cell(column, 1), (f"{r}.peer_us", f"{r}.ratio"), "{:.1f} ({:.1f})"))
+add(RESULTS_MD, "process's first cold start of the bottle took 5.50 s and its first tracked fit 1.82 s",
+    "kernels.json", ("5.50 s", "first_calls_s.empty_cache.cold_start", "{:.2f} s"),
+    ("1.82 s", "first_calls_s.empty_cache.tracked", "{:.2f} s"))
+add(RESULTS_MD, "with an empty cache, and 0.52 s and 0.033 s with the cache that run left.",
+    "kernels.json", ("0.52 s", "first_calls_s.cached.cold_start", "{:.2f} s"),
+    ("0.033 s", "first_calls_s.cached.tracked", "{:.3f} s"))
+add(README, "use on a machine compiles them: a first cold start and tracked fit took 7.3 s, once.",
+    "kernels.json", ("7.3 s", Derived("the empty cache's cold start and tracked fit", lambda d: (
+        d["first_calls_s"]["empty_cache"]["cold_start"] + d["first_calls_s"]["empty_cache"]["tracked"])),
+        "{:.1f} s"))
+COMPILED_PROFILE = "| wall s per simulated s, label / colour masks | 3c406b4, before |"
+for label, row in (("object estimator", "object estimator (segmentation, fit)"),
+                   ("hand estimator", "hand estimator"),
+                   ("Drake's C++", "Drake's C++ (plant, contact, framework)"),
+                   ("total", "total")):
+    for column, source in ((2, "loop_profile_compiled_before.json"),
+                           (3, "loop_profile_compiled.json")):
+        add(RESULTS_MD, Row(COMPILED_PROFILE, label), source,
+            (Cell(column, 0), profile_row(row, "label"), "{:.3f}"),
+            (Cell(column, 1), profile_row(row, "color"), "{:.3f}"))
+add(RESULTS_MD, "factors 0.315 and 0.286 before, 0.384 and 0.232 after) say little about the change.",
+    "loop_profile_compiled_before.json",
+    ("0.315", "runs.label.real_time_factor", "{:.3f}"),
+    ("0.286", "runs.color.real_time_factor", "{:.3f}"))
+add(RESULTS_MD, "factors 0.315 and 0.286 before, 0.384 and 0.232 after) say little about the change.",
+    "loop_profile_compiled.json",
+    ("0.384", "runs.label.real_time_factor", "{:.3f}"),
+    ("0.232", "runs.color.real_time_factor", "{:.3f}"))
+# Not checked here: "14-47%", "-14%" and "+56%" (the table's ratios).
+
+
+# Issue 20, part 5: the closed loop's first half before and after, side by side.
+PAIR_TABLE = "| closed loop, places 0-4 | held, label / colour |"
+
+
+def compiled_arm(segmentation, what):
+    """Of one arm's trials with ``segmentation``: "held" as held/total, or a median."""
+    def of(records):
+        chosen = [r for r in records
+                  if r["config"]["overrides"]["estimator.segmentation"] == segmentation]
+        if what == "held":
+            return f"{sum(r['outcome'] == 'held' for r in chosen)}/{len(chosen)}"
+        return statistics.median(r[what] for r in chosen)
+    return Derived(f"{what} of the {segmentation} trials", of)
+
+
+for label, source in (("3c406b4, before", "compiled/before/trials.jsonl"),
+                      ("5bbdd9a, after", "compiled/after/trials.jsonl")):
+    add(RESULTS_MD, Row(PAIR_TABLE, label), source,
+        *((Cell(2, part), compiled_arm(s, "held"), "{}")
+          for part, s in enumerate(("label", "color"))),
+        (Cell(3, 0), compiled_arm("label", "pose_error_mm"), "{:.2f}"),
+        (Cell(3, 1), compiled_arm("color", "pose_error_mm"), "{:.2f} mm"),
+        *((Cell(4, part), compiled_arm(s, "real_time_factor"), "{:.3f}")
+          for part, s in enumerate(("label", "color"))))
+WALL = Derived("the trials' wall time in all, min", lambda rs: sum(r["wall_time_s"] for r in rs) / 60)
+add(RESULTS_MD, "- Each arm's trials took 39.6 min (before) and 38.1 min (after) of wall time in all.",
+    "compiled/before/trials.jsonl", ("39.6 min", WALL, "{:.1f} min"))
+add(RESULTS_MD, "five places, label and colour masks, the easy protocol; 60 trials) ran on 3c406b4",
+    "compiled/before/trials.jsonl", ("60 trials", Derived("the trials run", len), "{} trials"))
+add(RESULTS_MD, "- Each arm's trials took 39.6 min (before) and 38.1 min (after) of wall time in all.",
+    "compiled/after/trials.jsonl", ("38.1 min", WALL, "{:.1f} min"))
+add(RESULTS_MD, "five places, label and colour masks, the easy protocol; 60 trials) ran on 3c406b4",
+    "compiled/after/trials.jsonl", ("60 trials", Derived("the trials run", len), "{} trials"))
+# Not checked here (issue 20, part 5): the paired ratios "1.00", "0.76-1.37", "1.07" and
+# "0.59-1.40", which pair records of the two files; "a fifth", "a third to a half" (the
+# profile's rows).
+add(RESULTS_MD, "at 0.521 after.", "compiled/after/trials.jsonl",
+    ("0.521", "[0].real_time_factor", "{:.3f}"))
+add(RESULTS_MD, "The first, the cylinder at the first place with label masks, ran at 0.446 before and",
+    "compiled/before/trials.jsonl", ("0.446", "[0].real_time_factor", "{:.3f}"))

@@ -58,6 +58,17 @@ MUTATED = {             # one number per results file, which some figure quotes
     "loop_profile_frames_before.json": "runs.label.real_time_factor",
     "loop_profile_frames.json": "runs.label.real_time_factor",
     "loop_profile_frames_again.json": "runs.color.real_time_factor",
+    "pose_compiled_before.json": "results.all.label-track.optimisation_ms.median",
+    "pose_compiled.json": "results.all.label-track.optimisation_ms.median",
+    "pose_compiled_before_seed1.json": "results.all.label.optimisation_ms.p95",
+    "pose_compiled_seed1.json": "results.all.label-track.translation_mm.max",
+    "pose_compiled_alone_before.json": "results.all.label.optimisation_ms.median",
+    "pose_compiled_alone.json": "results.all.noise-track.optimisation_ms.p95",
+    "kernels.json": "rows[0].ours_us",
+    "loop_profile_compiled_before.json": "runs.label.real_time_factor",
+    "loop_profile_compiled.json": "runs.color.real_time_factor",
+    "compiled/before/trials.jsonl": "[0].real_time_factor",   # the cylinder, label
+    "compiled/after/trials.jsonl": "[0].real_time_factor",
 }
 
 

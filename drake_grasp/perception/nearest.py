@@ -3,14 +3,17 @@
 The fits pair each pixel next to a mask's outline with the nearest outline sample of
 the model when one is within a few pixels (the consistency of
 :mod:`.estimation.residuals`, the mismatch of :mod:`.estimation.assessment`); pixels
-with none are left out. A grid of cells one reach wide, compiled with Numba, answers
-that in a tenth of the time of building and querying a k-d tree
-(``scipy.spatial.cKDTree``; docs/results.md): only the 3 x 3 cells round a pixel can
-hold a point within the reach.
+with none are left out. A grid of cells at least one reach wide, compiled with Numba,
+answers that faster than building and querying a k-d tree (``scipy.spatial.cKDTree``;
+``benchmarks/bench_kernels.py``): only the 3 x 3 cells round a pixel can hold a point
+within the reach.
 """
 
 import numpy as np
 from numba import njit
+
+#: The most cells of the grid; beyond it the cells widen.
+_MAX_CELLS = 65536
 
 
 def nearest_within(points: np.ndarray, queries: np.ndarray, reach: float
@@ -39,30 +42,36 @@ def nearest_within(points: np.ndarray, queries: np.ndarray, reach: float
 @njit(cache=True, nogil=True)
 def _nearest_within(points: np.ndarray, queries: np.ndarray, reach: float
                     ) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`nearest_within`, compiled."""
     index = np.full(len(queries), -1, dtype=np.intp)
     distance = np.full(len(queries), np.inf)
     if len(points) == 0:
         return index, distance
     u0, v0 = points[:, 0].min(), points[:, 1].min()
-    columns = int((points[:, 0].max() - u0) / reach) + 1
-    rows = int((points[:, 1].max() - v0) / reach) + 1
+    width, height = points[:, 0].max() - u0, points[:, 1].max() - v0
+    # Cells a reach wide (a whole image's points make some 34 000 of them), or wider
+    # where the points spread farther (a pose that puts some near the camera's plane).
+    cell = max(reach, np.sqrt((width + reach) * (height + reach) / _MAX_CELLS))
+    columns, rows = int(width / cell) + 1, int(height / cell) + 1
     # The points sorted by cell (a counting sort): cell c holds order[start[c]:start[c + 1]].
-    cell = np.empty(len(points), dtype=np.intp)
+    cell_of = np.empty(len(points), dtype=np.intp)
     start = np.zeros(columns * rows + 1, dtype=np.intp)
     for k in range(len(points)):
-        cell[k] = (int((points[k, 1] - v0) / reach) * columns
-                   + int((points[k, 0] - u0) / reach))
-        start[cell[k] + 1] += 1
+        cell_of[k] = (min(int((points[k, 1] - v0) / cell), rows - 1) * columns
+                      + min(int((points[k, 0] - u0) / cell), columns - 1))
+        start[cell_of[k] + 1] += 1
     for c in range(columns * rows):
         start[c + 1] += start[c]
     order = np.empty(len(points), dtype=np.intp)
     filled = start[:-1].copy()
     for k in range(len(points)):
-        order[filled[cell[k]]] = k
-        filled[cell[k]] += 1
+        order[filled[cell_of[k]]] = k
+        filled[cell_of[k]] += 1
     for q in range(len(queries)):
-        cu = int(np.floor((queries[q, 0] - u0) / reach))
-        cv = int(np.floor((queries[q, 1] - v0) / reach))
+        x, y = (queries[q, 0] - u0) / cell, (queries[q, 1] - v0) / cell
+        if not (-1.0 <= x < columns + 1.0 and -1.0 <= y < rows + 1.0):
+            continue                           # beyond the cells next to the grid
+        cu, cv = int(np.floor(x)), int(np.floor(y))
         best, best_squared = -1, reach * reach
         for row in range(max(cv - 1, 0), min(cv + 2, rows)):
             for column in range(max(cu - 1, 0), min(cu + 2, columns)):

@@ -10,7 +10,7 @@ from drake_grasp.cga import from_matrix, to_matrix, twist_motor
 from drake_grasp.objects import make_object
 from drake_grasp.perception import (EstimatorConfig, PoseEstimator, StereoRigParams,
                                     segment_by_label)
-from drake_grasp.perception.estimation.lines import Cameras, crossings
+from drake_grasp.perception.estimation.lines import Cameras, _revisited, crossings
 from drake_grasp.perception.estimation.views import checked_masks
 from drake_grasp.perception.poses import perturb, random_pose_in_view
 from drake_grasp.perception.render import StereoRenderer
@@ -182,6 +182,33 @@ def test_one_scale_fits_and_judges_on_the_same_outline(cylinder):
     np.testing.assert_allclose(fit.residuals, again.residuals)
     rotation, translation = obj.symmetry.difference(RIG.T_WR @ to_matrix(M), T_WO)
     assert np.degrees(rotation) < 0.3 and 1e3 * translation < 0.6
+
+
+def test_a_return_to_a_visited_pose_is_a_cycle(cylinder):
+    """The finest scale's revisit test: a pose a hair (0.5 µm, well under
+    line_settle_px) from one visited two steps back is a cycle from there on, and one
+    from the last visited a cycle of that one alone; 0.2 mm off is new."""
+    obj, renderer, estimator = cylinder
+    rng = np.random.default_rng(6)
+    T_WO = random_pose_in_view(rng, estimator.model, RIG)
+    masks, hidden, _ = checked_masks(RIG, label_masks(renderer.render(T_WO, color=False)),
+                                     (None, None), 50, 3)
+    cameras = Cameras.of(masks, hidden)
+    tracker = estimator.lines
+    settle = estimator.config.line_settle_px
+    poses = [from_matrix(np.linalg.inv(RIG.T_WR) @ perturb(rng, T_WO, translation=0.001,
+                                                         angle=np.radians(0.5)))
+             for _ in range(2)]
+    visited = [(M, tracker.evaluate(M, cameras, 5.0)) for M in poses]
+
+    def moved(M, twist):
+        M = twist_motor(twist) * M
+        return M, tracker.evaluate(M, cameras, 5.0)
+
+    near = moved(poses[0], [0, 0, 0, 5e-7, 0, 0])
+    assert _revisited(visited, *near, settle) == visited
+    assert _revisited(visited, *moved(poses[0], [0, 0, 0, 2e-4, 0, 0]), settle) is None
+    assert _revisited(visited, *moved(poses[1], [0, 0, 0, 0, 5e-7, 0]), settle) == visited[1:]
 
 
 def test_a_viewpoint_distance_inside_the_object_names_the_field():

@@ -43,3 +43,19 @@ def test_ties_take_the_first_point_and_no_points_find_nothing():
 def test_bad_input_is_refused_by_name(points, queries, reach, message):
     with pytest.raises(ValueError, match=message):
         nearest_within(points, queries, reach)
+
+
+def test_points_spread_far_still_find_their_nearest():
+    """A pose that puts a few samples near the camera's plane projects them millions of
+    pixels away: the cells widen (the grid keeps to 65 536 of them) and the answers stay
+    the tree's; a query far beyond every cell finds nothing."""
+    rng = np.random.default_rng(7)
+    points = rng.uniform(0, 640, (200, 2))
+    points[:3] = [[3e6, -2e6], [-5e6, 4e6], [1e7, 1e7]]
+    queries = np.concatenate([points[3:] + rng.normal(0, 1, (197, 2)), [[3e6 + 0.5, -2e6],
+                                                                        [-1e9, 1e9]]])
+    index, distance = nearest_within(points, queries, 3.0)
+    truth_distance, truth_index = cKDTree(points).query(queries)
+    near = truth_distance < 3.0
+    np.testing.assert_array_equal(index[near], truth_index[near])
+    assert index[-2] == 0 and index[-1] == -1 and np.all(index[~near] == -1)

@@ -200,15 +200,17 @@ def project_outline(points_O: np.ndarray, tangents_O: np.ndarray, split: int,
     at T (4x4, rig frame): the first ``split`` seen by the left camera, the rest by the
     right (the pinhole model of :func:`.views.project`). Compiled with Numba."""
     return ProjectedOutline(*_project_outline(
-        np.ascontiguousarray(points_O, dtype=float), np.ascontiguousarray(tangents_O, dtype=float),
-        int(split), np.ascontiguousarray(T, dtype=float), float(rig.focal),
+        np.ascontiguousarray(points_O, dtype=float),
+        np.ascontiguousarray(tangents_O, dtype=float), int(split), np.ascontiguousarray(T, dtype=float), float(rig.focal),
         float(rig.principal_point[0]), float(rig.principal_point[1]), float(rig.baseline),
         int(rig.width), int(rig.height), float(border)))
 
 
 @njit(cache=True, nogil=True)
-def _project_outline(points_O, tangents_O, split, T, focal, cx, cy, baseline, width, height,
-                     border):
+def _project_outline(points_O: np.ndarray, tangents_O: np.ndarray, split: int, T: np.ndarray,
+                     focal: float, cx: float, cy: float, baseline: float, width: int,
+                     height: int, border: float) -> tuple[np.ndarray, ...]:
+    """:func:`project_outline`, compiled: the fields of :class:`ProjectedOutline`."""
     n = len(points_O)
     points, local = np.empty((n, 3)), np.empty((n, 3))
     camera = np.zeros(n, dtype=np.intp)
@@ -320,8 +322,7 @@ def crossings(masks: np.ndarray, u: np.ndarray, v: np.ndarray, nu: np.ndarray,
         within a few thousandths of ½; it rises by about 1 a pixel across the outline, so
         the crossing is as many pixels off.
 
-    Compiled with Numba: 400 lines take 45-60 µs, against 275-310 µs for the same
-    arithmetic in numpy (docs/results.md).
+    Compiled with Numba (its time beside numpy's: ``benchmarks/bench_kernels.py``).
     """
     if masks.ndim != 3 or masks.dtype.kind not in "uif":
         raise ValueError(f"masks must be (c, h, w) numbers; got {masks.shape} {masks.dtype}")

@@ -1,0 +1,274 @@
+"""The estimators' compiled inner loops beside numpy and SciPy doing the same work.
+
+Each kernel drake-grasp compiles with Numba (or labels on a smaller image) is timed on
+the inputs it meets while tracking or cold-starting a library object, seen by the rig
+at a seeded pose, beside a peer in the same run:
+
+  crossings         the 200 correspondence lines of the outline in the left camera, on
+                    its label mask, 10 px each side; the peer samples every line's
+                    profile at once in numpy (bilinear gathers, then regula falsi)
+  contour           the contour generator of the mesh from the camera; the peer tests
+                    every face and edge in numpy
+  outline tangents  200 contour samples' oriented edge directions; numpy peer
+  signed distance   the 200 outline points' bilinear samples of the field and its
+                    gradient; numpy peer
+  nearest within    the nearest of the 200 outline points within 3 px of each of the
+                    mask's outline pixels; the peer builds and queries
+                    scipy.spatial.cKDTree
+  colour mask       segment_by_color of the noisy colour image (Gaussian noise of 2 of
+                    255); the peer labels the components of the whole image instead of
+                    the box round the pixels in range
+
+Every pair's results are checked equal (the same indices and values to 1e-12) before
+they are timed. The compile itself is paid once per machine: Numba caches the machine
+code beside the modules (or in NUMBA_CACHE_DIR). `first calls` times a fresh process's
+first cold start and first tracked fit of the bottle twice, with an empty cache
+directory and then with the cache that run left.
+
+Prints a table (median µs per call and the peer's over ours) and writes
+benchmarks/results/kernels.json: the figures behind writing these loops ourselves
+rather than leaving them to numpy and SciPy (issue 20).
+"""
+
+import argparse
+import os
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+import cv2
+import numpy as np
+from scipy.spatial import cKDTree
+
+from report import median_seconds, write_report
+
+from drake_grasp.cga import from_matrix
+from drake_grasp.objects import make_object
+from drake_grasp.objects.sdf import DEFAULT_COLOR
+from drake_grasp.perception import StereoRigParams, segment_by_color, segment_by_label
+from drake_grasp.perception import PoseEstimator
+from drake_grasp.perception.distance import SignedDistance
+from drake_grasp.perception.estimation.lines import crossings
+from drake_grasp.perception.estimation.views import outline_pixels
+from drake_grasp.perception.nearest import nearest_within
+from drake_grasp.perception.poses import random_pose_in_view
+from drake_grasp.perception.render import StereoRenderer
+from drake_grasp.perception.viewpoints import exact_outline
+
+RESULTS = Path(__file__).parent / "results" / "kernels.json"
+
+
+def numpy_bilinear(image, u, v, layer):
+    h, w = image.shape[-2:]
+    u, v = np.clip(u, 0.0, w - 1.000001), np.clip(v, 0.0, h - 1.000001)
+    i, j = u.astype(np.intp), v.astype(np.intp)
+    fu, fv = u - i, v - j
+    flat = image.ravel()
+    index = (layer * h + j) * w + i
+    top = flat[index] + fu * (flat[index + 1] - flat[index].astype(float))
+    bottom = flat[index + w] + fu * (flat[index + w + 1] - flat[index + w].astype(float))
+    return top + fv * (bottom - top)
+
+
+def numpy_crossings(masks, u, v, nu, nv, layer, half_length):
+    step = max(1.0, half_length / 8)
+    count = int(np.ceil(half_length / step))
+    offsets = step * np.arange(-count, count + 1)
+    values = numpy_bilinear(masks, u[:, None] + offsets * nu[:, None],
+                            v[:, None] + offsets * nv[:, None], layer[:, None])
+    high = values >= 0.5
+    crossing = high[:, :-1] & ~high[:, 1:]
+    gap = np.where(crossing, np.abs(np.arange(2 * count) - (count - 0.5)), np.inf)
+    j = np.argmin(gap, axis=1)
+    found = np.flatnonzero(np.isfinite(gap[np.arange(len(j)), j]))
+    j = j[found]
+    u, v, nu, nv, layer = u[found], v[found], nu[found], nv[found], layer[found]
+    low, high_end = offsets[j], offsets[j] + step
+    a, c = values[found, j], values[found, j + 1]
+    for _ in range(2):
+        edge = low + (a - 0.5) / np.maximum(a - c, 1e-12) * (high_end - low)
+        value = numpy_bilinear(masks, u + edge * nu, v + edge * nv, layer)
+        above = value >= 0.5
+        low, a = np.where(above, edge, low), np.where(above, value, a)
+        high_end, c = np.where(above, high_end, edge), np.where(above, c, value)
+    return found, low + (a - 0.5) / np.maximum(a - c, 1e-12) * (high_end - low)
+
+
+def numpy_contour(model, camera):
+    facing = model.face_normals @ camera > model.face_offsets
+    faces_facing = facing[model.edge_faces]
+    silhouette = (faces_facing[:, 0] != faces_facing[:, 1]) | (model.edge_faces[:, 0]
+                                                               == model.edge_faces[:, 1])
+    samples = np.flatnonzero(silhouette[model.sample_edges])
+    edges = model.sample_edges[samples]
+    return samples, model.edge_thirds[edges, np.where(faces_facing[edges, 0], 0, 1)]
+
+
+def numpy_tangents(model, samples, front, camera):
+    edges = model.edge_vertices[model.sample_edges[samples]]
+    points = model.points[samples]
+    tangent = model.vertices[edges[:, 1]] - model.vertices[edges[:, 0]]
+    tangent /= np.linalg.norm(tangent, axis=1, keepdims=True)
+    normal = np.cross(tangent, points - camera)
+    tangent[np.sum((model.vertices[front] - points) * normal, axis=1) > 0] *= -1
+    return tangent
+
+
+def numpy_sample(distance, uv):
+    """SignedDistance.sample in numpy, on the same table of the field and its gradient."""
+    x, y = uv[:, 0] - distance.u0, uv[:, 1] - distance.v0
+    h, w = distance.shape
+    cx, cy = np.clip(x, 0, w - 1.000001), np.clip(y, 0, h - 1.000001)
+    i, j = cx.astype(int), cy.astype(int)
+    fx, fy = (cx - i)[:, None], (cy - j)[:, None]
+    index = j * w + i
+    table = distance._stacked
+    top = table[index] * (1 - fx) + table[index + 1] * fx
+    bottom = table[index + w] * (1 - fx) + table[index + w + 1] * fx
+    out = top * (1 - fy) + bottom * fy
+    value, gradient = out[:, 0].copy(), out[:, 1:].copy()
+    dx, dy = x - cx, y - cy
+    beyond = np.hypot(dx, dy)
+    far = beyond > 1e-6
+    value[far] += beyond[far]
+    gradient[far] = np.stack([dx[far], dy[far]], axis=1) / beyond[far, None]
+    return value, gradient
+
+
+def tree_nearest(points, queries, reach):
+    distance, index = cKDTree(points).query(queries)
+    near = distance < reach
+    return np.where(near, index, -1), np.where(near, distance, np.inf)
+
+
+def whole_image_labels(image):
+    """segment_by_color's steps (its default tolerances) with the components of the
+    whole image labelled."""
+    hsv = cv2.cvtColor(cv2.cvtColor(image, cv2.COLOR_RGBA2RGB), cv2.COLOR_RGB2HSV)
+    reference = int(cv2.cvtColor(np.array([[np.array(DEFAULT_COLOR[:3]) * 255]],
+                                          dtype=np.uint8), cv2.COLOR_RGB2HSV)[0, 0, 0])
+    mask = cv2.inRange(hsv, (max(reference - 10, 0), 70, 60), (min(reference + 10, 179), 255, 255))
+    mask = cv2.morphologyEx(mask, cv2.MORPH_CLOSE,
+                            cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (3, 3)))
+    _, labels, stats, _ = cv2.connectedComponentsWithStats(mask, connectivity=8)
+    return labels == 1 + int(np.argmax(stats[1:, cv2.CC_STAT_AREA]))
+
+
+FIRST_CALLS = """
+import time
+import numpy as np
+from drake_grasp.objects import make_object
+from drake_grasp.perception import PoseEstimator, StereoRigParams, segment_by_label
+from drake_grasp.perception.poses import perturb, random_pose_in_view
+from drake_grasp.perception.render import StereoRenderer
+rig, rng = StereoRigParams(), np.random.default_rng(0)
+obj = make_object("bottle")
+estimator = PoseEstimator(obj, rig)
+estimator.lines
+T = random_pose_in_view(rng, estimator.model, rig)
+images = StereoRenderer(obj, rig).render(T, color=False)
+masks = [segment_by_label(images.label_left, images.object_label),
+         segment_by_label(images.label_right, images.object_label)]
+start = time.perf_counter()
+estimator.estimate(*masks)
+cold = time.perf_counter() - start
+estimator.estimate(*masks, initial=perturb(rng, T))
+print(cold, time.perf_counter() - start - cold)
+"""
+
+
+def first_calls():
+    """(cold start s, tracked fit s) of a fresh process, with an empty Numba cache and
+    then with the one it left."""
+    out = []
+    with tempfile.TemporaryDirectory() as cache:
+        for _ in range(2):
+            run = subprocess.run([sys.executable, "-c", FIRST_CALLS], capture_output=True,
+                                 text=True, check=True,
+                                 env={**os.environ, "NUMBA_CACHE_DIR": cache})
+            out.append([float(x) for x in run.stdout.split()])
+    return out
+
+
+def same(a, b):
+    if isinstance(a, tuple):
+        return all(same(x, y) for x, y in zip(a, b))
+    a, b = np.asarray(a), np.asarray(b)
+    return a.shape == b.shape and bool(np.allclose(a, b, rtol=0, atol=1e-12))
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--repeats", type=int, default=200)
+    parser.add_argument("--output", type=Path, default=RESULTS)
+    args = parser.parse_args(argv)
+    rig = StereoRigParams()
+    rng = np.random.default_rng(args.seed)
+    rows = []
+    for kind in ("cylinder", "bottle"):
+        obj = make_object(kind)
+        estimator = PoseEstimator(obj, rig)
+        model, lines = estimator.model, estimator.lines
+        T_WO = random_pose_in_view(rng, model, rig)
+        images = StereoRenderer(obj, rig).render(T_WO, color=True)
+        masks = [segment_by_label(images.label_left, images.object_label),
+                 segment_by_label(images.label_right, images.object_label)]
+        T = np.linalg.solve(rig.T_WR, T_WO)
+        (camera, project), _ = lines.seen_from(T)
+        samples, front = model.contour(camera)
+        hidden = None if model.convex else lines.interior(from_matrix(T))[0]
+        points, _ = exact_outline(model, lines.viewpoints, camera, 200, project, hidden)
+        uv = project(points)
+        normal = rng.normal(size=uv.shape)
+        normal /= np.linalg.norm(normal, axis=1, keepdims=True)
+        stacked = np.stack(masks).astype(np.uint8)
+        layer = np.zeros(len(uv), dtype=np.intp)
+        pixels, _ = outline_pixels(masks[0], None, 2.0)
+        distance = SignedDistance(masks[0])
+        noisy = images.color_left.astype(float)
+        noisy[..., :3] += rng.normal(0.0, 2.0, noisy[..., :3].shape)
+        noisy = np.clip(np.round(noisy), 0, 255).astype(np.uint8)
+        thinned = np.linspace(0, len(samples) - 1, min(200, len(samples))).round().astype(int)
+        cases = [
+            ("crossings", lambda: crossings(stacked, uv[:, 0], uv[:, 1], normal[:, 0],
+                                            normal[:, 1], layer, 10.0),
+             lambda: numpy_crossings(stacked, uv[:, 0], uv[:, 1], normal[:, 0],
+                                     normal[:, 1], layer, 10.0)),
+            ("contour", lambda: model.contour(camera), lambda: numpy_contour(model, camera)),
+            ("outline tangents",
+             lambda: model.outline_tangents(samples[thinned], front[thinned], camera),
+             lambda: numpy_tangents(model, samples[thinned], front[thinned], camera)),
+            ("signed distance", lambda: distance.sample(uv), lambda: numpy_sample(distance, uv)),
+            ("nearest within", lambda: nearest_within(uv, pixels, 3.0),
+             lambda: tree_nearest(uv, pixels, 3.0)),
+            ("colour mask", lambda: segment_by_color(noisy), lambda: whole_image_labels(noisy)),
+        ]
+        for name, ours, peer in cases:
+            equal = same(ours(), peer())
+            ours_s = median_seconds(ours, args.repeats)
+            peer_s = median_seconds(peer, args.repeats)
+            rows.append({"object": kind, "kernel": name, "equal": equal,
+                         "ours_us": 1e6 * ours_s, "peer_us": 1e6 * peer_s,
+                         "ratio": peer_s / ours_s})
+    print(f"\n{'object':<10}{'kernel':<18}{'equal':>6}{'ours µs':>10}{'peer µs':>10}"
+          f"{'peer/ours':>11}")
+    for row in rows:
+        print(f"{row['object']:<10}{row['kernel']:<18}{str(row['equal']):>6}"
+              f"{row['ours_us']:>10.1f}{row['peer_us']:>10.1f}{row['ratio']:>11.1f}")
+    (empty_cold, empty_track), (cached_cold, cached_track) = first_calls()
+    print(f"\nfirst calls in a fresh process (bottle): cold start {empty_cold:.2f} s and "
+          f"tracked fit {empty_track:.2f} s with an empty Numba cache; {cached_cold:.2f} s "
+          f"and {cached_track:.3f} s with the cache it left")
+    targets = [(f"{r['object']} {r['kernel']}: equal to its peer and faster", "peer/ours > 1",
+                round(r["ratio"], 2), r["equal"] and r["ratio"] > 1) for r in rows]
+    return write_report(args.output, "kernels", targets, seed=args.seed, rows=rows,
+                        first_calls_s={"empty_cache": {"cold_start": empty_cold,
+                                                       "tracked": empty_track},
+                                       "cached": {"cold_start": cached_cold,
+                                                  "tracked": cached_track}})
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
