@@ -49,7 +49,7 @@ from drake_grasp.objects.sdf import DEFAULT_COLOR
 from drake_grasp.perception import StereoRigParams, segment_by_color, segment_by_label
 from drake_grasp.perception import PoseEstimator
 from drake_grasp.perception.distance import SignedDistance
-from drake_grasp.perception.estimation.lines import crossings
+from drake_grasp.perception.estimation.lines import _FALSI_STEPS, _SAMPLES_PER_SIDE, crossings
 from drake_grasp.perception.estimation.views import outline_pixels
 from drake_grasp.perception.nearest import nearest_within
 from drake_grasp.perception.poses import random_pose_in_view
@@ -72,7 +72,7 @@ def numpy_bilinear(image, u, v, layer):
 
 
 def numpy_crossings(masks, u, v, nu, nv, layer, half_length):
-    step = max(1.0, half_length / 8)
+    step = max(1.0, half_length / _SAMPLES_PER_SIDE)
     count = int(np.ceil(half_length / step))
     offsets = step * np.arange(-count, count + 1)
     values = numpy_bilinear(masks, u[:, None] + offsets * nu[:, None],
@@ -86,7 +86,7 @@ def numpy_crossings(masks, u, v, nu, nv, layer, half_length):
     u, v, nu, nv, layer = u[found], v[found], nu[found], nv[found], layer[found]
     low, high_end = offsets[j], offsets[j] + step
     a, c = values[found, j], values[found, j + 1]
-    for _ in range(2):
+    for _ in range(_FALSI_STEPS):
         edge = low + (a - 0.5) / np.maximum(a - c, 1e-12) * (high_end - low)
         value = numpy_bilinear(masks, u + edge * nu, v + edge * nv, layer)
         above = value >= 0.5

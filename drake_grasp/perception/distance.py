@@ -10,8 +10,9 @@ the window.
 
 import cv2
 import numpy as np
-from numba import njit
 from numpy.typing import ArrayLike
+
+from .compiled import compiled
 
 
 class SignedDistance:
@@ -64,13 +65,13 @@ class SignedDistance:
             The signed distance (px) and its gradient in (u, v).
         """
         uv = np.asarray(uv, dtype=float)
-        if uv.ndim != 2 or uv.shape[1] != 2:
-            raise ValueError(f"uv must be (N, 2); got shape {uv.shape}")
+        if uv.ndim != 2 or uv.shape[1] != 2 or not np.all(np.isfinite(uv)):
+            raise ValueError(f"uv must be finite points (N, 2); got shape {uv.shape}")
         return _sample(self._stacked, self.shape[1], self.shape[0], self.u0, self.v0,
                        np.ascontiguousarray(uv))
 
 
-@njit(cache=True, nogil=True)
+@compiled
 def _sample(table: np.ndarray, w: int, h: int, u0: int, v0: int, uv: np.ndarray
             ) -> tuple[np.ndarray, np.ndarray]:
     """:meth:`SignedDistance.sample`, compiled: ``table`` the field and its gradient

@@ -10,7 +10,8 @@ within the reach.
 """
 
 import numpy as np
-from numba import njit
+
+from .compiled import compiled
 
 #: The most cells of the grid; beyond it the cells widen.
 _MAX_CELLS = 65536
@@ -25,7 +26,8 @@ def nearest_within(points: np.ndarray, queries: np.ndarray, reach: float
     -------
     (index, distance) : ((M,) int, (M,) float)
         The nearest point's index and its distance, or -1 and inf where none is closer
-        than ``reach``. Of points at the same distance, the first.
+        than ``reach`` (its squared distance under reach²). Of points at the same
+        distance, the first (a k-d tree may pick another).
     """
     points = np.ascontiguousarray(points, dtype=float)
     queries = np.ascontiguousarray(queries, dtype=float)
@@ -39,7 +41,7 @@ def nearest_within(points: np.ndarray, queries: np.ndarray, reach: float
     return _nearest_within(points, queries, float(reach))
 
 
-@njit(cache=True, nogil=True)
+@compiled
 def _nearest_within(points: np.ndarray, queries: np.ndarray, reach: float
                     ) -> tuple[np.ndarray, np.ndarray]:
     """:func:`nearest_within`, compiled."""
@@ -51,7 +53,8 @@ def _nearest_within(points: np.ndarray, queries: np.ndarray, reach: float
     width, height = points[:, 0].max() - u0, points[:, 1].max() - v0
     # Cells a reach wide (a whole image's points make some 34 000 of them), or wider
     # where the points spread farther (a pose that puts some near the camera's plane).
-    cell = max(reach, np.sqrt((width + reach) * (height + reach) / _MAX_CELLS))
+    cell = max(reach, np.sqrt((width + reach) * (height + reach) / _MAX_CELLS),
+               (width + height + reach) / _MAX_CELLS)
     columns, rows = int(width / cell) + 1, int(height / cell) + 1
     # The points sorted by cell (a counting sort): cell c holds order[start[c]:start[c + 1]].
     cell_of = np.empty(len(points), dtype=np.intp)

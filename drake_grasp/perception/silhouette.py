@@ -14,12 +14,12 @@ from collections.abc import Callable
 
 import cv2
 import numpy as np
-from numba import njit
 from numpy.typing import ArrayLike
 from scipy.spatial import ConvexHull
 
 from ..objects.mesh import mass_properties
 from ..objects.surface import ParametricSurface
+from .compiled import compiled
 
 #: Sub-pixel bits of cv2's polygon filling.
 _SHIFT = 4
@@ -38,7 +38,7 @@ COARSE_OUTLINE = (1.5, 1)
 Projection = Callable[[np.ndarray], np.ndarray]
 
 
-@njit(cache=True, nogil=True)
+@compiled
 def _contour(face_normals: np.ndarray, face_offsets: np.ndarray, edge_faces: np.ndarray,
              edge_thirds: np.ndarray, sample_starts: np.ndarray, sample_counts: np.ndarray,
              camera: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -67,7 +67,7 @@ def _contour(face_normals: np.ndarray, face_offsets: np.ndarray, edge_faces: np.
     return samples, front
 
 
-@njit(cache=True, nogil=True)
+@compiled
 def _outline_tangents(vertices: np.ndarray, edge_vertices: np.ndarray,
                       sample_edges: np.ndarray, points: np.ndarray, samples: np.ndarray,
                       front: np.ndarray, camera: np.ndarray) -> np.ndarray:
@@ -91,7 +91,7 @@ def _outline_tangents(vertices: np.ndarray, edge_vertices: np.ndarray,
     return out
 
 
-@njit(cache=True, nogil=True)
+@compiled
 def _image_normals(a: np.ndarray, b: np.ndarray, front: np.ndarray) -> np.ndarray:
     """Unit normals (N, 2) of projected edges from a to b (N, 2), away from the
     projected ``front`` vertices (:meth:`SilhouetteModel.image_normals`)."""

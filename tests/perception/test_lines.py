@@ -214,3 +214,67 @@ def test_a_return_to_a_visited_pose_is_a_cycle(cylinder):
 def test_a_viewpoint_distance_inside_the_object_names_the_field():
     with pytest.raises(ValueError, match="estimator.viewpoint_distance must exceed"):
         PoseEstimator(make_object("box"), RIG, EstimatorConfig(viewpoint_distance=0.05))
+
+
+def full_scan_crossings(masks, u, v, nu, nv, layer, half_length):
+    """The crossings as a scan of each whole line would find them: every sample, then
+    the 1/2-crossing (inside to outside) nearest the centre, the lower one of two as near;
+    no refinement (the sample pair's index)."""
+    step = max(1.0, half_length / 8)
+    count = int(np.ceil(half_length / step))
+    offsets = step * np.arange(-count, count + 1)
+    su, sv = u[:, None] + offsets * nu[:, None], v[:, None] + offsets * nv[:, None]
+    values = np.stack([map_coordinates(masks[k].astype(float), [sv[i], su[i]], order=1,
+                                       mode="nearest") for i, k in enumerate(layer)])
+    crossing = (values[:, :-1] >= 0.5) & (values[:, 1:] < 0.5)
+    gap = np.where(crossing, np.abs(np.arange(2 * count) - (count - 0.5)), np.inf)
+    found = np.flatnonzero(np.isfinite(gap.min(axis=1)))
+    return found, np.argmin(gap[found], axis=1)
+
+
+def test_the_nearest_crossing_is_the_full_scans_on_stripes():
+    """Stripes 3-6 px wide cross most lines several times, and some lines sit midway
+    between two crossings: the search from the centre outwards finds the crossing a full
+    scan of the line would (its sample pair), and lies between that pair's samples."""
+    h, w = 80, 120
+    v, u = np.mgrid[0:h, 0:w]
+    stripes = ((u // 3 + v // 6) % 2 == 0).astype(np.uint8)
+    disc = ((u - 60.3) ** 2 + (v - 40.2) ** 2 < 400).astype(np.uint8)
+    masks = np.stack([stripes, disc])
+    rng = np.random.default_rng(3)
+    n = 600
+    angle = rng.uniform(0, 2 * np.pi, n)
+    pu, pv = rng.uniform(10, w - 10, n), rng.uniform(10, h - 10, n)
+    pu[:50] = np.floor(pu[:50]) + 0.5                    # midway between pixel centres
+    layer = rng.integers(0, 2, n)
+    for half in (2.5, 9.7, 20.0):
+        found, edge = crossings(masks, pu, pv, np.cos(angle), np.sin(angle), layer, half)
+        truth, pair = full_scan_crossings(masks, pu, pv, np.cos(angle), np.sin(angle),
+                                          layer, half)
+        np.testing.assert_array_equal(found, truth)
+        step = max(1.0, half / 8)
+        low = step * (pair - int(np.ceil(half / step)))
+        assert np.all((edge >= low - 1e-9) & (edge <= low + step + 1e-9))
+
+
+def test_lines_that_are_not_finite_or_on_no_mask_are_refused():
+    masks = np.zeros((2, 20, 20), dtype=np.uint8)
+    one = np.ones(1)
+    with pytest.raises(ValueError, match="must be finite"):
+        crossings(masks, np.array([np.nan]), one, one, 0 * one, np.zeros(1, np.intp), 4.0)
+    with pytest.raises(ValueError, match="layer must index the 2 masks"):
+        crossings(masks, one, one, one, 0 * one, np.array([2]), 4.0)
+
+
+def test_a_point_on_the_cameras_plane_projects_to_no_pixel():
+    """The pinhole projection of a point at depth 0 is not finite (inf, or nan for 0/0),
+    as numpy's division makes it, with no error; and the lines leave it out (not in front
+    of the camera)."""
+    from drake_grasp.perception.estimation.lines import project_outline
+    from drake_grasp.perception.estimation.views import project
+
+    uv, _, _ = project(RIG, np.array([[0.1, 0.0, 0.0], [0.0, 0.0, 0.5]]), 0.0)
+    assert not np.isfinite(uv[0]).any() and np.isfinite(uv[1]).all()
+    seen = project_outline(np.array([[0.1, 0.0, 0.0]]), np.array([[0.0, 1.0, 0.0]]), 1,
+                           np.eye(4), RIG, 2.0)
+    assert not seen.inside[0]

@@ -59,3 +59,12 @@ def test_points_spread_far_still_find_their_nearest():
     near = truth_distance < 3.0
     np.testing.assert_array_equal(index[near], truth_index[near])
     assert index[-2] == 0 and index[-1] == -1 and np.all(index[~near] == -1)
+
+
+def test_points_along_one_axis_keep_the_grid_small():
+    """Points spread 10^12 px along u alone: the cells widen along it too, so the grid
+    stays within its bound (no gigabytes of cells), and the answers are the tree's."""
+    points = np.stack([np.concatenate([np.arange(100.0), [1e12]]), np.zeros(101)], axis=1)
+    queries = np.array([[10.2, 0.5], [1e12 + 1.0, 0.0], [5e11, 0.0]])
+    index, _ = nearest_within(points, queries, 2.0)
+    assert index.tolist() == [10, 100, -1]

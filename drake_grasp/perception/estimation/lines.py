@@ -24,10 +24,10 @@ from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 
 import numpy as np
-from numba import njit
 from scipy.spatial import cKDTree
 
 from ...cga import Motor, normalize_motor, to_matrix, twist_motor
+from ..compiled import compiled
 from ..rig import StereoRigParams
 from ..silhouette import Projection, SilhouetteModel
 from ..viewpoints import Viewpoints, exact_outline, interior_edges
@@ -206,7 +206,7 @@ def project_outline(points_O: np.ndarray, tangents_O: np.ndarray, split: int,
         int(rig.width), int(rig.height), float(border)))
 
 
-@njit(cache=True, nogil=True)
+@compiled
 def _project_outline(points_O: np.ndarray, tangents_O: np.ndarray, split: int, T: np.ndarray,
                      focal: float, cx: float, cy: float, baseline: float, width: int,
                      height: int, border: float) -> tuple[np.ndarray, ...]:
@@ -242,7 +242,7 @@ def _project_outline(points_O: np.ndarray, tangents_O: np.ndarray, split: int, T
     return points, local, camera, u, v, du, dv, inside
 
 
-@njit(cache=True, nogil=True)
+@compiled
 def _sample(masks: np.ndarray, layer: int, u: float, v: float) -> float:
     """The bilinear sample of mask ``layer`` of ``masks`` (c, h, w) at (u, v), pixel
     centres at integers; beyond the mask, its edge's value."""
@@ -257,7 +257,7 @@ def _sample(masks: np.ndarray, layer: int, u: float, v: float) -> float:
     return top + fv * (bottom - top)
 
 
-@njit(cache=True, nogil=True)
+@compiled
 def _crossings(masks: np.ndarray, u: np.ndarray, v: np.ndarray, nu: np.ndarray,
                nv: np.ndarray, layer: np.ndarray, half_length: float
                ) -> tuple[np.ndarray, np.ndarray]:
@@ -289,7 +289,8 @@ def _crossings(masks: np.ndarray, u: np.ndarray, v: np.ndarray, nu: np.ndarray,
                 break
         if nearest < 0:
             continue
-        low, high = step * (nearest - count), step * (nearest - count + 1)
+        low = step * (nearest - count)
+        high = low + step
         a, c = values[nearest], values[nearest + 1]
         for _ in range(_FALSI_STEPS):
             at = low + (a - 0.5) / max(a - c, 1e-12) * (high - low)
@@ -324,13 +325,18 @@ def crossings(masks: np.ndarray, u: np.ndarray, v: np.ndarray, nu: np.ndarray,
 
     Compiled with Numba (its time beside numpy's: ``benchmarks/bench_kernels.py``).
     """
-    if masks.ndim != 3 or masks.dtype.kind not in "uif":
+    if masks.ndim != 3 or masks.dtype.kind not in "buif":
         raise ValueError(f"masks must be (c, h, w) numbers; got {masks.shape} {masks.dtype}")
-    return _crossings(masks, np.ascontiguousarray(u, dtype=float),
-                      np.ascontiguousarray(v, dtype=float),
-                      np.ascontiguousarray(nu, dtype=float),
-                      np.ascontiguousarray(nv, dtype=float),
-                      np.ascontiguousarray(layer, dtype=np.intp), float(half_length))
+    if masks.dtype != np.uint8:
+        masks = masks.astype(np.uint8) if masks.dtype == bool else masks.astype(float)
+    lines = [np.ascontiguousarray(a, dtype=float) for a in (u, v, nu, nv)]
+    layer = np.ascontiguousarray(layer, dtype=np.intp)
+    if not all(np.all(np.isfinite(a)) for a in lines):
+        raise ValueError("the lines' points and directions must be finite")
+    if len(layer) and not (0 <= layer.min() and layer.max() < len(masks)):
+        raise ValueError(f"layer must index the {len(masks)} masks; got {layer.min()} to "
+                         f"{layer.max()}")
+    return _crossings(masks, *lines, layer, float(half_length))
 
 
 def _revisited(visited: list[tuple[Motor, LineFit]], M: Motor, fit: LineFit, settle: float

@@ -6,9 +6,9 @@ side of the fit (the consistency residuals)."""
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
 
 from ...cga import Motor, to_matrix
+from ..compiled import compiled
 from ..nearest import nearest_within
 from ..rig import StereoRigParams
 from ..silhouette import SilhouetteModel
@@ -81,7 +81,7 @@ def pixel_jacobian(direction: np.ndarray, points: np.ndarray, local: np.ndarray,
                            np.ascontiguousarray(z, dtype=float), float(focal))
 
 
-@njit(cache=True, nogil=True)
+@compiled
 def _pixel_jacobian(direction: np.ndarray, points: np.ndarray, local: np.ndarray,
                     z: np.ndarray, focal: float) -> np.ndarray:
     """:func:`pixel_jacobian`, compiled."""

@@ -6,8 +6,8 @@ from dataclasses import dataclass
 
 import cv2
 import numpy as np
-from numba import njit
 
+from ..compiled import compiled
 from ..distance import SignedDistance
 from ..rig import StereoRigParams
 
@@ -135,7 +135,7 @@ def project(rig: StereoRigParams, points_R: np.ndarray,
                     float(rig.focal), float(cx), float(cy))
 
 
-@njit(cache=True, nogil=True)
+@compiled
 def _project(points_R: np.ndarray, offset: float, focal: float, cx: float, cy: float
              ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """:func:`project`, compiled."""
