@@ -123,7 +123,7 @@ def numpy_sample(distance, uv):
     i, j = cx.astype(int), cy.astype(int)
     fx, fy = (cx - i)[:, None], (cy - j)[:, None]
     index = j * w + i
-    table = distance._stacked
+    table = distance.table
     top = table[index] * (1 - fx) + table[index + 1] * fx
     bottom = table[index + w] * (1 - fx) + table[index + w + 1] * fx
     out = top * (1 - fy) + bottom * fy

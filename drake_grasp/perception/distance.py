@@ -52,8 +52,9 @@ class SignedDistance:
         grad_v = cv2.Sobel(self.field, cv2.CV_64F, 0, 1, ksize=1, scale=0.5,
                            borderType=cv2.BORDER_REPLICATE)
         self.shape = self.field.shape
-        # The field and its gradient side by side, flat, for one gather per corner.
-        self._stacked = np.ascontiguousarray(
+        #: The field and its gradient side by side (h w, 3), flat, for one gather per
+        #: corner (:func:`sample_table`).
+        self.table = np.ascontiguousarray(
             np.stack([self.field, grad_u, grad_v], axis=-1).reshape(-1, 3))
 
     def sample(self, uv: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
@@ -67,14 +68,15 @@ class SignedDistance:
         uv = np.asarray(uv, dtype=float)
         if uv.ndim != 2 or uv.shape[1] != 2 or not np.all(np.isfinite(uv)):
             raise ValueError(f"uv must be finite points (N, 2); got shape {uv.shape}")
-        return _sample(self._stacked, self.shape[1], self.shape[0], self.u0, self.v0,
+        return sample_table(self.table, self.shape[1], self.shape[0], self.u0, self.v0,
                        np.ascontiguousarray(uv))
 
 
 @compiled
-def _sample(table: np.ndarray, w: int, h: int, u0: int, v0: int, uv: np.ndarray
-            ) -> tuple[np.ndarray, np.ndarray]:
-    """:meth:`SignedDistance.sample`, compiled: ``table`` the field and its gradient
+def sample_table(table: np.ndarray, w: int, h: int, u0: int, v0: int, uv: np.ndarray
+                 ) -> tuple[np.ndarray, np.ndarray]:
+    """:meth:`SignedDistance.sample`, compiled (and callable from other kernels):
+    ``table`` the field and its gradient
     (h w, 3) on a window w wide and h high whose corner is the image's (u0, v0). Beyond
     the window, the distance to it is added and the gradient points away from it."""
     value = np.empty(len(uv))

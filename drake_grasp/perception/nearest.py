@@ -91,4 +91,37 @@ def _nearest_within(points: np.ndarray, queries: np.ndarray, reach: float
     return index, distance
 
 
-__all__ = ["nearest_within"]
+def neighbour_spacing(points: np.ndarray, queries: np.ndarray) -> np.ndarray:
+    """For each of ``queries`` (M, 2), each one of ``points`` (N, 2, N >= 2), the
+    distance to its nearest neighbour among the others (the second smallest distance to
+    ``points``, as a k-d tree's query with k=2 gives it): how far apart a model's outline
+    samples lie. One pass over the points a query, which for a few hundred points is
+    several times faster than building a k-d tree (``benchmarks/bench_kernels.py``)."""
+    points = np.ascontiguousarray(points, dtype=float)
+    queries = np.ascontiguousarray(queries, dtype=float)
+    if points.ndim != 2 or points.shape[1] != 2 or queries.ndim != 2 or queries.shape[1] != 2:
+        raise ValueError(f"points and queries must be (N, 2); got {points.shape} and "
+                         f"{queries.shape}")
+    if len(points) < 2:
+        raise ValueError(f"points must hold at least 2; got {len(points)}")
+    return _neighbour_spacing(points, queries)
+
+
+@compiled
+def _neighbour_spacing(points: np.ndarray, queries: np.ndarray) -> np.ndarray:
+    """:func:`neighbour_spacing`, compiled."""
+    out = np.empty(len(queries))
+    for q in range(len(queries)):
+        first = second = np.inf
+        for k in range(len(points)):
+            du, dv = points[k, 0] - queries[q, 0], points[k, 1] - queries[q, 1]
+            squared = du * du + dv * dv
+            if squared < first:
+                first, second = squared, first
+            elif squared < second:
+                second = squared
+        out[q] = np.sqrt(second)
+    return out
+
+
+__all__ = ["nearest_within", "neighbour_spacing"]

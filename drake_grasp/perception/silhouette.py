@@ -92,9 +92,10 @@ def _outline_tangents(vertices: np.ndarray, edge_vertices: np.ndarray,
 
 
 @compiled
-def _image_normals(a: np.ndarray, b: np.ndarray, front: np.ndarray) -> np.ndarray:
+def edge_normals(a: np.ndarray, b: np.ndarray, front: np.ndarray) -> np.ndarray:
     """Unit normals (N, 2) of projected edges from a to b (N, 2), away from the
-    projected ``front`` vertices (:meth:`SilhouetteModel.image_normals`)."""
+    projected ``front`` vertices (:meth:`SilhouetteModel.image_normals`); compiled, and
+    callable from other kernels."""
     normal = np.empty_like(a)
     for k in range(len(a)):
         nu, nv = b[k, 1] - a[k, 1], a[k, 0] - b[k, 0]
@@ -294,7 +295,7 @@ class SilhouetteModel:
         ends = self.edge_vertices[self.sample_edges[samples]]
         a, b, c = project(self.vertices[np.concatenate([ends[:, 0], ends[:, 1], front])]
                           ).reshape(3, len(samples), 2)
-        return _image_normals(a, b, c)
+        return edge_normals(a, b, c)
 
     def outline_tangents(self, samples: np.ndarray, front: np.ndarray,
                          camera_O: ArrayLike) -> np.ndarray:

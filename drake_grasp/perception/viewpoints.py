@@ -19,10 +19,9 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from ..objects import cache_directory, read_cached, write_cached
-from .nearest import nearest_within
+from .nearest import nearest_within, neighbour_spacing
 from .silhouette import Projection, SilhouetteModel
 
 #: How near (px) the nearest viewpoint's outline a contour sample of a non-convex model
@@ -130,7 +129,7 @@ def exact_outline(model: SilhouetteModel, viewpoints: Viewpoints, camera_O: np.n
             [n, 2 * n, 2 * n + m, 2 * n + 2 * m])
         along = ahead - near
         along /= np.maximum(np.linalg.norm(along, axis=1, keepdims=True), 1e-12)
-        spacing = float(np.median(cKDTree(near).query(near, k=2)[0][:, 1]))
+        spacing = float(np.median(neighbour_spacing(near, near)))
         direction = end - start
         direction /= np.maximum(np.linalg.norm(direction, axis=1, keepdims=True), 1e-12)
         # Within max(OUTLINE_REACH, spacing) px of a viewpoint point, that one included.

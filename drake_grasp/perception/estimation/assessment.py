@@ -5,10 +5,9 @@ from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from ...cga import Motor, from_matrix, normalize_motor, to_matrix
-from ..nearest import nearest_within
+from ..nearest import nearest_within, neighbour_spacing
 from .config import EstimatorConfig
 from .lines import LineFit
 from .residuals import Fit, FitOptions, OutlineResiduals
@@ -222,7 +221,7 @@ class Assessor:
             reach = self.config.consistency_reach
             if sparse:
                 some = uv[::max(1, len(uv) // 32)]
-                reach += 0.5 * float(np.median(cKDTree(uv).query(some, k=2)[0][:, 1]))
+                reach += 0.5 * float(np.median(neighbour_spacing(uv, some)))
             nearest, _ = nearest_within(uv, pixels, reach)
             near = np.flatnonzero(nearest >= 0)
             signed = np.sum(normals[nearest[near]] * (pixels[near] - uv[nearest[near]]), axis=1)

@@ -32,7 +32,7 @@ from ..rig import StereoRigParams
 from ..silhouette import Projection, SilhouetteModel
 from ..viewpoints import Viewpoints, exact_outline, interior_edges
 from .config import EstimatorConfig
-from .residuals import huber_weights, pixel_jacobian
+from .residuals import huber_weights, jacobian_rows
 from .views import project
 
 #: Regula-falsi steps that refine each line's crossing.
@@ -339,6 +339,62 @@ def crossings(masks: np.ndarray, u: np.ndarray, v: np.ndarray, nu: np.ndarray,
     return _crossings(masks, *lines, layer, float(half_length))
 
 
+@compiled
+def _line_terms(masks: np.ndarray, u: np.ndarray, v: np.ndarray, nu: np.ndarray,
+                nv: np.ndarray, layer: np.ndarray, half_length: float, points: np.ndarray,
+                local: np.ndarray, z: np.ndarray, columns: np.ndarray, focal: float,
+                side_weight: float) -> tuple[np.ndarray, ...]:
+    """:meth:`LineTracker.evaluate`'s lines, compiled: of the points (u, v) with unit
+    normals (nu, nv) in their cameras ``layer``, at rig-frame ``points`` (camera-frame
+    ``local``, depths z), and their bias ``columns`` (n, b): the lines that cross the
+    mask's outline (:func:`crossings`), the crossings' distances, the twist's Jacobian
+    rows (:func:`~.residuals.pixel_jacobian`), and what is minimised with its Jacobian
+    in the twist and the bias: the residuals, then, with a ``side_weight``, the pixel
+    centres either side of each crossing that lie on the wrong side of the model's
+    outline, by how far (those half a pixel in, then those half a pixel out)."""
+    found, edge = _crossings(masks, u, v, nu, nv, layer, half_length)
+    k, b = len(found), columns.shape[1]
+    normals = np.empty((k, 2))
+    for j in range(k):
+        normals[j, 0], normals[j, 1] = nu[found[j]], nv[found[j]]
+    row = jacobian_rows(normals, points[found], local[found], z[found], focal)
+    full = np.empty((k, 6 + b))
+    full[:, :6] = row
+    full[:, 6:] = columns[found]
+    h, w = masks.shape[1], masks.shape[2]
+    sides = np.zeros((2, k))
+    count = k
+    if side_weight > 0:
+        for a, along in enumerate((-0.5, 0.5)):
+            for j in range(k):
+                p = found[j]
+                pu = min(max(int(np.rint(u[p] + (edge[j] + along) * nu[p])), 0), w - 1)
+                pv = min(max(int(np.rint(v[p] + (edge[j] + along) * nv[p])), 0), h - 1)
+                side = 1.0 if masks[layer[p], pv, pu] > 0 else -1.0
+                signed = side * ((pu - u[p]) * nu[p] + (pv - v[p]) * nv[p])
+                if signed > 0:
+                    sides[a, j] = side
+                    count += 1
+    errors = np.empty(count)
+    jacobian = np.empty((count, 6 + b))
+    errors[:k] = -edge
+    jacobian[:k] = full
+    m = k
+    for a, along in enumerate((-0.5, 0.5)):
+        for j in range(k):
+            side = sides[a, j]
+            if side == 0.0:
+                continue
+            p = found[j]
+            pu = min(max(int(np.rint(u[p] + (edge[j] + along) * nu[p])), 0), w - 1)
+            pv = min(max(int(np.rint(v[p] + (edge[j] + along) * nv[p])), 0), h - 1)
+            errors[m] = side_weight * (side * ((pu - u[p]) * nu[p] + (pv - v[p]) * nv[p]))
+            for c in range(6 + b):
+                jacobian[m, c] = -side_weight * side * full[j, c]
+            m += 1
+    return found, edge, row, errors, jacobian
+
+
 def _revisited(visited: list[tuple[Motor, LineFit]], M: Motor, fit: LineFit, settle: float
                ) -> list[tuple[Motor, LineFit]] | None:
     """The cycle Gauss-Newton has entered at the finest scale, if M (whose lines are
@@ -457,26 +513,13 @@ class LineTracker:
         columns = bias.columns(camera, nu, nv)
         u, v = bias.moved(u, v, nu, nv, camera, columns)
         in_image = (camera, np.stack([u, v], axis=1), np.stack([nu, nv], axis=1))
-        found, edge = crossings(cameras.masks, u, v, nu, nv, camera, half_length)
-        camera, u, v, nu, nv = camera[found], u[found], v[found], nu[found], nv[found]
-        index = keep[found]
-        row = pixel_jacobian(in_image[2][found], points[index], local[index], z[index],
-                             rig.focal)
-        columns = columns[found]
-        full = np.hstack([row, columns])
-        errors, jacobian = [-edge], [full]
-        weight = config.consistency_weight
-        if finest and weight > 0:
-            for along in (-0.5, 0.5):
-                pu = np.clip(np.round(u + (edge + along) * nu).astype(np.intp), 0, w - 1)
-                pv = np.clip(np.round(v + (edge + along) * nv).astype(np.intp), 0, h - 1)
-                side = np.where(cameras.masks[camera, pv, pu] > 0, 1.0, -1.0)
-                signed = side * ((pu - u) * nu + (pv - v) * nv)
-                wrong = signed > 0
-                errors.append(weight * signed[wrong])
-                jacobian.append(-weight * side[wrong, None] * full[wrong])
-        return LineFit(-edge, row, columns, np.concatenate(errors), np.concatenate(jacobian),
-                       lines, off_image, occluded, in_image, found, bias)
+        index = keep
+        found, edge, row, errors, jacobian = _line_terms(
+            cameras.masks, u, v, nu, nv, camera, float(half_length), points[index],
+            local[index], z[index], columns, float(rig.focal),
+            config.consistency_weight if finest else 0.0)
+        return LineFit(-edge, row, columns[found], errors, jacobian, lines, off_image, occluded,
+                       in_image, found, bias)
 
     def track(self, M: Motor, masks: list[np.ndarray], hidden: list[np.ndarray | None],
               biases: tuple[str, ...] = ()) -> tuple[Motor, LineFit, int]:

@@ -4,14 +4,17 @@ a = (∂π/∂P)ᵀ ∇d, for a twist ξ = (ω, v) of the object in the rig fram
 side of the fit (the consistency residuals)."""
 
 from dataclasses import dataclass
+from functools import lru_cache
+from typing import NamedTuple
 
 import numpy as np
 
 from ...cga import Motor, to_matrix
 from ..compiled import compiled
+from ..distance import sample_table
 from ..nearest import nearest_within
 from ..rig import StereoRigParams
-from ..silhouette import SilhouetteModel
+from ..silhouette import SilhouetteModel, edge_normals
 from .config import EstimatorConfig
 from .views import View, project
 
@@ -75,16 +78,16 @@ def pixel_jacobian(direction: np.ndarray, points: np.ndarray, local: np.ndarray,
     """Rows (N, 6) of d(direction · uv)/dξ for rig-frame points (N, 3), at camera-frame
     points ``local`` of depth z: the pinhole Jacobian along a pixel direction (N, 2),
     a, times [P × a, a]."""
-    return _pixel_jacobian(np.ascontiguousarray(direction, dtype=float),
+    return jacobian_rows(np.ascontiguousarray(direction, dtype=float),
                            np.ascontiguousarray(points, dtype=float),
                            np.ascontiguousarray(local, dtype=float),
                            np.ascontiguousarray(z, dtype=float), float(focal))
 
 
 @compiled
-def _pixel_jacobian(direction: np.ndarray, points: np.ndarray, local: np.ndarray,
-                    z: np.ndarray, focal: float) -> np.ndarray:
-    """:func:`pixel_jacobian`, compiled."""
+def jacobian_rows(direction: np.ndarray, points: np.ndarray, local: np.ndarray,
+                  z: np.ndarray, focal: float) -> np.ndarray:
+    """:func:`pixel_jacobian`, compiled (and callable from other kernels)."""
     rows = np.empty((len(z), 6))
     for k in range(len(z)):
         a0, a1 = direction[k, 0] * focal / z[k], direction[k, 1] * focal / z[k]
@@ -139,53 +142,37 @@ class OutlineResiduals:
             frozen, pairs = frozen
         interior = []
         for k, view in enumerate(views):
-            def projected(points_O, offset=view.offset):
-                return project(rig, points_O @ R.T + t, offset)[0]
-
             if frozen is not None:
                 samples, front = frozen[k]
-                points = model.points[samples] @ R.T + t
-                uv, local, z = project(rig, points, view.offset)
             else:
                 samples, front = model.contour(R.T @ ([view.offset, 0.0, 0.0] - t))
                 if options.stride is not None and len(samples) > options.stride:
-                    pick = np.linspace(0, len(samples) - 1, options.stride).astype(int)
+                    pick = _picks(len(samples), options.stride)
                     samples, front = samples[pick], front[pick]
-                points = model.points[samples] @ R.T + t
-                uv, local, z = project(rig, points, view.offset)
                 if not model.convex and options.outline:
                     edges = model.sample_edges[samples]
                     if reuse is not None and reuse.interior is not None:
                         keep = ~np.isin(edges, reuse.interior[k])
                     else:
+                        def projected(points_O, offset=view.offset):
+                            return project(rig, points_O @ R.T + t, offset)[0]
+
+                        uv = projected(model.points[samples])
                         keep = model.outline(samples, front, uv, projected, (h, w))
                     interior.append(np.unique(edges[~keep]))
                     samples, front = samples[keep], front[keep]
-                    points, uv, local, z = points[keep], uv[keep], local[keep], z[keep]
             used.append((samples, front))
-            b = config.border_px
-            inside = ((z > 1e-3) & (uv[:, 0] >= b) & (uv[:, 1] >= b) & (uv[:, 0] <= w - 1 - b)
-                      & (uv[:, 1] <= h - 1 - b))
-            off_image += int(np.count_nonzero(~inside))
-            if view.hidden is not None:
-                pixel = np.round(uv[inside]).astype(int)
-                hidden = np.zeros(len(uv), dtype=bool)
-                hidden[np.flatnonzero(inside)] = view.hidden[pixel[:, 1], pixel[:, 0]]
-                occluded += int(np.count_nonzero(hidden))
-                inside &= ~hidden
-            samples, front = samples[inside], front[inside]
-            points, uv, local, z = points[inside], uv[inside], local[inside], z[inside]
-            value, gradient = view.distance.sample(uv)
-            residuals.append(value)
-            errors.append(value)
-            visible += len(value)
+            seen = self.seen(T, view, samples, front, jacobian, options.consistency)
+            off_image += seen.off_image
+            occluded += seen.occluded
+            residuals.append(seen.value)
+            errors.append(seen.value)
+            visible += len(seen.value)
             if jacobian:
-                jacobians.append(pixel_jacobian(gradient, points, local, z, rig.focal))
-            if options.consistency and len(uv) >= 3:
-                normals = model.image_normals(samples, front, projected)
+                jacobians.append(seen.rows)
+            if options.consistency and len(seen.uv) >= 3:
                 error, rows, pair = self.consistency(
-                    view, samples, uv, normals, points, local, z, jacobian,
-                    None if pairs is None else pairs[k])
+                    view, samples[seen.keep], seen, jacobian, None if pairs is None else pairs[k])
                 found_pairs.append(pair)
                 errors.append(error)
                 if jacobian:
@@ -198,15 +185,33 @@ class OutlineResiduals:
             else None
         total = visible + off_image
         delta = config.huber_px
-        cost = ((np.sum(huber(e, delta)) + off_image * huber(np.array([config.off_image_px]),
-                                                             delta)[0])
-                / max(total, 1)) if total else np.inf
+        off = config.off_image_px
+        off_cost = 0.5 * off * off if off <= delta else delta * (off - 0.5 * delta)
+        cost = (float(np.sum(huber(e, delta))) + off_image * off_cost) / total if total \
+            else np.inf
         return Fit(r, e, J, cost, visible, off_image, occluded, (used, found_pairs),
                    interior if len(interior) == len(views) else None)
 
-    def consistency(self, view: View, samples: np.ndarray, uv: np.ndarray,
-                    normals: np.ndarray, points: np.ndarray, local: np.ndarray,
-                    z: np.ndarray, jacobian: bool,
+    def seen(self, T: np.ndarray, view: View, samples: np.ndarray, front: np.ndarray,
+             jacobian: bool, normals: bool) -> "Seen":
+        """The contour ``samples`` (with their ``front`` vertices, :meth:`~..silhouette.
+        SilhouetteModel.contour`) that ``view``'s camera sees with the object at T (4x4,
+        rig frame): those in front of it, ``border_px`` inside the image and not on hidden
+        pixels; their signed distances, Jacobian rows (if ``jacobian``) and outline
+        normals (if ``normals``, :meth:`~..silhouette.SilhouetteModel.image_normals`).
+        One compiled pass (:func:`_seen`)."""
+        model, rig, distance = self.model, self.rig, view.distance
+        cx, cy = rig.principal_point
+        hidden = _NO_PIXELS if view.hidden is None else view.hidden
+        return Seen(*_seen(model.points, model.vertices, model.edge_vertices,
+                           model.sample_edges, np.asarray(samples, dtype=np.intp),
+                           np.asarray(front, dtype=np.intp), np.ascontiguousarray(T),
+                           float(view.offset), float(rig.focal), float(cx), float(cy),
+                           int(rig.width), int(rig.height), float(self.config.border_px),
+                           hidden, view.hidden is not None, distance.table, distance.shape[1],
+                           distance.shape[0], distance.u0, distance.v0, jacobian, normals))
+
+    def consistency(self, view: View, samples: np.ndarray, seen: "Seen", jacobian: bool,
                     pairs: tuple | None = None) -> tuple[np.ndarray, np.ndarray | None, tuple]:
         """The mask's side of the fit: each pixel centre next to the mask's outline
         must lie on its own side of the projected model's outline.
@@ -217,17 +222,18 @@ class OutlineResiduals:
         is measured against the nearest model sample's tangent line, d = n · (p - q),
         and only pixels on the wrong side count, by how far they are on it (times
         ``consistency_weight``). Pixels farther than ``consistency_reach`` px from every
-        sample (hidden parts) are left out. ``pairs`` (outline pixel indices, sample ids)
-        from an earlier call are reused instead of a new nearest-sample search, as the
-        frozen contour of a trial step is.
+        sample (hidden parts) are left out. ``samples`` are the ids of the ``seen``
+        samples (:meth:`seen`, with their normals). ``pairs`` (outline pixel indices,
+        sample ids) from an earlier call are reused instead of a new nearest-sample
+        search, as the frozen contour of a trial step is.
 
         Returns
         -------
         (errors, rows, pairs)
         """
-        weight = self.config.consistency_weight
         if pairs is None:
-            nearest, _ = nearest_within(uv, view.outline_pixels, self.config.consistency_reach)
+            nearest, _ = nearest_within(seen.uv, view.outline_pixels,
+                                        self.config.consistency_reach)
             pixel = np.flatnonzero(nearest >= 0)
             index = nearest[pixel]
             pairs = (pixel, samples[index])
@@ -236,16 +242,117 @@ class OutlineResiduals:
             index = np.searchsorted(samples, ids)
             found = (index < len(samples)) & (samples[np.minimum(index, len(samples) - 1)] == ids)
             pixel, index = pixel[found], index[found]
-        pixels, sides = view.outline_pixels[pixel], view.outline_sides[pixel]
-        signed = np.sum(normals[index] * (pixels - uv[index]), axis=1)     # > 0: outside
-        wrong = sides * signed > 0
-        error = weight * (sides * signed)[wrong]
-        if not jacobian:
-            return error, None, pairs
-        i = index[wrong]
-        rows = pixel_jacobian(normals[i], points[i], local[i], z[i], self.rig.focal)
-        return error, -weight * sides[wrong, None] * rows, pairs
+        error, rows = _consistency(pixel, index, view.outline_pixels, view.outline_sides,
+                                   seen.normals, seen.uv, seen.points, seen.local, seen.z,
+                                   float(self.rig.focal), float(self.config.consistency_weight),
+                                   jacobian)
+        return error, rows if jacobian else None, pairs
 
 
-__all__ = ["FitOptions", "Fit", "OutlineResiduals", "huber", "huber_weights",
-           "pixel_jacobian"]
+class Seen(NamedTuple):
+    """The contour samples a camera sees, from :meth:`OutlineResiduals.seen`."""
+
+    keep: np.ndarray               # (k,) which of the samples given are seen
+    value: np.ndarray              # (k,) their signed distances (px) to the mask's outline
+    rows: np.ndarray               # (k, 6) their Jacobian; (0, 6) when not asked for
+    uv: np.ndarray                 # (k, 2) pixels
+    points: np.ndarray             # (k, 3) in the rig frame
+    local: np.ndarray              # (k, 3) in the camera's frame
+    z: np.ndarray                  # (k,) depths
+    normals: np.ndarray            # (k, 2) outline normals; (0, 2) when not asked for
+    off_image: int                 # samples behind the camera or off the image
+    occluded: int                  # samples on hidden pixels
+
+
+#: The hidden pixels of a view with no occluders.
+_NO_PIXELS = np.zeros((1, 1), dtype=bool)
+
+
+@lru_cache(maxsize=4096)
+def _picks(count: int, stride: int) -> np.ndarray:
+    """The ``stride`` of ``count`` contour samples a strided evaluation keeps, evenly
+    spaced from the first to the last."""
+    return np.linspace(0, count - 1, stride).astype(int)
+
+
+@compiled
+def _seen(points_O: np.ndarray, vertices: np.ndarray, edge_vertices: np.ndarray,
+          sample_edges: np.ndarray, samples: np.ndarray, front: np.ndarray, T: np.ndarray,
+          offset: float, focal: float, cx: float, cy: float, width: int, height: int,
+          border: float, hidden: np.ndarray, any_hidden: bool, table: np.ndarray,
+          table_width: int, table_height: int, u0: int, v0: int, jacobian: bool,
+          with_normals: bool) -> tuple:
+    """:meth:`OutlineResiduals.seen`, compiled: the fields of :class:`Seen`."""
+    n = len(samples)
+    keep = np.empty(n, dtype=np.intp)
+    uv, points, local, z = np.empty((n, 2)), np.empty((n, 3)), np.empty((n, 3)), np.empty(n)
+    off_image = occluded = k = 0
+    for i in range(n):
+        p = points_O[samples[i]]
+        x = T[0, 0] * p[0] + T[0, 1] * p[1] + T[0, 2] * p[2] + T[0, 3]
+        y = T[1, 0] * p[0] + T[1, 1] * p[1] + T[1, 2] * p[2] + T[1, 3]
+        depth = T[2, 0] * p[0] + T[2, 1] * p[1] + T[2, 2] * p[2] + T[2, 3]
+        u, v = focal * (x - offset) / depth + cx, focal * y / depth + cy
+        if not (depth > 1e-3 and u >= border and v >= border and u <= width - 1 - border
+                and v <= height - 1 - border):
+            off_image += 1
+            continue
+        if any_hidden and hidden[int(np.rint(v)), int(np.rint(u))]:
+            occluded += 1
+            continue
+        keep[k] = i
+        uv[k, 0], uv[k, 1] = u, v
+        points[k, 0], points[k, 1], points[k, 2] = x, y, depth
+        local[k, 0], local[k, 1], local[k, 2] = x - offset, y, depth
+        z[k] = depth
+        k += 1
+    keep, uv, points, local, z = keep[:k], uv[:k], points[:k], local[:k], z[:k]
+    value, gradient = sample_table(table, table_width, table_height, u0, v0, uv)
+    rows = jacobian_rows(gradient, points, local, z, focal) if jacobian else np.empty((0, 6))
+    normals = np.empty((0, 2))
+    if with_normals:
+        ends = np.empty((3, k, 2))
+        for j in range(k):
+            edge = sample_edges[samples[keep[j]]]
+            corners = (edge_vertices[edge, 0], edge_vertices[edge, 1], front[keep[j]])
+            for c in range(3):
+                q = vertices[corners[c]]
+                x = T[0, 0] * q[0] + T[0, 1] * q[1] + T[0, 2] * q[2] + T[0, 3] - offset
+                y = T[1, 0] * q[0] + T[1, 1] * q[1] + T[1, 2] * q[2] + T[1, 3]
+                depth = T[2, 0] * q[0] + T[2, 1] * q[1] + T[2, 2] * q[2] + T[2, 3]
+                ends[c, j, 0], ends[c, j, 1] = focal * x / depth + cx, focal * y / depth + cy
+        normals = edge_normals(ends[0], ends[1], ends[2])
+    return keep, value, rows, uv, points, local, z, normals, off_image, occluded
+
+
+@compiled
+def _consistency(pixel: np.ndarray, index: np.ndarray, outline_pixels: np.ndarray,
+                 outline_sides: np.ndarray, normals: np.ndarray, uv: np.ndarray,
+                 points: np.ndarray, local: np.ndarray, z: np.ndarray, focal: float,
+                 weight: float, jacobian: bool) -> tuple[np.ndarray, np.ndarray]:
+    """:meth:`OutlineResiduals.consistency`'s errors and rows of the (outline pixel,
+    seen sample) pairs ``pixel``, ``index``, compiled."""
+    wrong = np.empty(len(pixel), dtype=np.intp)
+    error = np.empty(len(pixel))
+    count = 0
+    for j in range(len(pixel)):
+        q, s = pixel[j], index[j]
+        signed = (normals[s, 0] * (outline_pixels[q, 0] - uv[s, 0])
+                  + normals[s, 1] * (outline_pixels[q, 1] - uv[s, 1]))     # > 0: outside
+        if outline_sides[q] * signed > 0:
+            wrong[count] = j
+            error[count] = weight * (outline_sides[q] * signed)
+            count += 1
+    if not jacobian:
+        return error[:count], np.empty((0, 6))
+    which = index[wrong[:count]]
+    rows = jacobian_rows(normals[which], points[which], local[which], z[which], focal)
+    for j in range(count):
+        factor = -weight * outline_sides[pixel[wrong[j]]]
+        for c in range(6):
+            rows[j, c] = factor * rows[j, c]
+    return error[:count], rows
+
+
+__all__ = ["FitOptions", "Fit", "OutlineResiduals", "Seen", "huber", "huber_weights",
+           "jacobian_rows", "pixel_jacobian"]
