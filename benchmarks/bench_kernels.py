@@ -18,9 +18,21 @@ at a seeded pose, beside a peer in the same run:
   colour mask       segment_by_color of the noisy colour image (Gaussian noise of 2 of
                     255); the peer labels the components of the whole image instead of
                     the box round the pixels in range
+  camera's samples  the contour fit's pass over one camera (OutlineResiduals.seen): the
+                    contour samples it sees, their signed distances, Jacobian rows and
+                    outline normals; the peer projects, tests, samples and differentiates
+                    them in numpy
+  mask side         the contour fit's mask-side terms of those samples and the mask's
+                    outline pixels paired with them; numpy peer
+  line terms        the 200 lines' crossings, Jacobian rows and mask-side terms at the
+                    finest scale (lines._line_terms); the peer is numpy's crossings
+                    above, the rows and the side terms in numpy
+  spacing           the outline points' median spacing, from every 6th of them
+                    (nearest.neighbour_spacing); the peer builds and queries
+                    scipy.spatial.cKDTree with k=2
 
-Every pair's results are checked equal (the same indices and values to 1e-12) before
-they are timed. The compile itself is paid once per machine: Numba caches the machine
+Every pair's results are checked equal (the same indices, and values to 1e-12 of their
+size) before they are timed. The compile itself is paid once per machine: Numba caches the machine
 code beside the modules (or in NUMBA_CACHE_DIR). `first calls` times a fresh process's
 first cold start and first tracked fit of the bottle twice, with an empty cache
 directory and then with the cache that run left.
@@ -49,9 +61,10 @@ from drake_grasp.objects.sdf import DEFAULT_COLOR
 from drake_grasp.perception import StereoRigParams, segment_by_color, segment_by_label
 from drake_grasp.perception import PoseEstimator
 from drake_grasp.perception.distance import SignedDistance
-from drake_grasp.perception.estimation.lines import _FALSI_STEPS, _SAMPLES_PER_SIDE, crossings
-from drake_grasp.perception.estimation.views import outline_pixels
-from drake_grasp.perception.nearest import nearest_within
+from drake_grasp.perception.estimation.lines import (_FALSI_STEPS, _SAMPLES_PER_SIDE,
+                                                     _line_terms, crossings)
+from drake_grasp.perception.estimation.views import outline_pixels, views_of
+from drake_grasp.perception.nearest import nearest_within, neighbour_spacing
 from drake_grasp.perception.poses import random_pose_in_view
 from drake_grasp.perception.render import StereoRenderer
 from drake_grasp.perception.viewpoints import exact_outline
@@ -136,6 +149,73 @@ def numpy_sample(distance, uv):
     return value, gradient
 
 
+def numpy_rows(direction, points, local, focal):
+    """The pinhole Jacobian along pixel directions, times [P × a, a], in numpy."""
+    z = local[:, 2]
+    a = np.stack([direction[:, 0] * focal / z, direction[:, 1] * focal / z,
+                  -(direction[:, 0] * local[:, 0] + direction[:, 1] * local[:, 1]) * focal
+                  / z**2], axis=1)
+    return np.hstack([np.cross(points, a), a])
+
+
+def numpy_seen(model, rig, view, samples, front, T, border):
+    """OutlineResiduals.seen in numpy (no hidden pixels): the fields it compares."""
+    def project(points_O):
+        points = points_O @ T[:3, :3].T + T[:3, 3]
+        local = points - [view.offset, 0.0, 0.0]
+        uv = rig.focal * local[:, :2] / local[:, 2:3] + rig.principal_point
+        return uv, points, local
+
+    uv, points, local = project(model.points[samples])
+    inside = np.flatnonzero((local[:, 2] > 1e-3) & np.all(uv >= border, axis=1)
+                            & (uv[:, 0] <= rig.width - 1 - border)
+                            & (uv[:, 1] <= rig.height - 1 - border))
+    uv, points, local = uv[inside], points[inside], local[inside]
+    value, gradient = numpy_sample(view.distance, uv)
+    ends = model.edge_vertices[model.sample_edges[samples[inside]]]
+    a, b, c = (project(model.vertices[k])[0] for k in (ends[:, 0], ends[:, 1], front[inside]))
+    normal = np.stack([b[:, 1] - a[:, 1], a[:, 0] - b[:, 0]], axis=1)
+    normal /= np.maximum(np.linalg.norm(normal, axis=1, keepdims=True), 1e-12)
+    normal *= np.where(np.sum((c - a) * normal, axis=1) > 0, -1.0, 1.0)[:, None]
+    return inside, value, numpy_rows(gradient, points, local, rig.focal), uv, normal
+
+
+def numpy_side(pixel, index, pixels, sides, seen, focal, weight):
+    """OutlineResiduals.consistency's terms of given pairs, in numpy."""
+    signed = np.sum(seen.normals[index] * (pixels[pixel] - seen.uv[index]), axis=1)
+    wrong = sides[pixel] * signed > 0
+    i = index[wrong]
+    rows = numpy_rows(seen.normals[i], seen.points[i], seen.local[i], focal)
+    return weight * (sides[pixel] * signed)[wrong], -weight * sides[pixel][wrong, None] * rows
+
+
+def numpy_line_terms(masks, u, v, nu, nv, layer, points, local, focal, weight):
+    """lines._line_terms in numpy (no bias): crossings, rows, errors and Jacobian."""
+    found, edge = numpy_crossings(masks, u, v, nu, nv, layer, 5.0)
+    u, v, nu, nv, layer = u[found], v[found], nu[found], nv[found], layer[found]
+    rows = numpy_rows(np.stack([nu, nv], axis=1), points[found], local[found], focal)
+    errors, jacobian = [-edge], [rows]
+    h, w = masks.shape[1:]
+    for along in (-0.5, 0.5):
+        pu = np.clip(np.round(u + (edge + along) * nu).astype(np.intp), 0, w - 1)
+        pv = np.clip(np.round(v + (edge + along) * nv).astype(np.intp), 0, h - 1)
+        side = np.where(masks[layer, pv, pu] > 0, 1.0, -1.0)
+        signed = side * ((pu - u) * nu + (pv - v) * nv)
+        wrong = signed > 0
+        errors.append(weight * signed[wrong])
+        jacobian.append(-weight * side[wrong, None] * rows[wrong])
+    return found, edge, rows, np.concatenate(errors), np.concatenate(jacobian)
+
+
+def seen_fields(seen):
+    """The fields of OutlineResiduals.seen that numpy_seen gives."""
+    return seen.keep, seen.value, seen.rows, seen.uv, seen.normals
+
+
+def tree_spacing(points, queries):
+    return cKDTree(points).query(queries, k=2)[0][:, 1]
+
+
 def tree_nearest(points, queries, reach):
     distance, index = cKDTree(points).query(queries)
     near = distance < reach
@@ -195,7 +275,7 @@ def same(a, b):
     if isinstance(a, tuple):
         return all(same(x, y) for x, y in zip(a, b))
     a, b = np.asarray(a), np.asarray(b)
-    return a.shape == b.shape and bool(np.allclose(a, b, rtol=0, atol=1e-12))
+    return a.shape == b.shape and bool(np.allclose(a, b, rtol=1e-12, atol=1e-12))
 
 
 def main(argv=None):
@@ -231,6 +311,15 @@ def main(argv=None):
         noisy[..., :3] += rng.normal(0.0, 2.0, noisy[..., :3].shape)
         noisy = np.clip(np.round(noisy), 0, 255).astype(np.uint8)
         thinned = np.linspace(0, len(samples) - 1, min(200, len(samples))).round().astype(int)
+        residuals, config = estimator.residuals, estimator.config
+        view = views_of(rig, masks, [None, None], config.border_px)[0]
+        seen = residuals.seen(T, view, samples, front, True, True)
+        pairs = nearest_within(seen.uv, view.outline_pixels, config.consistency_reach)[0]
+        pixel = np.flatnonzero(pairs >= 0)
+        index = pairs[pixel]
+        local = points @ T[:3, :3].T + T[:3, 3]
+        inward = -normal           # lines from outside the mask, as a tracker's often are
+        line_inputs = (stacked, uv[:, 0], uv[:, 1], inward[:, 0], inward[:, 1], layer)
         cases = [
             ("crossings", lambda: crossings(stacked, uv[:, 0], uv[:, 1], normal[:, 0],
                                             normal[:, 1], layer, 10.0),
@@ -244,6 +333,21 @@ def main(argv=None):
             ("nearest within", lambda: nearest_within(uv, pixels, 3.0),
              lambda: tree_nearest(uv, pixels, 3.0)),
             ("colour mask", lambda: segment_by_color(noisy), lambda: whole_image_labels(noisy)),
+            ("camera's samples",
+             lambda: seen_fields(residuals.seen(T, view, samples, front, True, True)),
+             lambda: numpy_seen(model, rig, view, samples, front, T, config.border_px)),
+            ("mask side",
+             lambda: residuals.consistency(view, samples[seen.keep], seen, True,
+                                           (pixel, samples[seen.keep][index]))[:2],
+             lambda: numpy_side(pixel, index, view.outline_pixels, view.outline_sides, seen,
+                                rig.focal, config.consistency_weight)),
+            ("line terms",
+             lambda: _line_terms(*line_inputs, 5.0, local, local, local[:, 2].copy(),
+                                 np.zeros((len(uv), 0)), rig.focal, config.consistency_weight),
+             lambda: numpy_line_terms(*line_inputs, local, local, rig.focal,
+                                      config.consistency_weight)),
+            ("spacing", lambda: np.median(neighbour_spacing(uv, uv[::6])),
+             lambda: np.median(tree_spacing(uv, uv[::6]))),
         ]
         for name, ours, peer in cases:
             equal = same(ours(), peer())

@@ -107,6 +107,30 @@ def edge_normals(a: np.ndarray, b: np.ndarray, front: np.ndarray) -> np.ndarray:
     return normal
 
 
+@compiled
+def _on_raster(raster: np.ndarray, scale: float, low: np.ndarray, u: float, v: float) -> bool:
+    """Whether the pixel of ``raster`` (``scale`` times finer than the image, its [0, 0]
+    at image pixel ``low``) nearest the image point (u, v) is on the projected solid."""
+    pu = int(np.rint(scale * (u - low[0])))
+    pv = int(np.rint(scale * (v - low[1])))
+    return 0 <= pu < raster.shape[1] and 0 <= pv < raster.shape[0] and raster[pv, pu]
+
+
+@compiled
+def _probed(samples_uv: np.ndarray, normal: np.ndarray, probe: float, scale: float,
+            low: np.ndarray, raster: np.ndarray) -> np.ndarray:
+    """:meth:`SilhouetteModel.outline`'s test of each sample, compiled: the point
+    ``probe`` px outwards along its ``normal`` is off the ``raster`` of the projected
+    solid (:func:`_on_raster`), and the point as far inwards is on it."""
+    keep = np.empty(len(samples_uv), dtype=np.bool_)
+    for k in range(len(samples_uv)):
+        u, v = samples_uv[k, 0], samples_uv[k, 1]
+        du, dv = probe * normal[k, 0], probe * normal[k, 1]
+        keep[k] = (not _on_raster(raster, scale, low, u + du, v + dv)
+                   and _on_raster(raster, scale, low, u - du, v - dv))
+    return keep
+
+
 class SilhouetteModel:
     """The contour samples of an object's visual mesh.
 
@@ -309,6 +333,14 @@ class SilhouetteModel:
                                  np.asarray(front, dtype=np.intp),
                                  np.asarray(camera_O, dtype=float))
 
+    def off_edges(self, samples: np.ndarray, edges: np.ndarray) -> np.ndarray:
+        """Which of the contour ``samples`` (indices into :attr:`points`) lie on none of
+        ``edges`` (indices into :attr:`edge_vertices`): a look-up in a table of the
+        edges, not a search."""
+        on = np.zeros(len(self.edge_vertices), dtype=bool)
+        on[edges] = True
+        return ~on[self.sample_edges[samples]]
+
     def contour_edges(self, camera_O: ArrayLike) -> np.ndarray:
         """Indices into :attr:`edge_vertices` of the contour generator seen from
         ``camera_O`` (3,) in O."""
@@ -376,12 +408,5 @@ class SilhouetteModel:
         size = scale * (high - low)
         raster = self.rasterize(scale * (vertices_uv - low), (size[1], size[0]))
 
-        def covered(points: np.ndarray) -> np.ndarray:
-            pixel = np.round(scale * (points - low)).astype(int)
-            inside = ((pixel[:, 0] >= 0) & (pixel[:, 1] >= 0) & (pixel[:, 0] < raster.shape[1])
-                      & (pixel[:, 1] < raster.shape[0]))
-            out = np.zeros(len(points), dtype=bool)
-            out[inside] = raster[pixel[inside, 1], pixel[inside, 0]]
-            return out
-
-        return (~covered(samples_uv + probe * normal) & covered(samples_uv - probe * normal))
+        return _probed(np.ascontiguousarray(samples_uv, dtype=float), normal, float(probe),
+                       float(scale), low.astype(float), raster)

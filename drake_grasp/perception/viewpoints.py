@@ -16,6 +16,7 @@ from the camera itself, for a tracker's finer steps.
 import hashlib
 import os
 from dataclasses import dataclass
+from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -115,7 +116,7 @@ def exact_outline(model: SilhouetteModel, viewpoints: Viewpoints, camera_O: np.n
     """
     samples, front = model.contour(camera_O)
     if interior is not None:
-        keep = ~np.isin(model.sample_edges[samples], interior)
+        keep = model.off_edges(samples, interior)
         samples, front = samples[keep], front[keep]
     elif not model.convex and len(samples):
         points, tangents = viewpoints.outline(camera_O)
@@ -163,8 +164,17 @@ def _thin(samples: np.ndarray, front: np.ndarray, count: int
     """At most ``count`` of the contour samples and their front vertices, evenly."""
     if len(samples) <= count:
         return samples, front
-    pick = np.linspace(0, len(samples) - 1, count).round().astype(int)
+    pick = _thinned(len(samples), count)
     return samples[pick], front[pick]
+
+
+@lru_cache(maxsize=4096)
+def _thinned(total: int, count: int) -> np.ndarray:
+    """The ``count`` of ``total`` samples :func:`_thin` keeps, evenly from the first to
+    the last (read-only: one array serves every call)."""
+    pick = np.linspace(0, total - 1, count).round().astype(int)
+    pick.flags.writeable = False
+    return pick
 
 
 def _outline_of(model: SilhouetteModel, direction: np.ndarray, distance: float,

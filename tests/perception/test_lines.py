@@ -166,6 +166,41 @@ def test_hidden_pixels_take_their_lines_out(cylinder):
                             np.round(uv[hidden.in_image[0] == 0, 0]).astype(int)])
 
 
+def test_the_finest_lines_add_the_pixels_on_the_wrong_side_of_the_outline(cylinder):
+    """The finest lines' mask-side terms against their definition, in numpy: the pixel
+    centres (rounded) half a pixel in and half a pixel out from each crossing, with a
+    side (+1 in the mask, -1 out) whose signed distance along the line, side × n · (p -
+    c), is above 0, count by consistency_weight times it, those in first, with the
+    line's rows times -weight × side; a coarser scale has none of them."""
+    obj, renderer, estimator = cylinder
+    rng = np.random.default_rng(8)
+    T_WO = random_pose_in_view(rng, estimator.model, RIG)
+    masks, hidden, _ = checked_masks(RIG, label_masks(renderer.render(T_WO, color=False)),
+                                     (None, None), 50, 3)
+    cameras = Cameras.of(masks, hidden)
+    M = from_matrix(np.linalg.inv(RIG.T_WR) @ perturb(rng, T_WO, translation=0.001,
+                                                     angle=np.radians(0.5)))
+    fit = estimator.lines.evaluate(M, cameras, 5.0)
+    camera, uv, normals = fit.in_image
+    camera, uv, normals = camera[fit.crossed], uv[fit.crossed], normals[fit.crossed]
+    edge = -fit.residuals
+    weight = estimator.config.consistency_weight
+    errors, rows = [fit.residuals], [fit.full_rows]
+    for along in (-0.5, 0.5):
+        at = uv + (edge + along)[:, None] * normals
+        pixel = np.round(at).astype(int)
+        side = np.where(cameras.masks[camera, pixel[:, 1], pixel[:, 0]] > 0, 1.0, -1.0)
+        signed = side * np.sum((pixel - uv) * normals, axis=1)
+        wrong = signed > 0
+        errors.append(weight * signed[wrong])
+        rows.append(-weight * side[wrong, None] * fit.full_rows[wrong])
+    assert len(fit.errors) > len(fit.residuals)          # some pixels are on the wrong side
+    np.testing.assert_allclose(fit.errors, np.concatenate(errors), rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(fit.jacobian, np.concatenate(rows), rtol=1e-12, atol=1e-9)
+    coarse = estimator.lines.evaluate(M, cameras, 5.0, finest=False)
+    np.testing.assert_array_equal(coarse.errors, coarse.residuals)
+
+
 def test_one_scale_fits_and_judges_on_the_same_outline(cylinder):
     """With line_scales 1 the only scale is the finest: it fits on the exact outline,
     and the fit it returns is of that outline."""

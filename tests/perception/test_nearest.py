@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from scipy.spatial import cKDTree
 
-from drake_grasp.perception.nearest import nearest_within
+from drake_grasp.perception.nearest import nearest_within, neighbour_spacing
 
 
 @pytest.mark.parametrize("seed", range(5))
@@ -68,3 +68,26 @@ def test_points_along_one_axis_keep_the_grid_small():
     queries = np.array([[10.2, 0.5], [1e12 + 1.0, 0.0], [5e11, 0.0]])
     index, _ = nearest_within(points, queries, 2.0)
     assert index.tolist() == [10, 100, -1]
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_the_spacing_of_outline_samples_is_the_k_d_trees_second_neighbour(seed):
+    """An outline's samples (a ring, some of them repeated: a thinned viewpoint repeats
+    its last) and every 7th of them as queries: the second smallest distance to the
+    points, as a k-d tree's query with k=2 gives it (0 for a repeated point)."""
+    rng = np.random.default_rng(seed)
+    angle = np.sort(rng.uniform(0, 2 * np.pi, 200))
+    points = np.stack([300 + 80 * np.cos(angle), 200 + 50 * np.sin(angle)], axis=1)
+    points[-5:] = points[-6]
+    queries = points[::7]
+    expected = cKDTree(points).query(queries, k=2)[0][:, 1]
+    assert np.any(expected == 0) and np.all(expected[:-1] > 0)
+    np.testing.assert_allclose(neighbour_spacing(points, queries), expected, rtol=1e-12)
+
+
+@pytest.mark.parametrize("points, queries, message", [
+    (np.zeros((1, 2)), np.zeros((1, 2)), "at least 2"),
+    (np.zeros((4, 3)), np.zeros((1, 2)), r"\(N, 2\)")])
+def test_spacing_of_too_few_points_is_refused_by_name(points, queries, message):
+    with pytest.raises(ValueError, match=message):
+        neighbour_spacing(points, queries)

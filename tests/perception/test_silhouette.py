@@ -56,6 +56,20 @@ def test_the_bottle_neck_behind_its_body_is_not_on_the_outline():
     assert keep[radius > 0.034].mean() > 0.9              # the body's rim stays
 
 
+def test_samples_off_some_edges_are_those_whose_edge_is_not_among_them():
+    """off_edges (a table look-up) against numpy's isin, for a random tenth of the
+    bottle's edges, and for none of them."""
+    model = SilhouetteModel(make_object("bottle"))
+    rng = np.random.default_rng(0)
+    samples = np.sort(rng.choice(len(model.points), 500, replace=False))
+    edges = np.sort(rng.choice(len(model.edge_vertices), len(model.edge_vertices) // 10,
+                               replace=False))
+    expected = ~np.isin(model.sample_edges[samples], edges)
+    assert 0 < np.count_nonzero(~expected) < len(samples)
+    np.testing.assert_array_equal(model.off_edges(samples, edges), expected)
+    assert model.off_edges(samples, np.zeros(0, dtype=int)).all()
+
+
 def test_an_extrusions_wedges_rasterize_as_its_triangles_do():
     """The few convex wedges of a star-shaped extrusion (not its thousands of triangles)
     are the raster of the outline test: the two rasters agree but for a few edge pixels

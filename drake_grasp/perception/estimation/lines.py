@@ -354,18 +354,25 @@ def _line_terms(masks: np.ndarray, u: np.ndarray, v: np.ndarray, nu: np.ndarray,
     outline, by how far (those half a pixel in, then those half a pixel out)."""
     found, edge = _crossings(masks, u, v, nu, nv, layer, half_length)
     k, b = len(found), columns.shape[1]
-    normals = np.empty((k, 2))
+    normals, at, seen, depth = np.empty((k, 2)), np.empty((k, 3)), np.empty((k, 3)), np.empty(k)
     for j in range(k):
-        normals[j, 0], normals[j, 1] = nu[found[j]], nv[found[j]]
-    row = jacobian_rows(normals, points[found], local[found], z[found], focal)
+        p = found[j]
+        normals[j, 0], normals[j, 1], depth[j] = nu[p], nv[p], z[p]
+        for c in range(3):
+            at[j, c], seen[j, c] = points[p, c], local[p, c]
+    row = jacobian_rows(normals, at, seen, depth, focal)
     full = np.empty((k, 6 + b))
-    full[:, :6] = row
-    full[:, 6:] = columns[found]
+    for j in range(k):
+        for c in range(6):
+            full[j, c] = row[j, c]
+        for c in range(b):
+            full[j, 6 + c] = columns[found[j], c]
     h, w = masks.shape[1], masks.shape[2]
     sides = np.zeros((2, k))
     count = k
     if side_weight > 0:
-        for a, along in enumerate((-0.5, 0.5)):
+        for a in range(2):
+            along = a - 0.5
             for j in range(k):
                 p = found[j]
                 pu = min(max(int(np.rint(u[p] + (edge[j] + along) * nu[p])), 0), w - 1)
@@ -377,10 +384,13 @@ def _line_terms(masks: np.ndarray, u: np.ndarray, v: np.ndarray, nu: np.ndarray,
                     count += 1
     errors = np.empty(count)
     jacobian = np.empty((count, 6 + b))
-    errors[:k] = -edge
-    jacobian[:k] = full
+    for j in range(k):
+        errors[j] = -edge[j]
+        for c in range(6 + b):
+            jacobian[j, c] = full[j, c]
     m = k
-    for a, along in enumerate((-0.5, 0.5)):
+    for a in range(2):
+        along = a - 0.5
         for j in range(k):
             side = sides[a, j]
             if side == 0.0:

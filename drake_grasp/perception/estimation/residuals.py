@@ -152,7 +152,7 @@ class OutlineResiduals:
                 if not model.convex and options.outline:
                     edges = model.sample_edges[samples]
                     if reuse is not None and reuse.interior is not None:
-                        keep = ~np.isin(edges, reuse.interior[k])
+                        keep = model.off_edges(samples, reuse.interior[k])
                     else:
                         def projected(points_O, offset=view.offset):
                             return project(rig, points_O @ R.T + t, offset)[0]
@@ -271,8 +271,10 @@ _NO_PIXELS = np.zeros((1, 1), dtype=bool)
 @lru_cache(maxsize=4096)
 def _picks(count: int, stride: int) -> np.ndarray:
     """The ``stride`` of ``count`` contour samples a strided evaluation keeps, evenly
-    spaced from the first to the last."""
-    return np.linspace(0, count - 1, stride).astype(int)
+    spaced from the first to the last (read-only: one array serves every call)."""
+    pick = np.linspace(0, count - 1, stride).astype(int)
+    pick.flags.writeable = False
+    return pick
 
 
 @compiled
