@@ -31,8 +31,8 @@ at a seeded pose, beside a peer in the same run:
                     (nearest.neighbour_spacing); the peer builds and queries
                     scipy.spatial.cKDTree with k=2
 
-Every pair's results are checked equal (the same indices, and values to 1e-12 of their
-size) before they are timed. The compile itself is paid once per machine: Numba caches the machine
+Every pair's results are checked equal (the same indices, and values to 1e-12 of the
+largest of them: the two sum in different orders) before they are timed. The compile itself is paid once per machine: Numba caches the machine
 code beside the modules (or in NUMBA_CACHE_DIR). `first calls` times a fresh process's
 first cold start and first tracked fit of the bottle twice, with an empty cache
 directory and then with the cache that run left.
@@ -273,9 +273,10 @@ def first_calls():
 
 def same(a, b):
     if isinstance(a, tuple):
-        return all(same(x, y) for x, y in zip(a, b))
+        return len(a) == len(b) and all(same(x, y) for x, y in zip(a, b))
     a, b = np.asarray(a), np.asarray(b)
-    return a.shape == b.shape and bool(np.allclose(a, b, rtol=1e-12, atol=1e-12))
+    scale = float(np.abs(b).max()) if b.size and b.dtype.kind == "f" else 1.0
+    return a.shape == b.shape and bool(np.allclose(a, b, rtol=0, atol=1e-12 * max(scale, 1.0)))
 
 
 def main(argv=None):

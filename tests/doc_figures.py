@@ -1993,14 +1993,20 @@ add(RESULTS_MD, "ms and its cold start 140 / 197 ms. Its non-convex outline is t
 # "0.55-0.77"; "252 error figures", "three", "nine", "0.0013" (counted from the JSONs'
 # rows); the disk's "0.197 against 0.198 px", "0.016° against 0.121°" (a one-off replay
 # of seed 1's disk poses); seed 7's "20 to 11" (a development run).
-add(README, "equal to the numpy it replaced, `benchmarks/bench_kernels.py`): tracking takes 4.7 ms",
-    "pose_compiled_alone.json",
-    ("4.7 ms", "results.all.label-track.optimisation_ms.median", "{:.1f} ms"))
-add(README, "at the median and 13.6 ms at p95 with label masks, and a cold start 80 and 169 ms,",
-    "pose_compiled_alone.json",
-    ("13.6 ms", "results.all.label-track.optimisation_ms.p95", "{:.1f} ms"),
-    ("80", "results.all.label.optimisation_ms.median", "{:.0f}"),
-    ("169 ms", "results.all.label.optimisation_ms.p95", "{:.0f} ms"))
+add(README, "equal to the numpy it replaced, `benchmarks/bench_kernels.py`): tracking takes 4.5 ms",
+    "pose_fused_alone.json",
+    ("4.5 ms", "results.all.label-track.optimisation_ms.median", "{:.1f} ms"))
+add(README, "at the median and 10.6 ms at p95 with label masks, and a cold start 52 and 102 ms,",
+    "pose_fused_alone.json",
+    ("10.6 ms", "results.all.label-track.optimisation_ms.p95", "{:.1f} ms"),
+    ("52", "results.all.label.optimisation_ms.median", "{:.0f}"),
+    ("102 ms", "results.all.label.optimisation_ms.p95", "{:.0f} ms"))
+add(README, "from 9.0 / 26.0 and 179 / 386 ms before either (docs/results.md, \"The inner loops",
+    "pose_compiled_alone_before.json",
+    ("9.0", "results.all.label-track.optimisation_ms.median", "{:.1f}"),
+    ("26.0", "results.all.label-track.optimisation_ms.p95", "{:.1f}"),
+    ("179", "results.all.label.optimisation_ms.median", "{:.0f}"),
+    ("386 ms", "results.all.label.optimisation_ms.p95", "{:.0f} ms"))
 KERNELS_TABLE = "| µs a call: ours / the peer's (the peer's over ours) | cylinder | bottle |"
 for k, label in enumerate(("crossings of the 200 lines", "the contour generator",
                            "200 outline tangents", "200 signed-distance samples",
@@ -2016,8 +2022,8 @@ add(RESULTS_MD, "process's first cold start of the bottle took 5.50 s and its fi
 add(RESULTS_MD, "with an empty cache, and 0.52 s and 0.033 s with the cache that run left.",
     "kernels.json", ("0.52 s", "first_calls_s.cached.cold_start", "{:.2f} s"),
     ("0.033 s", "first_calls_s.cached.tracked", "{:.3f} s"))
-add(README, "use on a machine compiles them: a first cold start and tracked fit took 7.3 s, once.",
-    "kernels.json", ("7.3 s", Derived("the empty cache's cold start and tracked fit", lambda d: (
+add(README, "first cold start and tracked fit took 12.3 s, once.",
+    "kernels_fused.json", ("12.3 s", Derived("the empty cache's cold start and tracked fit", lambda d: (
         d["first_calls_s"]["empty_cache"]["cold_start"] + d["first_calls_s"]["empty_cache"]["tracked"])),
         "{:.1f} s"))
 COMPILED_PROFILE = "| wall s per simulated s, label / colour masks | 3c406b4, before |"
@@ -2081,3 +2087,142 @@ add(RESULTS_MD, "at 0.521 after.", "compiled/after/trials.jsonl",
     ("0.521", "[0].real_time_factor", "{:.3f}"))
 add(RESULTS_MD, "The first, the cylinder at the first place with label masks, ran at 0.446 before and",
     "compiled/before/trials.jsonl", ("0.446", "[0].real_time_factor", "{:.3f}"))
+
+
+# Issue 20, part 6: the fits' glue compiled. bench_pose before and after, side by side
+# (seeds 0 and 1).
+FUSED_TABLE = "| part 6, fit ms, median / p95 | seed 0, before |"
+for label, mode in COMPILED_MODES:
+    r = f"results.all.{mode}.optimisation_ms"
+    for column, source in ((2, "pose_fused_before.json"), (3, "pose_fused.json"),
+                           (4, "pose_fused_before_seed1.json"), (5, "pose_fused_seed1.json")):
+        add(RESULTS_MD, Row(FUSED_TABLE, label), source,
+            (Cell(column, 0), f"{r}.median", "{:.1f}"), (Cell(column, 1), f"{r}.p95", "{:.1f}"))
+add(RESULTS_MD, "- **The bottle is still the slowest object.** Its tracking took 10.4 / 17.5 ms (from",
+    "pose_fused.json",
+    ("10.4", "results.bottle.label-track.optimisation_ms.median", "{:.1f}"),
+    ("17.5 ms", "results.bottle.label-track.optimisation_ms.p95", "{:.1f} ms"))
+add(RESULTS_MD, "13.0 / 25.0) and its cold start 113 / 172 ms (from 176 / 333) on seed 0. Its outline",
+    "pose_fused_before.json",
+    ("13.0", "results.bottle.label-track.optimisation_ms.median", "{:.1f}"),
+    ("25.0", "results.bottle.label-track.optimisation_ms.p95", "{:.1f}"),
+    ("176", "results.bottle.label.optimisation_ms.median", "{:.0f}"),
+    ("333", "results.bottle.label.optimisation_ms.p95", "{:.0f}"))
+add(RESULTS_MD, "13.0 / 25.0) and its cold start 113 / 172 ms (from 176 / 333) on seed 0. Its outline",
+    "pose_fused.json",
+    ("113", "results.bottle.label.optimisation_ms.median", "{:.0f}"),
+    ("172 ms", "results.bottle.label.optimisation_ms.p95", "{:.0f} ms"))
+add(RESULTS_MD, "moved: the disk's cold-start translation median is 0.070 mm before and 0.065 mm after",
+    "pose_fused_before_seed1.json",
+    ("0.070 mm", "results.disk.label.translation_mm.median", "{:.3f} mm"))
+add(RESULTS_MD, "moved: the disk's cold-start translation median is 0.070 mm before and 0.065 mm after",
+    "pose_fused_seed1.json",
+    ("0.065 mm", "results.disk.label.translation_mm.median", "{:.3f} mm"))
+add(RESULTS_MD, "with label masks (0.074 and 0.069 mm with colour masks). Part 5's run of the same",
+    "pose_fused_before_seed1.json",
+    ("0.074", "results.disk.color.translation_mm.median", "{:.3f}"))
+add(RESULTS_MD, "with label masks (0.074 and 0.069 mm with colour masks). Part 5's run of the same",
+    "pose_fused_seed1.json",
+    ("0.069 mm", "results.disk.color.translation_mm.median", "{:.3f} mm"))
+add(RESULTS_MD, "estimator code gave 0.065 mm (`pose_compiled_seed1.json`), and so did a replay of",
+    "pose_compiled_seed1.json",
+    ("0.065 mm", "results.disk.label.translation_mm.median", "{:.3f} mm"))
+# Not checked here (issue 20, part 6): the ratios "0.52-0.55", "0.52-0.62", "0.63-0.67",
+# "0.60-0.65", "0.71-0.84", "0.68-0.78" (of the table's cells); "252 error figures" and
+# "three" (counted from the JSONs' rows); the one-off comparison's "80", "2e-14", "8e-10"
+# and "1.3 × 10^4"; the replay's "50"; "19 frusta", "about 80 times".
+FUSED_PROFILE = "| part 6, wall s per simulated s, label / colour masks | 840d510, before |"
+for label, row in (("object estimator", "object estimator (segmentation, fit)"),
+                   ("hand estimator", "hand estimator"),
+                   ("Drake's C++", "Drake's C++ (plant, contact, framework)"),
+                   ("total", "total")):
+    for column, source in ((2, "loop_profile_fused_before.json"), (3, "loop_profile_fused.json")):
+        add(RESULTS_MD, Row(FUSED_PROFILE, label), source,
+            (Cell(column, 0), profile_row(row, "label"), "{:.3f}"),
+            (Cell(column, 1), profile_row(row, "color"), "{:.3f}"))
+add(RESULTS_MD, "masks and 10% with colour masks. The real-time factors were 0.482 and 0.318 before, and",
+    "loop_profile_fused_before.json",
+    ("0.482", "runs.label.real_time_factor", "{:.3f}"),
+    ("0.318", "runs.color.real_time_factor", "{:.3f}"))
+add(RESULTS_MD, "0.478 and 0.343 after: Drake's C++ and the colour renders set the pace.",
+    "loop_profile_fused.json",
+    ("0.478", "runs.label.real_time_factor", "{:.3f}"),
+    ("0.343", "runs.color.real_time_factor", "{:.3f}"))
+# Not checked here: "16-20%", "11-34%", "13%" and "10%" (the table's ratios).
+
+
+# Issue 20, part 6: the closed loop's first half before and after, side by side.
+FUSED_PAIR = "| part 6, closed loop, places 0-4 | held, label / colour |"
+for label, source in (("840d510, before", "fused/before/trials.jsonl"),
+                      ("68cf79a, after", "fused/after/trials.jsonl")):
+    add(RESULTS_MD, Row(FUSED_PAIR, label), source,
+        *((Cell(2, part), compiled_arm(s, "held"), "{}")
+          for part, s in enumerate(("label", "color"))),
+        (Cell(3, 0), compiled_arm("label", "pose_error_mm"), "{:.2f}"),
+        (Cell(3, 1), compiled_arm("color", "pose_error_mm"), "{:.2f} mm"),
+        *((Cell(4, part), compiled_arm(s, "real_time_factor"), "{:.3f}")
+          for part, s in enumerate(("label", "color"))))
+    add(RESULTS_MD, "- Each arm's trials took 26.0 min of wall time in all. The first, the cylinder at the",
+        source, ("26.0 min", WALL, "{:.1f} min"))
+add(RESULTS_MD, "first place with label masks, ran at 0.518 before and at 0.601 after.",
+    "fused/before/trials.jsonl", ("0.518", "[0].real_time_factor", "{:.3f}"))
+add(RESULTS_MD, "first place with label masks, ran at 0.518 before and at 0.601 after.",
+    "fused/after/trials.jsonl", ("0.601", "[0].real_time_factor", "{:.3f}"))
+# Not checked here (issue 20, part 6): "every trial's pose error ... the same" and the
+# paired ratios "0.99", "0.62-1.17", "1.03", "0.91-1.22", which pair records of the two
+# files; "60 trials".
+FUSED_ALONE = "| seed 0, alone, ms median / p95 | part 5 | part 6 |"
+for label, mode in COMPILED_MODES[:2] + COMPILED_MODES[3:]:
+    r = f"results.all.{mode}.optimisation_ms"
+    for column, source in ((2, "pose_compiled_alone.json"), (3, "pose_fused_alone.json")):
+        add(RESULTS_MD, Row(FUSED_ALONE, label), source,
+            (Cell(column, 0), f"{r}.median", "{:.1f}"), (Cell(column, 1), f"{r}.p95", "{:.1f}"))
+add(RESULTS_MD, "With the segmentation (1.92 ms for the noisy colour masks, 0.08 ms for label masks), the",
+    "pose_fused_alone.json",
+    ("1.92 ms", "results.all.noise-track.segmentation_ms", "{:.2f} ms"),
+    ("0.08 ms", "results.all.label-track.segmentation_ms", "{:.2f} ms"))
+add(RESULTS_MD, "targets' figures are 11.8 ms for tracking at p95 and 102.1 ms for the cold start at",
+    "pose_fused_alone.json", ("11.8 ms", TRACKING_TARGET, "{:.1f} ms"),
+    ("102.1 ms", COLD_TARGET, "{:.1f} ms"))
+add(RESULTS_MD, "(part 6) it is 11.8 ms at p95 with the segmentation, alone on the machine (14.6 ms",
+    "pose_fused_alone.json", ("11.8 ms", TRACKING_TARGET, "{:.1f} ms"))
+add(RESULTS_MD, "(part 6) it is 11.8 ms at p95 with the segmentation, alone on the machine (14.6 ms",
+    "pose_compiled_alone.json", ("14.6 ms", TRACKING_TARGET, "{:.1f} ms"))
+add(RESULTS_MD, "- **Cold start at most 100 ms p95: not met**, by 2%. It is 102.1 ms at p95 alone after",
+    "pose_fused_alone.json", ("102.1 ms", COLD_TARGET, "{:.1f} ms"))
+add(RESULTS_MD, "part 6 (174.7 ms after part 5 and 405.6 ms before it; 52 ms at the median), and",
+    "pose_compiled_alone.json", ("174.7 ms", COLD_TARGET, "{:.1f} ms"))
+add(RESULTS_MD, "part 6 (174.7 ms after part 5 and 405.6 ms before it; 52 ms at the median), and",
+    "pose_fused_alone.json", ("52 ms", "results.all.label.optimisation_ms.median", "{:.0f} ms"))
+add(RESULTS_MD, "136-145 ms in part 6's side-by-side runs. The bottle's cold starts are the tail (133",
+    "pose_fused_alone.json", ("133", "results.bottle.label.optimisation_ms.p95", "{:.0f}"))
+add(RESULTS_MD, "136-145 ms in part 6's side-by-side runs. The bottle's cold starts are the tail (133",
+    "pose_fused.json", ("145 ms", COLD_TARGET, "{:.0f} ms"))
+add(RESULTS_MD, "136-145 ms in part 6's side-by-side runs. The bottle's cold starts are the tail (133",
+    "pose_fused_seed1.json", ("136", COLD_TARGET, "{:.0f}"))
+# Not checked here: "by 2%", "4.4-4.5 ms at the median" (the alone table's cells), and
+# the targets' part 6 sentence on the real-time factor ("11-34%", "10-13%", "0.99",
+# "1.03"), figures of the tables above.
+add(RESULTS_MD, "part 6 (174.7 ms after part 5 and 405.6 ms before it; 52 ms at the median), and",
+    "pose_compiled_alone_before.json", ("405.6 ms", COLD_TARGET, "{:.1f} ms"))
+add(RESULTS_MD, "after part 5, 35.5 ms before it; 4.4-4.5 ms at the median). The bottle is the slowest",
+    "pose_compiled_alone_before.json", ("35.5 ms", TRACKING_TARGET, "{:.1f} ms"))
+FUSED_KERNELS = "| part 6, µs a call: ours / the peer's (the peer's over ours) | cylinder | bottle |"
+for k, label in enumerate(("a camera's contour samples", "their mask side",
+                           "200 lines' terms at the finest scale", "the outline points' spacing")):
+    for column, first in ((2, 6), (3, 16)):
+        r = f"rows[{first + k}]"
+        add(RESULTS_MD, Row(FUSED_KERNELS, label), "kernels_fused.json",
+            (Cell(column, 0), f"{r}.ours_us", "{:.1f}"),
+            (Cell(column, 1), (f"{r}.peer_us", f"{r}.ratio"), "{:.1f} ({:.1f})"))
+add(RESULTS_MD, "of the bottle took 8.25 s and its first tracked fit 4.07 s with an empty cache (5.50 s and",
+    "kernels_fused.json", ("8.25 s", "first_calls_s.empty_cache.cold_start", "{:.2f} s"),
+    ("4.07 s", "first_calls_s.empty_cache.tracked", "{:.2f} s"))
+add(RESULTS_MD, "1.82 s in part 5), and 0.67 s and 0.059 s with the cache that run left. Writing the line",
+    "kernels_fused.json", ("0.67 s", "first_calls_s.cached.cold_start", "{:.2f} s"),
+    ("0.059 s", "first_calls_s.cached.tracked", "{:.3f} s"))
+add(RESULTS_MD, "of the bottle took 8.25 s and its first tracked fit 4.07 s with an empty cache (5.50 s and",
+    "kernels.json", ("5.50 s", "first_calls_s.empty_cache.cold_start", "{:.2f} s"))
+add(RESULTS_MD, "1.82 s in part 5), and 0.67 s and 0.059 s with the cache that run left. Writing the line",
+    "kernels.json", ("1.82 s", "first_calls_s.empty_cache.tracked", "{:.2f} s"))
+# Not checked here: the one-off compile timings "4.8 s" and "1.3 s".

@@ -69,6 +69,16 @@ MUTATED = {             # one number per results file, which some figure quotes
     "loop_profile_compiled.json": "runs.color.real_time_factor",
     "compiled/before/trials.jsonl": "[0].real_time_factor",   # the cylinder, label
     "compiled/after/trials.jsonl": "[0].real_time_factor",
+    "pose_fused_before.json": "results.all.label.optimisation_ms.median",
+    "pose_fused.json": "results.all.label-track.optimisation_ms.p95",
+    "pose_fused_before_seed1.json": "results.all.label-outline.optimisation_ms.median",
+    "pose_fused_seed1.json": "results.all.color-noise.optimisation_ms.p95",
+    "loop_profile_fused_before.json": "runs.color.real_time_factor",
+    "loop_profile_fused.json": "runs.label.real_time_factor",
+    "fused/before/trials.jsonl": "[0].real_time_factor",   # the cylinder, label
+    "fused/after/trials.jsonl": "[0].real_time_factor",
+    "pose_fused_alone.json": "results.all.label.optimisation_ms.p95",
+    "kernels_fused.json": "rows[6].ours_us",
 }
 
 
