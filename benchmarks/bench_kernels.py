@@ -32,10 +32,11 @@ at a seeded pose, beside a peer in the same run:
                     scipy.spatial.cKDTree with k=2
 
 Every pair's results are checked equal (the same indices, and values to 1e-12 of the
-largest of them: the two sum in different orders) before they are timed. The compile itself is paid once per machine: Numba caches the machine
-code beside the modules (or in NUMBA_CACHE_DIR). `first calls` times a fresh process's
-first cold start and first tracked fit of the bottle twice, with an empty cache
-directory and then with the cache that run left.
+largest of them: the two sum in different orders) before they are timed. The compile
+itself is paid once per machine: Numba caches the machine code beside the modules (or
+in NUMBA_CACHE_DIR). `first calls` times a fresh process's first cold start and first
+tracked fit of the bottle twice, with an empty cache directory and then with the cache
+that run left.
 
 Prints a table (median µs per call and the peer's over ours) and writes
 benchmarks/results/kernels.json: the figures behind writing these loops ourselves
@@ -209,7 +210,7 @@ def numpy_line_terms(masks, u, v, nu, nv, layer, points, local, focal, weight):
 
 def seen_fields(seen):
     """The fields of OutlineResiduals.seen that numpy_seen gives."""
-    return seen.keep, seen.value, seen.rows, seen.uv, seen.normals
+    return seen.positions, seen.value, seen.rows, seen.uv, seen.normals
 
 
 def tree_spacing(points, queries):
@@ -338,8 +339,8 @@ def main(argv=None):
              lambda: seen_fields(residuals.seen(T, view, samples, front, True, True)),
              lambda: numpy_seen(model, rig, view, samples, front, T, config.border_px)),
             ("mask side",
-             lambda: residuals.consistency(view, samples[seen.keep], seen, True,
-                                           (pixel, samples[seen.keep][index]))[:2],
+             lambda: residuals.consistency(view, samples[seen.positions], seen, True,
+                                           (pixel, samples[seen.positions][index]))[:2],
              lambda: numpy_side(pixel, index, view.outline_pixels, view.outline_sides, seen,
                                 rig.focal, config.consistency_weight)),
             ("line terms",

@@ -2118,13 +2118,13 @@ add(RESULTS_MD, "moved: the disk's cold-start translation median is 0.070 mm bef
 add(RESULTS_MD, "moved: the disk's cold-start translation median is 0.070 mm before and 0.065 mm after",
     "pose_fused_seed1.json",
     ("0.065 mm", "results.disk.label.translation_mm.median", "{:.3f} mm"))
-add(RESULTS_MD, "with label masks (0.074 and 0.069 mm with colour masks). Part 5's run of the same",
+add(RESULTS_MD, "with label masks (0.074 and 0.069 mm with colour masks). Part 5's run of code that",
     "pose_fused_before_seed1.json",
     ("0.074", "results.disk.color.translation_mm.median", "{:.3f}"))
-add(RESULTS_MD, "with label masks (0.074 and 0.069 mm with colour masks). Part 5's run of the same",
+add(RESULTS_MD, "with label masks (0.074 and 0.069 mm with colour masks). Part 5's run of code that",
     "pose_fused_seed1.json",
     ("0.069 mm", "results.disk.color.translation_mm.median", "{:.3f} mm"))
-add(RESULTS_MD, "estimator code gave 0.065 mm (`pose_compiled_seed1.json`), and so did a replay of",
+add(RESULTS_MD, "gives the same results gave 0.065 mm (`pose_compiled_seed1.json`), and so did a",
     "pose_compiled_seed1.json",
     ("0.065 mm", "results.disk.label.translation_mm.median", "{:.3f} mm"))
 # Not checked here (issue 20, part 6): the ratios "0.52-0.55", "0.52-0.62", "0.63-0.67",

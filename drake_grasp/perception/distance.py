@@ -56,6 +56,7 @@ class SignedDistance:
         #: corner (:func:`sample_table`).
         self.table = np.ascontiguousarray(
             np.stack([self.field, grad_u, grad_v], axis=-1).reshape(-1, 3))
+        self.table.flags.writeable = False
 
     def sample(self, uv: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         """Bilinear samples at image points (N, 2) (u, v).
@@ -83,7 +84,9 @@ def sample_table(table: np.ndarray, w: int, h: int, u0: int, v0: int, uv: np.nda
     gradient = np.empty((len(uv), 2))
     for k in range(len(uv)):
         x, y = uv[k, 0] - u0, uv[k, 1] - v0
-        cx, cy = min(max(x, 0.0), w - 1.000001), min(max(y, 0.0), h - 1.000001)
+        # Clamped into the window; NaN to 0, so that no index is out of bounds.
+        cx = min(x, w - 1.000001) if x >= 0.0 else 0.0
+        cy = min(y, h - 1.000001) if y >= 0.0 else 0.0
         i, j = int(cx), int(cy)
         fx, fy = cx - i, cy - j
         index = j * w + i

@@ -92,11 +92,12 @@ def _nearest_within(points: np.ndarray, queries: np.ndarray, reach: float
 
 
 def neighbour_spacing(points: np.ndarray, queries: np.ndarray) -> np.ndarray:
-    """For each of ``queries`` (M, 2), each one of ``points`` (N, 2, N >= 2), the
-    distance to its nearest neighbour among the others (the second smallest distance to
-    ``points``, as a k-d tree's query with k=2 gives it): how far apart a model's outline
-    samples lie. One pass over the points a query, which for a few hundred points is
-    several times faster than building a k-d tree (``benchmarks/bench_kernels.py``)."""
+    """The second smallest distance from each of ``queries`` (M, 2) to ``points`` (N, 2,
+    N >= 2), as a k-d tree's query with k=2 gives it. For queries that are some of the
+    points, as both callers' are, it is each one's distance to its nearest neighbour
+    among the others: how far apart a model's outline samples lie. One pass over the
+    points a query, which for a few hundred points is several times faster than building
+    a k-d tree (``benchmarks/bench_kernels.py``)."""
     points = np.ascontiguousarray(points, dtype=float)
     queries = np.ascontiguousarray(queries, dtype=float)
     if points.ndim != 2 or points.shape[1] != 2 or queries.ndim != 2 or queries.shape[1] != 2:

@@ -338,7 +338,7 @@ class SilhouetteModel:
         ``edges`` (indices into :attr:`edge_vertices`): a look-up in a table of the
         edges, not a search."""
         on = np.zeros(len(self.edge_vertices), dtype=bool)
-        on[edges] = True
+        on[np.asarray(edges, dtype=np.intp)] = True
         return ~on[self.sample_edges[samples]]
 
     def contour_edges(self, camera_O: ArrayLike) -> np.ndarray:

@@ -10,7 +10,8 @@ from drake_grasp.cga import from_matrix, to_matrix, twist_motor
 from drake_grasp.objects import make_object
 from drake_grasp.perception import (EstimatorConfig, PoseEstimator, StereoRigParams,
                                     segment_by_label)
-from drake_grasp.perception.estimation.lines import Cameras, _revisited, crossings
+from drake_grasp.perception.estimation.lines import (Cameras, _line_terms, _revisited,
+                                                     crossings)
 from drake_grasp.perception.estimation.views import checked_masks
 from drake_grasp.perception.poses import perturb, random_pose_in_view
 from drake_grasp.perception.render import StereoRenderer
@@ -299,6 +300,20 @@ def test_lines_that_are_not_finite_or_on_no_mask_are_refused():
         crossings(masks, np.array([np.nan]), one, one, 0 * one, np.zeros(1, np.intp), 4.0)
     with pytest.raises(ValueError, match="layer must index the 2 masks"):
         crossings(masks, one, one, one, 0 * one, np.array([2]), 4.0)
+
+
+def test_a_line_through_no_number_samples_the_corner_not_stray_memory():
+    """The line pass (which, unlike crossings, does not check its input) given a point
+    at NaN samples the mask's corner pixel, within bounds, and finds no crossing there;
+    the other lines are as they were."""
+    mask = np.zeros((1, 40, 40), dtype=np.uint8)
+    mask[0, 10:30, 10:30] = 1
+    u, v = np.array([29.6, np.nan]), np.array([20.0, 20.0])
+    one = np.ones((2, 3))
+    found, edge, *_ = _line_terms(mask, u, v, np.array([1.0, 1.0]), np.zeros(2),
+                                  np.zeros(2, dtype=np.intp), 4.0, one, one, np.ones(2),
+                                  np.zeros((2, 0)), 1.0, 0.5)
+    assert found.tolist() == [0] and abs(edge[0] - (29.5 - 29.6)) < 0.01
 
 
 def test_a_point_on_the_cameras_plane_projects_to_no_pixel():

@@ -2,6 +2,8 @@
 residuals`): the samples a camera sees against the pinhole model in numpy, the Jacobian
 against finite differences, and the mask's side against its definition."""
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 from scipy.spatial import cKDTree
@@ -42,8 +44,9 @@ def scene(request):
 
 def numpy_seen(model, view, samples, front, T, border):
     """What a camera sees of the contour samples, in numpy: the pinhole projection,
-    the border and depth tests, the hidden pixels (rounded), the signed distance, the
-    rows a (∂π/∂P)ᵀ∇d times [P × a, a], and the normals of the projected edges."""
+    the border and depth tests, the hidden pixels (rounded), the signed distance (the
+    field's own bilinear sampler), the rows a (∂π/∂P)ᵀ∇d times [P × a, a], and the
+    normals of the projected edges."""
     points = model.points[samples] @ T[:3, :3].T + T[:3, 3]
     local = points - [view.offset, 0.0, 0.0]
     z = local[:, 2]
@@ -64,7 +67,12 @@ def numpy_seen(model, view, samples, front, T, border):
         x = points_O @ T[:3, :3].T + T[:3, 3] - [view.offset, 0.0, 0.0]
         return np.stack([f * x[:, 0] / x[:, 2] + cx, f * x[:, 1] / x[:, 2] + cy], axis=1)
 
-    normals = model.image_normals(samples[seen], front[seen], project)
+    # Each sample's edge projected, turned a quarter, away from its front vertex.
+    ends = model.edge_vertices[model.sample_edges[samples[seen]]]
+    a, b, c = (project(model.vertices[k]) for k in (ends[:, 0], ends[:, 1], front[seen]))
+    normals = np.stack([b[:, 1] - a[:, 1], a[:, 0] - b[:, 0]], axis=1)
+    normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+    normals *= np.where(np.sum((c - a) * normals, axis=1) > 0, -1.0, 1.0)[:, None]
     return seen, value, rows, uv[seen], normals, int(np.count_nonzero(~inside)), \
         int(np.count_nonzero(inside)) - len(seen)
 
@@ -80,7 +88,7 @@ def test_the_samples_a_camera_sees_are_the_pinhole_models(scene):
         seen = residuals.seen(T, view, samples, front, True, True)
         keep, value, rows, uv, normals, off_image, occluded = numpy_seen(
             model, view, samples, front, T, residuals.config.border_px)
-        assert seen.keep.tolist() == keep.tolist()
+        assert seen.positions.tolist() == keep.tolist()
         assert (seen.off_image, seen.occluded) == (off_image, occluded)
         assert occluded > 20 and len(keep) > 50              # the test sees both kinds
         for ours, theirs in ((seen.value, value), (seen.rows, rows), (seen.uv, uv),
@@ -92,8 +100,8 @@ def test_the_samples_a_camera_sees_are_the_pinhole_models(scene):
                                    [0, 0, 0, 6e-4, -4.5e-4, 3e-4]], ids=["turn", "shift"])
 def test_the_contour_jacobian_moves_the_residuals_as_the_pose_does(scene, twist):
     """The rows · ξ against the change of the residuals under a small turn or shift ξ
-    (about 1 px), on the same (frozen) samples, nothing hidden: the least-squares slope of the change
-    on the prediction within 5% of 1 and their correlation above 0.97. The signed
+    (about 1 px), on the same (frozen) samples, nothing hidden: the least-squares slope
+    of the change on the prediction within 5% of 1 and their correlation above 0.97. The signed
     distance of a binary mask is a staircase of about 0.1 px under its bilinear
     samples, so the two are not closer; a missing factor or term, or a wrong sign, would
     be far off both."""
@@ -120,12 +128,12 @@ def test_the_masks_side_counts_the_pixels_on_the_wrong_side_of_the_outline(scene
     for view in views:
         samples, front = model.contour(T[:3, :3].T @ ([view.offset, 0.0, 0.0] - T[:3, 3]))
         seen = residuals.seen(T, view, samples, front, True, True)
-        errors, rows, (pixel, ids) = residuals.consistency(view, samples[seen.keep], seen,
+        errors, rows, (pixel, ids) = residuals.consistency(view, samples[seen.positions], seen,
                                                            True)
         distance, nearest = cKDTree(seen.uv).query(view.outline_pixels)
         near = np.flatnonzero(distance < config.consistency_reach)
         assert pixel.tolist() == near.tolist()
-        assert ids.tolist() == samples[seen.keep][nearest[near]].tolist()
+        assert ids.tolist() == samples[seen.positions][nearest[near]].tolist()
         n, q = seen.normals[nearest[near]], seen.uv[nearest[near]]
         side = view.outline_sides[near]
         signed = side * np.sum(n * (view.outline_pixels[near] - q), axis=1)
@@ -142,3 +150,21 @@ def test_the_masks_side_counts_the_pixels_on_the_wrong_side_of_the_outline(scene
         expected = (-config.consistency_weight * side[wrong, None]
                     * np.hstack([np.cross(seen.points[nearest[near]][wrong], a), a]))
         np.testing.assert_allclose(rows, expected, rtol=1e-12, atol=1e-9)
+
+
+def test_a_camera_pass_refuses_what_its_kernel_cannot_check(scene):
+    """The compiled passes index arrays unchecked, so their callers check: samples that
+    are not the model's, hidden pixels of another size, and the mask's side asked of
+    samples seen without their normals are refused by name."""
+    model, residuals, views, _, M = scene
+    T = to_matrix(M)
+    view = views[0]
+    samples, front = model.contour(T[:3, :3].T @ ([view.offset, 0.0, 0.0] - T[:3, 3]))
+    with pytest.raises(ValueError, match="indices of the model's"):
+        residuals.seen(T, view, np.array([len(model.points)]), front[:1], True, True)
+    small = replace(view, hidden=np.zeros((10, 10), dtype=bool))
+    with pytest.raises(ValueError, match="hidden pixels must be"):
+        residuals.seen(T, small, samples, front, True, True)
+    seen = residuals.seen(T, view, samples, front, True, False)
+    with pytest.raises(ValueError, match="needs the seen samples' normals"):
+        residuals.consistency(view, samples[seen.positions], seen, True)

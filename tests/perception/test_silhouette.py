@@ -70,6 +70,43 @@ def test_samples_off_some_edges_are_those_whose_edge_is_not_among_them():
     assert model.off_edges(samples, np.zeros(0, dtype=int)).all()
 
 
+def test_the_outline_test_probes_the_raster_as_numpy_does():
+    """The compiled probes of the outline test against the same test in numpy, on 30
+    seeded views of the bottle (whose neck and shoulder hide some of its contour): a
+    sample is kept when the raster's pixel nearest the point a probe's length outwards
+    along its normal is off the projected solid (or off the raster), and the one as far
+    inwards is on it."""
+    model = SilhouetteModel(make_object("bottle"))
+    rng = np.random.default_rng(4)
+    kept = dropped = 0
+    for _ in range(30):
+        T_WO = random_pose_in_view(rng, model, RIG)
+        camera, camera_O, project = seen_from_the_left_camera(RIG, T_WO)
+        samples, front = model.contour(camera_O)
+        uv = project(model.points[samples])
+        keep = model.outline(samples, front, uv, project, (RIG.height, RIG.width))
+        normal = model.image_normals(samples, front, project)
+        vertices_uv = project(model.raster_vertices)
+        low = np.maximum(np.floor(vertices_uv.min(axis=0)).astype(int) - 3, 0)
+        high = np.minimum(np.ceil(vertices_uv.max(axis=0)).astype(int) + 4,
+                          [RIG.width, RIG.height])
+        probe, scale = model.outline_test
+        size = scale * (high - low)
+        raster = model.rasterize(scale * (vertices_uv - low), (size[1], size[0]))
+
+        def covered(points):
+            pixel = np.round(scale * (points - low)).astype(int)
+            inside = ((pixel >= 0) & (pixel < [raster.shape[1], raster.shape[0]])).all(axis=1)
+            out = np.zeros(len(points), dtype=bool)
+            out[inside] = raster[pixel[inside, 1], pixel[inside, 0]]
+            return out
+
+        expected = ~covered(uv + probe * normal) & covered(uv - probe * normal)
+        np.testing.assert_array_equal(keep, expected)
+        kept, dropped = kept + np.count_nonzero(keep), dropped + np.count_nonzero(~keep)
+    assert kept > 1000 and dropped > 100                  # both outcomes are tested
+
+
 def test_an_extrusions_wedges_rasterize_as_its_triangles_do():
     """The few convex wedges of a star-shaped extrusion (not its thousands of triangles)
     are the raster of the outline test: the two rasters agree but for a few edge pixels

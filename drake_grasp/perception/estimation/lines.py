@@ -9,7 +9,7 @@ sampled bilinearly, ``line_px`` px each side at the first scale; the mask's outl
 it is the crossing of ½ nearest the point, refined by regula falsi on the bilinear
 profile to a few thousandths of a pixel. A point's residual is its signed distance (px)
 along the line to that crossing, positive outside the mask, and its Jacobian row is the
-pinhole Jacobian along the line times [P × a, a] (:func:`~.residuals.pixel_jacobian`).
+pinhole Jacobian along the line times [P × a, a] (:func:`~.residuals.jacobian_rows`).
 At the finest scale the mask's side is added: the pixel centres either side of each
 crossing must lie on their own side of the model's outline there (the consistency of
 :mod:`.residuals`, on the lines).
@@ -247,8 +247,8 @@ def _sample(masks: np.ndarray, layer: int, u: float, v: float) -> float:
     """The bilinear sample of mask ``layer`` of ``masks`` (c, h, w) at (u, v), pixel
     centres at integers; beyond the mask, its edge's value."""
     h, w = masks.shape[1], masks.shape[2]
-    u = min(max(u, 0.0), w - 1.000001)
-    v = min(max(v, 0.0), h - 1.000001)
+    u = min(u, w - 1.000001) if u >= 0.0 else 0.0           # NaN to 0: never out of bounds
+    v = min(v, h - 1.000001) if v >= 0.0 else 0.0
     i, j = int(u), int(v)
     fu, fv = u - i, v - j
     top = masks[layer, j, i] + fu * (float(masks[layer, j, i + 1]) - masks[layer, j, i])
@@ -348,19 +348,21 @@ def _line_terms(masks: np.ndarray, u: np.ndarray, v: np.ndarray, nu: np.ndarray,
     normals (nu, nv) in their cameras ``layer``, at rig-frame ``points`` (camera-frame
     ``local``, depths z), and their bias ``columns`` (n, b): the lines that cross the
     mask's outline (:func:`crossings`), the crossings' distances, the twist's Jacobian
-    rows (:func:`~.residuals.pixel_jacobian`), and what is minimised with its Jacobian
+    rows (:func:`~.residuals.jacobian_rows`), and what is minimised with its Jacobian
     in the twist and the bias: the residuals, then, with a ``side_weight``, the pixel
     centres either side of each crossing that lie on the wrong side of the model's
     outline, by how far (those half a pixel in, then those half a pixel out)."""
     found, edge = _crossings(masks, u, v, nu, nv, layer, half_length)
     k, b = len(found), columns.shape[1]
-    normals, at, seen, depth = np.empty((k, 2)), np.empty((k, 3)), np.empty((k, 3)), np.empty(k)
+    # The crossing lines' normals, rig-frame and camera-frame points and depths.
+    normals, rig_points = np.empty((k, 2)), np.empty((k, 3))
+    camera_points, depth = np.empty((k, 3)), np.empty(k)
     for j in range(k):
         p = found[j]
         normals[j, 0], normals[j, 1], depth[j] = nu[p], nv[p], z[p]
         for c in range(3):
-            at[j, c], seen[j, c] = points[p, c], local[p, c]
-    row = jacobian_rows(normals, at, seen, depth, focal)
+            rig_points[j, c], camera_points[j, c] = points[p, c], local[p, c]
+    row = jacobian_rows(normals, rig_points, camera_points, depth, focal)
     full = np.empty((k, 6 + b))
     for j in range(k):
         for c in range(6):
@@ -368,7 +370,9 @@ def _line_terms(masks: np.ndarray, u: np.ndarray, v: np.ndarray, nu: np.ndarray,
         for c in range(b):
             full[j, 6 + c] = columns[found[j], c]
     h, w = masks.shape[1], masks.shape[2]
-    sides = np.zeros((2, k))
+    # Each crossing's pixel centre half a pixel in (a = 0) and out (a = 1): its side, and
+    # how far it lies on the wrong side of the model's outline (0 where it does not).
+    sides, wrong = np.zeros((2, k)), np.zeros((2, k))
     count = k
     if side_weight > 0:
         for a in range(2):
@@ -377,10 +381,10 @@ def _line_terms(masks: np.ndarray, u: np.ndarray, v: np.ndarray, nu: np.ndarray,
                 p = found[j]
                 pu = min(max(int(np.rint(u[p] + (edge[j] + along) * nu[p])), 0), w - 1)
                 pv = min(max(int(np.rint(v[p] + (edge[j] + along) * nv[p])), 0), h - 1)
-                side = 1.0 if masks[layer[p], pv, pu] > 0 else -1.0
-                signed = side * ((pu - u[p]) * nu[p] + (pv - v[p]) * nv[p])
+                sides[a, j] = 1.0 if masks[layer[p], pv, pu] > 0 else -1.0
+                signed = sides[a, j] * ((pu - u[p]) * nu[p] + (pv - v[p]) * nv[p])
                 if signed > 0:
-                    sides[a, j] = side
+                    wrong[a, j] = signed
                     count += 1
     errors = np.empty(count)
     jacobian = np.empty((count, 6 + b))
@@ -390,18 +394,12 @@ def _line_terms(masks: np.ndarray, u: np.ndarray, v: np.ndarray, nu: np.ndarray,
             jacobian[j, c] = full[j, c]
     m = k
     for a in range(2):
-        along = a - 0.5
         for j in range(k):
-            side = sides[a, j]
-            if side == 0.0:
-                continue
-            p = found[j]
-            pu = min(max(int(np.rint(u[p] + (edge[j] + along) * nu[p])), 0), w - 1)
-            pv = min(max(int(np.rint(v[p] + (edge[j] + along) * nv[p])), 0), h - 1)
-            errors[m] = side_weight * (side * ((pu - u[p]) * nu[p] + (pv - v[p]) * nv[p]))
-            for c in range(6 + b):
-                jacobian[m, c] = -side_weight * side * full[j, c]
-            m += 1
+            if wrong[a, j] > 0:
+                errors[m] = side_weight * wrong[a, j]
+                for c in range(6 + b):
+                    jacobian[m, c] = -side_weight * sides[a, j] * full[j, c]
+                m += 1
     return found, edge, row, errors, jacobian
 
 
@@ -488,7 +486,6 @@ class LineTracker:
         by default."""
         rig, config = self.rig, self.config
         T = to_matrix(M)
-        _, h, w = cameras.masks.shape
         seen = self.seen_from(T)
         if exact:
             count = self.config.viewpoint_points
@@ -523,10 +520,9 @@ class LineTracker:
         columns = bias.columns(camera, nu, nv)
         u, v = bias.moved(u, v, nu, nv, camera, columns)
         in_image = (camera, np.stack([u, v], axis=1), np.stack([nu, nv], axis=1))
-        index = keep
         found, edge, row, errors, jacobian = _line_terms(
-            cameras.masks, u, v, nu, nv, camera, float(half_length), points[index],
-            local[index], z[index], columns, float(rig.focal),
+            cameras.masks, u, v, nu, nv, camera, float(half_length), points[keep],
+            local[keep], z[keep], columns, float(rig.focal),
             config.consistency_weight if finest else 0.0)
         return LineFit(-edge, row, columns[found], errors, jacobian, lines, off_image, occluded,
                        in_image, found, bias)

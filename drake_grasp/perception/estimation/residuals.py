@@ -73,21 +73,12 @@ def huber_weights(r: np.ndarray, delta: float) -> np.ndarray:
     return np.where(a <= delta, 1.0, delta / np.maximum(a, 1e-12))
 
 
-def pixel_jacobian(direction: np.ndarray, points: np.ndarray, local: np.ndarray,
-                   z: np.ndarray, focal: float) -> np.ndarray:
-    """Rows (N, 6) of d(direction · uv)/dξ for rig-frame points (N, 3), at camera-frame
-    points ``local`` of depth z: the pinhole Jacobian along a pixel direction (N, 2),
-    a, times [P × a, a]."""
-    return jacobian_rows(np.ascontiguousarray(direction, dtype=float),
-                           np.ascontiguousarray(points, dtype=float),
-                           np.ascontiguousarray(local, dtype=float),
-                           np.ascontiguousarray(z, dtype=float), float(focal))
-
-
 @compiled
 def jacobian_rows(direction: np.ndarray, points: np.ndarray, local: np.ndarray,
                   z: np.ndarray, focal: float) -> np.ndarray:
-    """:func:`pixel_jacobian`, compiled (and callable from other kernels)."""
+    """Rows (N, 6) of d(direction · uv)/dξ for rig-frame points (N, 3), at camera-frame
+    points ``local`` of depth z: the pinhole Jacobian along a pixel direction (N, 2),
+    a, times [P × a, a]. Compiled, and called from the other kernels."""
     rows = np.empty((len(z), 6))
     for k in range(len(z)):
         a0, a1 = direction[k, 0] * focal / z[k], direction[k, 1] * focal / z[k]
@@ -133,7 +124,7 @@ class OutlineResiduals:
         w, h = rig.width, rig.height
         residuals: list[np.ndarray] = []
         errors: list[np.ndarray] = []
-        jacobians: list[np.ndarray | None] = []
+        jacobians: list[np.ndarray] = []
         used: list[tuple[np.ndarray, np.ndarray]] = []
         found_pairs: list[tuple | None] = []
         visible = off_image = occluded = 0
@@ -171,45 +162,61 @@ class OutlineResiduals:
             if jacobian:
                 jacobians.append(seen.rows)
             if options.consistency and len(seen.uv) >= 3:
-                error, rows, pair = self.consistency(
-                    view, samples[seen.keep], seen, jacobian, None if pairs is None else pairs[k])
+                error, rows, pair = self.consistency(view, samples[seen.positions], seen,
+                                                     jacobian, None if pairs is None else pairs[k])
                 found_pairs.append(pair)
                 errors.append(error)
                 if jacobian:
+                    assert rows is not None              # asked for with the Jacobian
                     jacobians.append(rows)
             else:
                 found_pairs.append(None)
         r = np.concatenate(residuals)
         e = np.concatenate(errors)
-        J = np.concatenate([rows for rows in jacobians if rows is not None]) if jacobian \
-            else None
+        J = np.concatenate(jacobians) if jacobian else None
         total = visible + off_image
         delta = config.huber_px
-        off = config.off_image_px
-        off_cost = 0.5 * off * off if off <= delta else delta * (off - 0.5 * delta)
+        off_cost = float(huber(np.array([config.off_image_px]), delta)[0])
         cost = (float(np.sum(huber(e, delta))) + off_image * off_cost) / total if total \
             else np.inf
         return Fit(r, e, J, cost, visible, off_image, occluded, (used, found_pairs),
                    interior if len(interior) == len(views) else None)
 
     def seen(self, T: np.ndarray, view: View, samples: np.ndarray, front: np.ndarray,
-             jacobian: bool, normals: bool) -> "Seen":
+             jacobian: bool, with_normals: bool) -> "Seen":
         """The contour ``samples`` (with their ``front`` vertices, :meth:`~..silhouette.
         SilhouetteModel.contour`) that ``view``'s camera sees with the object at T (4x4,
         rig frame): those in front of it, ``border_px`` inside the image and not on hidden
         pixels; their signed distances, Jacobian rows (if ``jacobian``) and outline
-        normals (if ``normals``, :meth:`~..silhouette.SilhouetteModel.image_normals`).
-        One compiled pass (:func:`_seen`)."""
+        normals (if ``with_normals``, :meth:`~..silhouette.SilhouetteModel.image_normals`).
+        One compiled pass (:func:`_seen`).
+
+        Raises
+        ------
+        ValueError
+            For samples that are not the model's, or hidden pixels not of the rig's image
+            size (the kernel does not check its indices).
+        """
         model, rig, distance = self.model, self.rig, view.distance
         cx, cy = rig.principal_point
+        samples = np.asarray(samples, dtype=np.intp)
+        front = np.asarray(front, dtype=np.intp)
+        if len(samples) != len(front) or (len(samples) and not (
+                0 <= samples.min() and samples.max() < len(model.points)
+                and 0 <= front.min() and front.max() < len(model.vertices))):
+            raise ValueError(f"samples and front must be as many indices of the model's "
+                             f"{len(model.points)} samples and {len(model.vertices)} vertices")
+        if view.hidden is not None and view.hidden.shape != (rig.height, rig.width):
+            raise ValueError(f"the view's hidden pixels must be ({rig.height}, {rig.width}); "
+                             f"got {view.hidden.shape}")
         hidden = _NO_PIXELS if view.hidden is None else view.hidden
         return Seen(*_seen(model.points, model.vertices, model.edge_vertices,
-                           model.sample_edges, np.asarray(samples, dtype=np.intp),
-                           np.asarray(front, dtype=np.intp), np.ascontiguousarray(T),
+                           model.sample_edges, samples, front, np.ascontiguousarray(T),
                            float(view.offset), float(rig.focal), float(cx), float(cy),
                            int(rig.width), int(rig.height), float(self.config.border_px),
                            hidden, view.hidden is not None, distance.table, distance.shape[1],
-                           distance.shape[0], distance.u0, distance.v0, jacobian, normals))
+                           distance.shape[0], distance.u0, distance.v0, jacobian,
+                           with_normals))
 
     def consistency(self, view: View, samples: np.ndarray, seen: "Seen", jacobian: bool,
                     pairs: tuple | None = None) -> tuple[np.ndarray, np.ndarray | None, tuple]:
@@ -230,6 +237,11 @@ class OutlineResiduals:
         Returns
         -------
         (errors, rows, pairs)
+
+        Raises
+        ------
+        ValueError
+            For ``seen`` samples without their normals, or pairs of another view.
         """
         if pairs is None:
             nearest, _ = nearest_within(seen.uv, view.outline_pixels,
@@ -242,6 +254,12 @@ class OutlineResiduals:
             index = np.searchsorted(samples, ids)
             found = (index < len(samples)) & (samples[np.minimum(index, len(samples) - 1)] == ids)
             pixel, index = pixel[found], index[found]
+        if len(seen.normals) != len(seen.uv):
+            raise ValueError("the mask's side needs the seen samples' normals "
+                             "(OutlineResiduals.seen with with_normals=True)")
+        if len(pixel) and not (0 <= pixel.min() and pixel.max() < len(view.outline_pixels)):
+            raise ValueError(f"pairs must index the view's {len(view.outline_pixels)} outline "
+                             f"pixels; got {pixel.min()} to {pixel.max()}")
         error, rows = _consistency(pixel, index, view.outline_pixels, view.outline_sides,
                                    seen.normals, seen.uv, seen.points, seen.local, seen.z,
                                    float(self.rig.focal), float(self.config.consistency_weight),
@@ -252,7 +270,7 @@ class OutlineResiduals:
 class Seen(NamedTuple):
     """The contour samples a camera sees, from :meth:`OutlineResiduals.seen`."""
 
-    keep: np.ndarray               # (k,) which of the samples given are seen
+    positions: np.ndarray          # (k,) where, among the samples given, those seen are
     value: np.ndarray              # (k,) their signed distances (px) to the mask's outline
     rows: np.ndarray               # (k, 6) their Jacobian; (0, 6) when not asked for
     uv: np.ndarray                 # (k, 2) pixels
@@ -286,7 +304,7 @@ def _seen(points_O: np.ndarray, vertices: np.ndarray, edge_vertices: np.ndarray,
           with_normals: bool) -> tuple:
     """:meth:`OutlineResiduals.seen`, compiled: the fields of :class:`Seen`."""
     n = len(samples)
-    keep = np.empty(n, dtype=np.intp)
+    index = np.empty(n, dtype=np.intp)
     uv, points, local, z = np.empty((n, 2)), np.empty((n, 3)), np.empty((n, 3)), np.empty(n)
     off_image = occluded = k = 0
     for i in range(n):
@@ -302,21 +320,21 @@ def _seen(points_O: np.ndarray, vertices: np.ndarray, edge_vertices: np.ndarray,
         if any_hidden and hidden[int(np.rint(v)), int(np.rint(u))]:
             occluded += 1
             continue
-        keep[k] = i
+        index[k] = i
         uv[k, 0], uv[k, 1] = u, v
         points[k, 0], points[k, 1], points[k, 2] = x, y, depth
         local[k, 0], local[k, 1], local[k, 2] = x - offset, y, depth
         z[k] = depth
         k += 1
-    keep, uv, points, local, z = keep[:k], uv[:k], points[:k], local[:k], z[:k]
+    index, uv, points, local, z = index[:k], uv[:k], points[:k], local[:k], z[:k]
     value, gradient = sample_table(table, table_width, table_height, u0, v0, uv)
     rows = jacobian_rows(gradient, points, local, z, focal) if jacobian else np.empty((0, 6))
     normals = np.empty((0, 2))
     if with_normals:
         ends = np.empty((3, k, 2))
         for j in range(k):
-            edge = sample_edges[samples[keep[j]]]
-            corners = (edge_vertices[edge, 0], edge_vertices[edge, 1], front[keep[j]])
+            edge = sample_edges[samples[index[j]]]
+            corners = (edge_vertices[edge, 0], edge_vertices[edge, 1], front[index[j]])
             for c in range(3):
                 q = vertices[corners[c]]
                 x = T[0, 0] * q[0] + T[0, 1] * q[1] + T[0, 2] * q[2] + T[0, 3] - offset
@@ -324,7 +342,7 @@ def _seen(points_O: np.ndarray, vertices: np.ndarray, edge_vertices: np.ndarray,
                 depth = T[2, 0] * q[0] + T[2, 1] * q[1] + T[2, 2] * q[2] + T[2, 3]
                 ends[c, j, 0], ends[c, j, 1] = focal * x / depth + cx, focal * y / depth + cy
         normals = edge_normals(ends[0], ends[1], ends[2])
-    return keep, value, rows, uv, points, local, z, normals, off_image, occluded
+    return index, value, rows, uv, points, local, z, normals, off_image, occluded
 
 
 @compiled
@@ -357,4 +375,4 @@ def _consistency(pixel: np.ndarray, index: np.ndarray, outline_pixels: np.ndarra
 
 
 __all__ = ["FitOptions", "Fit", "OutlineResiduals", "Seen", "huber", "huber_weights",
-           "jacobian_rows", "pixel_jacobian"]
+           "jacobian_rows"]
