@@ -62,6 +62,16 @@ def test_a_line_that_meets_no_outline_going_out_is_not_found():
     assert found.tolist() == [0] and abs(edge[0] - (29.5 - 29.6)) < 0.01
 
 
+def seeded_view(renderer, estimator, seed):
+    """(rng, T_WO, the checked label masks, their hidden pixels) of a seeded pose in
+    view; the rng goes on from the pose."""
+    rng = np.random.default_rng(seed)
+    T_WO = random_pose_in_view(rng, estimator.model, RIG)
+    masks, hidden, _ = checked_masks(RIG, label_masks(renderer.render(T_WO, color=False)),
+                                     (None, None), 50, 3)
+    return rng, T_WO, masks, hidden
+
+
 @pytest.fixture(scope="module")
 def cylinder():
     obj = make_object("cylinder")
@@ -151,10 +161,7 @@ def test_a_prior_the_lines_cannot_follow_falls_back_to_the_contour_fit(cylinder)
 
 def test_hidden_pixels_take_their_lines_out(cylinder):
     obj, renderer, estimator = cylinder
-    rng = np.random.default_rng(4)
-    T_WO = random_pose_in_view(rng, estimator.model, RIG)
-    masks, _, _ = checked_masks(RIG, label_masks(renderer.render(T_WO, color=False)),
-                                (None, None), 50, 3)
+    _, T_WO, masks, _ = seeded_view(renderer, estimator, 4)
     M = from_matrix(np.linalg.inv(RIG.T_WR) @ T_WO)
     clear = estimator.lines.evaluate(M, Cameras.of(masks, [None, None]), 5.0)
     cover = np.zeros_like(masks[0])
@@ -174,10 +181,7 @@ def test_the_finest_lines_add_the_pixels_on_the_wrong_side_of_the_outline(cylind
     c), is above 0, count by consistency_weight times it, those in first, with the
     line's rows times -weight × side; a coarser scale has none of them."""
     obj, renderer, estimator = cylinder
-    rng = np.random.default_rng(8)
-    T_WO = random_pose_in_view(rng, estimator.model, RIG)
-    masks, hidden, _ = checked_masks(RIG, label_masks(renderer.render(T_WO, color=False)),
-                                     (None, None), 50, 3)
+    rng, T_WO, masks, hidden = seeded_view(renderer, estimator, 8)
     cameras = Cameras.of(masks, hidden)
     M = from_matrix(np.linalg.inv(RIG.T_WR) @ perturb(rng, T_WO, translation=0.001,
                                                      angle=np.radians(0.5)))
@@ -207,10 +211,7 @@ def test_one_scale_fits_and_judges_on_the_same_outline(cylinder):
     and the fit it returns is of that outline."""
     obj, renderer, _ = cylinder
     estimator = PoseEstimator(obj, RIG, EstimatorConfig(line_scales=1, line_px=8.0))
-    rng = np.random.default_rng(5)
-    T_WO = random_pose_in_view(rng, estimator.model, RIG)
-    masks, hidden, _ = checked_masks(RIG, label_masks(renderer.render(T_WO, color=False)),
-                                     (None, None), 50, 3)
+    rng, T_WO, masks, hidden = seeded_view(renderer, estimator, 5)
     start = perturb(rng, T_WO, translation=0.002, angle=np.radians(1.0))
     M, fit, _ = estimator.lines.track(from_matrix(np.linalg.inv(RIG.T_WR) @ start),
                                       masks, hidden)
@@ -225,10 +226,7 @@ def test_a_return_to_a_visited_pose_is_a_cycle(cylinder):
     line_settle_px) from one visited two steps back is a cycle from there on, and one
     from the last visited a cycle of that one alone; 0.2 mm off is new."""
     obj, renderer, estimator = cylinder
-    rng = np.random.default_rng(6)
-    T_WO = random_pose_in_view(rng, estimator.model, RIG)
-    masks, hidden, _ = checked_masks(RIG, label_masks(renderer.render(T_WO, color=False)),
-                                     (None, None), 50, 3)
+    rng, T_WO, masks, hidden = seeded_view(renderer, estimator, 6)
     cameras = Cameras.of(masks, hidden)
     tracker = estimator.lines
     settle = estimator.config.line_settle_px
