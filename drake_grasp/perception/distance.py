@@ -77,9 +77,9 @@ class SignedDistance:
 def sample_table(table: np.ndarray, w: int, h: int, u0: int, v0: int, uv: np.ndarray
                  ) -> tuple[np.ndarray, np.ndarray]:
     """:meth:`SignedDistance.sample`, compiled (and callable from other kernels):
-    ``table`` the field and its gradient
-    (h w, 3) on a window w wide and h high whose corner is the image's (u0, v0). Beyond
-    the window, the distance to it is added and the gradient points away from it."""
+    ``table`` the field and its gradient (h w, 3) on a window w wide and h high whose
+    corner is the image's (u0, v0). Beyond the window, the distance to it is added and
+    the gradient points away from it."""
     value = np.empty(len(uv))
     gradient = np.empty((len(uv), 2))
     for k in range(len(uv)):

@@ -33,7 +33,7 @@ from ..silhouette import Projection, SilhouetteModel
 from ..viewpoints import Viewpoints, exact_outline, interior_edges
 from .config import EstimatorConfig
 from .residuals import huber_weights, jacobian_rows
-from .views import project
+from .views import project, transformed
 
 #: Regula-falsi steps that refine each line's crossing.
 _FALSI_STEPS = 2
@@ -201,7 +201,8 @@ def project_outline(points_O: np.ndarray, tangents_O: np.ndarray, split: int,
     right (the pinhole model of :func:`.views.project`). Compiled with Numba."""
     return ProjectedOutline(*_project_outline(
         np.ascontiguousarray(points_O, dtype=float),
-        np.ascontiguousarray(tangents_O, dtype=float), int(split), np.ascontiguousarray(T, dtype=float), float(rig.focal),
+        np.ascontiguousarray(tangents_O, dtype=float), int(split),
+        np.ascontiguousarray(T, dtype=float), float(rig.focal),
         float(rig.principal_point[0]), float(rig.principal_point[1]), float(rig.baseline),
         int(rig.width), int(rig.height), float(border)))
 
@@ -217,10 +218,8 @@ def _project_outline(points_O: np.ndarray, tangents_O: np.ndarray, split: int, T
     u, v, du, dv = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
     inside = np.empty(n, dtype=np.bool_)
     for k in range(n):
-        p, d = points_O[k], tangents_O[k]
-        x = T[0, 0] * p[0] + T[0, 1] * p[1] + T[0, 2] * p[2] + T[0, 3]
-        y = T[1, 0] * p[0] + T[1, 1] * p[1] + T[1, 2] * p[2] + T[1, 3]
-        z = T[2, 0] * p[0] + T[2, 1] * p[1] + T[2, 2] * p[2] + T[2, 3]
+        x, y, z = transformed(T, points_O[k])
+        d = tangents_O[k]
         tx = T[0, 0] * d[0] + T[0, 1] * d[1] + T[0, 2] * d[2]
         ty = T[1, 0] * d[0] + T[1, 1] * d[1] + T[1, 2] * d[2]
         tz = T[2, 0] * d[0] + T[2, 1] * d[1] + T[2, 2] * d[2]
@@ -354,21 +353,6 @@ def _line_terms(masks: np.ndarray, u: np.ndarray, v: np.ndarray, nu: np.ndarray,
     outline, by how far (those half a pixel in, then those half a pixel out)."""
     found, edge = _crossings(masks, u, v, nu, nv, layer, half_length)
     k, b = len(found), columns.shape[1]
-    # The crossing lines' normals, rig-frame and camera-frame points and depths.
-    normals, rig_points = np.empty((k, 2)), np.empty((k, 3))
-    camera_points, depth = np.empty((k, 3)), np.empty(k)
-    for j in range(k):
-        p = found[j]
-        normals[j, 0], normals[j, 1], depth[j] = nu[p], nv[p], z[p]
-        for c in range(3):
-            rig_points[j, c], camera_points[j, c] = points[p, c], local[p, c]
-    row = jacobian_rows(normals, rig_points, camera_points, depth, focal)
-    full = np.empty((k, 6 + b))
-    for j in range(k):
-        for c in range(6):
-            full[j, c] = row[j, c]
-        for c in range(b):
-            full[j, 6 + c] = columns[found[j], c]
     h, w = masks.shape[1], masks.shape[2]
     # Each crossing's pixel centre half a pixel in (a = 0) and out (a = 1): its side, and
     # how far it lies on the wrong side of the model's outline (0 where it does not).
@@ -386,19 +370,30 @@ def _line_terms(masks: np.ndarray, u: np.ndarray, v: np.ndarray, nu: np.ndarray,
                 if signed > 0:
                     wrong[a, j] = signed
                     count += 1
+    # The crossing lines' normals, rig-frame and camera-frame points and depths.
+    normals, rig_points = np.empty((k, 2)), np.empty((k, 3))
+    camera_points, depth = np.empty((k, 3)), np.empty(k)
+    for j in range(k):
+        p = found[j]
+        normals[j, 0], normals[j, 1], depth[j] = nu[p], nv[p], z[p]
+        for c in range(3):
+            rig_points[j, c], camera_points[j, c] = points[p, c], local[p, c]
+    row = jacobian_rows(normals, rig_points, camera_points, depth, focal)
     errors = np.empty(count)
-    jacobian = np.empty((count, 6 + b))
+    jacobian = np.empty((count, 6 + b))        # the first k rows: the residuals' own
     for j in range(k):
         errors[j] = -edge[j]
-        for c in range(6 + b):
-            jacobian[j, c] = full[j, c]
+        for c in range(6):
+            jacobian[j, c] = row[j, c]
+        for c in range(b):
+            jacobian[j, 6 + c] = columns[found[j], c]
     m = k
     for a in range(2):
         for j in range(k):
             if wrong[a, j] > 0:
                 errors[m] = side_weight * wrong[a, j]
                 for c in range(6 + b):
-                    jacobian[m, c] = -side_weight * sides[a, j] * full[j, c]
+                    jacobian[m, c] = -side_weight * sides[a, j] * jacobian[j, c]
                 m += 1
     return found, edge, row, errors, jacobian
 

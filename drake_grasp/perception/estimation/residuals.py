@@ -16,7 +16,7 @@ from ..nearest import nearest_within
 from ..rig import StereoRigParams
 from ..silhouette import SilhouetteModel, edge_normals
 from .config import EstimatorConfig
-from .views import View, project
+from .views import View, project, transformed
 
 
 @dataclass(frozen=True)
@@ -153,7 +153,7 @@ class OutlineResiduals:
                     interior.append(np.unique(edges[~keep]))
                     samples, front = samples[keep], front[keep]
             used.append((samples, front))
-            seen = self.seen(T, view, samples, front, jacobian, options.consistency)
+            seen = self._camera_pass(T, view, samples, front, jacobian, options.consistency)
             off_image += seen.off_image
             occluded += seen.occluded
             residuals.append(seen.value)
@@ -162,8 +162,8 @@ class OutlineResiduals:
             if jacobian:
                 jacobians.append(seen.rows)
             if options.consistency and len(seen.uv) >= 3:
-                error, rows, pair = self.consistency(view, samples[seen.positions], seen,
-                                                     jacobian, None if pairs is None else pairs[k])
+                error, rows, pair = self._mask_side(view, samples[seen.positions], seen,
+                                                    jacobian, None if pairs is None else pairs[k])
                 found_pairs.append(pair)
                 errors.append(error)
                 if jacobian:
@@ -197,8 +197,7 @@ class OutlineResiduals:
             For samples that are not the model's, or hidden pixels not of the rig's image
             size (the kernel does not check its indices).
         """
-        model, rig, distance = self.model, self.rig, view.distance
-        cx, cy = rig.principal_point
+        model, rig = self.model, self.rig
         samples = np.asarray(samples, dtype=np.intp)
         front = np.asarray(front, dtype=np.intp)
         if len(samples) != len(front) or (len(samples) and not (
@@ -209,6 +208,14 @@ class OutlineResiduals:
         if view.hidden is not None and view.hidden.shape != (rig.height, rig.width):
             raise ValueError(f"the view's hidden pixels must be ({rig.height}, {rig.width}); "
                              f"got {view.hidden.shape}")
+        return self._camera_pass(T, view, samples, front, jacobian, with_normals)
+
+    def _camera_pass(self, T: np.ndarray, view: View, samples: np.ndarray,
+                     front: np.ndarray, jacobian: bool, with_normals: bool) -> "Seen":
+        """:meth:`seen` of samples from the model's own contour (intp) and a checked view:
+        unchecked, as :meth:`evaluate` calls it, several hundred times a cold start."""
+        model, rig, distance = self.model, self.rig, view.distance
+        cx, cy = rig.principal_point
         hidden = _NO_PIXELS if view.hidden is None else view.hidden
         return Seen(*_seen(model.points, model.vertices, model.edge_vertices,
                            model.sample_edges, samples, front, np.ascontiguousarray(T),
@@ -243,6 +250,19 @@ class OutlineResiduals:
         ValueError
             For ``seen`` samples without their normals, or pairs of another view.
         """
+        if len(seen.normals) != len(seen.uv):
+            raise ValueError("the mask's side needs the seen samples' normals "
+                             "(OutlineResiduals.seen with with_normals=True)")
+        if pairs is not None and len(pairs[0]) and not (
+                0 <= pairs[0].min() and pairs[0].max() < len(view.outline_pixels)):
+            raise ValueError(f"pairs must index the view's {len(view.outline_pixels)} outline "
+                             f"pixels; got {pairs[0].min()} to {pairs[0].max()}")
+        return self._mask_side(view, samples, seen, jacobian, pairs)
+
+    def _mask_side(self, view: View, samples: np.ndarray, seen: "Seen", jacobian: bool,
+                   pairs: tuple | None) -> tuple[np.ndarray, np.ndarray | None, tuple]:
+        """:meth:`consistency` of samples seen with their normals and pairs of this view:
+        unchecked, as :meth:`evaluate` calls it."""
         if pairs is None:
             nearest, _ = nearest_within(seen.uv, view.outline_pixels,
                                         self.config.consistency_reach)
@@ -254,12 +274,6 @@ class OutlineResiduals:
             index = np.searchsorted(samples, ids)
             found = (index < len(samples)) & (samples[np.minimum(index, len(samples) - 1)] == ids)
             pixel, index = pixel[found], index[found]
-        if len(seen.normals) != len(seen.uv):
-            raise ValueError("the mask's side needs the seen samples' normals "
-                             "(OutlineResiduals.seen with with_normals=True)")
-        if len(pixel) and not (0 <= pixel.min() and pixel.max() < len(view.outline_pixels)):
-            raise ValueError(f"pairs must index the view's {len(view.outline_pixels)} outline "
-                             f"pixels; got {pixel.min()} to {pixel.max()}")
         error, rows = _consistency(pixel, index, view.outline_pixels, view.outline_sides,
                                    seen.normals, seen.uv, seen.points, seen.local, seen.z,
                                    float(self.rig.focal), float(self.config.consistency_weight),
@@ -308,10 +322,7 @@ def _seen(points_O: np.ndarray, vertices: np.ndarray, edge_vertices: np.ndarray,
     uv, points, local, z = np.empty((n, 2)), np.empty((n, 3)), np.empty((n, 3)), np.empty(n)
     off_image = occluded = k = 0
     for i in range(n):
-        p = points_O[samples[i]]
-        x = T[0, 0] * p[0] + T[0, 1] * p[1] + T[0, 2] * p[2] + T[0, 3]
-        y = T[1, 0] * p[0] + T[1, 1] * p[1] + T[1, 2] * p[2] + T[1, 3]
-        depth = T[2, 0] * p[0] + T[2, 1] * p[1] + T[2, 2] * p[2] + T[2, 3]
+        x, y, depth = transformed(T, points_O[samples[i]])
         u, v = focal * (x - offset) / depth + cx, focal * y / depth + cy
         if not (depth > 1e-3 and u >= border and v >= border and u <= width - 1 - border
                 and v <= height - 1 - border):
@@ -336,11 +347,9 @@ def _seen(points_O: np.ndarray, vertices: np.ndarray, edge_vertices: np.ndarray,
             edge = sample_edges[samples[index[j]]]
             corners = (edge_vertices[edge, 0], edge_vertices[edge, 1], front[index[j]])
             for c in range(3):
-                q = vertices[corners[c]]
-                x = T[0, 0] * q[0] + T[0, 1] * q[1] + T[0, 2] * q[2] + T[0, 3] - offset
-                y = T[1, 0] * q[0] + T[1, 1] * q[1] + T[1, 2] * q[2] + T[1, 3]
-                depth = T[2, 0] * q[0] + T[2, 1] * q[1] + T[2, 2] * q[2] + T[2, 3]
-                ends[c, j, 0], ends[c, j, 1] = focal * x / depth + cx, focal * y / depth + cy
+                x, y, depth = transformed(T, vertices[corners[c]])
+                ends[c, j, 0] = focal * (x - offset) / depth + cx
+                ends[c, j, 1] = focal * y / depth + cy
         normals = edge_normals(ends[0], ends[1], ends[2])
     return index, value, rows, uv, points, local, z, normals, off_image, occluded
 

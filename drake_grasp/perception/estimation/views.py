@@ -148,6 +148,15 @@ def _project(points_R: np.ndarray, offset: float, focal: float, cx: float, cy: f
     return uv, local, z
 
 
+@compiled
+def transformed(T: np.ndarray, p: np.ndarray) -> tuple[float, float, float]:
+    """The point p (3,) moved by the rigid transform T (4x4): (x, y, z). Called from the
+    other kernels."""
+    return (T[0, 0] * p[0] + T[0, 1] * p[1] + T[0, 2] * p[2] + T[0, 3],
+            T[1, 0] * p[0] + T[1, 1] * p[1] + T[1, 2] * p[2] + T[1, 3],
+            T[2, 0] * p[0] + T[2, 1] * p[1] + T[2, 2] * p[2] + T[2, 3])
+
+
 def as_transform(T: object, name: str) -> np.ndarray:
     """A 4x4 rigid transform array from a RigidTransform or an array, or ValueError."""
     if hasattr(T, "GetAsMatrix4"):
@@ -164,4 +173,4 @@ def as_transform(T: object, name: str) -> np.ndarray:
 
 
 __all__ = ["View", "make_view", "outline_pixels", "checked_masks", "views_of", "check_mask",
-           "hidden_pixels", "project", "as_transform", "SIDES"]
+           "hidden_pixels", "project", "transformed", "as_transform", "SIDES"]
