@@ -1311,7 +1311,7 @@ add(README, "nearest target taken and again with the palm first (", PALM_EASY,
 #                  "0.8-1.3 s", "0.1-0.2 s", "17-18 s", README's "6 mm", the re-runs'
 #                  "9.8 cm", "0.0 mm", "8.0 s", "571 and 597 s", "0.01", "2-4×"; the
 #                  library run's "0.55 overall on 2026-12-16" (its git history); README's
-#                  "672 tests in about 2¾ min", "710 tests", "8 min 2 s", "9 min 1 s"
+#                  "672 tests in about 2¾ min", "710 tests", "8 min 6 s", "8 min 59 s"
 #                                                  test-suite timings, not results files
 #                                                  diagnostics, one-off timings and the
 #                                                  trial records' prose
