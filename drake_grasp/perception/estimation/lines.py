@@ -32,7 +32,7 @@ from ..rig import StereoRigParams
 from ..silhouette import Projection, SilhouetteModel
 from ..viewpoints import Viewpoints, exact_outline, interior_edges
 from .config import EstimatorConfig
-from .residuals import huber_weights, jacobian_rows
+from .residuals import jacobian_rows, normal_equations
 from .views import project, transformed
 
 #: Regula-falsi steps that refine each line's crossing.
@@ -597,11 +597,8 @@ class LineTracker:
                     best_M, best_fit = min(cycle + [(M, fit)], key=lambda pair: pair[1].rms)
                     return best_M, best_fit, steps
                 visited.append((M, fit))
-            weights = huber_weights(fit.errors, delta)
-            JW = fit.jacobian * weights[:, None]
-            H = fit.jacobian.T @ JW
+            H, g = normal_equations(fit.jacobian, fit.errors, delta)
             H[:6, :6] = self.hold_unseen(H[:6, :6], M)
-            g = JW.T @ fit.errors
             H += 1e-9 * np.trace(H) * np.eye(unknowns)
             step = -np.linalg.solve(H, g)
             held = bias.pushed_past(step[6:], config)

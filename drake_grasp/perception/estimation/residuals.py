@@ -61,16 +61,43 @@ class Fit:
         return float(np.sqrt(np.mean(self.residuals**2))) if self.visible else np.inf
 
 
-def huber(r: np.ndarray, delta: float) -> np.ndarray:
-    """The Huber loss of residuals r, quadratic up to ``delta``."""
-    a = np.abs(r)
-    return np.where(a <= delta, 0.5 * r * r, delta * (a - 0.5 * delta))
+@compiled
+def huber(r: float, delta: float) -> float:
+    """The Huber loss of a residual r, quadratic up to ``delta``."""
+    a = abs(r)
+    return 0.5 * r * r if a <= delta else delta * (a - 0.5 * delta)
 
 
-def huber_weights(r: np.ndarray, delta: float) -> np.ndarray:
-    """The iteratively-reweighted least-squares weights of the Huber loss."""
-    a = np.abs(r)
-    return np.where(a <= delta, 1.0, delta / np.maximum(a, 1e-12))
+@compiled
+def huber_sum(r: np.ndarray, delta: float) -> float:
+    """The sum of the Huber loss of residuals r (N,)."""
+    total = 0.0
+    for k in range(len(r)):
+        total += huber(r[k], delta)
+    return total
+
+
+@compiled
+def normal_equations(J: np.ndarray, r: np.ndarray,
+                     delta: float) -> tuple[np.ndarray, np.ndarray]:
+    """The Gauss-Newton system (H, g) of the Huber loss of residuals r (N,) with
+    Jacobian J (N, n) by iteratively-reweighted least squares: H = Jᵀ W J and g = Jᵀ W r,
+    with weight 1 up to ``delta`` and delta / |r| beyond."""
+    n = J.shape[1]
+    H = np.zeros((n, n))
+    g = np.zeros(n)
+    for k in range(len(r)):
+        a = abs(r[k])
+        w = 1.0 if a <= delta else delta / max(a, 1e-12)
+        for i in range(n):
+            wi = w * J[k, i]
+            g[i] += wi * r[k]
+            for j in range(i, n):
+                H[i, j] += wi * J[k, j]
+    for i in range(n):
+        for j in range(i):
+            H[i, j] = H[j, i]
+    return H, g
 
 
 @compiled
@@ -176,9 +203,8 @@ class OutlineResiduals:
         J = np.concatenate(jacobians) if jacobian else None
         total = visible + off_image
         delta = config.huber_px
-        off_cost = float(huber(np.array([config.off_image_px]), delta)[0])
-        cost = (float(np.sum(huber(e, delta))) + off_image * off_cost) / total if total \
-            else np.inf
+        cost = (huber_sum(e, delta) + off_image * huber(config.off_image_px, delta)) / total \
+            if total else np.inf
         return Fit(r, e, J, cost, visible, off_image, occluded, (used, found_pairs),
                    interior if len(interior) == len(views) else None)
 
@@ -383,5 +409,5 @@ def _consistency(pixel: np.ndarray, index: np.ndarray, outline_pixels: np.ndarra
     return error[:count], rows
 
 
-__all__ = ["FitOptions", "Fit", "OutlineResiduals", "Seen", "huber", "huber_weights",
-           "jacobian_rows"]
+__all__ = ["FitOptions", "Fit", "OutlineResiduals", "Seen", "huber", "huber_sum",
+           "jacobian_rows", "normal_equations"]

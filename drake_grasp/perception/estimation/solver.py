@@ -6,10 +6,43 @@ import numpy as np
 
 from ...cga import Motor, normalize_motor, to_matrix, twist_motor
 from ...objects import Symmetry
-from ...vectors import cross
+from ..compiled import compiled
 from .config import EstimatorConfig
-from .residuals import Fit, FitOptions, OutlineResiduals, huber_weights
+from .residuals import Fit, FitOptions, OutlineResiduals, normal_equations
 from .views import View
+
+
+@compiled
+def unit_twists(axes: np.ndarray, centre: np.ndarray) -> np.ndarray:
+    """Unit twists (k, 6), (a, c × a) / |(a, c × a)|, of the turns about unit axes a
+    (k, 3) through the point c (3,)."""
+    twists = np.empty((len(axes), 6))
+    for k in range(len(axes)):
+        a0, a1, a2 = axes[k, 0], axes[k, 1], axes[k, 2]
+        twist = (a0, a1, a2, centre[1] * a2 - centre[2] * a1, centre[2] * a0 - centre[0] * a2,
+                 centre[0] * a1 - centre[1] * a0)
+        norm = 0.0
+        for c in range(6):
+            norm += twist[c] * twist[c]
+        norm = np.sqrt(norm)
+        for c in range(6):
+            twists[k, c] = twist[c] / norm
+    return twists
+
+
+@compiled
+def stiffened(H: np.ndarray, twists: np.ndarray) -> np.ndarray:
+    """H (6x6) plus its trace times t tᵀ for each unit twist t of ``twists`` (k, 6), in
+    turn (each trace is that of the sum so far)."""
+    H = H.copy()
+    for k in range(len(twists)):
+        trace = 0.0
+        for i in range(6):
+            trace += H[i, i]
+        for i in range(6):
+            for j in range(6):
+                H[i, j] += trace * twists[k, i] * twists[k, j]
+    return H
 
 
 class Solver:
@@ -35,19 +68,17 @@ class Solver:
         if not self.symmetry.continuous:
             return np.zeros((0, 6))
         T = to_matrix(M)
-        axes = self.symmetry.unseen_axes(T[:3, :3])
         centre = T[:3, :3] @ self.symmetry.center + T[:3, 3]
-        twists = np.concatenate([axes, cross(centre, axes)], axis=1)
-        return twists / np.linalg.norm(twists, axis=1, keepdims=True)
+        return unit_twists(self.symmetry.unseen_axes(T[:3, :3]), centre)
 
     def hold_unseen(self, H: np.ndarray, M: Motor) -> np.ndarray:
         """The Gauss-Newton matrix H (6x6, twists in the rig frame) stiffened by its
         trace along each turn the object's symmetry leaves unseen at M, so that those
         get no step (a faceted model would otherwise wander along them from facet to
         facet)."""
-        for twist in self.symmetry_twists(M):
-            H = H + np.trace(H) * np.outer(twist, twist)
-        return H
+        if not self.symmetry.continuous:
+            return H
+        return stiffened(H, self.symmetry_twists(M))
 
     def refine(self, M: Motor, views: list[View], iterations: int, options: FitOptions,
                checked: bool = True) -> tuple[Motor, int, Fit]:
@@ -62,11 +93,8 @@ class Solver:
         for done in range(1, iterations + 1):
             if fit.visible < 6:
                 break
-            weights = huber_weights(fit.errors, config.huber_px)
             assert fit.jacobian is not None                   # evaluated with its Jacobian
-            JW = fit.jacobian * weights[:, None]
-            H = fit.jacobian.T @ JW
-            g = JW.T @ fit.errors
+            H, g = normal_equations(fit.jacobian, fit.errors, config.huber_px)
             scale = np.diag(H) + 1e-12 * np.trace(H) + 1e-30
             H = self.hold_unseen(H, M)
             if not checked:
