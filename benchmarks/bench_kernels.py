@@ -30,13 +30,21 @@ at a seeded pose, beside a peer in the same run:
   spacing           the outline points' median spacing, from every 6th of them
                     (nearest.neighbour_spacing); the peer builds and queries
                     scipy.spatial.cKDTree with k=2
+  Huber cost        the Huber loss summed over the camera's samples' residuals
+                    (residuals.huber_sum); numpy peer
+  normal equations  the reweighted Gauss-Newton system Jᵀ W J, Jᵀ W r of those
+                    residuals and rows (residuals.normal_equations); the peer weighs
+                    and multiplies in numpy
+  unseen hold       the Gauss-Newton matrix stiffened along the turn the object's
+                    symmetry leaves unseen (Solver.hold_unseen, with its twist); the
+                    peer builds the twist and adds it in numpy
 
-Every pair's results are checked equal (the same indices, and values to 1e-12 of the
-largest of them: the two sum in different orders) before they are timed. The compile
-itself is paid once per machine: Numba caches the machine code beside the modules (or
-in NUMBA_CACHE_DIR). `first calls` times a fresh process's first cold start and first
-tracked fit of the bottle twice, with an empty cache directory and then with the cache
-that run left.
+Every pair's results are checked equal (the same indices and infinities, and finite
+values to 1e-12 of the largest of them: the two sum in different orders) before they
+are timed. The compile itself is paid once per machine: Numba caches the machine code
+beside the modules (or in NUMBA_CACHE_DIR). `first calls` times a fresh process's first
+cold start and first tracked fit of the bottle twice, with an empty cache directory and
+then with the cache that run left.
 
 Prints a table (median µs per call and the peer's over ours) and writes
 benchmarks/results/kernels.json: the figures behind writing these loops ourselves
@@ -56,7 +64,7 @@ from scipy.spatial import cKDTree
 
 from report import median_seconds, write_report
 
-from drake_grasp.cga import from_matrix
+from drake_grasp.cga import from_matrix, to_matrix
 from drake_grasp.objects import make_object
 from drake_grasp.objects.sdf import DEFAULT_COLOR
 from drake_grasp.perception import StereoRigParams, segment_by_color, segment_by_label
@@ -64,6 +72,7 @@ from drake_grasp.perception import PoseEstimator
 from drake_grasp.perception.distance import SignedDistance
 from drake_grasp.perception.estimation.lines import (_FALSI_STEPS, _SAMPLES_PER_SIDE,
                                                      _line_terms, crossings)
+from drake_grasp.perception.estimation.residuals import huber_sum, normal_equations
 from drake_grasp.perception.estimation.views import outline_pixels, views_of
 from drake_grasp.perception.nearest import nearest_within, neighbour_spacing
 from drake_grasp.perception.poses import random_pose_in_view
@@ -213,6 +222,27 @@ def seen_fields(seen):
     return seen.positions, seen.value, seen.rows, seen.uv, seen.normals
 
 
+def numpy_huber_sum(r, delta):
+    a = np.abs(r)
+    return np.sum(np.where(a <= delta, 0.5 * r * r, delta * (a - 0.5 * delta)))
+
+
+def numpy_normal_equations(J, r, delta):
+    a = np.abs(r)
+    JW = J * np.where(a <= delta, 1.0, delta / np.maximum(a, 1e-12))[:, None]
+    return J.T @ JW, JW.T @ r
+
+
+def numpy_hold(symmetry, H, M):
+    T = to_matrix(M)
+    axes = symmetry.unseen_axes(T[:3, :3])
+    centre = T[:3, :3] @ symmetry.center + T[:3, 3]
+    twists = np.concatenate([axes, np.cross(centre, axes)], axis=1)
+    for twist in twists / np.linalg.norm(twists, axis=1, keepdims=True):
+        H = H + np.trace(H) * np.outer(twist, twist)
+    return H
+
+
 def tree_spacing(points, queries):
     return cKDTree(points).query(queries, k=2)[0][:, 1]
 
@@ -273,11 +303,21 @@ def first_calls():
 
 
 def same(a, b):
+    """Whether ours (a) equals the peer's (b): the same shapes, integers and infinities
+    exactly, finite values to 1e-12 of the largest finite one."""
     if isinstance(a, tuple):
         return len(a) == len(b) and all(same(x, y) for x, y in zip(a, b))
     a, b = np.asarray(a), np.asarray(b)
-    scale = float(np.abs(b).max()) if b.size and b.dtype.kind == "f" else 1.0
-    return a.shape == b.shape and bool(np.allclose(a, b, rtol=0, atol=1e-12 * max(scale, 1.0)))
+    if a.shape != b.shape:
+        return False
+    if b.dtype.kind != "f":
+        return bool(np.array_equal(a, b))
+    finite = np.isfinite(b)
+    if not (np.array_equal(finite, np.isfinite(a))
+            and np.array_equal(a[~finite], b[~finite], equal_nan=True)):
+        return False
+    scale = float(np.abs(b[finite]).max()) if finite.any() else 1.0
+    return bool(np.allclose(a[finite], b[finite], rtol=0, atol=1e-12 * max(scale, 1.0)))
 
 
 def main(argv=None):
@@ -320,6 +360,8 @@ def main(argv=None):
         pixel = np.flatnonzero(pairs >= 0)
         index = pairs[pixel]
         local = points @ T[:3, :3].T + T[:3, 3]
+        gauss_newton = seen.rows.T @ seen.rows
+        M = from_matrix(T)
         inward = -normal           # lines from outside the mask, as a tracker's often are
         line_inputs = (stacked, uv[:, 0], uv[:, 1], inward[:, 0], inward[:, 1], layer)
         cases = [
@@ -350,6 +392,13 @@ def main(argv=None):
                                       config.consistency_weight)),
             ("spacing", lambda: np.median(neighbour_spacing(uv, uv[::6])),
              lambda: np.median(tree_spacing(uv, uv[::6]))),
+            ("Huber cost", lambda: huber_sum(seen.value, config.huber_px),
+             lambda: numpy_huber_sum(seen.value, config.huber_px)),
+            ("normal equations",
+             lambda: normal_equations(seen.rows, seen.value, config.huber_px),
+             lambda: numpy_normal_equations(seen.rows, seen.value, config.huber_px)),
+            ("unseen hold", lambda: estimator.solver.hold_unseen(gauss_newton, M),
+             lambda: numpy_hold(obj.symmetry, gauss_newton, M)),
         ]
         for name, ours, peer in cases:
             equal = same(ours(), peer())
