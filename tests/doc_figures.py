@@ -1993,18 +1993,20 @@ add(RESULTS_MD, "ms and its cold start 140 / 197 ms. Its non-convex outline is t
 # "0.55-0.77"; "252 error figures", "three", "nine", "0.0013" (counted from the JSONs'
 # rows); the disk's "0.197 against 0.198 px", "0.016° against 0.121°" (a one-off replay
 # of seed 1's disk poses); seed 7's "20 to 11" (a development run).
-add(README, "equal to the numpy it replaced, `benchmarks/bench_kernels.py`): tracking takes 4.5 ms",
+add(README, "replaced, `benchmarks/bench_kernels.py`). Tracking takes 4.5 ms at the median and",
     "pose_fused_alone.json",
     ("4.5 ms", "results.all.label-track.optimisation_ms.median", "{:.1f} ms"))
-add(README, "at the median and 10.6 ms at p95 with label masks, and a cold start 52 and 102 ms,",
+add(README, "10.6 ms at p95 with label masks, and a cold start 52 and 102 ms, from 9.0 / 26.0 and",
     "pose_fused_alone.json",
     ("10.6 ms", "results.all.label-track.optimisation_ms.p95", "{:.1f} ms"),
     ("52", "results.all.label.optimisation_ms.median", "{:.0f}"),
     ("102 ms", "results.all.label.optimisation_ms.p95", "{:.0f} ms"))
-add(README, "from 9.0 / 26.0 and 179 / 386 ms before either (docs/results.md, \"The inner loops",
+add(README, "10.6 ms at p95 with label masks, and a cold start 52 and 102 ms, from 9.0 / 26.0 and",
     "pose_compiled_alone_before.json",
     ("9.0", "results.all.label-track.optimisation_ms.median", "{:.1f}"),
-    ("26.0", "results.all.label-track.optimisation_ms.p95", "{:.1f}"),
+    ("26.0", "results.all.label-track.optimisation_ms.p95", "{:.1f}"))
+add(README, "179 / 386 ms before any of them (docs/results.md, \"The inner loops compiled\" and \"The",
+    "pose_compiled_alone_before.json",
     ("179", "results.all.label.optimisation_ms.median", "{:.0f}"),
     ("386 ms", "results.all.label.optimisation_ms.p95", "{:.0f} ms"))
 KERNELS_TABLE = "| µs a call: ours / the peer's (the peer's over ours) | cylinder | bottle |"
@@ -2022,8 +2024,8 @@ add(RESULTS_MD, "process's first cold start of the bottle took 5.50 s and its fi
 add(RESULTS_MD, "with an empty cache, and 0.52 s and 0.033 s with the cache that run left.",
     "kernels.json", ("0.52 s", "first_calls_s.cached.cold_start", "{:.2f} s"),
     ("0.033 s", "first_calls_s.cached.tracked", "{:.3f} s"))
-add(README, "first cold start and tracked fit took 12.3 s, once.",
-    "kernels_fused.json", ("12.3 s", Derived("the empty cache's cold start and tracked fit", lambda d: (
+add(README, "a first cold start and tracked fit took 11.7 s, once.",
+    "kernels_steps.json", ("11.7 s", Derived("the empty cache's cold start and tracked fit", lambda d: (
         d["first_calls_s"]["empty_cache"]["cold_start"] + d["first_calls_s"]["empty_cache"]["tracked"])),
         "{:.1f} s"))
 COMPILED_PROFILE = "| wall s per simulated s, label / colour masks | 3c406b4, before |"
@@ -2188,24 +2190,24 @@ add(RESULTS_MD, "(part 6) it is 11.8 ms at p95 with the segmentation, alone on t
     "pose_fused_alone.json", ("11.8 ms", TRACKING_TARGET, "{:.1f} ms"))
 add(RESULTS_MD, "(part 6) it is 11.8 ms at p95 with the segmentation, alone on the machine (14.6 ms",
     "pose_compiled_alone.json", ("14.6 ms", TRACKING_TARGET, "{:.1f} ms"))
-add(RESULTS_MD, "- **Cold start at most 100 ms p95: not met**, by 2%. It is 102.1 ms at p95 alone after",
+add(RESULTS_MD, "  in time, and to 0.86-0.90 side by side. It was 102.1 ms at p95 alone after part 6",
     "pose_fused_alone.json", ("102.1 ms", COLD_TARGET, "{:.1f} ms"))
-add(RESULTS_MD, "part 6 (174.7 ms after part 5 and 405.6 ms before it; 52 ms at the median), and",
+add(RESULTS_MD, "  (174.7 ms after part 5 and 405.6 ms before it; 52 ms at the median), and 136-145 ms in",
     "pose_compiled_alone.json", ("174.7 ms", COLD_TARGET, "{:.1f} ms"))
-add(RESULTS_MD, "part 6 (174.7 ms after part 5 and 405.6 ms before it; 52 ms at the median), and",
+add(RESULTS_MD, "  (174.7 ms after part 5 and 405.6 ms before it; 52 ms at the median), and 136-145 ms in",
     "pose_fused_alone.json", ("52 ms", "results.all.label.optimisation_ms.median", "{:.0f} ms"))
-add(RESULTS_MD, "136-145 ms in part 6's side-by-side runs. The bottle's cold starts are the tail (133",
-    "pose_fused_alone.json", ("133", "results.bottle.label.optimisation_ms.p95", "{:.0f}"))
-add(RESULTS_MD, "136-145 ms in part 6's side-by-side runs. The bottle's cold starts are the tail (133",
+add(RESULTS_MD, "  part 6's side-by-side runs. The bottle's cold starts are the tail (133 ms at p95",
+    "pose_fused_alone.json", ("133 ms", "results.bottle.label.optimisation_ms.p95", "{:.0f} ms"))
+add(RESULTS_MD, "  (174.7 ms after part 5 and 405.6 ms before it; 52 ms at the median), and 136-145 ms in",
     "pose_fused.json", ("145 ms", COLD_TARGET, "{:.0f} ms"))
-add(RESULTS_MD, "136-145 ms in part 6's side-by-side runs. The bottle's cold starts are the tail (133",
+add(RESULTS_MD, "  (174.7 ms after part 5 and 405.6 ms before it; 52 ms at the median), and 136-145 ms in",
     "pose_fused_seed1.json", ("136", COLD_TARGET, "{:.0f}"))
-# Not checked here: "by 2%", "4.4-4.5 ms at the median" (the alone table's cells), and
+# Not checked here: "4.4-4.5 ms at the median" (the alone table's cells), and
 # the targets' part 6 sentence on the real-time factor ("11-34%", "10-13%", "0.99",
 # "1.03"), figures of the tables above.
-add(RESULTS_MD, "part 6 (174.7 ms after part 5 and 405.6 ms before it; 52 ms at the median), and",
+add(RESULTS_MD, "  (174.7 ms after part 5 and 405.6 ms before it; 52 ms at the median), and 136-145 ms in",
     "pose_compiled_alone_before.json", ("405.6 ms", COLD_TARGET, "{:.1f} ms"))
-add(RESULTS_MD, "after part 5, 35.5 ms before it; 4.4-4.5 ms at the median). The bottle is the slowest",
+add(RESULTS_MD, "  after part 5, 35.5 ms before it; 4.4-4.5 ms at the median). With the steps compiled",
     "pose_compiled_alone_before.json", ("35.5 ms", TRACKING_TARGET, "{:.1f} ms"))
 FUSED_KERNELS = "| part 6, µs a call: ours / the peer's (the peer's over ours) | cylinder | bottle |"
 for k, label in enumerate(("a camera's contour samples", "their mask side",
@@ -2226,3 +2228,117 @@ add(RESULTS_MD, "of the bottle took 8.25 s and its first tracked fit 4.07 s with
 add(RESULTS_MD, "1.82 s in part 5), and 0.67 s and 0.059 s with the cache that run left. Writing the line",
     "kernels.json", ("1.82 s", "first_calls_s.empty_cache.tracked", "{:.2f} s"))
 # Not checked here: the one-off compile timings "4.8 s" and "1.3 s".
+
+
+# Issue 20, part 7: the steps compiled. The kernels beside their peers, bench_pose before
+# and after side by side (seeds 0 and 1) and alone, the profile and the closed loop.
+STEPS_KERNELS = "| part 7, µs a call: ours / the peer's (the peer's over ours) | cylinder | bottle |"
+for k, label in enumerate(("the Huber cost of a camera's residuals",
+                           "their reweighted normal equations", "the hold of the unseen turn")):
+    for column, first in ((2, 10), (3, 23)):
+        r = f"rows[{first + k}]"
+        add(RESULTS_MD, Row(STEPS_KERNELS, label), "kernels_steps.json",
+            (Cell(column, 0), f"{r}.ours_us", "{:.1f}"),
+            (Cell(column, 1), (f"{r}.peer_us", f"{r}.ratio"), "{:.1f} ({:.1f})"))
+STEPS_TABLE = "| part 7, fit ms, median / p95 | seed 0, before |"
+for label, mode in COMPILED_MODES:
+    r = f"results.all.{mode}.optimisation_ms"
+    for column, source in ((2, "pose_steps_before.json"), (3, "pose_steps.json"),
+                           (4, "pose_steps_before_seed1.json"), (5, "pose_steps_seed1.json")):
+        add(RESULTS_MD, Row(STEPS_TABLE, label), source,
+            (Cell(column, 0), f"{r}.median", "{:.1f}"), (Cell(column, 1), f"{r}.p95", "{:.1f}"))
+add(RESULTS_MD, "- **The bottle is the cold start's tail**: 133.8 ms at p95 with label masks after (168.1",
+    "pose_steps.json", ("133.8 ms", "results.bottle.label.optimisation_ms.p95", "{:.1f} ms"))
+add(RESULTS_MD, "- **The bottle is the cold start's tail**: 133.8 ms at p95 with label masks after (168.1",
+    "pose_steps_before.json", ("168.1", "results.bottle.label.optimisation_ms.p95", "{:.1f}"))
+add(RESULTS_MD, "thousandth. On seed 1 three are not: the disk's cold-start translation medians, 0.065",
+    "pose_steps_before_seed1.json",
+    ("0.065", "results.disk.label.translation_mm.median", "{:.3f}"))
+add(RESULTS_MD, "mm before and 0.070 mm after with label masks (0.069 and 0.074 mm with colour masks).",
+    "pose_steps_seed1.json",
+    ("0.070 mm", "results.disk.label.translation_mm.median", "{:.3f} mm"),
+    ("0.074 mm", "results.disk.color.translation_mm.median", "{:.3f} mm"))
+add(RESULTS_MD, "mm before and 0.070 mm after with label masks (0.069 and 0.074 mm with colour masks).",
+    "pose_steps_before_seed1.json",
+    ("0.069", "results.disk.color.translation_mm.median", "{:.3f}"))
+# Not checked here (issue 20, part 7): the ratios "10-14%", "0.86-0.90", "6-30%",
+# "0.85-1.02", "0.87-1.09", "0.80-1.00", "0.85-0.93" (of the table's cells); "252 error
+# figures" and "three" (counted from the JSONs' rows); the one-off comparison's "420" and
+# "2e-13"; the replay's "50", "1e-9 mm", "3e-8°" and "0.070 mm"; "19 frusta" and "a
+# quarter" (a profile of seed 7's cold starts).
+STEPS_ALONE = "| seed 0, alone, ms median / p95 | 1, before |"
+STEPS_ALONE_RUNS = ((2, "pose_steps_before_alone.json"), (3, "pose_steps_alone.json"),
+                    (4, "pose_steps_alone_fast.json"), (5, "pose_steps_before_alone_again.json"),
+                    (6, "pose_steps_alone_again.json"))
+for label, mode in COMPILED_MODES[:2] + COMPILED_MODES[3:]:
+    r = f"results.all.{mode}.optimisation_ms"
+    for column, source in STEPS_ALONE_RUNS:
+        add(RESULTS_MD, Row(STEPS_ALONE, label), source,
+            (Cell(column, 0), f"{r}.median", "{:.1f}"), (Cell(column, 1), f"{r}.p95", "{:.1f}"))
+for column, source in STEPS_ALONE_RUNS:
+    add(RESULTS_MD, Row(STEPS_ALONE, "the targets' figures"), source,
+        (Cell(column, 0), TRACKING_TARGET, "{:.1f}"), (Cell(column, 1), COLD_TARGET, "{:.1f}"))
+add(RESULTS_MD, "start met its target, 77.5 ms at p95; in the other runs of this code it missed it,",
+    "pose_steps_alone_fast.json", ("77.5 ms", COLD_TARGET, "{:.1f} ms"))
+add(RESULTS_MD, "  at 117.2 and 131.5 ms.", "pose_steps_alone.json", ("117.2", COLD_TARGET, "{:.1f}"))
+add(RESULTS_MD, "  at 117.2 and 131.5 ms.", "pose_steps_alone_again.json",
+    ("131.5 ms", COLD_TARGET, "{:.1f} ms"))
+# Not checked here: "0.55-0.57", "0.93", "1.07", "0.82" and "0.90" (ratios of the table's
+# cells); the first alone run's "14.5" and "122.5 ms" (its file was overwritten, its log
+# kept them).
+STEPS_PROFILE = "| part 7, wall s per simulated s, label / colour masks | b4a53f2, before |"
+for label, row in (("object estimator", "object estimator (segmentation, fit)"),
+                   ("hand estimator", "hand estimator"),
+                   ("Drake's C++", "Drake's C++ (plant, contact, framework)"),
+                   ("total", "total")):
+    for column, source in ((2, "loop_profile_steps_before.json"), (3, "loop_profile_steps.json")):
+        add(RESULTS_MD, Row(STEPS_PROFILE, label), source,
+            (Cell(column, 0), profile_row(row, "label"), "{:.3f}"),
+            (Cell(column, 1), profile_row(row, "color"), "{:.3f}"))
+add(RESULTS_MD, "-8% to +1%: a tracked fit in the loop takes few steps. The real-time factors were 0.690",
+    "loop_profile_steps_before.json", ("0.690", "runs.label.real_time_factor", "{:.3f}"))
+add(RESULTS_MD, "and 0.471 before, and 0.694 and 0.468 after.", "loop_profile_steps_before.json",
+    ("0.471", "runs.color.real_time_factor", "{:.3f}"))
+add(RESULTS_MD, "and 0.471 before, and 0.694 and 0.468 after.", "loop_profile_steps.json",
+    ("0.694", "runs.label.real_time_factor", "{:.3f}"),
+    ("0.468", "runs.color.real_time_factor", "{:.3f}"))
+# Not checked here: "2.07-2.09" and "1.44-1.45" (the part 6 and part 7 tables' totals) and
+# "-8% to +1%" (the table's ratios).
+STEPS_PAIR = "| part 7, closed loop, places 0-4 | held, label / colour |"
+for label, source in (("b4a53f2, before", "steps/before/trials.jsonl"),
+                      ("9cb62aa, after", "steps/after/trials.jsonl")):
+    add(RESULTS_MD, Row(STEPS_PAIR, label), source,
+        *((Cell(2, part), compiled_arm(s, "held"), "{}")
+          for part, s in enumerate(("label", "color"))),
+        (Cell(3, 0), compiled_arm("label", "pose_error_mm"), "{:.2f}"),
+        (Cell(3, 1), compiled_arm("color", "pose_error_mm"), "{:.2f} mm"),
+        *((Cell(4, part), compiled_arm(s, "real_time_factor"), "{:.3f}")
+          for part, s in enumerate(("label", "color"))))
+add(RESULTS_MD, "- Each arm's trials took 25.2 min (before) and 25.0 min (after) of wall time in all.",
+    "steps/before/trials.jsonl", ("25.2 min", WALL, "{:.1f} min"))
+add(RESULTS_MD, "- Each arm's trials took 25.2 min (before) and 25.0 min (after) of wall time in all.",
+    "steps/after/trials.jsonl", ("25.0 min", WALL, "{:.1f} min"))
+add(RESULTS_MD, "  The first, the cylinder at the first place with label masks, ran at 0.447 before and",
+    "steps/before/trials.jsonl", ("0.447", "[0].real_time_factor", "{:.3f}"))
+add(RESULTS_MD, "  at 0.513 after.", "steps/after/trials.jsonl",
+    ("0.513", "[0].real_time_factor", "{:.3f}"))
+# Not checked here (issue 20, part 7): "every trial's pose error ... the same" and the
+# paired ratios "1.03", "0.81-1.36", "1.01", "0.72-1.37", which pair records of the two
+# files; "60 trials".
+add(RESULTS_MD, "  (part 7) it is 8.8 ms in the machine's fast state and 14.2-14.9 ms in its slow one.",
+    "pose_steps_alone_fast.json", ("8.8 ms", TRACKING_TARGET, "{:.1f} ms"))
+add(RESULTS_MD, "  (part 7) it is 8.8 ms in the machine's fast state and 14.2-14.9 ms in its slow one.",
+    "pose_steps_alone.json", ("14.2", TRACKING_TARGET, "{:.1f}"))
+add(RESULTS_MD, "  (part 7) it is 8.8 ms in the machine's fast state and 14.2-14.9 ms in its slow one.",
+    "pose_steps_alone_again.json", ("14.9 ms", TRACKING_TARGET, "{:.1f} ms"))
+add(RESULTS_MD, "  steps compiled (part 7) it is 77.5 ms at p95 alone in the fast state and 117.2-131.5",
+    "pose_steps_alone_fast.json", ("77.5 ms", COLD_TARGET, "{:.1f} ms"))
+add(RESULTS_MD, "  steps compiled (part 7) it is 77.5 ms at p95 alone in the fast state and 117.2-131.5",
+    "pose_steps_alone.json", ("117.2", COLD_TARGET, "{:.1f}"))
+add(RESULTS_MD, "  steps compiled (part 7) it is 77.5 ms at p95 alone in the fast state and 117.2-131.5",
+    "pose_steps_alone_again.json", ("131.5", COLD_TARGET, "{:.1f}"))
+add(RESULTS_MD, "  alone after part 6, with label masks; 134 ms side by side after part 7). The search",
+    "pose_steps.json", ("134 ms", "results.bottle.label.optimisation_ms.p95", "{:.0f} ms"))
+add(RESULTS_MD, "  with label masks and 0.47 with colour masks (part 7's profile, Drake's C++ then 0.71 s",
+    "loop_profile_steps.json", ("0.47", "runs.color.real_time_factor", "{:.2f}"),
+    ("0.71 s", profile_row("Drake's C++ (plant, contact, framework)", "label"), "{:.2f} s"))

@@ -79,6 +79,20 @@ MUTATED = {             # one number per results file, which some figure quotes
     "fused/after/trials.jsonl": "[0].real_time_factor",
     "pose_fused_alone.json": "results.all.label.optimisation_ms.p95",
     "kernels_fused.json": "rows[6].ours_us",
+    "kernels_steps.json": "rows[11].ours_us",
+    "pose_steps_before.json": "results.all.label.optimisation_ms.median",
+    "pose_steps.json": "results.bottle.label.optimisation_ms.p95",
+    "pose_steps_before_seed1.json": "results.disk.label.translation_mm.median",
+    "pose_steps_seed1.json": "results.all.noise-track.optimisation_ms.p95",
+    "pose_steps_before_alone.json": "results.all.color-noise.optimisation_ms.median",
+    "pose_steps_alone.json": "results.all.label-track.optimisation_ms.p95",
+    "pose_steps_alone_fast.json": "results.all.label.optimisation_ms.median",
+    "pose_steps_before_alone_again.json": "results.all.noise-track.optimisation_ms.median",
+    "pose_steps_alone_again.json": "results.all.color-noise.optimisation_ms.p95",
+    "loop_profile_steps_before.json": "runs.label.real_time_factor",
+    "loop_profile_steps.json": "runs.color.real_time_factor",
+    "steps/before/trials.jsonl": "[0].real_time_factor",   # the cylinder, label
+    "steps/after/trials.jsonl": "[0].real_time_factor",
 }
 
 
