@@ -10,6 +10,7 @@ from drake_grasp.cga import from_matrix
 from drake_grasp.objects import make_object
 from drake_grasp.perception import EstimatorConfig, PoseEstimator, StereoRigParams
 from drake_grasp.perception.estimation.residuals import huber, huber_sum, normal_equations
+from drake_grasp.perception.estimation.solver import stiffened, unit_twists
 
 RIG = StereoRigParams()
 
@@ -110,3 +111,18 @@ def test_the_hold_is_the_trace_along_each_unseen_turn(solvers):
             free, stiff = np.linalg.solve(H, g), np.linalg.solve(held, g)
             assert abs(t @ stiff) < 0.5 * abs(t @ free)
     assert solvers["box"].hold_unseen(H, M) is H
+
+
+def test_the_kernels_refuse_shapes_they_would_read_past():
+    """The compiled loops index without bounds checks, so they check their shapes: rows
+    and residuals of different lengths, a matrix not 6x6, axes not of three coordinates."""
+    with pytest.raises(ValueError, match="as many rows"):
+        normal_equations(np.zeros((5, 6)), np.zeros(4), 1.0)
+    with pytest.raises(ValueError, match="must be 6x6"):
+        stiffened(np.eye(5), np.zeros((1, 6)))
+    with pytest.raises(ValueError, match="must be 6x6"):
+        stiffened(np.eye(6), np.zeros((1, 5)))
+    with pytest.raises(ValueError, match=r"axes must be \(k, 3\)"):
+        unit_twists(np.zeros((1, 2)), np.zeros(3))
+    with pytest.raises(ValueError, match=r"axes must be \(k, 3\)"):
+        unit_twists(np.eye(3), np.zeros(2))

@@ -82,7 +82,15 @@ def normal_equations(J: np.ndarray, r: np.ndarray,
                      delta: float) -> tuple[np.ndarray, np.ndarray]:
     """The Gauss-Newton system (H, g) of the Huber loss of residuals r (N,) with
     Jacobian J (N, n) by iteratively-reweighted least squares: H = Jᵀ W J and g = Jᵀ W r,
-    with weight 1 up to ``delta`` and delta / |r| beyond."""
+    with weight 1 up to ``delta`` and delta / |r| beyond.
+
+    Raises
+    ------
+    ValueError
+        Where J and r have not as many rows.
+    """
+    if J.shape[0] != r.shape[0]:
+        raise ValueError("normal_equations: J (N, n) and r (N,) must have as many rows")
     n = J.shape[1]
     H = np.zeros((n, n))
     g = np.zeros(n)

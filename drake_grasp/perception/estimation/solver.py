@@ -15,7 +15,15 @@ from .views import View
 @compiled
 def unit_twists(axes: np.ndarray, centre: np.ndarray) -> np.ndarray:
     """Unit twists (k, 6), (a, c × a) / |(a, c × a)|, of the turns about unit axes a
-    (k, 3) through the point c (3,)."""
+    (k, 3) through the point c (3,).
+
+    Raises
+    ------
+    ValueError
+        For axes not (k, 3) or a centre not (3,).
+    """
+    if axes.shape[1] != 3 or centre.shape[0] != 3:
+        raise ValueError("unit_twists: axes must be (k, 3) and the centre (3,)")
     twists = np.empty((len(axes), 6))
     for k in range(len(axes)):
         a0, a1, a2 = axes[k, 0], axes[k, 1], axes[k, 2]
@@ -33,7 +41,15 @@ def unit_twists(axes: np.ndarray, centre: np.ndarray) -> np.ndarray:
 @compiled
 def stiffened(H: np.ndarray, twists: np.ndarray) -> np.ndarray:
     """H (6x6) plus its trace times t tᵀ for each unit twist t of ``twists`` (k, 6), in
-    turn (each trace is that of the sum so far)."""
+    turn (each trace is that of the sum so far).
+
+    Raises
+    ------
+    ValueError
+        For H not 6x6 or twists not (k, 6).
+    """
+    if H.shape[0] != 6 or H.shape[1] != 6 or twists.shape[1] != 6:
+        raise ValueError("stiffened: H must be 6x6 and the twists (k, 6)")
     H = H.copy()
     for k in range(len(twists)):
         trace = 0.0
