@@ -305,8 +305,9 @@ def first_calls():
 def same(a, b):
     """Whether ours (a) equals the peer's (b): the same shapes, integers and infinities
     exactly, finite values to 1e-12 of the largest finite one."""
-    if isinstance(a, tuple):
-        return len(a) == len(b) and all(same(x, y) for x, y in zip(a, b))
+    if isinstance(a, tuple) or isinstance(b, tuple):
+        return (isinstance(a, tuple) and isinstance(b, tuple) and len(a) == len(b)
+                and all(same(x, y) for x, y in zip(a, b)))
     a, b = np.asarray(a), np.asarray(b)
     if a.shape != b.shape:
         return False

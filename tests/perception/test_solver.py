@@ -33,8 +33,9 @@ def test_the_huber_cost_is_its_definition():
 @pytest.mark.parametrize("columns", [6, 8])
 def test_the_normal_equations_are_the_reweighted_least_squares_system(columns):
     """H = Jᵀ W J and g = Jᵀ W r with the Huber weights (1 up to delta, delta / |r|
-    beyond, a zero residual weighted 1), for the pose alone and with two bias columns;
-    H symmetric to the bit."""
+    beyond, a zero residual weighted 1 even for delta 0), for the pose alone and with
+    two bias columns; H symmetric to the bit; a NaN or infinite residual spreads NaN
+    where numpy's products do; no rows give zeros of the unknowns' size."""
     rng = np.random.default_rng(columns)
     J = rng.normal(size=(300, columns)) * rng.uniform(1, 1e3, size=columns)
     r = rng.normal(scale=2.0, size=300)
@@ -45,8 +46,20 @@ def test_the_normal_equations_are_the_reweighted_least_squares_system(columns):
     np.testing.assert_allclose(H, J.T @ (J * w[:, None]), rtol=1e-12)
     np.testing.assert_allclose(g, (J * w[:, None]).T @ r, rtol=1e-12, atol=1e-9)
     assert np.array_equal(H, H.T)
-    empty = normal_equations(np.zeros((0, 6)), np.zeros(0), 1.0)
-    assert not empty[0].any() and not empty[1].any()
+    H0, g0 = normal_equations(J, np.zeros(300), 0.0)      # |r| <= delta: weight 1
+    np.testing.assert_allclose(H0, J.T @ J, rtol=1e-12)
+    assert not g0.any()
+    bad = r.copy()
+    bad[5:7] = [np.nan, np.inf]                            # as numpy: NaN spreads
+    Hb, gb = normal_equations(J, bad, 1.0)
+    a = np.abs(bad)
+    with np.errstate(invalid="ignore"):
+        JW = J * np.where(a <= 1.0, 1.0, 1.0 / np.maximum(a, 1e-12))[:, None]
+        np.testing.assert_array_equal(np.isnan(Hb), np.isnan(J.T @ JW))
+        np.testing.assert_array_equal(np.isnan(gb), np.isnan(JW.T @ bad))
+    empty = normal_equations(np.zeros((0, columns)), np.zeros(0), 1.0)
+    assert np.array_equal(empty[0], np.zeros((columns, columns)))
+    assert np.array_equal(empty[1], np.zeros(columns))
 
 
 @pytest.fixture(scope="module")
@@ -111,6 +124,12 @@ def test_the_hold_is_the_trace_along_each_unseen_turn(solvers):
             free, stiff = np.linalg.solve(H, g), np.linalg.solve(held, g)
             assert abs(t @ stiff) < 0.5 * abs(t @ free)
     assert solvers["box"].hold_unseen(H, M) is H
+    wide = np.zeros((8, 8))                      # the lines' pose block, with bias columns
+    wide[:6, :6] = H
+    twists = solvers["cylinder"].symmetry_twists(M)
+    held = solvers["cylinder"].hold_unseen(wide[:6, :6], M)
+    np.testing.assert_allclose(held, numpy_hold(H, twists), rtol=1e-14)
+    assert np.array_equal(held, held.T)
 
 
 def test_the_kernels_refuse_shapes_they_would_read_past():

@@ -87,7 +87,7 @@ def normal_equations(J: np.ndarray, r: np.ndarray,
     Raises
     ------
     ValueError
-        Where J and r have not as many rows.
+        If J and r differ in their number of rows.
     """
     if J.shape[0] != r.shape[0]:
         raise ValueError("normal_equations: J (N, n) and r (N,) must have as many rows")

@@ -50,14 +50,14 @@ def stiffened(H: np.ndarray, twists: np.ndarray) -> np.ndarray:
     """
     if H.shape[0] != 6 or H.shape[1] != 6 or twists.shape[1] != 6:
         raise ValueError("stiffened: H must be 6x6 and the twists (k, 6)")
-    H = H.copy()
+    H = H.astype(np.float64)                               # a copy, in floats
     for k in range(len(twists)):
         trace = 0.0
         for i in range(6):
             trace += H[i, i]
         for i in range(6):
             for j in range(6):
-                H[i, j] += trace * twists[k, i] * twists[k, j]
+                H[i, j] += trace * (twists[k, i] * twists[k, j])
     return H
 
 
@@ -92,7 +92,7 @@ class Solver:
         trace along each turn the object's symmetry leaves unseen at M, so that those
         get no step (a faceted model would otherwise wander along them from facet to
         facet)."""
-        if not self.symmetry.continuous:
+        if not self.symmetry.continuous:               # nothing to hold: H itself
             return H
         return stiffened(H, self.symmetry_twists(M))
 
