@@ -2024,8 +2024,8 @@ add(RESULTS_MD, "process's first cold start of the bottle took 5.50 s and its fi
 add(RESULTS_MD, "with an empty cache, and 0.52 s and 0.033 s with the cache that run left.",
     "kernels.json", ("0.52 s", "first_calls_s.cached.cold_start", "{:.2f} s"),
     ("0.033 s", "first_calls_s.cached.tracked", "{:.3f} s"))
-add(README, "a first cold start and tracked fit took 11.7 s, once.",
-    "kernels_steps.json", ("11.7 s", Derived("the empty cache's cold start and tracked fit", lambda d: (
+add(README, "a first cold start and tracked fit took 12.7 s, once.",
+    "kernels_steps.json", ("12.7 s", Derived("the empty cache's cold start and tracked fit", lambda d: (
         d["first_calls_s"]["empty_cache"]["cold_start"] + d["first_calls_s"]["empty_cache"]["tracked"])),
         "{:.1f} s"))
 COMPILED_PROFILE = "| wall s per simulated s, label / colour masks | 3c406b4, before |"
