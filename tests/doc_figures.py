@@ -1311,7 +1311,7 @@ add(README, "nearest target taken and again with the palm first (", PALM_EASY,
 #                  "0.8-1.3 s", "0.1-0.2 s", "17-18 s", README's "6 mm", the re-runs'
 #                  "9.8 cm", "0.0 mm", "8.0 s", "571 and 597 s", "0.01", "2-4×"; the
 #                  library run's "0.55 overall on 2026-12-16" (its git history); README's
-#                  "672 tests in about 2¾ min", "710 tests", "8 min 6 s", "8 min 59 s"
+#                  "678 tests in about 2½ min", "716 tests", "7 min 10 s", "7 min 56 s"
 #                                                  test-suite timings, not results files
 #                                                  diagnostics, one-off timings and the
 #                                                  trial records' prose
@@ -2264,8 +2264,9 @@ add(RESULTS_MD, "mm before and 0.070 mm after with label masks (0.069 and 0.074 
 # Not checked here (issue 20, part 7): the ratios "10-14%", "0.86-0.90", "6-30%",
 # "0.85-1.02", "0.87-1.09", "0.80-1.00", "0.85-0.93" (of the table's cells); "252 error
 # figures" and "three" (counted from the JSONs' rows); the one-off comparison's "420" and
-# "2e-13"; the replay's "50", "1e-9 mm", "3e-8°" and "0.070 mm"; "19 frusta" and "a
-# quarter" (a profile of seed 7's cold starts).
+# "2e-13" and "1.5e-13"; the replay's "50", "1e-9 mm", "3e-8°" and "0.070 mm"; the demo's
+# "0.18 mm" and "0.21 mm" (one-off runs); "19 frusta" and "a quarter" (a profile of seed
+# 7's cold starts).
 STEPS_ALONE = "| seed 0, alone, ms median / p95 | 1, before |"
 STEPS_ALONE_RUNS = ((2, "pose_steps_before_alone.json"), (3, "pose_steps_alone.json"),
                     (4, "pose_steps_alone_fast.json"), (5, "pose_steps_before_alone_again.json"),
