@@ -2261,12 +2261,12 @@ add(RESULTS_MD, "mm before and 0.070 mm after with label masks (0.069 and 0.074 
 add(RESULTS_MD, "mm before and 0.070 mm after with label masks (0.069 and 0.074 mm with colour masks).",
     "pose_steps_before_seed1.json",
     ("0.069", "results.disk.color.translation_mm.median", "{:.3f}"))
-# Not checked here (issue 20, part 7): the ratios "10-14%", "0.86-0.90", "6-30%",
-# "0.85-1.02", "0.87-1.09", "0.80-1.00", "0.85-0.93" (of the table's cells); "252 error
-# figures" and "three" (counted from the JSONs' rows); the one-off comparison's "420" and
-# "2e-13" and "1.5e-13"; the replay's "50", "1e-9 mm", "3e-8°" and "0.070 mm"; the demo's
-# "0.18 mm" and "0.21 mm" (one-off runs); "19 frusta" and "a quarter" (a profile of seed
-# 7's cold starts).
+# Not checked here (issue 20, part 7): the ratios "10-14%", "0.86-0.90" (also README's),
+# "6-30%", "0.85-1.02", "0.87-1.09", "0.80-1.00", "0.85-0.93" (of the table's cells); "252
+# error figures" and "three" (counted from the JSONs' rows); the one-off comparison's
+# "420", "2e-13" and "1.5e-13"; the replay's "50", "1e-9 mm", "3e-8°" and "0.070 mm"; the
+# demo's "0.18 mm" and "0.21 mm" (one-off runs); "19 frusta" and "a quarter" (a profile of
+# seed 7's cold starts).
 STEPS_ALONE = "| seed 0, alone, ms median / p95 | 1, before |"
 STEPS_ALONE_RUNS = ((2, "pose_steps_before_alone.json"), (3, "pose_steps_alone.json"),
                     (4, "pose_steps_alone_fast.json"), (5, "pose_steps_before_alone_again.json"),
