@@ -2265,8 +2265,9 @@ add(RESULTS_MD, "mm before and 0.070 mm after with label masks (0.069 and 0.074 
 # "6-30%", "0.85-1.02", "0.87-1.09", "0.80-1.00", "0.85-0.93" (of the table's cells); "252
 # error figures" and "three" (counted from the JSONs' rows); the one-off comparison's
 # "420", "2e-13" and "1.5e-13"; the replay's "50", "1e-9 mm", "3e-8°" and "0.070 mm"; the
-# demo's "0.18 mm" and "0.21 mm" (one-off runs); "19 frusta" and "a quarter" (a profile of
-# seed 7's cold starts).
+# demo's "0.18 mm" and "0.21 mm" (one-off runs); the distance transform's "60", "6e-5 px",
+# "4e-6 px", "1.55 ms" and "1.18 ms" (one-off checks); "19 frusta" and "a quarter"
+# (a profile of seed 7's cold starts).
 STEPS_ALONE = "| seed 0, alone, ms median / p95 | 1, before |"
 STEPS_ALONE_RUNS = ((2, "pose_steps_before_alone.json"), (3, "pose_steps_alone.json"),
                     (4, "pose_steps_alone_fast.json"), (5, "pose_steps_before_alone_again.json"),
