@@ -407,6 +407,5 @@ class SilhouetteModel:
         probe, scale = self.outline_test
         size = scale * (high - low)
         raster = self.rasterize(scale * (vertices_uv - low), (size[1], size[0]))
-
         return _probed(np.ascontiguousarray(samples_uv, dtype=float), normal, float(probe),
                        float(scale), low.astype(float), raster)
